@@ -1,0 +1,114 @@
+cmake_minimum_required(VERSION 3.16)
+# C is enabled because Debian's PCL/VTK config needs MPI::MPI_C at generate time.
+project(pcl_spinrec VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Release only when the user (or a multi-config generator) has not chosen.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PCL_SPINREC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(PCL_SPINREC_BUILD_BENCHMARKS "Build the benchmarks in bench/" OFF)
+option(PCL_SPINREC_BUILD_APPS "Build the command-line apps" ON)
+option(PCL_SPINREC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(PCL_SPINREC_MARCH_NATIVE
+       "Opt-in -march=native (breaks Eigen alignment against the distro PCL; see DESIGN)" OFF)
+set(PCL_SPINREC_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Folder with the shared test data (PCL scenes, bunny scans, CGAL meshes, ...)")
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(PclSpinrecWarnings)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Boost REQUIRED COMPONENTS program_options filesystem)
+find_package(FLANN QUIET)
+find_package(PCL 1.13 REQUIRED
+             COMPONENTS common io kdtree search features filters surface registration
+                        recognition sample_consensus)
+
+if(PCL_SPINREC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PCL_SPINREC_MARCH_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Core: std + Eigen only (no PCL). Every algorithm lives here.
+add_library(pcl_spinrec_core SHARED)
+add_library(pcl_spinrec::pcl_spinrec_core ALIAS pcl_spinrec_core)
+target_include_directories(pcl_spinrec_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pcl_spinrec_core PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
+set_target_properties(pcl_spinrec_core PROPERTIES VERSION ${PROJECT_VERSION}
+                                                  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+pcl_spinrec_set_warnings(pcl_spinrec_core)
+
+# PCL adapters: Feature / Filter / Registration subclasses and I/O.
+add_library(pcl_spinrec SHARED)
+add_library(pcl_spinrec::pcl_spinrec ALIAS pcl_spinrec)
+target_include_directories(pcl_spinrec PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# PCL's imported component targets (pcl_common, pcl_io, ...) carry their own include dirs.
+set(PCL_SPINREC_PCL_TARGETS pcl_common pcl_io pcl_kdtree pcl_search pcl_features pcl_filters
+                            pcl_surface pcl_registration pcl_recognition pcl_sample_consensus)
+target_link_libraries(pcl_spinrec PUBLIC pcl_spinrec_core ${PCL_SPINREC_PCL_TARGETS}
+                                         OpenMP::OpenMP_CXX)
+target_compile_definitions(pcl_spinrec PUBLIC ${PCL_DEFINITIONS})
+set_target_properties(pcl_spinrec PROPERTIES VERSION ${PROJECT_VERSION}
+                                             SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+pcl_spinrec_set_warnings(pcl_spinrec)
+
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/pcl_spinrec/version.h @ONLY)
+target_include_directories(pcl_spinrec_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
+target_sources(pcl_spinrec_core PRIVATE src/version.cpp)
+install(FILES ${PROJECT_BINARY_DIR}/include/pcl_spinrec/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_spinrec)
+
+# Each stage adds its own sources to the two targets.
+add_subdirectory(src)
+
+if(PCL_SPINREC_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(PCL_SPINREC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+
+if(PCL_SPINREC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Install and export: find_package(pcl_spinrec 0.1) + pcl_spinrec::pcl_spinrec.
+install(TARGETS pcl_spinrec_core pcl_spinrec EXPORT pcl_spinrecTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/pcl_spinrec DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(PCL_SPINREC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_spinrec)
+install(EXPORT pcl_spinrecTargets NAMESPACE pcl_spinrec:: DESTINATION ${PCL_SPINREC_CMAKE_DIR})
+configure_package_config_file(cmake/pcl_spinrecConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/pcl_spinrecConfig.cmake
+                              INSTALL_DESTINATION ${PCL_SPINREC_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/pcl_spinrecConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/pcl_spinrecConfig.cmake
+              ${PROJECT_BINARY_DIR}/pcl_spinrecConfigVersion.cmake
+        DESTINATION ${PCL_SPINREC_CMAKE_DIR})
+install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/pcl_spinrec)

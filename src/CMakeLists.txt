@@ -1,0 +1,5 @@
+# One folder per stage; each adds its core sources (std + Eigen) to pcl_spinrec_core and its
+# PCL adapter sources to pcl_spinrec.
+add_subdirectory(mesh)
+add_subdirectory(io)
+add_subdirectory(normal_averaging)

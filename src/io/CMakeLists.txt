@@ -1,0 +1,1 @@
+target_sources(pcl_spinrec PRIVATE mesh_io.cpp)

@@ -1,0 +1,1 @@
+target_sources(pcl_spinrec_core PRIVATE triangle_mesh.cpp)

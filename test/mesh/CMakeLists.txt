@@ -1,0 +1,1 @@
+pcl_spinrec_add_test(test_triangle_mesh_core CORE_ONLY SOURCES test_triangle_mesh_core.cpp LABELS core)
