@@ -3,3 +3,7 @@
 add_subdirectory(mesh)
 add_subdirectory(io)
 add_subdirectory(normal_averaging)
+add_subdirectory(spin_image)
+add_subdirectory(fast_marching)
+add_subdirectory(simulation)
+add_subdirectory(recognition)

@@ -1,0 +1,1 @@
+# Benchmarks of the fast_marching stage

@@ -1,0 +1,1 @@
+# Benchmarks of the spin_image stage

@@ -1,0 +1,1 @@
+# Tests of mesh/cloud I/O

@@ -1,0 +1,1 @@
+# Tests of the recognition stage: pcl_spinrec_add_test(...)

@@ -1,0 +1,1 @@
+# Tests of the simulation stage: pcl_spinrec_add_test(...)
