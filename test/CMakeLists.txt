@@ -14,11 +14,11 @@ if(NOT EXISTS "${PCL_SPINREC_DATA_DIR}/pcl/bun0.pcd")
   endif()
 endif()
 
-add_library(pcl_spinrec_test_support STATIC support/test_data.cpp)
+add_library(pcl_spinrec_test_support STATIC support/test_data.cpp support/meshes.cpp)
 target_include_directories(pcl_spinrec_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(pcl_spinrec_test_support
                            PUBLIC PCL_SPINREC_DATA_DIR="${PCL_SPINREC_DATA_DIR}")
-target_link_libraries(pcl_spinrec_test_support PUBLIC GTest::gtest)
+target_link_libraries(pcl_spinrec_test_support PUBLIC pcl_spinrec_core GTest::gtest)
 
 # pcl_spinrec_add_test(NAME SOURCES a.cpp b.cpp [CORE_ONLY] [LABELS l1 l2])
 # CORE_ONLY tests link only the PCL-free core (they prove the core needs no PCL).

@@ -194,8 +194,9 @@ IndexRange TriangleMesh::vertexTriangles(int v) const {
 
 float TriangleMesh::triangleArea(int t) const {
   const auto& tri = triangles_[t];
-  return 0.5f *
-         (vertices_[tri[1]] - vertices_[tri[0]]).cross(vertices_[tri[2]] - vertices_[tri[0]]).norm();
+  return 0.5f * (vertices_[tri[1]] - vertices_[tri[0]])
+                    .cross(vertices_[tri[2]] - vertices_[tri[0]])
+                    .norm();
 }
 
 double TriangleMesh::totalArea() const {
@@ -225,8 +226,8 @@ void TriangleMesh::computeVertexNormals() {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t v = 0; v < vertices_.size(); ++v) {
     const double len = sums[v].norm();
-    normals_[v] = len > 0.0 ? Eigen::Vector3f((sums[v] / len).cast<float>())
-                            : Eigen::Vector3f::Constant(nan);
+    normals_[v] =
+        len > 0.0 ? Eigen::Vector3f((sums[v] / len).cast<float>()) : Eigen::Vector3f::Constant(nan);
   }
 }
 

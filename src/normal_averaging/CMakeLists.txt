@@ -1,0 +1,2 @@
+target_sources(pcl_spinrec_core PRIVATE normal_averaging.cpp)
+target_sources(pcl_spinrec PRIVATE normal_averaging_filter.cpp)

@@ -15,9 +15,9 @@ TriangleMesh makeCube(const Eigen::Vector3f& offset = Eigen::Vector3f::Zero()) {
   for (int i = 0; i < 8; ++i)
     v.emplace_back(Eigen::Vector3f(i & 1, (i >> 1) & 1, (i >> 2) & 1) + offset);
   const std::vector<Eigen::Vector3i> t = {
-      {0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6},  // z = 0, z = 1
-      {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7},  // y = 0, y = 1
-      {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}}; // x = 0, x = 1
+      {0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6},   // z = 0, z = 1
+      {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7},   // y = 0, y = 1
+      {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};  // x = 0, x = 1
   return TriangleMesh(v, t);
 }
 

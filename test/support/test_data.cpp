@@ -8,8 +8,6 @@ std::string dataPath(const std::string& relative) {
   return std::string(PCL_SPINREC_DATA_DIR) + "/" + relative;
 }
 
-bool dataAvailable(const std::string& relative) {
-  return std::ifstream(dataPath(relative)).good();
-}
+bool dataAvailable(const std::string& relative) { return std::ifstream(dataPath(relative)).good(); }
 
 }  // namespace pcl_spinrec::test

@@ -13,11 +13,11 @@ bool dataAvailable(const std::string& relative);
 }  // namespace pcl_spinrec::test
 
 /// Skips the test (with a message saying where data goes) when a data file is missing.
-#define PCL_SPINREC_REQUIRE_DATA(relative)                                                  \
-  do {                                                                                      \
-    if (!::pcl_spinrec::test::dataAvailable(relative)) {                                    \
-      GTEST_SKIP() << "test data '" << (relative) << "' not found under "                   \
-                   << ::pcl_spinrec::test::dataPath("")                                     \
-                   << " (configure with -DPCL_SPINREC_DATA_DIR=/path/to/shared/data)";      \
-    }                                                                                       \
+#define PCL_SPINREC_REQUIRE_DATA(relative)                                             \
+  do {                                                                                 \
+    if (!::pcl_spinrec::test::dataAvailable(relative)) {                               \
+      GTEST_SKIP() << "test data '" << (relative) << "' not found under "              \
+                   << ::pcl_spinrec::test::dataPath("")                                \
+                   << " (configure with -DPCL_SPINREC_DATA_DIR=/path/to/shared/data)"; \
+    }                                                                                  \
   } while (0)

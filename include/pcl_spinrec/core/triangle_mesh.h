@@ -23,14 +23,14 @@ struct IndexRange {
 
 /// What cleaning a raw vertex/triangle soup dropped or found (nothing is dropped silently).
 struct MeshCleanReport {
-  std::size_t nonfinite_vertices = 0;        ///< vertices with NaN/Inf coordinates (dropped)
-  std::size_t out_of_range_triangles = 0;    ///< triangles with an index outside [0, V) (dropped)
-  std::size_t nonfinite_triangles = 0;       ///< triangles using a non-finite vertex (dropped)
-  std::size_t degenerate_triangles = 0;      ///< repeated index or zero area (dropped)
-  std::size_t duplicate_triangles = 0;       ///< same vertex set as an earlier triangle (dropped)
-  std::size_t merged_vertices = 0;           ///< vertices merged into a coincident one
-  std::size_t non_manifold_edges = 0;        ///< edges shared by more than two triangles (kept)
-  std::size_t isolated_vertices = 0;         ///< vertices used by no triangle (kept)
+  std::size_t nonfinite_vertices = 0;      ///< vertices with NaN/Inf coordinates (dropped)
+  std::size_t out_of_range_triangles = 0;  ///< triangles with an index outside [0, V) (dropped)
+  std::size_t nonfinite_triangles = 0;     ///< triangles using a non-finite vertex (dropped)
+  std::size_t degenerate_triangles = 0;    ///< repeated index or zero area (dropped)
+  std::size_t duplicate_triangles = 0;     ///< same vertex set as an earlier triangle (dropped)
+  std::size_t merged_vertices = 0;         ///< vertices merged into a coincident one
+  std::size_t non_manifold_edges = 0;      ///< edges shared by more than two triangles (kept)
+  std::size_t isolated_vertices = 0;       ///< vertices used by no triangle (kept)
   /// One-line human summary, e.g. "dropped 3 degenerate triangles; 2 non-manifold edges".
   std::string summary() const;
 };

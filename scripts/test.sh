@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The test command (README, .ci/run): installs what is missing, then
+#   1. Release build of everything (library, apps, tests, benchmarks) and ctest,
+#   2. the tests again in an AddressSanitizer + UndefinedBehaviorSanitizer build,
+#   3. a clang-format check of the whole tree,
+#   4. an outside CMake project built against the installed package (find_package).
+# Exits non-zero on the first failure.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$here"
+jobs=${PCL_SPINREC_JOBS:-$(nproc)}
+data_dir=${PCL_SPINREC_DATA_DIR:-$here/../shared/data}
+start=$(date +%s)
+step() { echo; echo "=== [test.sh $(( $(date +%s) - start ))s] $*" >&2; }
+
+step "dependencies"
+"$here/scripts/install_deps.sh"
+
+step "Release build (build/)"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPCL_SPINREC_BUILD_TESTS=ON \
+  -DPCL_SPINREC_BUILD_BENCHMARKS=ON -DPCL_SPINREC_DATA_DIR="$data_dir"
+cmake --build build -j "$jobs"
+step "ctest (Release)"
+(cd build && ctest --output-on-failure -j "$jobs" --timeout 600)
+
+step "ASan+UBSan build (build-asan/)"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_SPINREC_SANITIZE=ON \
+  -DPCL_SPINREC_BUILD_TESTS=ON -DPCL_SPINREC_BUILD_BENCHMARKS=OFF -DPCL_SPINREC_DATA_DIR="$data_dir"
+cmake --build build-asan -j "$jobs"
+step "ctest (ASan+UBSan)"
+# detect_leaks=0: PCL/VTK/OpenMP runtimes keep process-lifetime allocations.
+(cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --output-on-failure -j "$jobs" --timeout 1200 -LE slow)
+
+step "clang-format check"
+mapfile -t sources < <(git ls-files '*.h' '*.hpp' '*.cpp' '*.cc')
+if [ ${#sources[@]} -gt 0 ]; then
+  clang-format --dry-run -Werror "${sources[@]}"
+fi
+echo "clang-format: ${#sources[@]} files clean" >&2
+
+step "install + outside consumer project (find_package(pcl_spinrec))"
+rm -rf build/install build/consumer
+cmake --install build --prefix "$here/build/install" >/dev/null
+cmake -S test/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$here/build/install"
+cmake --build build/consumer -j "$jobs"
+LD_LIBRARY_PATH="$here/build/install/lib:${LD_LIBRARY_PATH:-}" build/consumer/spinrec_consumer
+
+step "all checks passed in $(( $(date +%s) - start ))s"
