@@ -31,6 +31,11 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Boost REQUIRED COMPONENTS program_options filesystem)
 find_package(FLANN QUIET)
+# Debian's FLANN headers (flann/util/serialization.h, pulled in by pcl/kdtree) call LZ4 inline,
+# but PCL's FLANN::FLANN target does not carry liblz4: link it ourselves, or every consumer of
+# pcl::KdTreeFLANN fails with "DSO missing from command line".
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET GLOBAL liblz4)
 find_package(PCL 1.13 REQUIRED
              COMPONENTS common io kdtree search features filters surface registration
                         recognition sample_consensus)
@@ -66,7 +71,7 @@ target_include_directories(pcl_spinrec PUBLIC
 set(PCL_SPINREC_PCL_TARGETS pcl_common pcl_io pcl_kdtree pcl_search pcl_features pcl_filters
                             pcl_surface pcl_registration pcl_recognition pcl_sample_consensus)
 target_link_libraries(pcl_spinrec PUBLIC pcl_spinrec_core ${PCL_SPINREC_PCL_TARGETS}
-                                         OpenMP::OpenMP_CXX)
+                                         PkgConfig::LZ4 OpenMP::OpenMP_CXX)
 target_compile_definitions(pcl_spinrec PUBLIC ${PCL_DEFINITIONS})
 set_target_properties(pcl_spinrec PROPERTIES VERSION ${PROJECT_VERSION}
                                              SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})

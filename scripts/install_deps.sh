@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git time
-  libpcl-dev libeigen3-dev libflann-dev libboost-all-dev
+  libpcl-dev libeigen3-dev libflann-dev liblz4-dev libboost-all-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev   # scene preset JSON (simulator) and result.json
   libembree-dev        # ray casting for the TLS scan simulator
