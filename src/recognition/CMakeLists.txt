@@ -1,1 +1,2 @@
-# Sources of the recognition stage: target_sources(pcl_spinrec_core ...) / target_sources(pcl_spinrec ...)
+target_sources(pcl_spinrec_core PRIVATE similarity.cpp correspondences.cpp grouping.cpp
+                                        verification.cpp point_grid.cpp recognition.cpp)

@@ -1,1 +1,3 @@
-# Tests of the recognition stage: pcl_spinrec_add_test(...)
+pcl_spinrec_add_test(test_similarity CORE_ONLY SOURCES test_similarity.cpp LABELS core)
+pcl_spinrec_add_test(test_grouping_verification CORE_ONLY SOURCES test_grouping_verification.cpp
+                     LABELS core)

@@ -1,0 +1,66 @@
+#pragma once
+/// \file correspondences.h
+/// Point correspondences from spin images (paper §3.2, Fig. 2; §4.4 coarse to fine).
+/// std + Eigen only.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/core/similarity.h"
+
+namespace pcl_spinrec {
+
+struct CorrespondenceParams {
+  SimilarityParams similarity;  ///< λ, minimum overlap, tiles, threads
+  bool auto_lambda = true;      ///< λ = half the median overlap of the model's images (J&H)
+  /// §4.4: after comparing coarse (Haar level-L) images, the fraction of scene images kept per
+  /// model image as candidates for the full-resolution comparison (paper: 20%). 1 = all.
+  float candidate_fraction = 0.2f;
+  /// Scene images drawn (seeded) to estimate, per model image, the quartiles of its
+  /// full-resolution similarities to the scene and its coarse candidate threshold.
+  int distribution_sample = 2048;
+  float outlier_iqr_factor = 3.f;    ///< Fig. 2: outliers are C > Q3 + factor·(Q3 − Q1)
+  float relative_similarity = 0.5f;  ///< keep C >= this × the largest C (J&H's ½)
+  /// Keep at most this many correspondences, best first (0 = all). Grouping is quadratic.
+  int max_correspondences = 2000;
+  std::uint64_t seed = 1;  ///< seed of the distribution sample
+
+  bool validate(std::string* why = nullptr) const;
+};
+
+/// A model point and a scene point whose images are similar (indices are rows of the image
+/// matrices given to findCorrespondences()).
+struct SimilarityCorrespondence {
+  int model = -1;
+  int scene = -1;
+  float similarity = 0.f;  ///< C of the full-resolution images
+};
+
+struct CorrespondenceResult {
+  std::vector<SimilarityCorrespondence> correspondences;  ///< sorted by similarity, best first
+  float lambda = 0.f;                                     ///< λ actually used
+  std::size_t coarse_pairs = 0;                           ///< pairs compared with coarse images
+  std::size_t fine_pairs = 0;                             ///< pairs compared at full resolution
+  std::size_t outliers = 0;  ///< pairs above their model image's quartile threshold
+  double flops = 0.0;        ///< floating-point operations in the matrix products
+  std::string reason;        ///< why nothing came out, when nothing did
+};
+
+/// For each model image, the scene images whose similarity is an extreme outlier of that model
+/// image's similarity histogram (Fig. 2), then the ones within `relative_similarity` of the best
+/// overall. With coarse matrices given (same rows as the fine ones; e.g. the level-2 Haar
+/// approximations), only the best `candidate_fraction` of scene images by coarse similarity are
+/// compared at full resolution (§4.4). Deterministic for a seed, whatever the thread count.
+CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
+                                         const ImageMatrix& scene_fine,
+                                         const ImageMatrix* model_coarse,
+                                         const ImageMatrix* scene_coarse,
+                                         const CorrespondenceParams& params);
+
+/// Quartile outlier threshold of a sample: Q3 + factor·(Q3 − Q1) over its finite values
+/// (+inf when fewer than 4 are finite). Quartiles by linear interpolation between order
+/// statistics.
+float quartileOutlierThreshold(std::vector<float> values, float factor);
+
+}  // namespace pcl_spinrec

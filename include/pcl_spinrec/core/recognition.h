@@ -1,0 +1,78 @@
+#pragma once
+/// \file recognition.h
+/// From spin images of model and scene samples to verified object instances (paper §3.2,
+/// Fig. 3): correspondences -> geometric-consistency groups -> pose per group -> verification
+/// (Eq. 2) -> merged instances. std + Eigen only; ICP refinement with PCL is the adapter's job.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/core/correspondences.h"
+#include "pcl_spinrec/core/grouping.h"
+#include "pcl_spinrec/core/verification.h"
+
+namespace pcl_spinrec {
+
+struct RecognitionParams {
+  /// Sampling interval d of model and scene samples (input units, > 0). The length defaults
+  /// of grouping and verification derive from it.
+  float sampling_interval = 0.f;
+  CorrespondenceParams correspondences;
+  GroupingParams grouping;          ///< `resolution` is set from sampling_interval
+  VerificationParams verification;  ///< `resolution` is set from sampling_interval
+  int max_hypotheses = 200;         ///< groups verified, largest first
+  /// Two verified instances are the same when their poses differ by less than
+  /// merge_translation (input units; 0 = 4 d) and merge_rotation_deg, or when they share more
+  /// than merge_shared_fraction of the smaller one's scene inliers.
+  float merge_translation = 0.f;
+  float merge_rotation_deg = 10.f;
+  float merge_shared_fraction = 0.5f;
+  int max_instances = 0;  ///< 0 = all
+
+  bool validate(std::string* why = nullptr) const;
+};
+
+struct RecognizedInstance {
+  Eigen::Matrix4f T_scene_model = Eigen::Matrix4f::Identity();  ///< model -> scene
+  float score = 0.f;  ///< fraction of the model samples verified (Eq. 2 spreading)
+  int inliers = 0;    ///< verified (model sample, scene sample) pairs
+  float rms = 0.f;    ///< RMS distance of the inlier pairs (input units)
+  std::vector<SimilarityCorrespondence> correspondences;  ///< the group it came from
+  std::vector<std::pair<int, int>> inlier_pairs;          ///< (model sample, scene sample)
+};
+
+struct RecognitionResult {
+  std::vector<RecognizedInstance> instances;  ///< sorted by score, best first
+  std::size_t correspondences = 0;
+  std::size_t groups = 0;
+  std::size_t hypotheses_verified = 0;
+  std::size_t hypotheses_accepted = 0;
+  float lambda = 0.f;
+  double comparison_flops = 0.0;
+  std::size_t fine_pairs = 0, coarse_pairs = 0;
+  std::string reason;  ///< why there is no instance, when there is none
+};
+
+/// Model and scene samples with the spin images of some of them. Row r of `model_images`
+/// belongs to sample `model_image_points[r]` (likewise for the scene); coarse matrices are
+/// optional (nullptr: full-resolution comparison of all pairs).
+struct RecognitionInput {
+  const OrientedPoints* model = nullptr;
+  const OrientedPoints* scene = nullptr;
+  const ImageMatrix* model_images = nullptr;
+  const ImageMatrix* scene_images = nullptr;
+  const ImageMatrix* model_coarse = nullptr;
+  const ImageMatrix* scene_coarse = nullptr;
+  std::vector<int> model_image_points;
+  std::vector<int> scene_image_points;
+};
+
+RecognitionResult recognizeInstances(const RecognitionInput& input,
+                                     const RecognitionParams& params);
+
+/// Rotation angle (degrees) and translation distance between two poses.
+double rotationDifferenceDeg(const Eigen::Matrix4f& a, const Eigen::Matrix4f& b);
+double translationDifference(const Eigen::Matrix4f& a, const Eigen::Matrix4f& b);
+
+}  // namespace pcl_spinrec

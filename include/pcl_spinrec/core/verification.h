@@ -1,0 +1,73 @@
+#pragma once
+/// \file verification.h
+/// Verification of a pose hypothesis by spreading correspondences (paper §3.2, Eq. (2)).
+/// std + Eigen only.
+
+#include <Eigen/Core>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "pcl_spinrec/core/grouping.h"
+#include "pcl_spinrec/core/normal_averaging.h"
+#include "pcl_spinrec/core/point_grid.h"
+
+namespace pcl_spinrec {
+
+struct VerificationParams {
+  float resolution = 0.f;  ///< sampling interval d of model and scene samples (input units, > 0)
+  /// Eq. (2) threshold on d(i, j) = sqrt(|p_i − p_j|² + v |n_i − n_j|²) (input units); 0 = 2 d.
+  float distance_threshold = 0.f;
+  /// v of Eq. (2) (input units squared); 0 = d², so normals 90° apart (|Δn|² = 2) cost as much
+  /// as a position error of 1.4 d.
+  float normal_weight = 0.f;
+  /// Validity spreads from a valid model sample to the model samples within this radius
+  /// (input units); 0 = 1.5 d, the nearest neighbours of a uniform sampling at interval d.
+  float spread_radius = 0.f;
+  /// The object is there when more than this fraction of the model samples are valid.
+  float min_valid_fraction = 0.1f;
+  /// Times the pose is re-estimated from all valid pairs and verified again (an ICP-like
+  /// refinement on the samples; 0 = none).
+  int refine_iterations = 3;
+
+  bool validate(std::string* why = nullptr) const;
+};
+
+struct VerificationResult {
+  bool accepted = false;
+  Eigen::Matrix4f T_scene_model = Eigen::Matrix4f::Identity();  ///< refined pose
+  std::vector<std::pair<int, int>> pairs;  ///< valid (model sample, scene sample) pairs
+  float valid_fraction = 0.f;              ///< valid model samples / model samples
+  float rms = 0.f;                         ///< RMS point distance of the valid pairs (input units)
+};
+
+/// Spreads validity over model and scene samples for one pose hypothesis. Built once per
+/// model/scene pair (it indexes both); verify() is const and thread-safe.
+class Verifier {
+ public:
+  Verifier(const OrientedPoints& model, const OrientedPoints& scene,
+           const VerificationParams& params);
+
+  /// A pair (model i, scene j) of the seeds whose Eq. (2) distance under `T_scene_model` is
+  /// below the threshold marks both valid; validity then spreads to the model neighbours of
+  /// valid samples, each matched to the scene sample near its transformed position that
+  /// minimises Eq. (2).
+  VerificationResult verify(const Eigen::Matrix4f& T_scene_model,
+                            const std::vector<std::pair<int, int>>& seeds) const;
+
+  const VerificationParams& params() const { return params_; }
+
+ private:
+  std::vector<std::pair<int, int>> spread(const Eigen::Matrix4f& T,
+                                          const std::vector<std::pair<int, int>>& seeds) const;
+  int bestSceneMatch(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float* d) const;
+
+  const OrientedPoints& model_;
+  const OrientedPoints& scene_;
+  VerificationParams params_;
+  float threshold_ = 0.f, normal_weight_ = 0.f;
+  NeighborGraph model_graph_;
+  PointGrid scene_grid_;
+};
+
+}  // namespace pcl_spinrec

@@ -1,0 +1,192 @@
+#include "pcl_spinrec/core/correspondences.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+namespace pcl_spinrec {
+namespace {
+
+// C of one pair over the bins where both images have data (vectorised Eigen reductions).
+float fineSimilarity(const float* p_data, const float* q_data, int bins,
+                     const SimilarityParams& params) {
+  const Eigen::Map<const Eigen::ArrayXf> p(p_data, bins), q(q_data, bins);
+  const auto mp = (p > 0.f).cast<float>();
+  const auto mq = (q > 0.f).cast<float>();
+  const float n = (mp * mq).sum();
+  if (n < static_cast<float>(params.min_overlap)) return kNoSimilarity;
+  const float sp = (p * mq).sum(), sq = (q * mp).sum(), spq = (p * q).sum();
+  const float sp2 = (p.square() * mq).sum(), sq2 = (q.square() * mp).sum();
+  const float var_p = n * sp2 - sp * sp, var_q = n * sq2 - sq * sq;
+  if (!(var_p > 0.f) || !(var_q > 0.f)) return kNoSimilarity;
+  const float r = std::clamp((n * spq - sp * sq) / std::sqrt(var_p * var_q), 0.f, 1.f - 1e-6f);
+  const float z = std::atanh(r);
+  return z * z - params.lambda / (n - 3.f);
+}
+
+float quantile(std::vector<float>& sorted_values, float q) {
+  const float pos = q * static_cast<float>(sorted_values.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, sorted_values.size() - 1);
+  const float t = pos - static_cast<float>(lo);
+  return sorted_values[lo] * (1.f - t) + sorted_values[hi] * t;
+}
+
+ImageMatrix selectRows(const ImageMatrix& m, const std::vector<int>& rows) {
+  ImageMatrix out(rows.size(), m.cols());
+  for (std::size_t i = 0; i < rows.size(); ++i) out.row(i) = m.row(rows[i]);
+  return out;
+}
+
+}  // namespace
+
+bool CorrespondenceParams::validate(std::string* why) const {
+  auto fail = [&](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (!similarity.validate(why)) return false;
+  if (!(candidate_fraction > 0.f && candidate_fraction <= 1.f))
+    return fail("candidate_fraction must be in (0, 1] (got " + std::to_string(candidate_fraction) +
+                ")");
+  if (distribution_sample < 8)
+    return fail("distribution_sample must be >= 8 (got " + std::to_string(distribution_sample) +
+                ")");
+  if (!(outlier_iqr_factor >= 0.f) || !std::isfinite(outlier_iqr_factor))
+    return fail("outlier_iqr_factor must be finite and >= 0");
+  if (!(relative_similarity >= 0.f && relative_similarity <= 1.f))
+    return fail("relative_similarity must be in [0, 1]");
+  if (max_correspondences < 0) return fail("max_correspondences must be >= 0 (0 = no cap)");
+  return true;
+}
+
+float quartileOutlierThreshold(std::vector<float> values, float factor) {
+  values.erase(
+      std::remove_if(values.begin(), values.end(), [](float v) { return !std::isfinite(v); }),
+      values.end());
+  if (values.size() < 4) return std::numeric_limits<float>::infinity();
+  std::sort(values.begin(), values.end());
+  const float q1 = quantile(values, 0.25f), q3 = quantile(values, 0.75f);
+  return q3 + factor * (q3 - q1);
+}
+
+CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
+                                         const ImageMatrix& scene_fine,
+                                         const ImageMatrix* model_coarse,
+                                         const ImageMatrix* scene_coarse,
+                                         const CorrespondenceParams& params) {
+  CorrespondenceResult result;
+  std::string why;
+  if (!params.validate(&why)) {
+    result.reason = "invalid correspondence parameters: " + why;
+    return result;
+  }
+  const int num_model = static_cast<int>(model_fine.rows());
+  const int num_scene = static_cast<int>(scene_fine.rows());
+  if (num_model == 0 || num_scene == 0 || model_fine.cols() != scene_fine.cols()) {
+    result.reason = "no model or scene spin images to compare";
+    return result;
+  }
+  const bool coarse_to_fine = model_coarse && scene_coarse && params.candidate_fraction < 1.f;
+  if (coarse_to_fine && (model_coarse->rows() != num_model || scene_coarse->rows() != num_scene ||
+                         model_coarse->cols() != scene_coarse->cols())) {
+    result.reason = "coarse image matrices do not match the full-resolution ones";
+    return result;
+  }
+
+  SimilarityParams sim = params.similarity;
+  if (params.auto_lambda) sim.lambda = defaultLambda(model_fine, params.seed);
+  result.lambda = sim.lambda;
+  const int bins = static_cast<int>(model_fine.cols());
+
+  // Per model image: the outlier threshold of its full-resolution similarity histogram (Fig. 2)
+  // and, coarse to fine, the coarse similarity above which a scene image is a candidate.
+  std::vector<int> sample(num_scene);
+  std::iota(sample.begin(), sample.end(), 0);
+  if (num_scene > params.distribution_sample) {
+    std::mt19937_64 rng(params.seed);
+    std::shuffle(sample.begin(), sample.end(), rng);
+    sample.resize(params.distribution_sample);
+    std::sort(sample.begin(), sample.end());
+  }
+  const ImageMatrix fine_sample = similarityMatrix(model_fine, selectRows(scene_fine, sample), sim);
+  result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * bins;
+  std::vector<float> outlier_threshold(num_model), coarse_threshold(num_model, kNoSimilarity);
+  ImageMatrix coarse_sample;
+  if (coarse_to_fine) {
+    coarse_sample = similarityMatrix(*model_coarse, selectRows(*scene_coarse, sample), sim);
+    result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * model_coarse->cols();
+  }
+  for (int i = 0; i < num_model; ++i) {
+    const Eigen::RowVectorXf row = fine_sample.row(i);
+    outlier_threshold[i] = quartileOutlierThreshold(
+        std::vector<float>(row.data(), row.data() + row.size()), params.outlier_iqr_factor);
+    if (coarse_to_fine) {
+      std::vector<float> coarse(coarse_sample.row(i).data(),
+                                coarse_sample.row(i).data() + coarse_sample.cols());
+      std::sort(coarse.begin(), coarse.end());
+      coarse_threshold[i] = quantile(coarse, 1.f - params.candidate_fraction);
+    }
+  }
+
+  // One pass over all pairs; each model row is owned by one thread (see forEachSimilarityTile).
+  std::vector<std::vector<SimilarityCorrespondence>> per_model(num_model);
+  std::vector<std::size_t> fine_count(num_model, 0);
+  if (coarse_to_fine) {
+    result.flops += forEachSimilarityTile(
+        *model_coarse, *scene_coarse, sim, [&](int m0, int s0, const ImageMatrix& tile) {
+          for (int i = 0; i < tile.rows(); ++i) {
+            const int m = m0 + i;
+            for (int j = 0; j < tile.cols(); ++j) {
+              if (!(tile(i, j) >= coarse_threshold[m]) || tile(i, j) == kNoSimilarity) continue;
+              const int s = s0 + j;
+              ++fine_count[m];
+              const float c =
+                  fineSimilarity(model_fine.row(m).data(), scene_fine.row(s).data(), bins, sim);
+              if (c > outlier_threshold[m]) per_model[m].push_back({m, s, c});
+            }
+          }
+        });
+    result.coarse_pairs = std::size_t(num_model) * num_scene;
+  } else {
+    result.flops += forEachSimilarityTile(model_fine, scene_fine, sim,
+                                          [&](int m0, int s0, const ImageMatrix& tile) {
+                                            for (int i = 0; i < tile.rows(); ++i) {
+                                              const int m = m0 + i;
+                                              fine_count[m] += tile.cols();
+                                              for (int j = 0; j < tile.cols(); ++j)
+                                                if (tile(i, j) > outlier_threshold[m])
+                                                  per_model[m].push_back({m, s0 + j, tile(i, j)});
+                                            }
+                                          });
+  }
+  for (int m = 0; m < num_model; ++m) {
+    result.fine_pairs += fine_count[m];
+    result.outliers += per_model[m].size();
+  }
+
+  // Similarity filter: within relative_similarity of the best (J&H's ½ of the maximum).
+  float best = kNoSimilarity;
+  for (const auto& list : per_model)
+    for (const auto& c : list) best = std::max(best, c.similarity);
+  if (best == kNoSimilarity) {
+    result.reason = "no model spin image has an outlier-similar scene image";
+    return result;
+  }
+  // (A negative best would make "half of it" a stricter bound than the best itself.)
+  const float keep_above = best > 0.f ? params.relative_similarity * best : best;
+  for (const auto& list : per_model)
+    for (const auto& c : list)
+      if (c.similarity >= keep_above) result.correspondences.push_back(c);
+  std::stable_sort(result.correspondences.begin(), result.correspondences.end(),
+                   [](const SimilarityCorrespondence& a, const SimilarityCorrespondence& b) {
+                     return a.similarity > b.similarity;
+                   });
+  if (params.max_correspondences > 0 &&
+      result.correspondences.size() > static_cast<std::size_t>(params.max_correspondences))
+    result.correspondences.resize(params.max_correspondences);
+  return result;
+}
+
+}  // namespace pcl_spinrec

@@ -1,0 +1,83 @@
+#include "pcl_spinrec/core/point_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pcl_spinrec {
+
+PointGrid::PointGrid(const std::vector<Eigen::Vector3f>& points, float cell_size)
+    : points_(&points), cell_size_(cell_size > 0.f ? cell_size : 1.f) {
+  std::vector<std::pair<std::int64_t, int>> keyed;
+  keyed.reserve(points.size());
+  for (int i = 0; i < static_cast<int>(points.size()); ++i)
+    if (points[i].allFinite()) keyed.emplace_back(key(cellOf(points[i])), i);
+  std::sort(keyed.begin(), keyed.end());
+  order_.resize(keyed.size());
+  cells_.reserve(keyed.size() / 2 + 1);
+  for (std::size_t k = 0; k < keyed.size();) {
+    std::size_t end = k;
+    while (end < keyed.size() && keyed[end].first == keyed[k].first) {
+      order_[end] = keyed[end].second;
+      ++end;
+    }
+    cells_.emplace(keyed[k].first, std::make_pair(static_cast<int>(k), static_cast<int>(end)));
+    k = end;
+  }
+}
+
+Eigen::Vector3i PointGrid::cellOf(const Eigen::Vector3f& p) const {
+  return (p / cell_size_).array().floor().cast<int>();
+}
+
+std::int64_t PointGrid::key(const Eigen::Vector3i& c) const {
+  // 21 bits per axis: unique for |cell index| < 2^20, i.e. extents up to a million cells.
+  const std::int64_t mask = (1 << 21) - 1;
+  return (std::int64_t(c.x()) & mask) | ((std::int64_t(c.y()) & mask) << 21) |
+         ((std::int64_t(c.z()) & mask) << 42);
+}
+
+void PointGrid::radiusSearch(const Eigen::Vector3f& query, float radius,
+                             std::vector<int>& out) const {
+  out.clear();
+  if (!points_ || !query.allFinite() || !(radius >= 0.f)) return;
+  const Eigen::Vector3i lo = cellOf(query - Eigen::Vector3f::Constant(radius));
+  const Eigen::Vector3i hi = cellOf(query + Eigen::Vector3f::Constant(radius));
+  const float r2 = radius * radius;
+  for (int x = lo.x(); x <= hi.x(); ++x)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int z = lo.z(); z <= hi.z(); ++z) {
+        const auto it = cells_.find(key(Eigen::Vector3i(x, y, z)));
+        if (it == cells_.end()) continue;
+        for (int k = it->second.first; k < it->second.second; ++k)
+          if (((*points_)[order_[k]] - query).squaredNorm() <= r2) out.push_back(order_[k]);
+      }
+  std::sort(out.begin(), out.end());
+}
+
+int PointGrid::nearestWithin(const Eigen::Vector3f& query, float radius, float* distance) const {
+  if (!points_ || !query.allFinite() || !(radius >= 0.f)) return -1;
+  const Eigen::Vector3i lo = cellOf(query - Eigen::Vector3f::Constant(radius));
+  const Eigen::Vector3i hi = cellOf(query + Eigen::Vector3f::Constant(radius));
+  float best = radius * radius;
+  int best_index = -1;
+  for (int x = lo.x(); x <= hi.x(); ++x)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int z = lo.z(); z <= hi.z(); ++z) {
+        const auto it = cells_.find(key(Eigen::Vector3i(x, y, z)));
+        if (it == cells_.end()) continue;
+        for (int k = it->second.first; k < it->second.second; ++k) {
+          const float d2 = ((*points_)[order_[k]] - query).squaredNorm();
+          // Ties go to the smaller index so the answer does not depend on cell order.
+          if (d2 < best || (d2 == best && (best_index < 0 || order_[k] < best_index))) {
+            best = d2;
+            best_index = order_[k];
+          }
+        }
+      }
+  if (distance)
+    *distance = best_index >= 0 ? std::sqrt(best) : std::numeric_limits<float>::infinity();
+  return best_index;
+}
+
+}  // namespace pcl_spinrec

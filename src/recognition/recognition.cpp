@@ -1,0 +1,155 @@
+#include "pcl_spinrec/core/recognition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+namespace pcl_spinrec {
+
+double rotationDifferenceDeg(const Eigen::Matrix4f& a, const Eigen::Matrix4f& b) {
+  const Eigen::Matrix3d r =
+      a.topLeftCorner<3, 3>().cast<double>().transpose() * b.topLeftCorner<3, 3>().cast<double>();
+  const double c = std::clamp((r.trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * 180.0 / M_PI;
+}
+
+double translationDifference(const Eigen::Matrix4f& a, const Eigen::Matrix4f& b) {
+  return (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).cast<double>().norm();
+}
+
+bool RecognitionParams::validate(std::string* why) const {
+  auto fail = [&](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (!(sampling_interval > 0.f) || !std::isfinite(sampling_interval))
+    return fail("sampling_interval (d, input units) must be > 0 (got " +
+                std::to_string(sampling_interval) + ")");
+  if (!correspondences.validate(why)) return false;
+  GroupingParams g = grouping;
+  g.resolution = sampling_interval;
+  if (!g.validate(why)) return false;
+  VerificationParams v = verification;
+  v.resolution = sampling_interval;
+  if (!v.validate(why)) return false;
+  if (max_hypotheses <= 0) return fail("max_hypotheses must be > 0");
+  if (!(merge_translation >= 0.f) || !(merge_rotation_deg >= 0.f) ||
+      !(merge_shared_fraction >= 0.f && merge_shared_fraction <= 1.f))
+    return fail("merge tolerances must be >= 0 (shared fraction in [0, 1])");
+  if (max_instances < 0) return fail("max_instances must be >= 0 (0 = all)");
+  return true;
+}
+
+RecognitionResult recognizeInstances(const RecognitionInput& input,
+                                     const RecognitionParams& params) {
+  RecognitionResult result;
+  std::string why;
+  if (!params.validate(&why)) {
+    result.reason = "invalid recognition parameters: " + why;
+    return result;
+  }
+  if (!input.model || !input.scene || !input.model_images || !input.scene_images ||
+      input.model_image_points.size() != static_cast<std::size_t>(input.model_images->rows()) ||
+      input.scene_image_points.size() != static_cast<std::size_t>(input.scene_images->rows())) {
+    result.reason = "recognition input is incomplete (samples, images and their point indices)";
+    return result;
+  }
+  const OrientedPoints& model = *input.model;
+  const OrientedPoints& scene = *input.scene;
+  if (model.size() < 3) {
+    result.reason =
+        "the model has " + std::to_string(model.size()) + " samples; a pose needs at least 3";
+    return result;
+  }
+
+  // 1. Correspondences between spin images (§3.2, §4.4); rows -> sample indices.
+  const CorrespondenceResult found =
+      findCorrespondences(*input.model_images, *input.scene_images, input.model_coarse,
+                          input.scene_coarse, params.correspondences);
+  result.lambda = found.lambda;
+  result.comparison_flops = found.flops;
+  result.fine_pairs = found.fine_pairs;
+  result.coarse_pairs = found.coarse_pairs;
+  std::vector<SimilarityCorrespondence> correspondences = found.correspondences;
+  for (auto& c : correspondences) {
+    c.model = input.model_image_points[c.model];
+    c.scene = input.scene_image_points[c.scene];
+  }
+  result.correspondences = correspondences.size();
+  if (correspondences.empty()) {
+    result.reason = found.reason.empty() ? "no correspondences" : found.reason;
+    return result;
+  }
+
+  // 2. Geometric-consistency groups with a pose each.
+  GroupingParams grouping = params.grouping;
+  grouping.resolution = params.sampling_interval;
+  const GroupingResult groups = groupCorrespondences(correspondences, model, scene, grouping);
+  result.groups = groups.groups.size();
+  if (groups.groups.empty()) {
+    result.reason = groups.reason;
+    return result;
+  }
+
+  // 3. Verification, Eq. (2), of the largest groups.
+  VerificationParams verification = params.verification;
+  verification.resolution = params.sampling_interval;
+  const Verifier verifier(model, scene, verification);
+  const int hypotheses = std::min<int>(params.max_hypotheses, groups.groups.size());
+  std::vector<VerificationResult> verified(hypotheses);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int h = 0; h < hypotheses; ++h) {
+    std::vector<std::pair<int, int>> seeds;
+    for (int m : groups.groups[h].members)
+      seeds.emplace_back(correspondences[m].model, correspondences[m].scene);
+    verified[h] = verifier.verify(groups.groups[h].T_scene_model, seeds);
+  }
+  result.hypotheses_verified = hypotheses;
+
+  // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
+  std::vector<int> order;
+  for (int h = 0; h < hypotheses; ++h)
+    if (verified[h].accepted) order.push_back(h);
+  result.hypotheses_accepted = order.size();
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return verified[a].pairs.size() > verified[b].pairs.size();
+  });
+  const float merge_t =
+      params.merge_translation > 0.f ? params.merge_translation : 4.f * params.sampling_interval;
+  std::vector<std::unordered_set<int>> kept_scene_inliers;
+  for (int h : order) {
+    const VerificationResult& v = verified[h];
+    std::unordered_set<int> inliers;
+    for (const auto& pair : v.pairs) inliers.insert(pair.second);
+    bool duplicate = false;
+    for (std::size_t k = 0; k < result.instances.size() && !duplicate; ++k) {
+      const auto& other = result.instances[k];
+      if (translationDifference(other.T_scene_model, v.T_scene_model) < merge_t &&
+          rotationDifferenceDeg(other.T_scene_model, v.T_scene_model) < params.merge_rotation_deg)
+        duplicate = true;
+      std::size_t shared = 0;
+      for (int s : inliers) shared += kept_scene_inliers[k].count(s);
+      const std::size_t smaller = std::min(inliers.size(), kept_scene_inliers[k].size());
+      if (smaller > 0 && shared > params.merge_shared_fraction * smaller) duplicate = true;
+    }
+    if (duplicate) continue;
+    RecognizedInstance instance;
+    instance.T_scene_model = v.T_scene_model;
+    instance.score = v.valid_fraction;
+    instance.inliers = static_cast<int>(v.pairs.size());
+    instance.rms = v.rms;
+    instance.inlier_pairs = v.pairs;
+    for (int m : groups.groups[h].members) instance.correspondences.push_back(correspondences[m]);
+    result.instances.push_back(std::move(instance));
+    kept_scene_inliers.push_back(std::move(inliers));
+    if (params.max_instances > 0 &&
+        static_cast<int>(result.instances.size()) >= params.max_instances)
+      break;
+  }
+  if (result.instances.empty())
+    result.reason = "no pose hypothesis passed verification (" +
+                    std::to_string(result.hypotheses_verified) + " verified)";
+  return result;
+}
+
+}  // namespace pcl_spinrec

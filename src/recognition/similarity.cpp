@@ -1,0 +1,153 @@
+#include "pcl_spinrec/core/similarity.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace pcl_spinrec {
+namespace {
+
+// C from the six overlap sums of one pair.
+inline float similarityFromSums(float n, float sp, float sq, float spq, float sp2, float sq2,
+                                const SimilarityParams& params) {
+  if (n < static_cast<float>(params.min_overlap)) return kNoSimilarity;
+  const float var_p = n * sp2 - sp * sp;
+  const float var_q = n * sq2 - sq * sq;
+  if (!(var_p > 0.f) || !(var_q > 0.f)) return kNoSimilarity;  // a constant image: no shape
+  float r = (n * spq - sp * sq) / std::sqrt(var_p * var_q);
+  r = std::clamp(r, 0.f, 1.f - 1e-6f);
+  const float z = std::atanh(r);
+  return z * z - params.lambda / (n - 3.f);
+}
+
+ImageMatrix maskOf(const ImageMatrix& images) {
+  return (images.array() > 0.f).cast<float>().matrix();
+}
+
+}  // namespace
+
+bool SimilarityParams::validate(std::string* why) const {
+  auto fail = [&](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (!(lambda >= 0.f) || !std::isfinite(lambda))
+    return fail("lambda must be finite and >= 0 (got " + std::to_string(lambda) + ")");
+  if (min_overlap < 4)
+    return fail("min_overlap must be >= 4 for 1/(N-3) (got " + std::to_string(min_overlap) + ")");
+  if (model_tile <= 0 || scene_tile <= 0) return fail("model_tile and scene_tile must be > 0");
+  return true;
+}
+
+float pairSimilarity(const float* p, const float* q, int bins, const SimilarityParams& params) {
+  double n = 0, sp = 0, sq = 0, spq = 0, sp2 = 0, sq2 = 0;
+  for (int k = 0; k < bins; ++k) {
+    if (!(p[k] > 0.f) || !(q[k] > 0.f)) continue;
+    n += 1;
+    sp += p[k];
+    sq += q[k];
+    spq += double(p[k]) * q[k];
+    sp2 += double(p[k]) * p[k];
+    sq2 += double(q[k]) * q[k];
+  }
+  return similarityFromSums(float(n), float(sp), float(sq), float(spq), float(sp2), float(sq2),
+                            params);
+}
+
+double forEachSimilarityTile(
+    const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
+    const std::function<void(int model_begin, int scene_begin, const ImageMatrix& tile)>& visit) {
+  if (!params.validate() || model.rows() == 0 || scene.rows() == 0 || model.cols() != scene.cols())
+    return 0.0;
+  const int bins = static_cast<int>(model.cols());
+  const int num_model = static_cast<int>(model.rows());
+  const int num_scene = static_cast<int>(scene.rows());
+  const int mt = params.model_tile, st = params.scene_tile;
+  const int num_model_tiles = (num_model + mt - 1) / mt;
+  const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
+  double flops = 0.0;
+
+#pragma omp parallel num_threads(threads) reduction(+ : flops)
+  {
+    // Per-thread buffers, reused across tiles.
+    ImageMatrix left_mask_side, left_value_side, scene_mask, scene_sq, mask_products,
+        value_products, sq_products, tile;
+#pragma omp for schedule(dynamic, 1)
+    for (int mtile = 0; mtile < num_model_tiles; ++mtile) {
+      const int m0 = mtile * mt;
+      const int rows = std::min(mt, num_model - m0);
+      const auto p = model.middleRows(m0, rows);
+      const ImageMatrix p_mask = maskOf(p);
+      // Stacked left operands: [P; P∘P; M_P] against M_Q and [P; M_P] against Q.
+      left_mask_side.resize(3 * rows, bins);
+      left_mask_side.topRows(rows) = p;
+      left_mask_side.middleRows(rows, rows) = p.array().square().matrix();
+      left_mask_side.bottomRows(rows) = p_mask;
+      left_value_side.resize(2 * rows, bins);
+      left_value_side.topRows(rows) = p;
+      left_value_side.bottomRows(rows) = p_mask;
+
+      for (int s0 = 0; s0 < num_scene; s0 += st) {
+        const int cols = std::min(st, num_scene - s0);
+        const auto q = scene.middleRows(s0, cols);
+        scene_mask = maskOf(q);
+        scene_sq = q.array().square().matrix();
+        mask_products.noalias() = left_mask_side * scene_mask.transpose();  // Σp, Σp², N
+        value_products.noalias() = left_value_side * q.transpose();         // Σpq, Σq
+        sq_products.noalias() = p_mask * scene_sq.transpose();              // Σq²
+        flops += 2.0 * 6.0 * rows * cols * bins;
+        tile.resize(rows, cols);
+        for (int i = 0; i < rows; ++i)
+          for (int j = 0; j < cols; ++j)
+            tile(i, j) = similarityFromSums(mask_products(2 * rows + i, j), mask_products(i, j),
+                                            value_products(rows + i, j), value_products(i, j),
+                                            mask_products(rows + i, j), sq_products(i, j), params);
+        visit(m0, s0, tile);
+      }
+    }
+  }
+  return flops;
+}
+
+ImageMatrix similarityMatrix(const ImageMatrix& model, const ImageMatrix& scene,
+                             const SimilarityParams& params) {
+  ImageMatrix all(model.rows(), scene.rows());
+  all.setConstant(kNoSimilarity);
+  forEachSimilarityTile(model, scene, params, [&](int m0, int s0, const ImageMatrix& tile) {
+    all.block(m0, s0, tile.rows(), tile.cols()) = tile;
+  });
+  return all;
+}
+
+float defaultLambda(const ImageMatrix& model, std::uint64_t seed, int max_pairs) {
+  const int n = static_cast<int>(model.rows());
+  if (n < 2) return 0.f;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  std::vector<float> overlaps;
+  const long long all_pairs = static_cast<long long>(n) * (n - 1) / 2;
+  overlaps.reserve(static_cast<std::size_t>(std::min<long long>(all_pairs, max_pairs)));
+  auto overlap = [&](int a, int b) {
+    return static_cast<float>(
+        ((model.row(a).array() > 0.f) && (model.row(b).array() > 0.f)).count());
+  };
+  if (all_pairs <= max_pairs) {
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b) overlaps.push_back(overlap(a, b));
+  } else {
+    for (int k = 0; k < max_pairs; ++k) {
+      const int a = pick(rng);
+      int b = pick(rng);
+      if (a == b) b = (b + 1) % n;
+      overlaps.push_back(overlap(a, b));
+    }
+  }
+  auto mid = overlaps.begin() + static_cast<std::ptrdiff_t>(overlaps.size() / 2);
+  std::nth_element(overlaps.begin(), mid, overlaps.end());
+  return 0.5f * *mid;
+}
+
+}  // namespace pcl_spinrec

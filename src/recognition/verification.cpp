@@ -1,0 +1,135 @@
+#include "pcl_spinrec/core/verification.h"
+
+#include <cmath>
+#include <deque>
+#include <limits>
+
+namespace pcl_spinrec {
+
+bool VerificationParams::validate(std::string* why) const {
+  auto fail = [&](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (!(resolution > 0.f) || !std::isfinite(resolution))
+    return fail("resolution (the sampling interval, input units) must be > 0");
+  if (!(distance_threshold >= 0.f) || !std::isfinite(distance_threshold))
+    return fail("distance_threshold must be >= 0 (0 = 2 x resolution)");
+  if (!(normal_weight >= 0.f) || !std::isfinite(normal_weight))
+    return fail("normal_weight (v of Eq. 2) must be >= 0");
+  if (!(spread_radius >= 0.f) || !std::isfinite(spread_radius))
+    return fail("spread_radius must be >= 0");
+  if (!(min_valid_fraction >= 0.f && min_valid_fraction <= 1.f))
+    return fail("min_valid_fraction must be in [0, 1]");
+  if (refine_iterations < 0) return fail("refine_iterations must be >= 0");
+  return true;
+}
+
+Verifier::Verifier(const OrientedPoints& model, const OrientedPoints& scene,
+                   const VerificationParams& params)
+    : model_(model), scene_(scene), params_(params) {
+  const float d = params.resolution > 0.f ? params.resolution : 1.f;
+  threshold_ = params.distance_threshold > 0.f ? params.distance_threshold : 2.f * d;
+  normal_weight_ = params.normal_weight > 0.f ? params.normal_weight : d * d;
+  const float radius = params.spread_radius > 0.f ? params.spread_radius : 1.5f * d;
+  const PointGrid model_grid(model.points, radius);
+  std::vector<int> neighbors;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    model_grid.radiusSearch(model.points[i], radius, neighbors);
+    model_graph_.addNode(neighbors);
+  }
+  scene_grid_ = PointGrid(scene.points, threshold_);
+}
+
+int Verifier::bestSceneMatch(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float* d) const {
+  thread_local std::vector<int> candidates;
+  scene_grid_.radiusSearch(p, threshold_, candidates);
+  int best = -1;
+  float best_d2 = threshold_ * threshold_;
+  for (int j : candidates) {
+    // Eq. (2): d(i, j)² = |p_i − p_j|² + v |n_i − n_j|².
+    const float d2 = (p - scene_.points[j]).squaredNorm() +
+                     normal_weight_ * (n - scene_.normals[j]).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = j;
+    }
+  }
+  *d = std::sqrt(best_d2);
+  return best;
+}
+
+std::vector<std::pair<int, int>> Verifier::spread(
+    const Eigen::Matrix4f& T, const std::vector<std::pair<int, int>>& seeds) const {
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  std::vector<int> match(model_.size(), -2);  // -2 unvisited, -1 visited and invalid
+  std::deque<int> queue;
+  std::vector<std::pair<int, int>> pairs;
+  auto tryModel = [&](int i) {
+    if (match[i] != -2) return;
+    float d;
+    const int j = bestSceneMatch(R * model_.points[i] + t, R * model_.normals[i], &d);
+    match[i] = j;
+    if (j >= 0) {
+      pairs.emplace_back(i, j);
+      queue.push_back(i);
+    }
+  };
+  for (const auto& seed : seeds) {
+    const int i = seed.first, j = seed.second;
+    const Eigen::Vector3f p = R * model_.points[i] + t, n = R * model_.normals[i];
+    const float d2 = (p - scene_.points[j]).squaredNorm() +
+                     normal_weight_ * (n - scene_.normals[j]).squaredNorm();
+    if (d2 < threshold_ * threshold_) tryModel(i);  // a valid seed pair starts the spreading
+  }
+  while (!queue.empty()) {
+    const int i = queue.front();
+    queue.pop_front();
+    for (int k : model_graph_.neighbors(i)) tryModel(k);
+  }
+  return pairs;
+}
+
+VerificationResult Verifier::verify(const Eigen::Matrix4f& T_scene_model,
+                                    const std::vector<std::pair<int, int>>& seeds) const {
+  VerificationResult result;
+  result.T_scene_model = T_scene_model;
+  if (!params_.validate() || model_.size() == 0) return result;
+  result.pairs = spread(T_scene_model, seeds);
+  for (int it = 0; it < params_.refine_iterations && result.pairs.size() >= 3; ++it) {
+    // Fit on the pairs closer than d only: pairs near the edge of the visible part (hidden model
+    // samples matched to the rim) are up to the 2 d threshold off and would bias the fit.
+    const Eigen::Matrix3f R = result.T_scene_model.topLeftCorner<3, 3>();
+    const Eigen::Vector3f t = result.T_scene_model.topRightCorner<3, 1>();
+    const float fit_radius2 = params_.resolution * params_.resolution;
+    std::vector<Eigen::Vector3f> src, dst;
+    for (const auto& [i, j] : result.pairs) {
+      if ((R * model_.points[i] + t - scene_.points[j]).squaredNorm() > fit_radius2) continue;
+      src.push_back(model_.points[i]);
+      dst.push_back(scene_.points[j]);
+    }
+    Eigen::Matrix4f refined;
+    if (!estimateRigidTransform(src, dst, refined)) break;
+    auto pairs = spread(refined, result.pairs);
+    // The least-squares pose fits the valid pairs better than the group's pose; keep it unless
+    // it lost a large part of them (a sign that the hypothesis slid off the object).
+    if (pairs.size() < 0.9 * result.pairs.size()) break;
+    const bool changed = pairs != result.pairs;
+    result.T_scene_model = refined;
+    result.pairs = std::move(pairs);
+    if (!changed) break;
+  }
+  double sum = 0.0;
+  const Eigen::Matrix3f R = result.T_scene_model.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = result.T_scene_model.topRightCorner<3, 1>();
+  for (const auto& [i, j] : result.pairs)
+    sum += (R * model_.points[i] + t - scene_.points[j]).squaredNorm();
+  result.rms =
+      result.pairs.empty() ? 0.f : static_cast<float>(std::sqrt(sum / result.pairs.size()));
+  result.valid_fraction = static_cast<float>(result.pairs.size()) / model_.size();
+  result.accepted = result.valid_fraction > params_.min_valid_fraction;
+  return result;
+}
+
+}  // namespace pcl_spinrec

@@ -1,0 +1,194 @@
+// Geometric-consistency grouping, rigid pose from correspondences, Eq. (2) verification, and
+// the recognition driver's merging, on synthetic oriented points with known poses.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "pcl_spinrec/core/grouping.h"
+#include "pcl_spinrec/core/point_grid.h"
+#include "pcl_spinrec/core/verification.h"
+#include "support/meshes.h"
+
+namespace pcl_spinrec {
+namespace {
+
+Eigen::Matrix4f randomPose(std::mt19937& rng, float max_translation) {
+  std::normal_distribution<float> g(0.f, 1.f);
+  std::uniform_real_distribution<float> u(-max_translation, max_translation);
+  const Eigen::Quaternionf q(g(rng), g(rng), g(rng), g(rng));
+  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+  T.topLeftCorner<3, 3>() = q.normalized().toRotationMatrix();
+  T.topRightCorner<3, 1>() = Eigen::Vector3f(u(rng), u(rng), u(rng));
+  return T;
+}
+
+OrientedPoints transformed(const OrientedPoints& in, const Eigen::Matrix4f& T) {
+  OrientedPoints out;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    out.points.push_back(T.topLeftCorner<3, 3>() * in.points[i] + T.topRightCorner<3, 1>());
+    out.normals.push_back(T.topLeftCorner<3, 3>() * in.normals[i]);
+  }
+  return out;
+}
+
+// Samples of a bumpy closed surface (an icosphere with radius varying by direction).
+OrientedPoints bumpySamples(float radius) {
+  TriangleMesh sphere = test::makeIcosphere(radius, 3);
+  for (auto& p : sphere.mutableVertices()) {
+    const Eigen::Vector3f u = p.normalized();
+    p = u * radius * (1.f + 0.25f * std::sin(3.f * u.x()) * std::cos(2.f * u.y()));
+  }
+  sphere.computeVertexNormals();
+  return {sphere.vertices(), sphere.normals()};
+}
+
+double poseError(const Eigen::Matrix4f& a, const Eigen::Matrix4f& b, double* rot_deg) {
+  const Eigen::Matrix3f r = a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>();
+  *rot_deg = std::acos(std::clamp((r.trace() - 1.f) / 2.f, -1.f, 1.f)) * 180.0 / M_PI;
+  return (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).norm();
+}
+
+TEST(RigidTransform, RecoversPoseFromNoisyCorrespondences) {
+  std::mt19937 rng(2);
+  std::normal_distribution<float> noise(0.f, 0.001f);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Matrix4f T = randomPose(rng, 2.f);
+    std::vector<Eigen::Vector3f> src, dst;
+    std::uniform_real_distribution<float> u(-0.2f, 0.2f);
+    for (int i = 0; i < 30; ++i) {
+      src.emplace_back(u(rng), u(rng), u(rng));
+      dst.push_back(T.topLeftCorner<3, 3>() * src.back() + T.topRightCorner<3, 1>() +
+                    Eigen::Vector3f(noise(rng), noise(rng), noise(rng)));
+    }
+    Eigen::Matrix4f estimate;
+    ASSERT_TRUE(estimateRigidTransform(src, dst, estimate));
+    double rot;
+    EXPECT_LT(poseError(T, estimate, &rot), 1e-3);
+    EXPECT_LT(rot, 0.5);
+  }
+  // Collinear points do not fix a rotation.
+  std::vector<Eigen::Vector3f> line = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  Eigen::Matrix4f estimate;
+  EXPECT_FALSE(estimateRigidTransform(line, line, estimate));
+}
+
+TEST(Grouping, FindsTheTruePoseAndDropsOutliers) {
+  std::mt19937 rng(4);
+  const OrientedPoints model = bumpySamples(0.1f);
+  const Eigen::Matrix4f T = randomPose(rng, 1.f);
+  const OrientedPoints scene = transformed(model, T);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(model.size()) - 1);
+  std::vector<SimilarityCorrespondence> correspondences;
+  std::vector<char> is_outlier;
+  for (int k = 0; k < 120; ++k) {
+    const int m = pick(rng);
+    const bool outlier = k % 3 == 0;  // a third are wrong
+    correspondences.push_back({m, outlier ? pick(rng) : m, 1.f});
+    is_outlier.push_back(outlier && correspondences.back().scene != m);
+  }
+  GroupingParams params;
+  params.resolution = 0.01f;
+  const GroupingResult result = groupCorrespondences(correspondences, model, scene, params);
+  ASSERT_FALSE(result.groups.empty()) << result.reason;
+  const CorrespondenceGroup& best = result.groups.front();
+  double rot;
+  EXPECT_LT(poseError(T, best.T_scene_model, &rot), 1e-4);
+  EXPECT_LT(rot, 0.05);
+  int outliers_in_best = 0;
+  for (int m : best.members) outliers_in_best += is_outlier[m];
+  EXPECT_EQ(outliers_in_best, 0);
+  EXPECT_GE(best.members.size(), 60u);
+  // Spin-map coordinates are rigid invariants.
+  const Eigen::Vector2f a = spinMapCoordinates(model.points[0], model.normals[0], model.points[9]);
+  const Eigen::Vector2f b = spinMapCoordinates(scene.points[0], scene.normals[0], scene.points[9]);
+  EXPECT_LT((a - b).norm(), 1e-5f);
+}
+
+TEST(Grouping, TooFewCorrespondencesGiveAReason) {
+  const OrientedPoints model = bumpySamples(0.1f);
+  GroupingParams params;
+  params.resolution = 0.01f;
+  const GroupingResult result =
+      groupCorrespondences({{0, 0, 1.f}, {1, 1, 1.f}}, model, model, params);
+  EXPECT_TRUE(result.groups.empty());
+  EXPECT_FALSE(result.reason.empty());
+  params.resolution = 0.f;
+  EXPECT_NE(groupCorrespondences({}, model, model, params).reason.find("resolution"),
+            std::string::npos);
+}
+
+TEST(PointGrid, RadiusSearchMatchesBruteForce) {
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<Eigen::Vector3f> points(3000);
+  for (auto& p : points) p = Eigen::Vector3f(u(rng), u(rng), u(rng));
+  const PointGrid grid(points, 0.1f);
+  std::vector<int> found;
+  for (int q = 0; q < 50; ++q) {
+    const Eigen::Vector3f query(u(rng), u(rng), u(rng));
+    for (float radius : {0.05f, 0.1f, 0.25f}) {
+      grid.radiusSearch(query, radius, found);
+      std::vector<int> expected;
+      for (int i = 0; i < 3000; ++i)
+        if ((points[i] - query).norm() <= radius) expected.push_back(i);
+      EXPECT_EQ(found, expected);
+      float d;
+      const int nearest = grid.nearestWithin(query, radius, &d);
+      if (expected.empty()) {
+        EXPECT_EQ(nearest, -1);
+      } else {
+        float best = 1e9f;
+        for (int i : expected) best = std::min(best, (points[i] - query).norm());
+        EXPECT_FLOAT_EQ(d, best);
+      }
+    }
+  }
+}
+
+TEST(Verification, AcceptsTheTruePoseAndRejectsAWrongOne) {
+  std::mt19937 rng(9);
+  const OrientedPoints model = bumpySamples(0.1f);
+  const Eigen::Matrix4f T = randomPose(rng, 1.f);
+  // Scene: the visible half of the transformed model plus random clutter.
+  OrientedPoints scene;
+  const OrientedPoints moved = transformed(model, T);
+  for (std::size_t i = 0; i < moved.size(); ++i)
+    if (model.points[i].x() > 0.f) {
+      scene.points.push_back(moved.points[i]);
+      scene.normals.push_back(moved.normals[i]);
+    }
+  std::uniform_real_distribution<float> u(-1.5f, 1.5f);
+  for (int k = 0; k < 2000; ++k) {
+    scene.points.emplace_back(u(rng), u(rng), u(rng));
+    scene.normals.push_back(Eigen::Vector3f(u(rng), u(rng), u(rng)).normalized());
+  }
+  const float d = 0.1f * 0.2f;  // icosphere level 3 edge ~ 0.2 r
+  VerificationParams params;
+  params.resolution = d;
+  params.min_valid_fraction = 0.3f;
+  const Verifier verifier(model, scene, params);
+
+  // One correct seed pair spreads over the visible half.
+  int seed_model = 0;
+  while (model.points[seed_model].x() <= 0.5f * 0.1f) ++seed_model;
+  int seed_scene = 0;
+  while ((scene.points[seed_scene] - moved.points[seed_model]).norm() > 1e-6f) ++seed_scene;
+  Eigen::Matrix4f perturbed = T;
+  perturbed.topRightCorner<3, 1>() += Eigen::Vector3f(0.3f * d, 0.f, 0.f);
+  const VerificationResult good = verifier.verify(perturbed, {{seed_model, seed_scene}});
+  EXPECT_TRUE(good.accepted);
+  EXPECT_GT(good.valid_fraction, 0.4f);
+  // Half is visible; hidden model samples within the Eq. (2) threshold (2 d) of the visible
+  // rim also find partners, which adds a band of about 0.1-0.2 of the sphere.
+  EXPECT_LT(good.valid_fraction, 0.75f);
+  double rot;
+  EXPECT_LT(poseError(T, good.T_scene_model, &rot), 0.1 * d);  // refinement removed the offset
+
+  const Eigen::Matrix4f wrong = randomPose(rng, 1.f);
+  const VerificationResult bad = verifier.verify(wrong, {{seed_model, seed_scene}});
+  EXPECT_FALSE(bad.accepted);
+}
+
+}  // namespace
+}  // namespace pcl_spinrec

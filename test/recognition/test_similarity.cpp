@@ -1,0 +1,184 @@
+// Spin-image similarity (J&H) and correspondence selection: matrix path vs direct oracle,
+// quartile outliers, planted matches found with and without the coarse-to-fine step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "pcl_spinrec/core/correspondences.h"
+#include "pcl_spinrec/core/similarity.h"
+
+namespace pcl_spinrec {
+namespace {
+
+// Sparse non-negative images, like spin images: about `fill` of the bins have data.
+ImageMatrix randomImages(int rows, int bins, float fill, std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  ImageMatrix m(rows, bins);
+  for (int i = 0; i < rows; ++i)
+    for (int k = 0; k < bins; ++k) m(i, k) = u(rng) < fill ? 0.1f + 5.f * u(rng) : 0.f;
+  return m;
+}
+
+// 2x2 block sums of 16x16 images: a stand-in for the level-1 Haar approximation.
+ImageMatrix blockSums(const ImageMatrix& images, int width) {
+  const int w2 = width / 2;
+  ImageMatrix out = ImageMatrix::Zero(images.rows(), w2 * w2);
+  for (int i = 0; i < images.rows(); ++i)
+    for (int r = 0; r < width; ++r)
+      for (int c = 0; c < width; ++c) out(i, (r / 2) * w2 + c / 2) += images(i, r * width + c);
+  return out;
+}
+
+TEST(Similarity, MatrixPathEqualsDirectPerPairComputation) {
+  std::mt19937 rng(3);
+  const ImageMatrix model = randomImages(70, 256, 0.4f, rng);
+  const ImageMatrix scene = randomImages(530, 256, 0.3f, rng);  // several ragged tiles
+  SimilarityParams params;
+  params.lambda = 3.f;
+  params.model_tile = 32;
+  params.scene_tile = 100;
+  const ImageMatrix all = similarityMatrix(model, scene, params);
+  double max_error = 0.0;
+  int compared = 0;
+  for (int i = 0; i < model.rows(); ++i)
+    for (int j = 0; j < scene.rows(); ++j) {
+      const float direct = pairSimilarity(model.row(i).data(), scene.row(j).data(), 256, params);
+      if (direct == kNoSimilarity) {
+        EXPECT_EQ(all(i, j), kNoSimilarity);
+        continue;
+      }
+      max_error = std::max(max_error, double(std::abs(all(i, j) - direct)));
+      ++compared;
+    }
+  EXPECT_GT(compared, 30000);
+  EXPECT_LE(max_error, 1e-5);
+}
+
+TEST(Similarity, IdenticalImagesScoreHighestAndLambdaPenalisesSmallOverlap) {
+  std::mt19937 rng(5);
+  const ImageMatrix a = randomImages(1, 256, 0.5f, rng);
+  ImageMatrix scaled = 3.f * a;  // correlation ignores scale
+  SimilarityParams params;
+  const float self = pairSimilarity(a.data(), scaled.data(), 256, params);
+  const ImageMatrix other = randomImages(1, 256, 0.5f, rng);
+  EXPECT_GT(self, 10.f);  // R -> 1
+  EXPECT_GT(self, pairSimilarity(a.data(), other.data(), 256, params));
+  // Same correlation, smaller overlap: λ lowers C more.
+  params.lambda = 50.f;
+  ImageMatrix half = a;
+  half.rightCols(128).setZero();
+  const float c_full = pairSimilarity(a.data(), scaled.data(), 256, params);
+  const float c_half = pairSimilarity(half.data(), half.data(), 256, params);
+  EXPECT_LT(c_half, c_full);
+  // Too little overlap: no similarity at all.
+  ImageMatrix tiny = ImageMatrix::Zero(1, 256);
+  tiny(0, 0) = tiny(0, 1) = tiny(0, 2) = 1.f;
+  EXPECT_EQ(pairSimilarity(tiny.data(), a.data(), 256, params), kNoSimilarity);
+}
+
+TEST(Similarity, AntiCorrelatedImagesAreNoMatch) {
+  ImageMatrix p(1, 16), q(1, 16);
+  for (int k = 0; k < 16; ++k) {
+    p(0, k) = 1.f + k;
+    q(0, k) = 17.f - k;
+  }
+  SimilarityParams params;
+  EXPECT_LE(pairSimilarity(p.data(), q.data(), 16, params), 0.f);
+}
+
+TEST(Similarity, ResultDoesNotDependOnThreadsAndBarelyOnTiles) {
+  std::mt19937 rng(8);
+  const ImageMatrix model = randomImages(90, 64, 0.5f, rng);
+  const ImageMatrix scene = randomImages(300, 64, 0.5f, rng);
+  SimilarityParams one, two, other_tiles;
+  one.num_threads = 1;
+  two.num_threads = 2;
+  other_tiles.model_tile = 17;
+  other_tiles.scene_tile = 33;
+  const ImageMatrix reference = similarityMatrix(model, scene, one);
+  // Same tiles, other thread count: bit-identical.
+  EXPECT_TRUE((reference.array() == similarityMatrix(model, scene, two).array()).all());
+  // Other tiles change the products' summation order only: equal to rounding.
+  const ImageMatrix retiled = similarityMatrix(model, scene, other_tiles);
+  for (int i = 0; i < reference.rows(); ++i)
+    for (int j = 0; j < reference.cols(); ++j) {
+      if (reference(i, j) == kNoSimilarity) {
+        EXPECT_EQ(retiled(i, j), kNoSimilarity);
+      } else {
+        EXPECT_NEAR(retiled(i, j), reference(i, j), 1e-5f);
+      }
+    }
+}
+
+TEST(Similarity, DefaultLambdaIsHalfTheMedianOverlap) {
+  // Every image has data in exactly the first 40 bins: every overlap is 40.
+  ImageMatrix model = ImageMatrix::Zero(30, 64);
+  model.leftCols(40).setConstant(1.f);
+  EXPECT_FLOAT_EQ(defaultLambda(model, 1), 20.f);
+}
+
+TEST(QuartileOutliers, KnownHistogram) {
+  std::vector<float> values;
+  for (int v = 1; v <= 100; ++v) values.push_back(static_cast<float>(v));
+  // Q1 = 25.75, Q3 = 75.25 (linear interpolation), IQR = 49.5 -> 75.25 + 3 * 49.5 = 223.75.
+  EXPECT_FLOAT_EQ(quartileOutlierThreshold(values, 3.f), 223.75f);
+  values.push_back(std::numeric_limits<float>::quiet_NaN());
+  values.push_back(kNoSimilarity);  // non-finite values are left out of the quartiles
+  EXPECT_FLOAT_EQ(quartileOutlierThreshold(values, 3.f), 223.75f);
+  EXPECT_TRUE(std::isinf(quartileOutlierThreshold({1.f, 2.f}, 3.f)));
+}
+
+class PlantedMatches : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PlantedMatches, AreFoundAndOnlyThey) {
+  const bool coarse_to_fine = GetParam();
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.f, 0.05f);
+  const int num_model = 60, num_scene = 3000;
+  const ImageMatrix model = randomImages(num_model, 256, 0.35f, rng);
+  ImageMatrix scene = randomImages(num_scene, 256, 0.35f, rng);
+  // Scene image 40 + 7m is a noisy copy of model image m.
+  for (int m = 0; m < num_model; ++m) {
+    for (int k = 0; k < 256; ++k)
+      scene(40 + 7 * m, k) = model(m, k) > 0.f ? std::max(0.01f, model(m, k) + noise(rng)) : 0.f;
+  }
+  CorrespondenceParams params;
+  params.distribution_sample = 500;
+  params.max_correspondences = 0;
+  const ImageMatrix model_coarse = blockSums(model, 16), scene_coarse = blockSums(scene, 16);
+  const CorrespondenceResult found =
+      coarse_to_fine ? findCorrespondences(model, scene, &model_coarse, &scene_coarse, params)
+                     : findCorrespondences(model, scene, nullptr, nullptr, params);
+  int correct = 0;
+  for (const auto& c : found.correspondences) correct += (c.scene == 40 + 7 * c.model);
+  EXPECT_EQ(correct, num_model);
+  EXPECT_EQ(found.correspondences.size(), static_cast<std::size_t>(num_model));
+  EXPECT_GT(found.lambda, 0.f);
+  if (coarse_to_fine) {
+    // Only the candidate fraction was compared at full resolution.
+    EXPECT_LT(found.fine_pairs, std::size_t(0.3 * num_model * num_scene));
+    EXPECT_EQ(found.coarse_pairs, std::size_t(num_model) * num_scene);
+  } else {
+    EXPECT_EQ(found.fine_pairs, std::size_t(num_model) * num_scene);
+  }
+  for (std::size_t i = 1; i < found.correspondences.size(); ++i)
+    EXPECT_GE(found.correspondences[i - 1].similarity, found.correspondences[i].similarity);
+}
+
+INSTANTIATE_TEST_SUITE_P(FullAndCoarseToFine, PlantedMatches, ::testing::Bool());
+
+TEST(Correspondences, BadInputGivesAReasonNotACrash) {
+  CorrespondenceParams params;
+  const ImageMatrix empty;
+  EXPECT_FALSE(findCorrespondences(empty, empty, nullptr, nullptr, params).reason.empty());
+  params.candidate_fraction = 0.f;
+  std::mt19937 rng(1);
+  const ImageMatrix m = randomImages(5, 16, 0.5f, rng);
+  const auto result = findCorrespondences(m, m, nullptr, nullptr, params);
+  EXPECT_TRUE(result.correspondences.empty());
+  EXPECT_NE(result.reason.find("candidate_fraction"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pcl_spinrec
