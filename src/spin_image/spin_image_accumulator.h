@@ -1,0 +1,139 @@
+#pragma once
+// Private to the spin_image stage: accumulates the spin map of Eq. (1) for one oriented point,
+// shared by computeSpinImage() and the grid batch so both give identical images.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "pcl_spinrec/core/spin_image.h"
+
+namespace pcl_spinrec {
+namespace detail {
+
+class SpinImageAccumulator {
+ public:
+  explicit SpinImageAccumulator(const SpinImageParams& params)
+      : pcl_(params.layout == SpinImageLayout::kPcl),
+        width_(params.image_width),
+        cols_(params.cols()),
+        bin_(static_cast<double>(params.bin_size)),
+        image_(static_cast<std::size_t>(params.descriptorSize()), 0.0) {
+    const double kPi = 3.14159265358979323846;
+    // PCL's support_angle_cos == 0 means "off"; Johnson's 180 deg accepts every normal.
+    use_angle_ = pcl_ ? params.support_angle_deg < 90 : params.support_angle_deg < 180;
+    cos_threshold_ = std::cos(static_cast<double>(params.support_angle_deg) * kPi / 180.0);
+    extent_ = bin_ * width_;
+    half_extent_ = 0.5 * extent_;
+  }
+
+  /// Starts an image for (p, n); false when n cannot be normalised.
+  bool begin(const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
+    const float len = n.norm();
+    if (!std::isfinite(len) || !(len > 0)) return false;
+    p_ = p;
+    n_ = n / len;
+    std::fill(image_.begin(), image_.end(), 0.0);
+    return true;
+  }
+
+  void add(const Eigen::Vector3f& q, const Eigen::Vector3f& nq) {
+    if (pcl_) {
+      addPcl(q, nq);
+    } else {
+      addJohnson(q, nq);
+    }
+  }
+
+  /// Writes the finished image; false when no weight landed on it.
+  bool finish(float* out) const {
+    double sum = 0;
+    for (double v : image_) sum += v;
+    if (!(sum > 0)) return false;
+    // PCL normalises to sum 1; Johnson keeps raw weight sums (correlation ignores scale).
+    const double scale = pcl_ ? 1.0 / sum : 1.0;
+    for (std::size_t k = 0; k < image_.size(); ++k) out[k] = static_cast<float>(image_[k] * scale);
+    return true;
+  }
+
+ private:
+  // Mirrors pcl::SpinImageEstimation (rectangular) step by step, in the same float/double mix,
+  // so that results agree to rounding (pcl_notes §1.2, steps 5-8).
+  void addPcl(const Eigen::Vector3f& q, const Eigen::Vector3f& nq) {
+    if (use_angle_) {
+      const double c = n_.dot(nq);
+      // Unoriented normals (|cos|); written so that a NaN normal is rejected.
+      if (!(std::abs(c) >= cos_threshold_)) return;
+    }
+    const Eigen::Vector3f d = q - p_;
+    const double norm = d.norm();
+    if (norm < 10 * std::numeric_limits<double>::epsilon()) return;  // the origin itself
+    const double cos_axis = std::max(-1.0, std::min(1.0, d.dot(n_) / norm));
+    const double beta = norm * cos_axis;                               // Eq. (1)
+    const double alpha = norm * std::sqrt(1.0 - cos_axis * cos_axis);  // Eq. (1)
+    if (std::abs(beta) >= extent_ || alpha >= extent_) return;         // outside the cylinder
+    int beta_bin = static_cast<int>(std::floor(beta / bin_)) + width_;
+    int alpha_bin = static_cast<int>(std::floor(alpha / bin_));
+    double a_pos = alpha;
+    double b_pos = beta;
+    // A point on the outer lattice line would need node W+1; PCL moves it just inside.
+    if (alpha_bin == width_) {
+      --alpha_bin;
+      a_pos = bin_ * (alpha_bin + 1) - std::numeric_limits<double>::epsilon();
+    }
+    if (beta_bin == 2 * width_) {
+      --beta_bin;
+      b_pos = bin_ * (beta_bin - width_ + 1) - std::numeric_limits<double>::epsilon();
+    }
+    const double a = a_pos / bin_ - alpha_bin;
+    const double b = b_pos / bin_ - (beta_bin - width_);
+    double* row = image_.data() + static_cast<std::size_t>(alpha_bin) * cols_ + beta_bin;
+    row[0] += (1 - a) * (1 - b);
+    row[cols_] += a * (1 - b);
+    row[1] += (1 - a) * b;
+    row[cols_ + 1] += a * b;
+  }
+
+  // Johnson & Hebert lattice (see SpinImageLayout::kJohnson).
+  void addJohnson(const Eigen::Vector3f& q, const Eigen::Vector3f& nq) {
+    // Signed normals: the angle between n and n_x must be below the support angle.
+    if (use_angle_ && !(static_cast<double>(n_.dot(nq)) > cos_threshold_)) return;
+    const Eigen::Vector3f d = q - p_;
+    const double dist_sq = d.squaredNorm();
+    if (!(dist_sq > 0)) return;     // the origin itself
+    const double beta = d.dot(n_);  // Eq. (1)
+    const double alpha_sq = dist_sq - beta * beta;
+    const double alpha = std::sqrt(std::max(0.0, alpha_sq));  // Eq. (1)
+    if (alpha >= extent_ || beta < -half_extent_ || beta >= half_extent_) return;
+    const double u = alpha / bin_;
+    const double v = beta / bin_ + 0.5 * width_;
+    const int c0 = std::min(static_cast<int>(u), width_ - 1);
+    const int r0 = std::max(0, std::min(static_cast<int>(std::floor(v)), width_ - 1));
+    const double fu = u - c0;
+    const double fv = v - r0;
+    double* node = image_.data() + static_cast<std::size_t>(r0) * width_ + c0;
+    const bool right = c0 + 1 < width_;
+    const bool up = r0 + 1 < width_;
+    node[0] += (1 - fu) * (1 - fv);
+    if (right) node[1] += fu * (1 - fv);
+    if (up) node[width_] += (1 - fu) * fv;
+    if (right && up) node[width_ + 1] += fu * fv;
+  }
+
+  bool pcl_;
+  int width_;
+  int cols_;
+  double bin_;
+  double extent_ = 0;
+  double half_extent_ = 0;
+  bool use_angle_ = false;
+  double cos_threshold_ = 0;
+  Eigen::Vector3f p_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3f n_ = Eigen::Vector3f::UnitZ();
+  std::vector<double> image_;
+};
+
+}  // namespace detail
+}  // namespace pcl_spinrec
