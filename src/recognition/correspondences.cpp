@@ -8,16 +8,25 @@
 namespace pcl_spinrec {
 namespace {
 
-// C of one pair over the bins where both images have data (vectorised Eigen reductions).
-float fineSimilarity(const float* p_data, const float* q_data, int bins,
+// Images with their masks and squares precomputed, so that C of one pair is six contiguous dot
+// products (vectorised) instead of masked reductions that recompute the masks.
+struct PreparedImages {
+  ImageMatrix values, squares, masks;
+  explicit PreparedImages(const ImageMatrix& images)
+      : values(images),
+        squares(images.array().square().matrix()),
+        masks((images.array() > 0.f).cast<float>().matrix()) {}
+};
+
+// C of one pair over the bins where both images have data.
+float fineSimilarity(const PreparedImages& model, int m, const PreparedImages& scene, int s,
                      const SimilarityParams& params) {
-  const Eigen::Map<const Eigen::ArrayXf> p(p_data, bins), q(q_data, bins);
-  const auto mp = (p > 0.f).cast<float>();
-  const auto mq = (q > 0.f).cast<float>();
-  const float n = (mp * mq).sum();
+  const auto p = model.values.row(m), p2 = model.squares.row(m), mp = model.masks.row(m);
+  const auto q = scene.values.row(s), q2 = scene.squares.row(s), mq = scene.masks.row(s);
+  const float n = mp.dot(mq);
   if (n < static_cast<float>(params.min_overlap)) return kNoSimilarity;
-  const float sp = (p * mq).sum(), sq = (q * mp).sum(), spq = (p * q).sum();
-  const float sp2 = (p.square() * mq).sum(), sq2 = (q.square() * mp).sum();
+  const float sp = p.dot(mq), sq = mp.dot(q), spq = p.dot(q);
+  const float sp2 = p2.dot(mq), sq2 = mp.dot(q2);
   const float var_p = n * sp2 - sp * sp, var_q = n * sq2 - sq * sq;
   if (!(var_p > 0.f) || !(var_q > 0.f)) return kNoSimilarity;
   const float r = std::clamp((n * spq - sp * sq) / std::sqrt(var_p * var_q), 0.f, 1.f - 1e-6f);
@@ -134,6 +143,7 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
   std::vector<std::vector<SimilarityCorrespondence>> per_model(num_model);
   std::vector<std::size_t> fine_count(num_model, 0);
   if (coarse_to_fine) {
+    const PreparedImages model_prepared(model_fine), scene_prepared(scene_fine);
     result.flops += forEachSimilarityTile(
         *model_coarse, *scene_coarse, sim, [&](int m0, int s0, const ImageMatrix& tile) {
           for (int i = 0; i < tile.rows(); ++i) {
@@ -142,13 +152,15 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
               if (!(tile(i, j) >= coarse_threshold[m]) || tile(i, j) == kNoSimilarity) continue;
               const int s = s0 + j;
               ++fine_count[m];
-              const float c =
-                  fineSimilarity(model_fine.row(m).data(), scene_fine.row(s).data(), bins, sim);
+              const float c = fineSimilarity(model_prepared, m, scene_prepared, s, sim);
               if (c > outlier_threshold[m]) per_model[m].push_back({m, s, c});
             }
           }
         });
     result.coarse_pairs = std::size_t(num_model) * num_scene;
+    std::size_t candidates = 0;
+    for (std::size_t c : fine_count) candidates += c;
+    result.flops += 12.0 * bins * double(candidates);  // six dot products per candidate
   } else {
     result.flops += forEachSimilarityTile(model_fine, scene_fine, sim,
                                           [&](int m0, int s0, const ImageMatrix& tile) {

@@ -1,10 +1,17 @@
 #include "pcl_spinrec/core/recognition.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <unordered_set>
 
 namespace pcl_spinrec {
+
+namespace {
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+}  // namespace
 
 double rotationDifferenceDeg(const Eigen::Matrix4f& a, const Eigen::Matrix4f& b) {
   const Eigen::Matrix3d r =
@@ -63,6 +70,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   }
 
   // 1. Correspondences between spin images (§3.2, §4.4); rows -> sample indices.
+  auto t0 = std::chrono::steady_clock::now();
   const CorrespondenceResult found =
       findCorrespondences(*input.model_images, *input.scene_images, input.model_coarse,
                           input.scene_coarse, params.correspondences);
@@ -76,6 +84,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     c.scene = input.scene_image_points[c.scene];
   }
   result.correspondences = correspondences.size();
+  result.seconds_correspondences = secondsSince(t0);
   if (correspondences.empty()) {
     result.reason = found.reason.empty() ? "no correspondences" : found.reason;
     return result;
@@ -84,8 +93,11 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   // 2. Geometric-consistency groups with a pose each.
   GroupingParams grouping = params.grouping;
   grouping.resolution = params.sampling_interval;
+  t0 = std::chrono::steady_clock::now();
   const GroupingResult groups = groupCorrespondences(correspondences, model, scene, grouping);
   result.groups = groups.groups.size();
+  result.seconds_grouping = secondsSince(t0);
+  t0 = std::chrono::steady_clock::now();
   if (groups.groups.empty()) {
     result.reason = groups.reason;
     return result;
@@ -105,6 +117,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     verified[h] = verifier.verify(groups.groups[h].T_scene_model, seeds);
   }
   result.hypotheses_verified = hypotheses;
+  result.seconds_verification = secondsSince(t0);
 
   // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
   std::vector<int> order;

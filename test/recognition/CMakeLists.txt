@@ -1,3 +1,4 @@
 pcl_spinrec_add_test(test_similarity CORE_ONLY SOURCES test_similarity.cpp LABELS core)
 pcl_spinrec_add_test(test_grouping_verification CORE_ONLY SOURCES test_grouping_verification.cpp
                      LABELS core)
+pcl_spinrec_add_test(test_recognizer_real SOURCES test_recognizer_real.cpp LABELS integration)

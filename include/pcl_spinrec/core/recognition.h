@@ -52,6 +52,8 @@ struct RecognitionResult {
   double comparison_flops = 0.0;
   std::size_t fine_pairs = 0, coarse_pairs = 0;
   std::string reason;  ///< why there is no instance, when there is none
+  /// Wall time of the stages (seconds).
+  double seconds_correspondences = 0.0, seconds_grouping = 0.0, seconds_verification = 0.0;
 };
 
 /// Model and scene samples with the spin images of some of them. Row r of `model_images`

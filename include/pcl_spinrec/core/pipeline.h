@@ -1,0 +1,111 @@
+#pragma once
+/// \file pipeline.h
+/// The recognition chain of paper Fig. 3 on the core types: surfaces -> averaged normals (§4.2)
+/// -> uniform samples (§4.3 fast marching on meshes, Poisson-disk on point clouds) -> Johnson
+/// spin images stored as Haar MRR (§3.1, §4.4) -> coarse-to-fine correspondences -> grouping ->
+/// verification (Eq. 2) -> instances. std + Eigen only; ICP refinement and PCL types are the
+/// adapter's (pcl_spinrec/recognition/recognizer.h).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/core/triangle_mesh.h"
+
+namespace pcl_spinrec {
+
+/// Uniform samples of a surface: positions, unit normals and, for mesh input, the triangle each
+/// sample lies in (-1 for point-cloud input).
+struct SurfaceSamples : OrientedPoints {
+  std::vector<int> triangles;
+};
+
+/// Parameters of the whole chain. Every length default derives from the sampling interval d.
+struct PipelineParams {
+  /// d (input units): spacing of the samples and spin-image bin size. 0 = derived: the larger of
+  /// the scene's resolution (mesh median edge, or median nearest-neighbour spacing of a cloud)
+  /// and the model's bounding-box diagonal / `interval_divisor`, so that a spin image (16 d wide)
+  /// covers about a quarter of the object whatever the scanner resolution.
+  float sampling_interval = 0.f;
+  float interval_divisor = 60.f;
+  int normal_averaging_iterations = 2;  ///< §4.2 (k); 0 = none
+  int image_width = 16;                 ///< W (power of two, Johnson layout, MRR)
+  float bin_size_factor = 1.f;          ///< b = factor × d (J&H: b ≈ mesh resolution)
+  float support_angle_deg = 60.f;       ///< J&H support angle
+  int min_support_points = 8;           ///< fewer points in the support: no image for that sample
+  int coarse_level = 2;                 ///< §4.4 level L of the coarse comparison (0 = off)
+  /// §3.2: spin images are computed for all model samples and for this seeded random fraction
+  /// of the scene samples (every scene sample still takes part in verification).
+  float scene_image_fraction = 0.5f;
+  RecognitionParams recognition;  ///< sampling_interval is set from d
+  int num_threads = 0;            ///< OpenMP threads for every stage (0 = all cores)
+  std::uint64_t seed = 1;         ///< drives every random choice; same seed, same result
+
+  bool validate(std::string* why = nullptr) const;
+};
+
+/// One stage's wall time.
+struct StageTime {
+  std::string stage;
+  double seconds = 0.0;
+};
+
+/// Progress report: stage name and fraction done in [0, 1]. Called from the calling thread.
+using ProgressCallback = std::function<void(const std::string& stage, double fraction)>;
+
+struct PipelineResult {
+  bool ok = false;                    ///< false: bad parameters or input (see `reason`)
+  RecognitionResult recognition;      ///< instances (poses before any ICP), counts, reason
+  SurfaceSamples model_samples;       ///< in model coordinates
+  SurfaceSamples scene_samples;       ///< in scene coordinates
+  float sampling_interval = 0.f;      ///< d actually used
+  std::size_t model_images = 0;       ///< valid model spin images
+  std::size_t scene_images = 0;       ///< valid scene spin images
+  std::vector<StageTime> timings;     ///< in execution order
+  std::vector<std::string> warnings;  ///< e.g. inconsistent units
+  std::string reason;                 ///< why there is no instance / why !ok
+};
+
+/// Default d from the scene resolution and model size (see PipelineParams::sampling_interval).
+float defaultSamplingInterval(float scene_resolution, const Eigen::Vector3f& model_extent,
+                              float interval_divisor);
+
+/// Median distance to the nearest other point over at most `max_samples` evenly spaced points.
+float medianNeighborSpacing(const std::vector<Eigen::Vector3f>& points,
+                            std::size_t max_samples = 4000);
+
+/// §4.2 + §4.3: averages the mesh's vertex normals (`averaging_iterations` times) and resamples
+/// it at interval d by fast marching. Empty samples and `error` on failure.
+SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_iterations,
+                          int num_threads, std::string* error = nullptr);
+
+/// Uniform samples of a point cloud with normals at spacing d: points are visited in a seeded
+/// random order and kept when no kept point lies within d (Poisson-disk), then each kept normal
+/// is the average of the input normals within d (oriented like the kept one). Non-finite
+/// points or normals are skipped.
+SurfaceSamples sampleCloud(const std::vector<Eigen::Vector3f>& points,
+                           const std::vector<Eigen::Vector3f>& normals, float d,
+                           std::uint64_t seed);
+
+/// Spin images (Johnson layout) of samples[indices[i]] over all `samples`, as fine (row-major
+/// W×W) and, when coarse_level > 0, coarse (level-L block means) image matrices. `kept`
+/// receives the indices whose image is valid (rows of the matrices, in order).
+bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& indices,
+                         const PipelineParams& params, float d, ImageMatrix& fine,
+                         ImageMatrix& coarse, std::vector<int>& kept, std::string* error);
+
+/// Recognition from samples (both already at interval d): spin images, correspondences,
+/// grouping, verification, merging. `result` holds the samples given.
+PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, float d,
+                                const PipelineParams& params,
+                                const ProgressCallback& progress = {});
+
+/// The whole chain from meshes (normals are computed when absent: model outward, scene as given
+/// or as computed). d = 0 in params derives it (defaultSamplingInterval()).
+PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& scene,
+                               const PipelineParams& params, const ProgressCallback& progress = {});
+
+}  // namespace pcl_spinrec

@@ -1,0 +1,119 @@
+#pragma once
+/// \file recognizer.h
+/// The whole recognition chain of paper Fig. 3 for PCL users: model and scene as meshes or point
+/// clouds in, every instance's pose out. Runs the core pipeline (pcl_spinrec/core/pipeline.h) and
+/// refines each verified pose with PCL's point-to-plane ICP (the "modified ICP" the paper cites).
+///
+/// \code
+///   pcl_spinrec::Recognizer recognizer;            // defaults derive from the scene resolution
+///   recognizer.setModel(model_surface);            // SurfaceInput: mesh or cloud with normals
+///   recognizer.setScene(scene_surface);
+///   pcl_spinrec::RecognizerResult r = recognizer.recognize();
+///   for (const auto& instance : r.instances) use(instance.T_scene_model);
+/// \endcode
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/core/triangle_mesh.h"
+
+namespace pcl_spinrec {
+
+/// A model or scene surface: a triangle mesh (preferred: resampled by fast marching) or, when the
+/// mesh is empty, a point cloud with unit normals (resampled by Poisson-disk selection).
+struct SurfaceInput {
+  TriangleMesh mesh;
+  pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
+  std::string description;  ///< e.g. the file and what was done to it, for messages
+
+  bool isMesh() const { return !mesh.empty(); }
+  bool empty() const { return mesh.empty() && (!cloud || cloud->empty()); }
+  /// Finite positions of the surface (mesh vertices or cloud points).
+  std::vector<Eigen::Vector3f> positions() const;
+  /// Mesh median edge, or the cloud's median nearest-neighbour spacing (input units).
+  float resolution() const;
+};
+
+/// Builds a SurfaceInput from a point cloud: organized clouds (height > 1) are triangulated as a
+/// grid (jump edges dropped), unorganized ones keep their normals, or get them from
+/// pcl::NormalEstimationOMP (k nearest neighbours) oriented toward the cloud's sensor origin.
+/// Returns false with a message when nothing usable remains.
+bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_normals,
+                      SurfaceInput& out, std::string* error = nullptr, int normal_k = 16,
+                      int num_threads = 0);
+
+/// Loads a surface from any file the mesh loader reads (PLY, OBJ, STL, OFF, VTK, PCD); point
+/// clouds without faces or grid become cloud surfaces (see surfaceFromCloud()).
+bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error = nullptr,
+                 int num_threads = 0);
+
+struct RecognizerParams {
+  PipelineParams pipeline;  ///< sampling, spin images, matching, grouping, verification
+  bool icp = true;          ///< refine every verified pose with point-to-plane ICP
+  int icp_max_iterations = 30;
+  /// Pairs farther apart than this are rejected by ICP (input units; 0 = 2 d).
+  float icp_max_distance = 0.f;
+  /// A model sample is an inlier of the final pose when a scene sample lies within this
+  /// distance (input units; 0 = d).
+  float inlier_distance = 0.f;
+  int normal_k = 16;  ///< neighbours for normals of unorganized clouds without normals
+
+  bool validate(std::string* why = nullptr) const;
+};
+
+struct RecognizerInstance {
+  Eigen::Matrix4f T_scene_model = Eigen::Matrix4f::Identity();  ///< final pose (model -> scene)
+  Eigen::Matrix4f T_before_icp = Eigen::Matrix4f::Identity();   ///< pose from verification
+  float score = 0.f;            ///< verified fraction of the model samples (Eq. 2 spreading)
+  float inlier_fraction = 0.f;  ///< model samples within inlier_distance of the scene, final pose
+  int inliers = 0;              ///< that count
+  float rms = 0.f;              ///< RMS distance of those inliers (input units)
+  bool icp_converged = false;
+  int correspondences = 0;         ///< size of the correspondence group the hypothesis came from
+  std::vector<int> scene_inliers;  ///< scene samples matched by the inliers (sorted, unique)
+};
+
+struct RecognizerResult {
+  bool ok = false;                            ///< false: bad parameters or input (see reason)
+  std::vector<RecognizerInstance> instances;  ///< best first
+  PipelineResult pipeline;                    ///< samples, counts, timings of the core stages
+  std::vector<StageTime> timings;             ///< all stages including ICP
+  std::vector<std::string> warnings;
+  std::string reason;  ///< why there is no instance (or why !ok)
+};
+
+/// The chain of Fig. 3 with one parameter struct. Not thread-safe; recognize() uses
+/// params.pipeline.num_threads threads inside.
+class Recognizer {
+ public:
+  Recognizer() = default;
+  explicit Recognizer(const RecognizerParams& params) : params_(params) {}
+
+  void setParams(const RecognizerParams& params) { params_ = params; }
+  const RecognizerParams& params() const { return params_; }
+  void setModel(SurfaceInput model) { model_ = std::move(model); }
+  void setScene(SurfaceInput scene) { scene_ = std::move(scene); }
+  void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
+
+  /// Runs everything. Never throws; bad input gives ok = false and a reason.
+  RecognizerResult recognize() const;
+
+ private:
+  RecognizerParams params_;
+  SurfaceInput model_, scene_;
+  ProgressCallback progress_;
+};
+
+/// Point-to-plane ICP (pcl::IterativeClosestPointWithNormals) of `model` samples onto `scene`
+/// samples from `initial`; pairs beyond `max_distance` are rejected. Returns the refined pose
+/// and sets *converged.
+Eigen::Matrix4f refinePoseICP(const OrientedPoints& model, const OrientedPoints& scene,
+                              const Eigen::Matrix4f& initial, float max_distance,
+                              int max_iterations, bool* converged = nullptr);
+
+}  // namespace pcl_spinrec

@@ -1,0 +1,403 @@
+#include "pcl_spinrec/core/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <unordered_map>
+
+#include "pcl_spinrec/core/haar.h"
+#include "pcl_spinrec/core/mesh_resampling.h"
+#include "pcl_spinrec/core/normal_averaging.h"
+#include "pcl_spinrec/core/point_grid.h"
+#include "pcl_spinrec/core/spin_image.h"
+
+namespace pcl_spinrec {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+bool finite3(const Eigen::Vector3f& v) { return v.allFinite(); }
+
+Eigen::Vector3f boundingExtent(const std::vector<Eigen::Vector3f>& points) {
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Vector3f hi = -lo;
+  bool any = false;
+  for (const auto& p : points) {
+    if (!finite3(p)) continue;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    any = true;
+  }
+  return any ? Eigen::Vector3f(hi - lo) : Eigen::Vector3f::Zero();
+}
+
+/// Seeded Fisher-Yates permutation of 0..n-1 (std::shuffle's result is library-specific).
+std::vector<int> seededPermutation(std::size_t n, std::uint64_t seed) {
+  std::vector<int> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = n; i > 1; --i) {
+    const std::size_t j = static_cast<std::size_t>(rng() % i);
+    std::swap(order[i - 1], order[j]);
+  }
+  return order;
+}
+
+}  // namespace
+
+bool PipelineParams::validate(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(sampling_interval >= 0.f) || !std::isfinite(sampling_interval))
+    return fail("sampling_interval must be finite and >= 0 (0 = derived), got " +
+                std::to_string(sampling_interval));
+  if (!(interval_divisor > 0.f)) return fail("interval_divisor must be > 0");
+  if (normal_averaging_iterations < 0) return fail("normal_averaging_iterations must be >= 0");
+  if (!isPowerOfTwo(image_width) || image_width < 4)
+    return fail("image_width must be a power of two >= 4, got " + std::to_string(image_width));
+  if (!(bin_size_factor > 0.f)) return fail("bin_size_factor must be > 0");
+  if (coarse_level < 0 || (coarse_level > 0 && (image_width >> coarse_level) < 2))
+    return fail("coarse_level must leave at least a 2x2 image, got " +
+                std::to_string(coarse_level));
+  if (!(scene_image_fraction > 0.f && scene_image_fraction <= 1.f))
+    return fail("scene_image_fraction must be in (0, 1], got " +
+                std::to_string(scene_image_fraction));
+  if (num_threads < 0) return fail("num_threads must be >= 0");
+  return true;
+}
+
+float defaultSamplingInterval(float scene_resolution, const Eigen::Vector3f& model_extent,
+                              float interval_divisor) {
+  const float from_model = model_extent.norm() / interval_divisor;
+  return std::max(scene_resolution, from_model);
+}
+
+float medianNeighborSpacing(const std::vector<Eigen::Vector3f>& points, std::size_t max_samples) {
+  std::vector<int> finite;
+  finite.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (finite3(points[i])) finite.push_back(static_cast<int>(i));
+  if (finite.size() < 2) return 0.f;
+  // A grid whose cell holds a few points on average for a surface: cell = sqrt(area / n)
+  // estimated from the bounding box (two largest extents), grown until neighbours are found.
+  Eigen::Vector3f ext = boundingExtent(points);
+  std::sort(ext.data(), ext.data() + 3);
+  float cell = std::sqrt(std::max(ext[1] * ext[2], 1e-12f) / static_cast<float>(finite.size()));
+  cell = std::max(cell * 2.f, 1e-9f);
+  const std::size_t stride = std::max<std::size_t>(1, finite.size() / max_samples);
+  std::vector<float> nearest;
+  for (int attempt = 0; attempt < 6 && nearest.empty(); ++attempt, cell *= 4.f) {
+    PointGrid grid(points, cell);
+    std::vector<int> found;
+    for (std::size_t k = 0; k < finite.size(); k += stride) {
+      const int i = finite[k];
+      grid.radiusSearch(points[i], cell, found);
+      float best = std::numeric_limits<float>::infinity();
+      for (int j : found)
+        if (j != i) best = std::min(best, (points[j] - points[i]).norm());
+      if (std::isfinite(best) && best > 0.f) nearest.push_back(best);
+    }
+    if (nearest.size() < std::max<std::size_t>(1, finite.size() / stride / 2)) nearest.clear();
+  }
+  if (nearest.empty()) return 0.f;
+  std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
+  return nearest[nearest.size() / 2];
+}
+
+SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_iterations,
+                          int num_threads, std::string* error) {
+  SurfaceSamples out;
+  TriangleMesh work = mesh;
+  if (!work.hasNormals()) work.computeVertexNormals();
+  if (averaging_iterations > 0) {
+    NormalAveragingParams na;
+    na.iterations = averaging_iterations;
+    work.setNormals(averageNormals(work, na, num_threads).normals);
+  }
+  ResampleParams rp;
+  rp.sampling_interval = d;
+  rp.num_threads = num_threads;
+  ResampleResult r = resampleMesh(work, rp);
+  if (!r.ok) {
+    if (error) *error = r.error;
+    return out;
+  }
+  out.points.reserve(r.points.size());
+  out.normals.reserve(r.points.size());
+  out.triangles.reserve(r.points.size());
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    if (!finite3(r.points[i]) || !finite3(r.normals[i])) continue;
+    out.points.push_back(r.points[i]);
+    out.normals.push_back(r.normals[i]);
+    out.triangles.push_back(r.triangles[i]);
+  }
+  return out;
+}
+
+SurfaceSamples sampleCloud(const std::vector<Eigen::Vector3f>& points,
+                           const std::vector<Eigen::Vector3f>& normals, float d,
+                           std::uint64_t seed) {
+  SurfaceSamples out;
+  if (!(d > 0.f) || points.size() != normals.size()) return out;
+  std::vector<Eigen::Vector3f> usable_points, usable_normals;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!finite3(points[i]) || !finite3(normals[i]) || normals[i].squaredNorm() < 1e-12f) continue;
+    usable_points.push_back(points[i]);
+    usable_normals.push_back(normals[i].normalized());
+  }
+  if (usable_points.empty()) return out;
+  const PointGrid all(usable_points, d);
+  // Kept samples live in their own grid, rebuilt lazily: a hash of cells to kept indices.
+  std::vector<Eigen::Vector3f> kept_points;
+  std::unordered_map<std::int64_t, std::vector<int>> kept_cells;
+  auto cell_of = [d](const Eigen::Vector3f& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / d)),
+                           static_cast<int>(std::floor(p.y() / d)),
+                           static_cast<int>(std::floor(p.z() / d)));
+  };
+  auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<std::int64_t>(c.x() & 0x1FFFFF) << 42) |
+           (static_cast<std::int64_t>(c.y() & 0x1FFFFF) << 21) |
+           static_cast<std::int64_t>(c.z() & 0x1FFFFF);
+  };
+  const float d2 = d * d;
+  std::vector<int> kept_source;
+  for (int i : seededPermutation(usable_points.size(), seed)) {
+    const Eigen::Vector3f& p = usable_points[i];
+    const Eigen::Vector3i c = cell_of(p);
+    bool blocked = false;
+    for (int dx = -1; dx <= 1 && !blocked; ++dx)
+      for (int dy = -1; dy <= 1 && !blocked; ++dy)
+        for (int dz = -1; dz <= 1 && !blocked; ++dz) {
+          auto it = kept_cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == kept_cells.end()) continue;
+          for (int k : it->second)
+            if ((kept_points[k] - p).squaredNorm() < d2) {
+              blocked = true;
+              break;
+            }
+        }
+    if (blocked) continue;
+    kept_cells[key(c)].push_back(static_cast<int>(kept_points.size()));
+    kept_points.push_back(p);
+    kept_source.push_back(i);
+  }
+  // Deterministic output order: by source index.
+  std::sort(kept_source.begin(), kept_source.end());
+  std::vector<int> found;
+  for (int i : kept_source) {
+    const Eigen::Vector3f& n0 = usable_normals[i];
+    all.radiusSearch(usable_points[i], d, found);
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    for (int j : found)
+      sum += usable_normals[j].dot(n0) >= 0.f ? usable_normals[j] : -usable_normals[j];
+    out.points.push_back(usable_points[i]);
+    out.normals.push_back(sum.squaredNorm() > 1e-12f ? Eigen::Vector3f(sum.normalized()) : n0);
+    out.triangles.push_back(-1);
+  }
+  return out;
+}
+
+bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& indices,
+                         const PipelineParams& params, float d, ImageMatrix& fine,
+                         ImageMatrix& coarse, std::vector<int>& kept, std::string* error) {
+  SpinImageParams sp;
+  sp.layout = SpinImageLayout::kJohnson;
+  sp.image_width = params.image_width;
+  sp.bin_size = params.bin_size_factor * d;
+  sp.support_angle_deg = params.support_angle_deg;
+  sp.min_support_points = params.min_support_points;
+  sp.store_mrr = true;
+  std::vector<Eigen::Vector3f> kp, kn;
+  kp.reserve(indices.size());
+  kn.reserve(indices.size());
+  for (int i : indices) {
+    kp.push_back(samples.points[i]);
+    kn.push_back(samples.normals[i]);
+  }
+  SpinImageBatchOptions options;
+  options.num_threads = params.num_threads;
+  SpinImageBatchResult r = computeSpinImages(samples.points, samples.normals, kp, kn, sp, options);
+  if (!r.ok) {
+    if (error) *error = r.error;
+    return false;
+  }
+  const int w = params.image_width;
+  const int bins = w * w;
+  const int level = params.coarse_level;
+  const int coarse_bins = level > 0 ? (w >> level) * (w >> level) : 0;
+  kept.clear();
+  for (std::size_t i = 0; i < indices.size(); ++i)
+    if (r.valid[i]) kept.push_back(static_cast<int>(i));
+  fine.resize(static_cast<Eigen::Index>(kept.size()), bins);
+  coarse.resize(static_cast<Eigen::Index>(kept.size()), std::max(coarse_bins, 1));
+  for (std::size_t row = 0; row < kept.size(); ++row) {
+    const float* mrr = r.descriptors.data() + static_cast<std::size_t>(kept[row]) * bins;
+    float* f = fine.row(static_cast<Eigen::Index>(row)).data();
+    std::copy(mrr, mrr + bins, f);
+    haarInverse2D(f, w);
+    // The inverse transform leaves round-off where the image is empty; the similarity's overlap
+    // mask needs exact zeros there.
+    for (int b = 0; b < bins; ++b)
+      if (f[b] < 1e-6f) f[b] = 0.f;
+    if (level > 0) {
+      float* c = coarse.row(static_cast<Eigen::Index>(row)).data();
+      reconstructLevel(mrr, w, level, c);
+      for (int b = 0; b < coarse_bins; ++b)
+        if (c[b] < 1e-6f) c[b] = 0.f;
+    }
+  }
+  for (int& k : kept) k = indices[static_cast<std::size_t>(k)];
+  return true;
+}
+
+PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, float d,
+                                const PipelineParams& params, const ProgressCallback& progress) {
+  PipelineResult result;
+  result.sampling_interval = d;
+  std::string why;
+  if (!params.validate(&why)) {
+    result.reason = "invalid parameters: " + why;
+    return result;
+  }
+  if (!(d > 0.f) || !std::isfinite(d)) {
+    result.reason = "sampling interval must be finite and > 0";
+    return result;
+  }
+  auto report = [&](const std::string& stage, double f) {
+    if (progress) progress(stage, f);
+  };
+  result.ok = true;
+
+  // Spin images: all model samples, a seeded fraction of the scene samples.
+  auto t0 = Clock::now();
+  report("spin images", 0.0);
+  std::vector<int> model_indices(model.size());
+  for (std::size_t i = 0; i < model.size(); ++i) model_indices[i] = static_cast<int>(i);
+  std::vector<int> scene_indices = seededPermutation(scene.size(), params.seed ^ 0x5CE4Eull);
+  scene_indices.resize(static_cast<std::size_t>(
+      std::ceil(params.scene_image_fraction * static_cast<double>(scene.size()))));
+  std::sort(scene_indices.begin(), scene_indices.end());
+  ImageMatrix model_fine, model_coarse, scene_fine, scene_coarse;
+  RecognitionInput input;
+  if (!computeSampleImages(model, model_indices, params, d, model_fine, model_coarse,
+                           input.model_image_points, &why) ||
+      !computeSampleImages(scene, scene_indices, params, d, scene_fine, scene_coarse,
+                           input.scene_image_points, &why)) {
+    result.ok = false;
+    result.reason = "spin images: " + why;
+    result.model_samples = std::move(model);
+    result.scene_samples = std::move(scene);
+    return result;
+  }
+  result.model_images = input.model_image_points.size();
+  result.scene_images = input.scene_image_points.size();
+  result.timings.push_back({"spin images", secondsSince(t0)});
+  report("spin images", 1.0);
+
+  // Correspondences, grouping, verification.
+  t0 = Clock::now();
+  report("matching", 0.0);
+  RecognitionParams rp = params.recognition;
+  rp.sampling_interval = d;
+  rp.correspondences.seed = params.seed;
+  rp.correspondences.similarity.num_threads = params.num_threads;
+  input.model = &model;
+  input.scene = &scene;
+  input.model_images = &model_fine;
+  input.scene_images = &scene_fine;
+  if (params.coarse_level > 0) {
+    input.model_coarse = &model_coarse;
+    input.scene_coarse = &scene_coarse;
+  }
+  if (result.model_images == 0) {
+    result.recognition.reason = "no model sample has a valid spin image";
+  } else if (result.scene_images == 0) {
+    result.recognition.reason = "no scene sample has a valid spin image";
+  } else {
+    result.recognition = recognizeInstances(input, rp);
+  }
+  result.timings.push_back({"correspondences", result.recognition.seconds_correspondences});
+  result.timings.push_back({"grouping", result.recognition.seconds_grouping});
+  result.timings.push_back({"verification", result.recognition.seconds_verification});
+  (void)t0;
+  report("matching", 1.0);
+  result.reason = result.recognition.reason;
+  result.model_samples = std::move(model);
+  result.scene_samples = std::move(scene);
+  return result;
+}
+
+PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& scene,
+                               const PipelineParams& params, const ProgressCallback& progress) {
+  PipelineResult result;
+  std::string why;
+  if (!params.validate(&why)) {
+    result.reason = "invalid parameters: " + why;
+    return result;
+  }
+  if (model.empty() || scene.empty()) {
+    result.reason =
+        model.empty() ? "the model mesh has no triangles" : "the scene mesh has no triangles";
+    return result;
+  }
+  const Eigen::Vector3f model_extent = boundingExtent(model.vertices());
+  const Eigen::Vector3f scene_extent = boundingExtent(scene.vertices());
+  float d = params.sampling_interval;
+  if (d == 0.f)
+    d = defaultSamplingInterval(scene.resolution(), model_extent, params.interval_divisor);
+  std::vector<std::string> warnings;
+  if (model_extent.norm() > 5.f * scene_extent.norm()) {
+    std::ostringstream w;
+    w << "the model (" << model_extent.norm() << " across) is larger than the whole scene ("
+      << scene_extent.norm() << "): are model and scene in the same units (mm vs m)?";
+    warnings.push_back(w.str());
+  }
+  if (model_extent.norm() < 4.f * d) {
+    std::ostringstream w;
+    w << "the model (" << model_extent.norm() << " across) spans fewer than 4 sampling intervals ("
+      << d << "): are model and scene in the same units?";
+    warnings.push_back(w.str());
+  }
+
+  auto t0 = Clock::now();
+  if (progress) progress("resampling", 0.0);
+  TriangleMesh model_work = model;
+  if (!model_work.hasNormals()) {
+    model_work.computeVertexNormals();
+    model_work.orientOutward();
+  }
+  SurfaceSamples model_samples =
+      sampleMesh(model_work, d, params.normal_averaging_iterations, params.num_threads, &why);
+  if (progress) progress("resampling", 0.3);
+  SurfaceSamples scene_samples =
+      sampleMesh(scene, d, params.normal_averaging_iterations, params.num_threads, &why);
+  const double resample_seconds = secondsSince(t0);
+  if (progress) progress("resampling", 1.0);
+  if (model_samples.size() < 3 || scene_samples.size() < 3) {
+    result.sampling_interval = d;
+    result.ok = true;
+    result.reason = model_samples.size() < 3 ? "resampling the model gave fewer than 3 samples"
+                                             : "resampling the scene gave fewer than 3 samples";
+    if (!why.empty()) result.reason += " (" + why + ")";
+    result.warnings = warnings;
+    return result;
+  }
+  result =
+      recognizeSamples(std::move(model_samples), std::move(scene_samples), d, params, progress);
+  result.timings.insert(result.timings.begin(), StageTime{"resampling", resample_seconds});
+  result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
+  return result;
+}
+
+}  // namespace pcl_spinrec

@@ -1,0 +1,365 @@
+#include "pcl_spinrec/recognition/recognizer.h"
+
+#include <pcl/common/io.h>
+#include <pcl/console/print.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/registration/icp.h>
+#include <pcl/search/kdtree.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "pcl_spinrec/core/point_grid.h"
+#include "pcl_spinrec/mesh/mesh_io.h"
+#include "pcl_spinrec/mesh/organized_mesh.h"
+
+namespace pcl_spinrec {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+Eigen::Vector3f extentOf(const std::vector<Eigen::Vector3f>& points) {
+  if (points.empty()) return Eigen::Vector3f::Zero();
+  Eigen::Vector3f lo = points.front(), hi = points.front();
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return hi - lo;
+}
+
+pcl::PointCloud<pcl::PointNormal>::Ptr toCloud(const OrientedPoints& s,
+                                               const std::vector<int>* subset = nullptr) {
+  pcl::PointCloud<pcl::PointNormal>::Ptr cloud(new pcl::PointCloud<pcl::PointNormal>);
+  const std::size_t n = subset ? subset->size() : s.size();
+  cloud->resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = subset ? static_cast<std::size_t>((*subset)[k]) : k;
+    auto& q = (*cloud)[k];
+    q.getVector3fMap() = s.points[i];
+    q.getNormalVector3fMap() = s.normals[i];
+    q.curvature = 0.f;
+  }
+  return cloud;
+}
+
+SurfaceSamples sampleSurface(const SurfaceInput& surface, float d, const PipelineParams& p,
+                             std::string* error) {
+  if (surface.isMesh())
+    return sampleMesh(surface.mesh, d, p.normal_averaging_iterations, p.num_threads, error);
+  std::vector<Eigen::Vector3f> points, normals;
+  points.reserve(surface.cloud->size());
+  normals.reserve(surface.cloud->size());
+  for (const auto& q : *surface.cloud) {
+    points.push_back(q.getVector3fMap());
+    normals.push_back(q.getNormalVector3fMap());
+  }
+  return sampleCloud(points, normals, d, p.seed);
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> SurfaceInput::positions() const {
+  std::vector<Eigen::Vector3f> out;
+  if (isMesh()) {
+    for (const auto& v : mesh.vertices())
+      if (v.allFinite()) out.push_back(v);
+  } else if (cloud) {
+    out.reserve(cloud->size());
+    for (const auto& q : *cloud)
+      if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))
+        out.push_back(q.getVector3fMap());
+  }
+  return out;
+}
+
+float SurfaceInput::resolution() const {
+  if (isMesh()) return mesh.resolution();
+  return medianNeighborSpacing(positions());
+}
+
+bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_normals,
+                      SurfaceInput& out, std::string* error, int normal_k, int num_threads) {
+  auto fail = [error](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  out = SurfaceInput();
+  const Eigen::Vector3f viewpoint = cloud.sensor_origin_.head<3>();
+  if (cloud.height > 1) {
+    pcl::PointCloud<pcl::PointXYZ> grid;
+    pcl::copyPointCloud(cloud, grid);
+    std::size_t dropped = 0;
+    out.mesh = triangulateOrganized(grid, 5.f, &dropped);
+    if (out.mesh.empty()) return fail("the organized cloud gave no triangle");
+    out.mesh.computeVertexNormals();
+    out.mesh.orientNormalsToward(viewpoint);
+    out.description = "organized " + std::to_string(cloud.width) + "x" +
+                      std::to_string(cloud.height) + " grid triangulated (" +
+                      std::to_string(dropped) + " jump-edge triangles dropped)";
+    return true;
+  }
+  pcl::PointCloud<pcl::PointNormal>::Ptr finite(new pcl::PointCloud<pcl::PointNormal>);
+  finite->reserve(cloud.size());
+  for (const auto& q : cloud)
+    if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) finite->push_back(q);
+  if (finite->size() < 3) return fail("the cloud has fewer than 3 finite points");
+  if (!has_normals) {
+    pcl::NormalEstimationOMP<pcl::PointNormal, pcl::PointNormal> ne;
+    ne.setNumberOfThreads(static_cast<unsigned>(std::max(num_threads, 0)));
+    ne.setInputCloud(finite);
+    ne.setSearchMethod(
+        pcl::search::KdTree<pcl::PointNormal>::Ptr(new pcl::search::KdTree<pcl::PointNormal>));
+    ne.setKSearch(normal_k);
+    ne.setViewPoint(viewpoint.x(), viewpoint.y(), viewpoint.z());
+    pcl::PointCloud<pcl::PointNormal> normals;
+    ne.compute(normals);
+    for (std::size_t i = 0; i < finite->size(); ++i) {
+      (*finite)[i].normal_x = normals[i].normal_x;
+      (*finite)[i].normal_y = normals[i].normal_y;
+      (*finite)[i].normal_z = normals[i].normal_z;
+    }
+  }
+  finite->width = static_cast<std::uint32_t>(finite->size());
+  finite->height = 1;
+  finite->sensor_origin_ = cloud.sensor_origin_;
+  out.cloud = finite;
+  out.description =
+      std::to_string(finite->size()) + " points, " +
+      (has_normals ? std::string("normals from the file")
+                   : "normals from " + std::to_string(normal_k) + "-NN PCA toward the viewpoint");
+  return true;
+}
+
+bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error, int num_threads) {
+  std::string mesh_error;
+  MeshLoadReport report;
+  TriangleMesh mesh;
+  if (loadMesh(path, mesh, {}, &report, &mesh_error)) {
+    out = SurfaceInput();
+    out.mesh = std::move(mesh);
+    out.description = path + ": mesh, " + std::to_string(out.mesh.numVertices()) + " vertices, " +
+                      std::to_string(out.mesh.numTriangles()) + " triangles";
+    return true;
+  }
+  const std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  if (ext == ".pcd" || ext == ".PCD" || ext == ".ply" || ext == ".PLY") {
+    pcl::PointCloud<pcl::PointNormal> cloud;
+    CloudLoadReport cloud_report;
+    std::string cloud_error;
+    if (loadPointCloud(path, cloud, &cloud_report, &cloud_error)) {
+      if (!surfaceFromCloud(cloud, cloud_report.has_normals, out, &cloud_error, 16, num_threads)) {
+        if (error) *error = path + ": " + cloud_error;
+        return false;
+      }
+      out.description = path + ": " + out.description;
+      return true;
+    }
+    if (error) *error = cloud_error.empty() ? mesh_error : cloud_error;
+    return false;
+  }
+  if (error) *error = mesh_error;
+  return false;
+}
+
+bool RecognizerParams::validate(std::string* why) const {
+  if (!pipeline.validate(why)) return false;
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (icp_max_iterations < 0) return fail("icp_max_iterations must be >= 0");
+  if (!(icp_max_distance >= 0.f)) return fail("icp_max_distance must be >= 0 (0 = 2 d)");
+  if (!(inlier_distance >= 0.f)) return fail("inlier_distance must be >= 0 (0 = d)");
+  if (normal_k < 3) return fail("normal_k must be >= 3");
+  return true;
+}
+
+Eigen::Matrix4f refinePoseICP(const OrientedPoints& model, const OrientedPoints& scene,
+                              const Eigen::Matrix4f& initial, float max_distance,
+                              int max_iterations, bool* converged) {
+  if (converged) *converged = false;
+  if (model.size() < 3 || scene.size() < 3 || max_iterations <= 0) return initial;
+  pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+  icp.setInputSource(toCloud(model));
+  icp.setInputTarget(toCloud(scene));
+  icp.setMaxCorrespondenceDistance(max_distance);
+  icp.setMaximumIterations(max_iterations);
+  icp.setTransformationEpsilon(1e-10);
+  icp.setEuclideanFitnessEpsilon(1e-12);
+  pcl::PointCloud<pcl::PointNormal> aligned;
+  icp.align(aligned, initial);
+  if (!icp.hasConverged()) return initial;
+  if (converged) *converged = true;
+  return icp.getFinalTransformation();
+}
+
+RecognizerResult Recognizer::recognize() const {
+  RecognizerResult result;
+  std::string why;
+  if (!params_.validate(&why)) {
+    result.reason = "invalid parameters: " + why;
+    PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", result.reason.c_str());
+    return result;
+  }
+  if (model_.empty() || scene_.empty()) {
+    result.reason = model_.empty() ? "no model surface (empty mesh and cloud)"
+                                   : "no scene surface (empty mesh and cloud)";
+    PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", result.reason.c_str());
+    return result;
+  }
+  const PipelineParams& pp = params_.pipeline;
+  const std::vector<Eigen::Vector3f> model_positions = model_.positions();
+  const std::vector<Eigen::Vector3f> scene_positions = scene_.positions();
+  const Eigen::Vector3f model_extent = extentOf(model_positions);
+  const Eigen::Vector3f scene_extent = extentOf(scene_positions);
+  auto t0 = Clock::now();
+  float d = pp.sampling_interval;
+  if (d == 0.f) d = defaultSamplingInterval(scene_.resolution(), model_extent, pp.interval_divisor);
+  if (!(d > 0.f) || !std::isfinite(d)) {
+    result.reason = "could not derive a sampling interval (degenerate scene or model)";
+    return result;
+  }
+  if (model_extent.norm() > 5.f * scene_extent.norm())
+    result.warnings.push_back("the model (" + std::to_string(model_extent.norm()) +
+                              " across) is larger than the whole scene (" +
+                              std::to_string(scene_extent.norm()) +
+                              "): are model and scene in the same units (mm vs m)?");
+  if (model_extent.norm() < 4.f * d)
+    result.warnings.push_back("the model (" + std::to_string(model_extent.norm()) +
+                              " across) spans fewer than 4 sampling intervals (" +
+                              std::to_string(d) + "): are model and scene in the same units?");
+  for (const auto& w : result.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
+
+  if (progress_) progress_("resampling", 0.0);
+  std::string model_error, scene_error;
+  SurfaceSamples model_samples = sampleSurface(model_, d, pp, &model_error);
+  if (progress_) progress_("resampling", 0.3);
+  SurfaceSamples scene_samples = sampleSurface(scene_, d, pp, &scene_error);
+  if (progress_) progress_("resampling", 1.0);
+  const double resample_seconds = secondsSince(t0);
+  result.ok = true;
+  if (model_samples.size() < 3 || scene_samples.size() < 3) {
+    result.reason = model_samples.size() < 3
+                        ? "resampling the model gave fewer than 3 samples " + model_error
+                        : "resampling the scene gave fewer than 3 samples " + scene_error;
+    result.pipeline.sampling_interval = d;
+    result.timings.push_back({"resampling", resample_seconds});
+    return result;
+  }
+  result.pipeline =
+      recognizeSamples(std::move(model_samples), std::move(scene_samples), d, pp, progress_);
+  result.timings.push_back({"resampling", resample_seconds});
+  result.timings.insert(result.timings.end(), result.pipeline.timings.begin(),
+                        result.pipeline.timings.end());
+  result.ok = result.pipeline.ok;
+  result.reason = result.pipeline.reason;
+
+  // ICP refinement and final inlier statistics.
+  t0 = Clock::now();
+  const OrientedPoints& model = result.pipeline.model_samples;
+  const OrientedPoints& scene = result.pipeline.scene_samples;
+  const float icp_distance = params_.icp_max_distance > 0.f ? params_.icp_max_distance : 2.f * d;
+  const float inlier_distance = params_.inlier_distance > 0.f ? params_.inlier_distance : d;
+  const PointGrid scene_grid(scene.points, inlier_distance);
+  Eigen::Vector3f model_center = Eigen::Vector3f::Zero();
+  for (const auto& p : model.points) model_center += p;
+  model_center /= static_cast<float>(std::max<std::size_t>(model.size(), 1));
+  float model_radius = 0.f;
+  for (const auto& p : model.points)
+    model_radius = std::max(model_radius, (p - model_center).norm());
+
+  auto evaluate = [&](const Eigen::Matrix4f& T, RecognizerInstance& inst) {
+    const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+    const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+    double sum2 = 0.0;
+    int count = 0;
+    inst.scene_inliers.clear();
+    for (const auto& p : model.points) {
+      float dist = 0.f;
+      const int j = scene_grid.nearestWithin(R * p + t, inlier_distance, &dist);
+      if (j < 0) continue;
+      sum2 += static_cast<double>(dist) * dist;
+      ++count;
+      inst.scene_inliers.push_back(j);
+    }
+    std::sort(inst.scene_inliers.begin(), inst.scene_inliers.end());
+    inst.scene_inliers.erase(std::unique(inst.scene_inliers.begin(), inst.scene_inliers.end()),
+                             inst.scene_inliers.end());
+    inst.inliers = count;
+    inst.inlier_fraction =
+        static_cast<float>(count) / static_cast<float>(std::max<std::size_t>(model.size(), 1));
+    inst.rms = count > 0 ? static_cast<float>(std::sqrt(sum2 / count)) : 0.f;
+  };
+
+  const auto& found = result.pipeline.recognition.instances;
+  for (std::size_t k = 0; k < found.size(); ++k) {
+    if (progress_) progress_("icp", static_cast<double>(k) / static_cast<double>(found.size()));
+    const RecognizedInstance& ri = found[k];
+    RecognizerInstance inst;
+    inst.T_before_icp = ri.T_scene_model;
+    inst.T_scene_model = ri.T_scene_model;
+    inst.score = ri.score;
+    inst.correspondences = static_cast<int>(ri.correspondences.size());
+    evaluate(inst.T_scene_model, inst);
+    if (params_.icp && params_.icp_max_iterations > 0) {
+      // ICP against the scene samples near the hypothesis only.
+      const Eigen::Vector3f c = ri.T_scene_model.topLeftCorner<3, 3>() * model_center +
+                                ri.T_scene_model.topRightCorner<3, 1>();
+      const float r = model_radius + 2.f * icp_distance;
+      OrientedPoints local;
+      for (std::size_t j = 0; j < scene.size(); ++j)
+        if ((scene.points[j] - c).squaredNorm() <= r * r) {
+          local.points.push_back(scene.points[j]);
+          local.normals.push_back(scene.normals[j]);
+        }
+      bool converged = false;
+      const Eigen::Matrix4f refined = refinePoseICP(model, local, ri.T_scene_model, icp_distance,
+                                                    params_.icp_max_iterations, &converged);
+      RecognizerInstance trial = inst;
+      evaluate(refined, trial);
+      // Keep the refinement unless it lost support (ICP slid off the object).
+      if (converged && trial.inliers >= inst.inliers * 0.95) {
+        inst = trial;
+        inst.T_scene_model = refined;
+        inst.icp_converged = true;
+      }
+    }
+    result.instances.push_back(std::move(inst));
+  }
+  // ICP can bring two hypotheses onto the same instance: merge those that now share most inliers.
+  std::vector<RecognizerInstance> merged;
+  for (auto& inst : result.instances) {
+    bool duplicate = false;
+    for (const auto& kept : merged) {
+      std::vector<int> shared;
+      std::set_intersection(inst.scene_inliers.begin(), inst.scene_inliers.end(),
+                            kept.scene_inliers.begin(), kept.scene_inliers.end(),
+                            std::back_inserter(shared));
+      const std::size_t smaller = std::min(inst.scene_inliers.size(), kept.scene_inliers.size());
+      if (smaller > 0 && shared.size() > 0.5 * static_cast<double>(smaller)) {
+        duplicate = true;
+        break;
+      }
+    }
+    if (!duplicate) merged.push_back(std::move(inst));
+  }
+  std::stable_sort(
+      merged.begin(), merged.end(),
+      [](const RecognizerInstance& a, const RecognizerInstance& b) { return a.score > b.score; });
+  result.instances = std::move(merged);
+  if (progress_) progress_("icp", 1.0);
+  result.timings.push_back({"icp", secondsSince(t0)});
+  if (result.instances.empty() && result.reason.empty())
+    result.reason = "no hypothesis passed verification";
+  return result;
+}
+
+}  // namespace pcl_spinrec
