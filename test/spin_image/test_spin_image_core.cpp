@@ -98,8 +98,8 @@ TEST(SpinImageCore, InteriorPointWeightsSumToOne) {
   std::uniform_real_distribution<float> u(0.f, 1.f);
   const SpinImageParams params = johnson(8, 0.5f);
   for (int trial = 0; trial < 100; ++trial) {
-    // Keep alpha < (W-1) b and beta < (W/2 - 1) b so that all four nodes exist.
-    const float alpha = u(rng) * 3.4f, beta = (u(rng) - 0.5f) * 3.9f;
+    // Keep alpha < (W-1) b = 3.5 and |beta| < (W/2 - 1) b = 1.5 so that all four nodes exist.
+    const float alpha = u(rng) * 3.4f, beta = (u(rng) - 0.5f) * 2.9f;
     const std::vector<Eigen::Vector3f> pts = {{alpha, 0.f, beta}};
     const std::vector<Eigen::Vector3f> nrm = {Eigen::Vector3f::UnitZ()};
     std::vector<float> out(64);
@@ -172,8 +172,11 @@ TEST(SpinImageCore, BetaSymmetryOnMirrorSymmetricSurface) {
 TEST(SpinImageCore, RigidMotionInvariance) {
   const OrientedPoints s = test::bumpySurface(40, 0.02f, 0.08f);
   std::mt19937 rng(42);
+  // Bin sizes are chosen so that no grid point lies exactly on a lattice border: there PCL's
+  // layout is discontinuous by definition (a point at alpha = W*b - eps gets full weight on the
+  // outer node, one at W*b none), and float rounding of the motion decides which side it is on.
   for (const SpinImageParams& params :
-       {johnson(16, 0.02f, 60), pclLayout(8, 0.025f, 60), johnson(8, 0.03f, 180)}) {
+       {johnson(16, 0.02f, 60), pclLayout(8, 0.0255f, 60), johnson(8, 0.03f, 180)}) {
     for (int trial = 0; trial < 4; ++trial) {
       const OrientedPoints moved = test::transformed(s, test::randomMotion(rng));
       for (std::size_t i : {std::size_t{820}, std::size_t{400}, std::size_t{1234}}) {
