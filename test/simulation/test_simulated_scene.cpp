@@ -1,0 +1,235 @@
+// Scenes end to end through the PCL-facing API: ground truth, presets, JSON errors, files.
+#include <gtest/gtest.h>
+
+#include <pcl/io/pcd_io.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "pcl_spinrec/simulation/simulated_scene.h"
+#include "sim_test_helpers.h"
+
+namespace pcl_spinrec {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kTwoCartons = R"json({
+  "name": "two_cartons",
+  "units": "m",
+  "scanner": {"position": [0, 0, 0.8], "azimuth_deg": [-20, 20], "elevation_deg": [-30, -5],
+              "step_deg": 0.15, "noise_sigma": 0.002},
+  "objects": [
+    {"name": "floor", "model": "box", "size": [6, 6, 0.1], "spacing": 1.0,
+     "position": [2, 0, -0.1], "role": "background"},
+    {"name": "near", "model": "carton", "position": [1.8, -0.3, 0], "rpy_deg": [0, 0, 70]},
+    {"name": "far", "model": "carton", "position": [2.6, 0.3, 0], "rpy_deg": [0, 0, 20]}
+  ]
+})json";
+
+SceneDescription parse(const std::string& text) {
+  SceneDescription d;
+  std::string why;
+  EXPECT_TRUE(parseSceneJson(text, "", d, &why)) << why;
+  return d;
+}
+
+std::string readBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(SimulatedScene, GroundTruthPosePutsModelWithinThreeSigmaOfItsPoints) {
+  SimulatedScene s;
+  std::string why;
+  ASSERT_TRUE(simulateScene(parse(kTwoCartons), SimulationOptions{}, s, &why)) << why;
+  ASSERT_EQ(s.truth.size(), 3u);
+  const double sigma = s.scanner.range_noise_sigma;
+  for (const auto& t : s.truth) {
+    if (t.role != "target") continue;
+    SCOPED_TRACE(t.name);
+    const TriangleMesh& model = s.models.at(t.model);
+    std::size_t n = 0, within = 0;
+    for (std::size_t k = 0; k < s.labels.size(); k += 3) {  // every third point keeps this fast
+      if (s.labels[k] != t.label) continue;
+      ++n;
+      within += test::pointMeshDistance((*s.organized)[k].getVector3fMap(), model,
+                                        t.T_scene_model) <= 3.0 * sigma;
+    }
+    ASSERT_GT(n, 50u);
+    // Distance to the surface is at most |range noise|: >= 99.73% of draws lie within 3 sigma.
+    EXPECT_GE(static_cast<double>(within) / n, 0.995) << within << " of " << n;
+    EXPECT_GT(t.visible_fraction, 0.0);
+    EXPECT_LE(t.visible_fraction, 1.0);
+  }
+}
+
+TEST(SimulatedScene, VisibleFractionDropsWhenAnOccluderIsAdded) {
+  SimulatedScene before, after;
+  ASSERT_TRUE(simulateScene(parse(kTwoCartons), SimulationOptions{}, before));
+  SceneDescription d = parse(kTwoCartons);
+  SceneObjectSpec wall;
+  wall.name = "occluder";
+  wall.model = "box";
+  wall.args.size = {0.05f, 0.4f, 0.6f};
+  wall.role = "clutter";
+  wall.T_scene_model(0, 3) = 2.2f;  // between the scanner and the far carton
+  wall.T_scene_model(1, 3) = 0.25f;
+  d.objects.push_back(wall);
+  ASSERT_TRUE(simulateScene(d, SimulationOptions{}, after));
+  const double f0 = before.truth[2].visible_fraction, f1 = after.truth[2].visible_fraction;
+  EXPECT_GT(f0, 0.9);
+  EXPECT_LT(f1, f0 - 0.2) << "before " << f0 << " after " << f1;
+  EXPECT_TRUE(std::isnan(after.truth[3].visible_fraction));  // clutter: not tracked
+}
+
+TEST(SimulatedScene, OrganizedCloudHasGridShapeNaNsAndSensorOrigin) {
+  SimulatedScene s;
+  ASSERT_TRUE(simulateScene(parse(kTwoCartons), SimulationOptions{}, s));
+  EXPECT_EQ(s.organized->width, static_cast<std::uint32_t>(s.grid.width));
+  EXPECT_EQ(s.organized->height, static_cast<std::uint32_t>(s.grid.height));
+  EXPECT_TRUE(s.organized->isOrganized());
+  EXPECT_TRUE(s.organized->sensor_origin_.head<3>().isApprox(Eigen::Vector3f(0, 0, 0.8f)));
+  ASSERT_EQ(s.labels.size(), s.organized->size());
+  std::size_t nan = 0;
+  for (std::size_t k = 0; k < s.labels.size(); ++k) {
+    const bool finite = std::isfinite((*s.organized)[k].x);
+    EXPECT_EQ(finite, s.labels[k] >= 0);
+    nan += !finite;
+  }
+  EXPECT_EQ(s.organized->is_dense, nan == 0);
+  EXPECT_EQ(s.scan_mesh_labels.size(), s.scan_mesh.numVertices());
+}
+
+TEST(SimulatedScene, SameSeedWritesByteIdenticalFilesOtherSeedDiffers) {
+  const fs::path root =
+      fs::temp_directory_path() / ("pcl_spinrec_sim_" + std::to_string(::getpid()));
+  SimulationOptions opt;
+  opt.seed = 11;
+  std::vector<fs::path> dirs = {root / "a", root / "b", root / "c"};
+  for (int i = 0; i < 3; ++i) {
+    SimulationOptions o = opt;
+    o.num_threads = i == 1 ? 1 : 2;
+    if (i == 2) o.seed = 12;
+    SimulatedScene s;
+    std::string why;
+    ASSERT_TRUE(simulateScene(parse(kTwoCartons), o, s, &why)) << why;
+    ASSERT_TRUE(writeSimulatedScene(s, o, dirs[i].string(), &why)) << why;
+  }
+  for (const char* f : {"scan_mesh.ply", "scan.pcd", "ground_truth.json", "models/carton.ply"}) {
+    SCOPED_TRACE(f);
+    ASSERT_TRUE(fs::exists(dirs[0] / f));
+    EXPECT_EQ(readBytes(dirs[0] / f), readBytes(dirs[1] / f));
+  }
+  EXPECT_NE(readBytes(dirs[0] / "scan.pcd"), readBytes(dirs[2] / "scan.pcd"));
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    EXPECT_EQ(e.path().string().find(".partial"), std::string::npos) << e.path();
+  pcl::PointCloud<pcl::PointXYZL> back;
+  ASSERT_EQ(pcl::io::loadPCDFile((dirs[0] / "scan.pcd").string(), back), 0);
+  EXPECT_GT(back.height, 1u);
+  fs::remove_all(root);
+}
+
+TEST(SceneJson, ErrorsNameTheKeyAndTheProblem) {
+  SceneDescription d;
+  std::string why;
+  EXPECT_FALSE(
+      parseSceneJson(R"({"objects": [{"model": "carton", "position": [1, 2]}]})", "", d, &why));
+  EXPECT_EQ(why, "objects[0].position: expected an array of 3 numbers");
+  EXPECT_FALSE(parseSceneJson(R"({"scanner": {"step_deg": -1}})", "", d, &why));
+  EXPECT_NE(why.find("scanner"), std::string::npos);
+  EXPECT_FALSE(parseSceneJson(R"({"objects": [{"model": "teapot"}]})", "", d, &why));
+  EXPECT_NE(why.find("objects[0].model"), std::string::npos);
+  EXPECT_FALSE(parseSceneJson(R"({"scaner": {}})", "", d, &why));
+  EXPECT_EQ(why, "scene.scaner: unknown key");
+  EXPECT_FALSE(parseSceneJson(R"({"units": "mm"})", "", d, &why));
+  EXPECT_NE(why.find("units"), std::string::npos);
+  EXPECT_FALSE(parseSceneJson("{not json", "", d, &why));
+  EXPECT_NE(why.find("JSON"), std::string::npos);
+}
+
+TEST(SceneJson, MissingModelFileIsAnError) {
+  SceneDescription d =
+      parse(R"({"objects": [{"model": "file", "file": "/nonexistent/part.ply"}]})");
+  SimulatedScene s;
+  std::string why;
+  EXPECT_FALSE(simulateScene(d, SimulationOptions{}, s, &why));
+  EXPECT_NE(why.find("/nonexistent/part.ply"), std::string::npos) << why;
+}
+
+TEST(SceneJson, SceneWithoutReturnsIsReportedNotACrash) {
+  SceneDescription d = parse(R"({"scanner": {"azimuth_deg": [-5, 5], "elevation_deg": [-5, 5],
+    "step_deg": 0.5}, "objects": [{"model": "carton", "position": [0, 0, 0]}] })");
+  d.objects[0].T_scene_model(0, 3) = -5.f;  // behind the scanner
+  SimulatedScene s;
+  std::string why;
+  EXPECT_FALSE(simulateScene(d, SimulationOptions{}, s, &why));
+  EXPECT_NE(why.find("no returns"), std::string::npos) << why;
+}
+
+TEST(SceneJson, ScannerInsideAModelIsReported) {
+  SceneDescription d = parse(R"({"scanner": {"step_deg": 2.0},
+    "objects": [{"model": "box", "size": [1, 1, 1], "position": [0, 0, -0.5]}]})");
+  SimulatedScene s;
+  std::string why;
+  ASSERT_TRUE(simulateScene(d, SimulationOptions{}, s, &why)) << why;
+  ASSERT_FALSE(s.warnings.empty());
+  EXPECT_NE(s.warnings[0].find("inside geometry"), std::string::npos);
+}
+
+TEST(SceneJson, RandomPlacementsDoNotOverlapAndFollowTheSeed) {
+  const char* text = R"({"scanner": {"position": [-2, 0, 1.2], "azimuth_deg": [-40, 40],
+    "elevation_deg": [-40, 10], "step_deg": 0.5},
+    "objects": [{"name": "room", "model": "room", "size": [6, 5, 3], "role": "background"}],
+    "random_objects": [{"name": "part", "model": "jig", "count": 5,
+      "region_min": [-1, -1.5, 0], "region_max": [2, 1.5, 0]}]})";
+  SimulationOptions o;
+  SimulatedScene a, b, c;
+  ASSERT_TRUE(simulateScene(parse(text), o, a));
+  ASSERT_TRUE(simulateScene(parse(text), o, b));
+  o.seed = 2;
+  ASSERT_TRUE(simulateScene(parse(text), o, c));
+  ASSERT_EQ(a.truth.size(), 6u);
+  for (std::size_t i = 1; i < 6; ++i) {
+    EXPECT_EQ(a.truth[i].T_scene_model, b.truth[i].T_scene_model);
+    EXPECT_NE(a.truth[i].T_scene_model, c.truth[i].T_scene_model);
+    for (std::size_t j = 1; j < i; ++j)  // jig footprint < 0.13 m across
+      EXPECT_GT((a.truth[i].T_scene_model.col(3) - a.truth[j].T_scene_model.col(3)).norm(), 0.12f);
+  }
+}
+
+class Presets : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Presets, BuildsAndScansAtReducedResolution) {
+  SimulationOptions o;
+  o.resolution_factor = GetParam() == "distance_sweep" ? 0.15 : 0.25;
+  SimulatedScene s;
+  std::string why;
+  ASSERT_TRUE(simulatePreset(GetParam(), o, s, &why)) << why;
+  EXPECT_GT(s.grid.returns, 1000u);
+  EXPECT_GT(s.scan_mesh.numTriangles(), 1000u);
+  EXPECT_EQ(s.scan_mesh.numNonManifoldEdges(), 0u);
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+  for (const auto& t : s.truth) {
+    if (t.role != "target") continue;
+    EXPECT_GT(t.scan_points, 0u) << t.name;
+    EXPECT_GT(t.visible_fraction, 0.0) << t.name;
+    EXPECT_LE(t.visible_fraction, 1.0) << t.name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, Presets,
+                         ::testing::Values("case1", "case2", "case3", "distance_sweep", "room"));
+
+TEST(Presets, AllFilesAreCompiledIn) {
+  const auto names = presetNames();
+  for (const char* n : {"case1", "case2", "case3", "distance_sweep", "room"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+}
+
+}  // namespace
+}  // namespace pcl_spinrec
