@@ -6,8 +6,9 @@
 /// their dimensions (Histogram<N> silently uses 3; pcl_notes §0.2).
 ///
 /// Using them with a PCL template that PCL did not precompile for them (e.g. KdTreeFLANN) needs
-/// the template's impl: define PCL_NO_PRECOMPILE before the PCL includes, or include e.g.
-/// <pcl/kdtree/impl/kdtree_flann.hpp>.
+/// the template's impl: define PCL_NO_PRECOMPILE before the PCL includes, or include the impls,
+/// e.g. <pcl/kdtree/impl/kdtree_flann.hpp> (+ <pcl/search/impl/search.hpp> and
+/// <pcl/search/impl/kdtree.hpp> for pcl::search::KdTree).
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_representation.h>

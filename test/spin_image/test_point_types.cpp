@@ -1,10 +1,11 @@
 // Registered descriptor types: PCD round trip, and KdTrees that search every dimension.
+// PCL precompiles its search templates only for its own types: PCL_NO_PRECOMPILE pulls in the
+// implementations (KdTreeFLANN, search::Search, search::KdTree) for ours.
+#define PCL_NO_PRECOMPILE
 #include <gtest/gtest.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/search/kdtree.h>
-#include <pcl/kdtree/impl/kdtree_flann.hpp>
-#include <pcl/search/impl/kdtree.hpp>
 
 #include <cstdio>
 #include <limits>
