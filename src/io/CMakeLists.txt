@@ -1,1 +1,16 @@
-target_sources(pcl_spinrec PRIVATE mesh_io.cpp)
+# Mesh and point-cloud I/O (PCL adapter library): our own parsers for PLY, OBJ, STL, OFF and
+# legacy VTK; PCL's PCD reader behind a header check; conversions to and from pcl::PolygonMesh.
+target_sources(pcl_spinrec PRIVATE
+  text_scan.cpp
+  read_off_obj.cpp
+  read_stl.cpp
+  read_ply.cpp
+  read_vtk.cpp
+  cloud_fields.cpp
+  io_common.cpp
+  mesh_conversions.cpp
+  mesh_winding.cpp
+  organized_mesh.cpp
+  mesh_io.cpp
+  cloud_io.cpp
+  write_ply.cpp)

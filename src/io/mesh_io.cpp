@@ -1,25 +1,250 @@
+// loadMesh(): file -> raw soup (our parsers, or PCL's PCD reader) -> merge + clean -> consistent
+// winding -> oriented area-weighted vertex normals.
 #include "pcl_spinrec/mesh/mesh_io.h"
 
-#include <pcl/conversions.h>
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "cloud_fields.h"
+#include "io_common.h"
+#include "mesh_readers.h"
+#include "pcl_spinrec/mesh/mesh_winding.h"
 
 namespace pcl_spinrec {
+namespace {
 
-pcl::PolygonMesh toPolygonMesh(const TriangleMesh& mesh) {
-  pcl::PointCloud<pcl::PointNormal> cloud;
-  cloud.resize(mesh.numVertices());
+using Orientation = MeshLoadOptions::NormalOrientation;
+constexpr const char* kFormats = "Supported: .ply .obj .stl .off .vtk .pcd";
+
+// Organized PCD -> grid mesh. Fails for an unorganized cloud: it has no connectivity.
+bool triangulatePcd(const std::string& path, std::string_view bytes, const MeshLoadOptions& options,
+                    io_detail::RawMesh& raw, MeshLoadReport& report, std::string* why) {
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector3f viewpoint;
+  if (!io_detail::readPcd(path, bytes, blob, viewpoint, why)) return false;
+  std::vector<float> x, y, z;
+  if (!io_detail::readFloatField(blob, "x", x) || !io_detail::readFloatField(blob, "y", y) ||
+      !io_detail::readFloatField(blob, "z", z))
+    return io_detail::fail(why, "the PCD file has no x, y, z fields");
+  if (blob.height <= 1) {
+    // An unorganized cloud has no connectivity: reported as a point cloud by loadMesh().
+    raw.has_face_element = false;
+    raw.vertices.resize(x.size());
+    raw.variant = "unorganized";
+    return true;
+  }
+  pcl::PointCloud<pcl::PointXYZ> grid(blob.width, blob.height);
+  for (std::size_t i = 0; i < grid.size(); ++i) grid[i].getVector3fMap() << x[i], y[i], z[i];
+  TriangleMesh mesh = triangulateOrganized(grid, options.organized_max_edge_factor,
+                                           &report.jump_edge_triangles_dropped);
+  raw.vertices = mesh.vertices();
+  raw.triangles = mesh.triangles();
+  raw.variant = "organized";
+  report.from_point_cloud = report.organized = true;
+  report.grid_width = blob.width;
+  report.grid_height = blob.height;
+  if (!options.viewpoint) report.viewpoint = viewpoint;
+  return true;
+}
+
+bool parseFile(const std::string& path, const std::string& format, std::string_view bytes,
+               const MeshLoadOptions& options, io_detail::RawMesh& raw, MeshLoadReport& report,
+               std::string* why) {
+  if (format == "ply") return io_detail::readPly(bytes, raw, why);
+  if (format == "obj") return io_detail::readObj(bytes, raw, why);
+  if (format == "stl") return io_detail::readStl(bytes, raw, why);
+  if (format == "off") return io_detail::readOff(bytes, raw, why);
+  if (format == "vtk") return io_detail::readVtk(bytes, raw, why);
+  return triangulatePcd(path, bytes, options, raw, report, why);
+}
+
+// Unit file normals for the final vertices, found by position (merging keeps the first of the
+// coincident positions, cleaning only drops vertices). False when some vertex has none usable.
+bool fileNormalsFor(const TriangleMesh& mesh, const io_detail::RawMesh& raw,
+                    std::vector<Eigen::Vector3f>& normals) {
+  struct Hash {
+    std::size_t operator()(const Eigen::Vector3f& p) const {
+      const std::hash<float> h;
+      return h(p.x()) * 73856093u ^ h(p.y()) * 19349663u ^ h(p.z()) * 83492791u;
+    }
+  };
+  std::unordered_map<Eigen::Vector3f, Eigen::Vector3f, Hash> by_position;
+  for (std::size_t v = 0; v < raw.vertices.size(); ++v)
+    if (raw.vertices[v].allFinite()) by_position.emplace(raw.vertices[v], raw.normals[v]);
+  normals.resize(mesh.numVertices());
   for (std::size_t v = 0; v < mesh.numVertices(); ++v) {
-    cloud[v].getVector3fMap() = mesh.vertices()[v];
-    if (mesh.hasNormals()) cloud[v].getNormalVector3fMap() = mesh.normals()[v];
+    const auto it = by_position.find(mesh.vertices()[v]);
+    if (it == by_position.end()) return false;
+    const float len = it->second.norm();
+    if (!(len > 0.f) || !std::isfinite(len)) return false;
+    normals[v] = it->second / len;
   }
-  pcl::PolygonMesh out;
-  pcl::toPCLPointCloud2(cloud, out.cloud);
-  out.polygons.resize(mesh.numTriangles());
-  for (std::size_t t = 0; t < mesh.numTriangles(); ++t) {
-    const auto& tri = mesh.triangles()[t];
-    out.polygons[t].vertices = {static_cast<pcl::index_t>(tri[0]), static_cast<pcl::index_t>(tri[1]),
-                                static_cast<pcl::index_t>(tri[2])};
+  return true;
+}
+
+// Applies the orientation policy; returns false (with *why) only for kTowardViewpoint without one.
+bool orient(TriangleMesh& mesh, const io_detail::RawMesh& raw, const MeshLoadOptions& options,
+            MeshLoadReport& report, std::string* why) {
+  const std::optional<Eigen::Vector3f> viewpoint =
+      options.viewpoint ? options.viewpoint : report.viewpoint;
+  std::vector<Eigen::Vector3f> file_normals;
+  const bool have_file_normals = !raw.normals.empty() && fileNormalsFor(mesh, raw, file_normals);
+  for (int c = 0; c < mesh.numComponents(); ++c)
+    if (!mesh.isComponentClosed(c)) ++report.open_components;
+
+  if (options.orientation == Orientation::kKeepFile) {
+    if (have_file_normals) {
+      mesh.setNormals(std::move(file_normals));
+      report.normal_orientation = "file normals (normalised)";
+    } else {
+      mesh.computeVertexNormals();
+      report.normal_orientation = "computed from the file's winding";
+    }
+    return true;
   }
-  return out;
+  const bool scan = report.from_point_cloud;
+  const bool toward = options.orientation == Orientation::kTowardViewpoint ||
+                      (options.orientation == Orientation::kAuto && scan);
+  if (toward && !viewpoint)
+    return io_detail::fail(why,
+                           "normals should face a viewpoint but none is known; set "
+                           "MeshLoadOptions::viewpoint");
+
+  std::vector<char> flip(mesh.numComponents(), 0);
+  if (toward) {
+    const std::vector<double> facing = componentFacing(mesh, *viewpoint);
+    for (int c = 0; c < mesh.numComponents(); ++c) flip[c] = facing[c] < 0.0;
+  } else if (options.orientation == Orientation::kAuto) {
+    // Open components: agree with the file's normals, else face the given viewpoint. Closed
+    // components are handled by orientOutward() below.
+    std::vector<double> vote(mesh.numComponents(), 0.0);
+    if (have_file_normals) {
+      mesh.computeVertexNormals();
+      for (std::size_t v = 0; v < mesh.numVertices(); ++v)
+        if (mesh.normals()[v].allFinite())
+          vote[mesh.vertexComponents()[v]] += mesh.normals()[v].dot(file_normals[v]);
+    } else if (options.viewpoint) {
+      vote = componentFacing(mesh, *options.viewpoint);
+    }
+    for (int c = 0; c < mesh.numComponents(); ++c)
+      flip[c] = !mesh.isComponentClosed(c) && vote[c] < 0.0;
+  }
+  const auto flipped = static_cast<std::size_t>(std::count(flip.begin(), flip.end(), 1));
+  if (flipped > 0) mesh = flipComponents(mesh, flip);
+  report.components_flipped = flipped;
+  if (toward) {
+    mesh.computeVertexNormals();
+    mesh.orientNormalsToward(*viewpoint);  // single vertices on folds still face the sensor
+    report.viewpoint = viewpoint;
+    report.normal_orientation = "toward the viewpoint";
+  } else {
+    report.components_flipped += mesh.orientOutward();  // also computes the normals
+    report.viewpoint = options.orientation == Orientation::kAuto ? options.viewpoint : std::nullopt;
+    report.normal_orientation =
+        have_file_normals && options.orientation == Orientation::kAuto
+            ? "closed components outward, open ones agree with the file normals"
+            : "closed components outward";
+  }
+  return true;
+}
+
+}  // namespace
+
+bool MeshLoadOptions::validate(std::string* why) const {
+  if (!(merge_tolerance >= 0.f) || !std::isfinite(merge_tolerance))
+    return io_detail::fail(why, "merge_tolerance must be finite and >= 0");
+  if (!(organized_max_edge_factor > 1.f) || !std::isfinite(organized_max_edge_factor))
+    return io_detail::fail(why, "organized_max_edge_factor must be finite and > 1");
+  if (viewpoint && !viewpoint->allFinite()) return io_detail::fail(why, "viewpoint must be finite");
+  return true;
+}
+
+bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions& options,
+              MeshLoadReport* report_out, std::string* error) {
+  mesh = TriangleMesh();
+  MeshLoadReport report;
+  report.path = path;
+  auto failWith = [&](const std::string& problem, const char* hint) {
+    if (error) *error = io_detail::errorMessage("loadMesh", path, problem, hint);
+    if (report_out) *report_out = report;
+    return false;
+  };
+  std::string why;
+  if (!options.validate(&why)) return failWith("bad MeshLoadOptions: " + why, "");
+  report.format = io_detail::lowerExtension(path);
+  const std::string& format = report.format;
+  if (format != "ply" && format != "obj" && format != "stl" && format != "off" && format != "vtk" &&
+      format != "pcd")
+    return failWith("unknown extension '" + format + "'", kFormats);
+  std::string bytes;
+  if (!io_detail::readFileBytes(path, bytes, &why)) return failWith(why, "Check the path");
+  if (bytes.empty()) return failWith("the file is empty (0 bytes)", "");
+
+  io_detail::RawMesh raw;
+  if (!parseFile(path, format, bytes, options, raw, report, &why))
+    return failWith(why, "Re-export or repair the file");
+  report.variant = raw.variant;
+  report.file_normals = !raw.normals.empty();
+  report.polygons_triangulated = raw.polygons_triangulated;
+  report.short_faces_dropped = raw.short_faces;
+  if (!raw.has_face_element)
+    return failWith("this " + std::string(format == "pcd" ? "unorganized PCD" : "PLY") + " has " +
+                        std::to_string(raw.vertices.size()) +
+                        " points and no faces: it is a point cloud, not a mesh",
+                    "Load it with pcl_spinrec::loadPointCloud() and use the recognizer's "
+                    "point-cloud path");
+  const auto num_v = static_cast<int>(raw.vertices.size());
+  for (std::size_t t = 0; t < raw.triangles.size() && !options.drop_out_of_range_faces; ++t)
+    for (int k = 0; k < 3; ++k)
+      if (raw.triangles[t][k] < 0 || raw.triangles[t][k] >= num_v)
+        return failWith("triangle " + std::to_string(t) + " refers to vertex " +
+                            std::to_string(raw.triangles[t][k]) + " but the file has only " +
+                            std::to_string(num_v) + " vertices (corrupt face list)",
+                        "Repair the file, or set MeshLoadOptions::drop_out_of_range_faces");
+
+  std::vector<Eigen::Vector3f> vertices = raw.vertices;
+  std::vector<Eigen::Vector3i> triangles = raw.triangles;
+  std::size_t merged = 0;
+  if (options.merge_coincident_vertices)
+    merged = mergeCoincidentVertices(vertices, triangles, options.merge_tolerance);
+  const std::size_t merged_degenerate = raw.triangles.size() - triangles.size();
+  report.clean = cleanTriangleSoup(vertices, triangles);
+  report.clean.merged_vertices = merged;
+  report.clean.degenerate_triangles += merged_degenerate + raw.short_faces;
+  if (triangles.empty())
+    return failWith(raw.vertices.empty()
+                        ? std::string("the file holds no vertices")
+                        : "no valid triangle is left (" + std::to_string(raw.vertices.size()) +
+                              " vertices, " + std::to_string(raw.triangles.size()) +
+                              " triangles read; " + report.clean.summary() + ")",
+                    "The mesh is empty");
+  if (options.orientation != Orientation::kKeepFile) {
+    const WindingReport winding = makeWindingConsistent(triangles);
+    report.winding_triangles_flipped = winding.triangles_flipped;
+    report.winding_conflicts = winding.conflicting_edges;
+  }
+  mesh = TriangleMesh(std::move(vertices), std::move(triangles));
+  if (!orient(mesh, raw, options, report, &why)) {
+    mesh = TriangleMesh();
+    return failWith(why, "");
+  }
+
+  if (report.clean.summary() != "clean") report.warnings.push_back(report.clean.summary());
+  if (report.winding_triangles_flipped > 0)
+    report.warnings.push_back(std::to_string(report.winding_triangles_flipped) +
+                              " triangles flipped to make the winding consistent");
+  if (report.winding_conflicts > 0)
+    report.warnings.push_back(std::to_string(report.winding_conflicts) +
+                              " edges cannot be oriented consistently (non-orientable surface)");
+  if (report.polygons_triangulated > 0)
+    report.warnings.push_back(std::to_string(report.polygons_triangulated) +
+                              " polygons fan-triangulated");
+  if (report.jump_edge_triangles_dropped > 0)
+    report.warnings.push_back(std::to_string(report.jump_edge_triangles_dropped) +
+                              " jump-edge triangles dropped");
+  if (report_out) *report_out = report;
+  return true;
 }
 
 }  // namespace pcl_spinrec

@@ -1,1 +1,4 @@
-# Tests of mesh/cloud I/O
+# Tests of mesh/cloud I/O: formats on real data and written files, bad input, conversions.
+pcl_spinrec_add_test(test_mesh_io_formats SOURCES test_mesh_formats.cpp LABELS adapter)
+pcl_spinrec_add_test(test_mesh_io_bad_input SOURCES test_mesh_bad_input.cpp LABELS adapter)
+pcl_spinrec_add_test(test_mesh_io_conversions SOURCES test_mesh_conversions.cpp LABELS adapter)

@@ -1,18 +1,109 @@
 #pragma once
 /// \file mesh_io.h
-/// Loading meshes and clouds into TriangleMesh; conversions to and from pcl::PolygonMesh.
+/// Loading meshes and point clouds from files into TriangleMesh / pcl::PointCloud, and saving
+/// meshes as PLY. Formats: PLY (mesh, or point cloud when it has no faces), OBJ, STL (ASCII and
+/// binary), OFF, legacy VTK POLYDATA (ASCII), PCD (organized clouds are triangulated as a grid).
+///
+/// Nothing here prints or throws: a file that cannot be loaded gives `false` and a message naming
+/// the file, the problem and what to do. Repairs that keep the file usable (non-finite vertices,
+/// degenerate triangles, merged duplicates) are counted in the report instead.
 
-#include <pcl/PolygonMesh.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
+#include <Eigen/Core>
+#include <cstddef>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "pcl_spinrec/core/triangle_mesh.h"
+#include "pcl_spinrec/mesh/mesh_conversions.h"
+#include "pcl_spinrec/mesh/organized_mesh.h"
 
 namespace pcl_spinrec {
 
-/// TriangleMesh -> pcl::PolygonMesh (vertices as PointNormal when the mesh has normals).
-pcl::PolygonMesh toPolygonMesh(const TriangleMesh& mesh);
+/// How loadMesh() cleans the soup and orients the vertex normals.
+struct MeshLoadOptions {
+  /// Merge vertices closer than `merge_tolerance`. STL stores three separate corners per facet,
+  /// so without this an STL mesh has no shared vertices and falls apart into triangles.
+  bool merge_coincident_vertices = true;
+  float merge_tolerance = 0.f;  ///< input units; 0 = exact duplicates only
+
+  /// Orient normals toward this point (scans). When unset, a PCD file's VIEWPOINT is used.
+  std::optional<Eigen::Vector3f> viewpoint;
+
+  enum class NormalOrientation {
+    /// Scans (PCD, organized grids): toward the viewpoint. Meshes: closed components outward;
+    /// open components follow the file's vertex normals when it has them, else face `viewpoint`
+    /// when given, else keep the file's winding (made consistent).
+    kAuto,
+    kOutward,          ///< closed components outward (open ones keep their consistent winding)
+    kTowardViewpoint,  ///< every component faces the viewpoint; fails when there is none
+    kKeepFile,  ///< no winding changes; the file's vertex normals (normalised) when it has them
+  };
+  NormalOrientation orientation = NormalOrientation::kAuto;
+
+  /// Organized grids: drop triangles with an edge longer than this times the local grid spacing
+  /// (jump edges at depth discontinuities). Unitless; must be > 1.
+  float organized_max_edge_factor = 5.f;
+
+  /// Faces that index a vertex the file does not have: false (default) = refuse the file, whose
+  /// face list is then corrupt; true = drop those faces and count them.
+  bool drop_out_of_range_faces = false;
+
+  /// False with the reason when a value is unusable.
+  bool validate(std::string* why = nullptr) const;
+};
+
+/// What loadMesh() found and did.
+struct MeshLoadReport {
+  std::string path;
+  std::string format;             ///< "ply", "obj", "stl", "off", "vtk" or "pcd"
+  std::string variant;            ///< e.g. "binary", "ascii", "binary_little_endian", "COFF"
+  MeshCleanReport clean;          ///< what cleaning dropped, merged and found
+  bool from_point_cloud = false;  ///< triangulated from a cloud (organized PCD)
+  bool organized = false;
+  std::size_t grid_width = 0, grid_height = 0;  ///< organized clouds only
+  std::size_t jump_edge_triangles_dropped = 0;
+  std::size_t polygons_triangulated = 0;      ///< faces with more than 3 corners, fan-triangulated
+  std::size_t short_faces_dropped = 0;        ///< faces with fewer than 3 corners
+  bool file_normals = false;                  ///< the file has per-vertex normals
+  std::size_t winding_triangles_flipped = 0;  ///< to make winding consistent
+  std::size_t winding_conflicts = 0;          ///< manifold edges left inconsistent (non-orientable)
+  std::size_t components_flipped = 0;         ///< whole components reversed by the orientation
+  std::size_t open_components = 0;            ///< components with a boundary
+  std::optional<Eigen::Vector3f> viewpoint;   ///< the viewpoint normals were oriented toward
+  std::string normal_orientation;             ///< what was done, in words
+  std::vector<std::string> warnings;          ///< repairs and oddities, one line each
+};
+
+/// Loads a triangle mesh (see the file comment for formats) and computes area-weighted vertex
+/// normals oriented as `options` says. Returns false, leaving `mesh` empty, with a message in
+/// *error (file + problem + what to do) when the file is missing, unreadable, of an unknown
+/// extension, truncated, corrupt, a point cloud without a grid, or holds no valid triangle.
+bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions& options = {},
+              MeshLoadReport* report = nullptr, std::string* error = nullptr);
+
+/// What loadPointCloud() found.
+struct CloudLoadReport {
+  std::string path;
+  std::string format;  ///< "pcd" or "ply"
+  std::size_t width = 0, height = 0;
+  bool organized = false;
+  bool has_normals = false;          ///< the file has normals (normalised on loading)
+  std::size_t nonfinite_points = 0;  ///< points with a NaN/Inf coordinate (kept, e.g. in grids)
+  Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();  ///< PCD VIEWPOINT (sensor origin)
+  std::vector<std::string> warnings;
+};
+
+/// Loads a point cloud (PCD, or the vertices of a PLY): xyz, normals when the file has them
+/// (normalised; NaN otherwise), the PCD viewpoint in cloud.sensor_origin_/sensor_orientation_.
+/// Organized clouds keep their grid and their NaN points (is_dense = false).
+bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
+                    CloudLoadReport* report = nullptr, std::string* error = nullptr);
+
+/// Writes the mesh as PLY (x y z, nx ny nz when it has normals, faces as uchar/int lists),
+/// binary little-endian or ASCII. Atomic: the file is written under a temporary name beside
+/// `path` and renamed over it, so readers never see a half-written file.
+bool saveMeshPLY(const std::string& path, const TriangleMesh& mesh, bool binary = true,
+                 std::string* error = nullptr);
 
 }  // namespace pcl_spinrec

@@ -1,0 +1,33 @@
+#pragma once
+/// \file organized_mesh.h
+/// Triangulating an organized cloud (a scanner's row x column grid) as a grid mesh.
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <cstddef>
+#include <vector>
+
+#include "pcl_spinrec/core/triangle_mesh.h"
+
+namespace pcl_spinrec {
+
+/// Organized cloud (height > 1) -> TriangleMesh. Each grid cell with four finite corners gives two
+/// triangles split along its shorter diagonal; a cell with three finite corners gives one. A
+/// triangle is dropped when one of its edges (a, b) is longer than
+/// `max_edge_factor * min(spacing(a), spacing(b))`, where spacing(p) is the distance from p to its
+/// nearest finite 4-neighbour in the grid: such edges bridge depth discontinuities (jump edges)
+/// between a foreground object and the background. Only finite points become vertices (in
+/// row-major order; `grid_index`, when given, receives each vertex's index in the cloud). All
+/// triangles wind the same way in the image (row, column) plane; orient them with
+/// componentFacing() / orientNormalsToward(). Returns an empty mesh for an unorganized cloud or a
+/// non-positive factor. `dropped` receives the number of jump-edge triangles removed.
+///
+/// We do not use pcl::OrganizedFastMesh: its jump test is a depth-dependent edge length
+/// (a + b z + c z^2 from the sensor), not a multiple of the local grid spacing, and it keeps the
+/// cloud's NaN points as vertices.
+TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
+                                  std::size_t* dropped = nullptr,
+                                  std::vector<int>* grid_index = nullptr);
+
+}  // namespace pcl_spinrec

@@ -1,0 +1,127 @@
+#include "io_common.h"
+
+#include <pcl/io/pcd_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "mesh_readers.h"
+#include "text_scan.h"
+
+namespace pcl_spinrec::io_detail {
+
+bool readFileBytes(const std::string& path, std::string& bytes, std::string* why) {
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) return fail(why, "the file does not exist");
+  if (std::filesystem::is_directory(status)) return fail(why, "this is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(why, "the file cannot be opened (permissions?)");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) return fail(why, "reading the file failed");
+  bytes = buffer.str();
+  return true;
+}
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+bool checkPcdHeader(std::string_view bytes, std::string* why) {
+  LineReader lines(bytes);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  std::size_t num_fields = 0, num_sizes = 0, num_types = 0, num_counts = 0;
+  long long width = -1, height = 1, points = -1;
+  std::size_t point_bytes = 0;
+  std::vector<long long> sizes, counts;
+  while (lines.next(line)) {
+    if (lines.lineNumber() > 64) break;
+    if (!looksLikeText(line)) return fail(why, "binary data in the PCD header (not a PCD file?)");
+    splitTokens(line, tok);
+    if (tok.empty() || tok[0][0] == '#') continue;
+    const std::string where = "PCD header line " + std::to_string(lines.lineNumber());
+    const std::string_view key = tok[0];
+    const std::size_t n = tok.size() - 1;
+    if (key == "VERSION" || key == "VIEWPOINT") {
+      continue;
+    } else if (key == "FIELDS") {
+      num_fields = n;
+    } else if (key == "SIZE" || key == "COUNT") {
+      auto& list = key == "SIZE" ? sizes : counts;
+      list.clear();
+      for (std::size_t i = 1; i < tok.size(); ++i) {
+        long long v = 0;
+        if (!parseInt(tok[i], v) || v < 1 || (key == "SIZE" && v > 8))
+          return fail(why, where + ": bad " + std::string(key) + " value " + quoteToken(tok[i]));
+        list.push_back(v);
+      }
+      (key == "SIZE" ? num_sizes : num_counts) = n;
+    } else if (key == "TYPE") {
+      for (std::size_t i = 1; i < tok.size(); ++i)
+        if (tok[i] != "F" && tok[i] != "I" && tok[i] != "U")
+          return fail(why, where + ": TYPE must be F, I or U, got " + quoteToken(tok[i]));
+      num_types = n;
+    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      long long v = 0;
+      if (n != 1 || !parseInt(tok[1], v) || v < 0)
+        return fail(why, where + ": " + std::string(key) + " needs one non-negative integer");
+      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
+    } else if (key == "DATA") {
+      if (n != 1 || (tok[1] != "ascii" && tok[1] != "binary" && tok[1] != "binary_compressed"))
+        return fail(why, where + ": DATA must be ascii, binary or binary_compressed");
+      if (num_fields == 0 || num_sizes != num_fields || num_types != num_fields ||
+          (num_counts != 0 && num_counts != num_fields))
+        return fail(why, "the PCD header's FIELDS, SIZE, TYPE and COUNT lists differ in length");
+      if (width < 0 || points < 0) return fail(why, "the PCD header lacks WIDTH or POINTS");
+      if (width * height != points)
+        return fail(why, "the PCD header says WIDTH x HEIGHT = " + std::to_string(width) + " x " +
+                             std::to_string(height) + " but POINTS = " + std::to_string(points));
+      for (std::size_t i = 0; i < sizes.size(); ++i)
+        point_bytes += static_cast<std::size_t>(sizes[i] * (counts.empty() ? 1 : counts[i]));
+      const std::size_t body = lines.rest().size();
+      if (tok[1] == "binary" && body < static_cast<std::size_t>(points) * point_bytes)
+        return fail(why, "the binary PCD body has " + std::to_string(body) + " bytes but " +
+                             std::to_string(points) + " points need " +
+                             std::to_string(static_cast<std::size_t>(points) * point_bytes) +
+                             " (truncated?)");
+      if (tok[1] == "binary_compressed" && points > 0 && body < 8)
+        return fail(why, "the compressed PCD body is missing (truncated?)");
+      return true;
+    } else {
+      return fail(why,
+                  where + ": unknown PCD header keyword " + quoteToken(key) + " (not a PCD file?)");
+    }
+  }
+  return fail(why, "no DATA line in the PCD header (truncated or not a PCD file)");
+}
+
+bool readPcd(const std::string& path, std::string_view bytes, pcl::PCLPointCloud2& blob,
+             Eigen::Vector3f& viewpoint, std::string* why) {
+  if (!checkPcdHeader(bytes, why)) return false;
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+  int version = 0;
+  pcl::PCDReader reader;
+  if (reader.read(path, blob, origin, orientation, version) < 0)
+    return fail(why, "PCL's PCD reader rejected the body (truncated or corrupt data)");
+  viewpoint = origin.head<3>();
+  return true;
+}
+
+std::string errorMessage(const char* function, const std::string& path, const std::string& problem,
+                         const char* hint) {
+  std::string message = std::string("pcl_spinrec::") + function + ": '" + path + "': " + problem;
+  if (hint && *hint) message += ". " + std::string(hint);
+  return message;
+}
+
+}  // namespace pcl_spinrec::io_detail

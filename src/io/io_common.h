@@ -1,0 +1,30 @@
+#pragma once
+// Private: pieces shared by loadMesh(), loadPointCloud() and saveMeshPLY().
+
+#include <pcl/PCLPointCloud2.h>
+
+#include <Eigen/Core>
+#include <string>
+#include <string_view>
+
+namespace pcl_spinrec::io_detail {
+
+/// Reads the whole file; false with "does not exist" / "is a directory" / "cannot be read".
+bool readFileBytes(const std::string& path, std::string& bytes, std::string* why);
+
+/// The extension without the dot, lower case ("" when there is none).
+std::string lowerExtension(const std::string& path);
+
+/// Checks a PCD header before PCL's reader sees the file: PCL 1.13 crashes on some garbage and
+/// misreads inconsistent headers. False with the problem in *why.
+bool checkPcdHeader(std::string_view bytes, std::string* why);
+
+/// Validated PCD load into a blob with the VIEWPOINT origin. False with the problem in *why.
+bool readPcd(const std::string& path, std::string_view bytes, pcl::PCLPointCloud2& blob,
+             Eigen::Vector3f& viewpoint, std::string* why);
+
+/// "<function>: '<path>': <problem>. <hint>" — the shape of every error message.
+std::string errorMessage(const char* function, const std::string& path, const std::string& problem,
+                         const char* hint);
+
+}  // namespace pcl_spinrec::io_detail

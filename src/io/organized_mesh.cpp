@@ -1,0 +1,84 @@
+#include "pcl_spinrec/mesh/organized_mesh.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace pcl_spinrec {
+
+TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
+                                  std::size_t* dropped, std::vector<int>* grid_index) {
+  if (dropped) *dropped = 0;
+  if (grid_index) grid_index->clear();
+  const int rows = static_cast<int>(grid.height), cols = static_cast<int>(grid.width);
+  if (rows < 2 || cols < 2 || !(max_edge_factor > 0.f) ||
+      grid.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))
+    return TriangleMesh();
+
+  // Vertex index of each finite grid point, -1 for invalid ones.
+  std::vector<int> vertex_of(grid.size(), -1);
+  std::vector<Eigen::Vector3f> vertices;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (!grid[i].getVector3fMap().allFinite()) continue;
+    vertex_of[i] = static_cast<int>(vertices.size());
+    vertices.push_back(grid[i].getVector3fMap());
+    if (grid_index) grid_index->push_back(static_cast<int>(i));
+  }
+
+  // Local spacing: distance to the nearest finite 4-neighbour.
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> spacing(vertices.size(), inf);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const int v = vertex_of[static_cast<std::size_t>(r) * cols + c];
+      if (v < 0) continue;
+      const int dr[4] = {-1, 1, 0, 0}, dc[4] = {0, 0, -1, 1};
+      for (int k = 0; k < 4; ++k) {
+        const int rr = r + dr[k], cc = c + dc[k];
+        if (rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
+        const int w = vertex_of[static_cast<std::size_t>(rr) * cols + cc];
+        if (w >= 0) spacing[v] = std::min(spacing[v], (vertices[v] - vertices[w]).norm());
+      }
+    }
+  auto edgeOk = [&](int a, int b) {
+    return (vertices[a] - vertices[b]).norm() <= max_edge_factor * std::min(spacing[a], spacing[b]);
+  };
+
+  std::vector<Eigen::Vector3i> triangles;
+  std::size_t jump = 0;
+  auto emit = [&](int a, int b, int c) {
+    if (edgeOk(a, b) && edgeOk(b, c) && edgeOk(c, a))
+      triangles.emplace_back(a, b, c);
+    else
+      ++jump;
+  };
+  for (int r = 0; r + 1 < rows; ++r)
+    for (int c = 0; c + 1 < cols; ++c) {
+      // Cell corners: a (r,c), b (r,c+1), c (r+1,c), d (r+1,c+1). Every triangle below has the
+      // same orientation in the image plane as (a, c, b).
+      const int va = vertex_of[static_cast<std::size_t>(r) * cols + c];
+      const int vb = vertex_of[static_cast<std::size_t>(r) * cols + c + 1];
+      const int vc = vertex_of[static_cast<std::size_t>(r + 1) * cols + c];
+      const int vd = vertex_of[static_cast<std::size_t>(r + 1) * cols + c + 1];
+      const int valid = (va >= 0) + (vb >= 0) + (vc >= 0) + (vd >= 0);
+      if (valid == 4) {
+        // The shorter diagonal gives better-shaped triangles and follows creases.
+        if ((vertices[va] - vertices[vd]).squaredNorm() <=
+            (vertices[vb] - vertices[vc]).squaredNorm()) {
+          emit(va, vc, vd);
+          emit(va, vd, vb);
+        } else {
+          emit(va, vc, vb);
+          emit(vb, vc, vd);
+        }
+      } else if (valid == 3) {
+        if (va < 0) emit(vb, vc, vd);
+        if (vb < 0) emit(va, vc, vd);
+        if (vc < 0) emit(va, vd, vb);
+        if (vd < 0) emit(va, vc, vb);
+      }
+    }
+  if (dropped) *dropped = jump;
+  return TriangleMesh(std::move(vertices), std::move(triangles));
+}
+
+}  // namespace pcl_spinrec
