@@ -204,6 +204,80 @@ TEST(MeshFormats, StlWithoutMergingFallsApart) {
   EXPECT_EQ(mesh.numComponents(), 12);
 }
 
+TEST(MeshNormals, VertexNormalsAreAreaWeighted) {
+  // A fold: a big triangle in z = 0 (area 8, normal +z) and a small one in x = 0 (area 2,
+  // normal -x) share the edge v0-v2. Both meet v0 at 90 degrees, so an unweighted or
+  // angle-weighted average would give (-1, 0, 1) / sqrt(2) there; area weighting gives
+  // (-4, 0, 16) normalised.
+  const std::string off = "OFF\n4 2 0\n0 0 0\n4 0 0\n0 4 0\n0 0 -1\n3 0 1 2\n3 0 2 3\n";
+  TriangleMesh mesh;
+  std::string error;
+  ASSERT_TRUE(loadMesh(writeTemp("fold.off", off), mesh, {}, nullptr, &error)) << error;
+  ASSERT_TRUE(mesh.hasNormals());
+  EXPECT_TRUE(mesh.normals()[0].isApprox(Eigen::Vector3f(-4.f, 0.f, 16.f).normalized(), 1e-6f))
+      << mesh.normals()[0].transpose();
+  EXPECT_TRUE(mesh.normals()[1].isApprox(Eigen::Vector3f::UnitZ(), 1e-6f));
+  EXPECT_TRUE(mesh.normals()[3].isApprox(-Eigen::Vector3f::UnitX(), 1e-6f));
+}
+
+// A 4 x 3 organized ASCII PCD of the plane z = 1 with one missing (NaN) point.
+std::string planeGridPcd(const char* viewpoint) {
+  std::ostringstream s;
+  s << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+    << "WIDTH 4\nHEIGHT 3\nVIEWPOINT " << viewpoint << "\nPOINTS 12\nDATA ascii\n";
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) {
+      if (r == 1 && c == 3)
+        s << "nan nan nan\n";
+      else
+        s << 0.1 * c << ' ' << 0.1 * r << " 1\n";
+    }
+  return s.str();
+}
+
+TEST(MeshNormals, ScanNormalsFaceThePcdViewpointOrTheCallersViewpoint) {
+  const std::string path = writeTemp("plane_grid.pcd", planeGridPcd("0.1 0.1 5 1 0 0 0"));
+  TriangleMesh mesh;
+  MeshLoadReport report;
+  std::string error;
+  ASSERT_TRUE(loadMesh(path, mesh, {}, &report, &error)) << error;
+  EXPECT_TRUE(report.organized);
+  EXPECT_EQ(mesh.numVertices(), 11u);                 // the NaN point is not a vertex
+  EXPECT_EQ(mesh.numTriangles(), 2u * 3u * 2u - 2u);  // the two cells at the hole keep one each
+  ASSERT_TRUE(report.viewpoint.has_value());
+  EXPECT_EQ(*report.viewpoint, Eigen::Vector3f(0.1f, 0.1f, 5.f));
+  for (const auto& n : mesh.normals()) EXPECT_TRUE(n.isApprox(Eigen::Vector3f::UnitZ(), 1e-5f));
+
+  MeshLoadOptions below;  // the caller's viewpoint wins over the file's
+  below.viewpoint = Eigen::Vector3f(0.f, 0.f, -3.f);
+  ASSERT_TRUE(loadMesh(path, mesh, below, &report, &error)) << error;
+  EXPECT_EQ(*report.viewpoint, *below.viewpoint);
+  for (const auto& n : mesh.normals()) EXPECT_TRUE(n.isApprox(-Eigen::Vector3f::UnitZ(), 1e-5f));
+
+  pcl::PointCloud<pcl::PointNormal> cloud;  // the cloud keeps the VIEWPOINT as sensor origin
+  ASSERT_TRUE(loadPointCloud(path, cloud, nullptr, &error)) << error;
+  EXPECT_EQ(cloud.sensor_origin_.head<3>(), Eigen::Vector3f(0.1f, 0.1f, 5.f));
+  EXPECT_EQ(cloud.height, 3u);
+}
+
+TEST(MeshNormals, OpenMeshFacesTheCallersViewpointWhenAsked) {
+  // A square in z = 0 wound to face -z; the viewpoint is above it.
+  const std::string off = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 2 1\n3 0 3 2\n";
+  const std::string path = writeTemp("square.off", off);
+  TriangleMesh mesh;
+  std::string error;
+  ASSERT_TRUE(loadMesh(path, mesh, {}, nullptr, &error)) << error;  // no viewpoint: file winding
+  for (const auto& n : mesh.normals()) EXPECT_TRUE(n.isApprox(-Eigen::Vector3f::UnitZ(), 1e-6f));
+  MeshLoadOptions toward;
+  toward.orientation = MeshLoadOptions::NormalOrientation::kTowardViewpoint;
+  toward.viewpoint = Eigen::Vector3f(0.5f, 0.5f, 2.f);
+  MeshLoadReport report;
+  ASSERT_TRUE(loadMesh(path, mesh, toward, &report, &error)) << error;
+  EXPECT_EQ(report.components_flipped, 1u);
+  for (const auto& n : mesh.normals()) EXPECT_TRUE(n.isApprox(Eigen::Vector3f::UnitZ(), 1e-6f));
+  EXPECT_GT(mesh.faceNormal(0).z(), 0.f);  // the triangles were flipped too, not only normals
+}
+
 // ---- real data ---------------------------------------------------------------------------
 
 struct CgalPart {
@@ -364,6 +438,31 @@ TEST(MeshFormatsData, UwaPlyMatchesPclsPlyReaderAndFileNormals) {
   EXPECT_GT(static_cast<double>(agree) / loaded.numVertices(), 0.95);
   EXPECT_GT(loaded.resolution(), 0.5f);  // millimetres; README: 230 x 262 x 103 mm, 6700 vertices
   EXPECT_LT(loaded.resolution(), 5.f);
+}
+
+TEST(MeshFormatsData, UwaGeometryWrittenAsObjReadsBackExactly) {
+  // No OBJ in ../shared/data: the UWA model is written as OBJ here (9 significant digits give
+  // every float back exactly) and must read back as the same vertices and triangles.
+  PCL_SPINREC_REQUIRE_DATA("uwa_parasaurolophus_model/parasaurolophus_6700.ply");
+  MeshLoadOptions raw_options;
+  raw_options.merge_coincident_vertices = false;
+  raw_options.orientation = MeshLoadOptions::NormalOrientation::kKeepFile;
+  TriangleMesh ply, obj;
+  std::string error;
+  ASSERT_TRUE(loadMesh(test::dataPath("uwa_parasaurolophus_model/parasaurolophus_6700.ply"), ply,
+                       raw_options, nullptr, &error))
+      << error;
+  std::ostringstream s;
+  s.precision(9);
+  for (const auto& p : ply.vertices()) s << "v " << p.x() << ' ' << p.y() << ' ' << p.z() << "\n";
+  for (const auto& t : ply.triangles())
+    s << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << "\n";
+  ASSERT_TRUE(loadMesh(writeTemp("uwa.obj", s.str()), obj, raw_options, nullptr, &error)) << error;
+  ASSERT_EQ(obj.numVertices(), ply.numVertices());
+  ASSERT_EQ(obj.numTriangles(), ply.numTriangles());
+  EXPECT_EQ(obj.vertices(), ply.vertices());
+  EXPECT_EQ(obj.triangles(), ply.triangles());
+  EXPECT_EQ(obj.numComponents(), ply.numComponents());
 }
 
 TEST(MeshFormatsData, OrganizedMilkSceneBecomesGridMeshFacingTheSensor) {
