@@ -12,6 +12,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Edge paths longer than this times the straight line mark a vertex behind a fold or a hole.
 constexpr double kMaxDetour = 1.5;
+// Sine of the largest angle between the source's tangent plane and the chord to a ball vertex
+// (about 5.7°: chord and arc then differ by under 0.2%).
+constexpr double kMaxBallSlope = 0.1;
 
 double cross2(const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
   return u.x() * v.y() - u.y() * v.x();
@@ -120,6 +123,10 @@ void FastMarcher::seedNearSources(const std::vector<int>& sources) {
         const double straight = (pw - ps).norm();
         const double via = path + (pw - mesh_.vertices()[v].cast<double>()).norm();
         if (straight > radius || via > kMaxDetour * straight) continue;
+        // A chord leaving the tangent plane at w (across a crease, around strong curvature) is
+        // shorter than the geodesic: leave those vertices to the marcher. The plane at w, not at
+        // the source, so a source on a crease or a non-manifold edge still seeds every sheet.
+        if (!(std::abs(fanNormal(w).dot(pw - ps)) <= kMaxBallSlope * straight)) continue;
         if (std::any_of(ball.begin(), ball.end(), [w](const auto& b) { return b.first == w; }))
           continue;
         ball.emplace_back(w, via);
@@ -128,6 +135,18 @@ void FastMarcher::seedNearSources(const std::vector<int>& sources) {
       }
     }
   }
+}
+
+Eigen::Vector3d FastMarcher::fanNormal(int v) const {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // area-weighted
+  for (int t : mesh_.vertexTriangles(v)) {
+    const Eigen::Vector3i& tri = mesh_.triangles()[t];
+    const Eigen::Vector3d p0 = mesh_.vertices()[tri[0]].cast<double>();
+    normal += (mesh_.vertices()[tri[1]].cast<double>() - p0)
+                  .cross(mesh_.vertices()[tri[2]].cast<double>() - p0);
+  }
+  const double len = normal.norm();
+  return len > 0.0 ? Eigen::Vector3d(normal / len) : Eigen::Vector3d::Zero();
 }
 
 void FastMarcher::freeze(int v) {

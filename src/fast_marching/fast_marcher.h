@@ -2,6 +2,7 @@
 // Private to the fast_marching stage: the marcher works on caller-owned per-vertex arrays so that
 // several components can march in parallel over disjoint vertex sets with O(V) memory in total.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -31,6 +32,7 @@ class FastMarcher {
 
  private:
   void seedNearSources(const std::vector<int>& sources);
+  Eigen::Vector3d fanNormal(int v) const;
   void freeze(int v);
   void relax(int c, double candidate);
   double updateFromTriangle(int c, int a, int b, int t) const;

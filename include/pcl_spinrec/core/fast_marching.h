@@ -22,7 +22,8 @@ struct FastMarchingParams {
   /// Radius, in mesh resolutions (median edge lengths), of the ball around each source whose
   /// vertices start at their straight-line distance instead of being marched: this removes the
   /// point-source singularity of first-order marching. Vertices whose edge path is over 1.5×
-  /// the straight line (behind a fold or hole) are marched as usual. 0 disables. Default 3.
+  /// the straight line (behind a fold or hole) or whose chord leaves their own tangent plane
+  /// by more than ~6° (across a crease) are marched as usual. 0 disables. Default 3.
   float source_ball_edges = 3.f;
 
   /// True when the options are usable; otherwise `why` (if given) says what is wrong.
