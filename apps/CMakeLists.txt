@@ -6,6 +6,8 @@ function(pcl_spinrec_add_app name)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 pcl_spinrec_add_app(pcl_spinrec_recognize pcl_spinrec_recognize.cpp)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(pcl_spinrec_recognize PRIVATE nlohmann_json::nlohmann_json)
 # Single-source tools owned by the stages; each is built once its source exists.
 foreach(tool spin_images simulate_scan geodesic_accuracy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pcl_spinrec_${tool}.cpp)

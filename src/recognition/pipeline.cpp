@@ -72,6 +72,9 @@ bool PipelineParams::validate(std::string* why) const {
   if (!(scene_image_fraction > 0.f && scene_image_fraction <= 1.f))
     return fail("scene_image_fraction must be in (0, 1], got " +
                 std::to_string(scene_image_fraction));
+  if (!(max_planar_fraction > 0.f && max_planar_fraction <= 1.f))
+    return fail("max_planar_fraction must be in (0, 1], got " +
+                std::to_string(max_planar_fraction));
   if (num_threads < 0) return fail("num_threads must be >= 0");
   return true;
 }
@@ -236,21 +239,37 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
   const int bins = w * w;
   const int level = params.coarse_level;
   const int coarse_bins = level > 0 ? (w >> level) * (w >> level) : 0;
+  // Plain images of the valid descriptors; flat ones (see max_planar_fraction) are dropped.
+  std::vector<float> image(static_cast<std::size_t>(bins));
+  std::vector<std::vector<float>> plain;
   kept.clear();
-  for (std::size_t i = 0; i < indices.size(); ++i)
-    if (r.valid[i]) kept.push_back(static_cast<int>(i));
+  const int mid = w / 2;
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    if (!r.valid[i]) continue;
+    const float* mrr = r.descriptors.data() + i * static_cast<std::size_t>(bins);
+    std::copy(mrr, mrr + bins, image.begin());
+    haarInverse2D(image.data(), w);
+    // The inverse transform leaves round-off where the image is empty; the similarity's overlap
+    // mask needs exact zeros there.
+    double total = 0.0, flat = 0.0;
+    for (int b = 0; b < bins; ++b) {
+      if (image[b] < 1e-6f) image[b] = 0.f;
+      total += image[b];
+      const int row = b / w;
+      if (row >= mid - 1 && row <= mid + 1) flat += image[b];
+    }
+    if (!(total > 0.0)) continue;
+    if (params.max_planar_fraction < 1.f && flat > params.max_planar_fraction * total) continue;
+    kept.push_back(static_cast<int>(i));
+    plain.push_back(image);
+  }
   fine.resize(static_cast<Eigen::Index>(kept.size()), bins);
   coarse.resize(static_cast<Eigen::Index>(kept.size()), std::max(coarse_bins, 1));
   for (std::size_t row = 0; row < kept.size(); ++row) {
-    const float* mrr = r.descriptors.data() + static_cast<std::size_t>(kept[row]) * bins;
-    float* f = fine.row(static_cast<Eigen::Index>(row)).data();
-    std::copy(mrr, mrr + bins, f);
-    haarInverse2D(f, w);
-    // The inverse transform leaves round-off where the image is empty; the similarity's overlap
-    // mask needs exact zeros there.
-    for (int b = 0; b < bins; ++b)
-      if (f[b] < 1e-6f) f[b] = 0.f;
+    std::copy(plain[row].begin(), plain[row].end(),
+              fine.row(static_cast<Eigen::Index>(row)).data());
     if (level > 0) {
+      const float* mrr = r.descriptors.data() + static_cast<std::size_t>(kept[row]) * bins;
       float* c = coarse.row(static_cast<Eigen::Index>(row)).data();
       reconstructLevel(mrr, w, level, c);
       for (int b = 0; b < coarse_bins; ++b)

@@ -101,6 +101,7 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
     if (out.mesh.empty()) return fail("the organized cloud gave no triangle");
     out.mesh.computeVertexNormals();
     out.mesh.orientNormalsToward(viewpoint);
+    out.viewpoint = viewpoint;
     out.description = "organized " + std::to_string(cloud.width) + "x" +
                       std::to_string(cloud.height) + " grid triangulated (" +
                       std::to_string(dropped) + " jump-edge triangles dropped)";
@@ -131,6 +132,7 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
   finite->height = 1;
   finite->sensor_origin_ = cloud.sensor_origin_;
   out.cloud = finite;
+  out.viewpoint = viewpoint;
   out.description =
       std::to_string(finite->size()) + " points, " +
       (has_normals ? std::string("normals from the file")
@@ -145,6 +147,7 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error,
   if (loadMesh(path, mesh, {}, &report, &mesh_error)) {
     out = SurfaceInput();
     out.mesh = std::move(mesh);
+    if (report.organized && report.viewpoint) out.viewpoint = report.viewpoint;
     out.description = path + ": mesh, " + std::to_string(out.mesh.numVertices()) + " vertices, " +
                       std::to_string(out.mesh.numTriangles()) + " triangles";
     return true;
@@ -215,7 +218,11 @@ RecognizerResult Recognizer::recognize() const {
     PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", result.reason.c_str());
     return result;
   }
-  const PipelineParams& pp = params_.pipeline;
+  PipelineParams pp = params_.pipeline;
+  if (scene_.viewpoint && !pp.recognition.verification.has_viewpoint) {
+    pp.recognition.verification.has_viewpoint = true;
+    pp.recognition.verification.viewpoint = *scene_.viewpoint;
+  }
   const std::vector<Eigen::Vector3f> model_positions = model_.positions();
   const std::vector<Eigen::Vector3f> scene_positions = scene_.positions();
   const Eigen::Vector3f model_extent = extentOf(model_positions);

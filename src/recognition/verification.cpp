@@ -1,5 +1,7 @@
 #include "pcl_spinrec/core/verification.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -22,6 +24,11 @@ bool VerificationParams::validate(std::string* why) const {
   if (!(min_valid_fraction >= 0.f && min_valid_fraction <= 1.f))
     return fail("min_valid_fraction must be in [0, 1]");
   if (refine_iterations < 0) return fail("refine_iterations must be >= 0");
+  if (!(min_normal_spread >= 0.f && min_normal_spread <= 1.f))
+    return fail("min_normal_spread must be in [0, 1]");
+  if (!(max_free_space_violations >= 0.f) || !(free_space_depth >= 2.f))
+    return fail("max_free_space_violations must be >= 0 and free_space_depth >= 2");
+  if (has_viewpoint && !viewpoint.allFinite()) return fail("viewpoint must be finite");
   return true;
 }
 
@@ -30,7 +37,7 @@ Verifier::Verifier(const OrientedPoints& model, const OrientedPoints& scene,
     : model_(model), scene_(scene), params_(params) {
   const float d = params.resolution > 0.f ? params.resolution : 1.f;
   threshold_ = params.distance_threshold > 0.f ? params.distance_threshold : 2.f * d;
-  normal_weight_ = params.normal_weight > 0.f ? params.normal_weight : d * d;
+  normal_weight_ = params.normal_weight > 0.f ? params.normal_weight : 4.f * d * d;
   const float radius = params.spread_radius > 0.f ? params.spread_radius : 1.5f * d;
   const PointGrid model_grid(model.points, radius);
   std::vector<int> neighbors;
@@ -39,6 +46,37 @@ Verifier::Verifier(const OrientedPoints& model, const OrientedPoints& scene,
     model_graph_.addNode(neighbors);
   }
   scene_grid_ = PointGrid(scene.points, threshold_);
+  if (params.has_viewpoint) scene_grid_fine_ = PointGrid(scene.points, d);
+}
+
+int Verifier::countFreeSpaceViolations(const Eigen::Matrix4f& T,
+                                       const std::vector<std::pair<int, int>>& pairs) const {
+  const float d = params_.resolution;
+  std::vector<char> valid(model_.size(), 0);
+  for (const auto& pair : pairs) valid[pair.first] = 1;
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  const int steps = std::max(1, static_cast<int>(params_.free_space_depth));
+  int violations = 0;
+  for (std::size_t i = 0; i < model_.size(); ++i) {
+    if (valid[i]) continue;
+    const Eigen::Vector3f p = R * model_.points[i] + t;
+    const Eigen::Vector3f n = R * model_.normals[i];
+    Eigen::Vector3f ray = p - params_.viewpoint;
+    const float range = ray.norm();
+    if (!(range > 0.f)) continue;
+    ray /= range;
+    // Faces the scanner clearly (grazing samples are legitimately missing from scans).
+    if (-n.dot(ray) < 0.3f) continue;
+    // Surface behind p on the ray, from 2 d to free_space_depth d deep.
+    for (int k = 2; k <= steps; ++k) {
+      if (scene_grid_fine_.nearestWithin(p + ray * (k * d), 0.75f * d) >= 0) {
+        ++violations;
+        break;
+      }
+    }
+  }
+  return violations;
 }
 
 int Verifier::bestSceneMatch(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float* d) const {
@@ -128,7 +166,26 @@ VerificationResult Verifier::verify(const Eigen::Matrix4f& T_scene_model,
   result.rms =
       result.pairs.empty() ? 0.f : static_cast<float>(std::sqrt(sum / result.pairs.size()));
   result.valid_fraction = static_cast<float>(result.pairs.size()) / model_.size();
-  result.accepted = result.valid_fraction > params_.min_valid_fraction;
+  // A pose is only determined when the verified surface is not a single plane: on a plane the
+  // in-plane translation and rotation are free, so a model face lying on any flat part of the
+  // scene (a table, a wall) would verify. The spread of the verified normals measures it: the
+  // second eigenvalue of their scatter matrix over the first.
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& pair : result.pairs) {
+    const Eigen::Vector3d n = model_.normals[pair.first].cast<double>();
+    scatter += n * n.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
+  result.normal_spread = ev[2] > 0.0 ? static_cast<float>(ev[1] / ev[2]) : 0.f;
+  result.accepted = result.valid_fraction > params_.min_valid_fraction &&
+                    result.normal_spread >= params_.min_normal_spread;
+  if (result.accepted && params_.has_viewpoint) {
+    result.free_space_violations = countFreeSpaceViolations(result.T_scene_model, result.pairs);
+    if (result.free_space_violations >
+        params_.max_free_space_violations * static_cast<float>(result.pairs.size()))
+      result.accepted = false;
+  }
   return result;
 }
 

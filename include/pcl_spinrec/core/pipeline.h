@@ -34,9 +34,19 @@ struct PipelineParams {
   int normal_averaging_iterations = 2;  ///< §4.2 (k); 0 = none
   int image_width = 16;                 ///< W (power of two, Johnson layout, MRR)
   float bin_size_factor = 1.f;          ///< b = factor × d (J&H: b ≈ mesh resolution)
-  float support_angle_deg = 60.f;       ///< J&H support angle
-  int min_support_points = 8;           ///< fewer points in the support: no image for that sample
-  int coarse_level = 2;                 ///< §4.4 level L of the coarse comparison (0 = off)
+  /// Support angle A_s (degrees): a point contributes when its normal is within A_s of the
+  /// oriented point's. J&H use 60 for free-form shapes; CAD objects are made of faces meeting at
+  /// 90 degrees, and with A_s below 90 every spin image of a box-like part sees only its own flat
+  /// face. 100 keeps the adjacent faces and drops the back faces, which a scan never sees
+  /// (on simulated case 1 it gave more consistent groups than 120 or 180).
+  float support_angle_deg = 100.f;
+  int min_support_points = 8;  ///< fewer points in the support: no image for that sample
+  /// A spin image whose weight lies almost entirely (more than this fraction) in the three rows
+  /// around beta = 0 describes a flat support: every point of a plane has that same image, so it
+  /// only makes ambiguous matches (J&H; what §4.5's planar filter removes at the scene level).
+  /// Such samples get no image (they still take part in verification). 1 = keep all.
+  float max_planar_fraction = 0.95f;
+  int coarse_level = 2;  ///< §4.4 level L of the coarse comparison (0 = off)
   /// §3.2: spin images are computed for all model samples and for this seeded random fraction
   /// of the scene samples (every scene sample still takes part in verification).
   float scene_image_fraction = 0.5f;

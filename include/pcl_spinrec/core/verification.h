@@ -18,14 +18,27 @@ struct VerificationParams {
   float resolution = 0.f;  ///< sampling interval d of model and scene samples (input units, > 0)
   /// Eq. (2) threshold on d(i, j) = sqrt(|p_i − p_j|² + v |n_i − n_j|²) (input units); 0 = 2 d.
   float distance_threshold = 0.f;
-  /// v of Eq. (2) (input units squared); 0 = d², so normals 90° apart (|Δn|² = 2) cost as much
-  /// as a position error of 1.4 d.
+  /// v of Eq. (2) (input units squared); 0 = 4 d², so that normals 90° apart (|Δn|² = 2) alone
+  /// exceed the 2 d threshold: a model face may not verify against a surface facing the other
+  /// way (a part's bottom face against the table top it stands on).
   float normal_weight = 0.f;
   /// Validity spreads from a valid model sample to the model samples within this radius
   /// (input units); 0 = 1.5 d, the nearest neighbours of a uniform sampling at interval d.
   float spread_radius = 0.f;
   /// The object is there when more than this fraction of the model samples are valid.
   float min_valid_fraction = 0.1f;
+  /// The verified model normals must not all be parallel (a single plane leaves the pose free):
+  /// the second eigenvalue of their scatter over the first must reach this. 0 = no check.
+  float min_normal_spread = 0.05f;
+  /// Free-space test (needs the scanner position): a model sample that faces the scanner under
+  /// the pose but has no match is a violation when the scan shows surface behind it on the
+  /// same ray (within `free_space_depth` × d): the scanner saw through where the object would
+  /// be. A pose sunk into a table or shifted off the object is rejected when violations exceed
+  /// this fraction of the valid samples. Ignored without a viewpoint.
+  float max_free_space_violations = 0.25f;
+  float free_space_depth = 20.f;
+  bool has_viewpoint = false;
+  Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();  ///< scanner origin (scene frame)
   /// Times the pose is re-estimated from all valid pairs and verified again (an ICP-like
   /// refinement on the samples; 0 = none).
   int refine_iterations = 3;
@@ -39,6 +52,8 @@ struct VerificationResult {
   std::vector<std::pair<int, int>> pairs;  ///< valid (model sample, scene sample) pairs
   float valid_fraction = 0.f;              ///< valid model samples / model samples
   float rms = 0.f;                         ///< RMS point distance of the valid pairs (input units)
+  float normal_spread = 0.f;       ///< second / first eigenvalue of the verified normals' scatter
+  int free_space_violations = -1;  ///< see max_free_space_violations (-1: not tested)
 };
 
 /// Spreads validity over model and scene samples for one pose hypothesis. Built once per
@@ -60,6 +75,8 @@ class Verifier {
  private:
   std::vector<std::pair<int, int>> spread(const Eigen::Matrix4f& T,
                                           const std::vector<std::pair<int, int>>& seeds) const;
+  int countFreeSpaceViolations(const Eigen::Matrix4f& T,
+                               const std::vector<std::pair<int, int>>& pairs) const;
   int bestSceneMatch(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float* d) const;
 
   const OrientedPoints& model_;
@@ -68,6 +85,7 @@ class Verifier {
   float threshold_ = 0.f, normal_weight_ = 0.f;
   NeighborGraph model_graph_;
   PointGrid scene_grid_;
+  PointGrid scene_grid_fine_;  // cell d, for the free-space test
 };
 
 }  // namespace pcl_spinrec

@@ -16,6 +16,7 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct SurfaceInput {
   TriangleMesh mesh;
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
   std::string description;  ///< e.g. the file and what was done to it, for messages
+  /// Scanner position (scene frame) when known: normals face it, and verification rejects poses
+  /// that the scanner saw through (free-space test). Set from a PCD VIEWPOINT.
+  std::optional<Eigen::Vector3f> viewpoint;
 
   bool isMesh() const { return !mesh.empty(); }
   bool empty() const { return mesh.empty() && (!cloud || cloud->empty()); }
