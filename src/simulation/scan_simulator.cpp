@@ -298,6 +298,7 @@ bool ScanSimulator::scan(const ScannerParams& params, ScanGrid& grid,
     const int done = ++rows_done;
     if (progress && omp_get_thread_num() == 0) progress(static_cast<double>(done) / h);
   }
+  if (progress) progress(1.0);
   grid.misses = misses;
   grid.out_of_range = out_of_range;
   grid.grazing_dropouts = grazing;

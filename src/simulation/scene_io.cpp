@@ -1,15 +1,10 @@
-// File side of the simulator: loading external model meshes, ground_truth.json, atomic writes.
-#include <pcl/conversions.h>
+// File side of the simulator: external model meshes, ground_truth.json, atomic writes.
 #include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/io/vtk_lib_io.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "pcl_spinrec/mesh/mesh_io.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
@@ -22,47 +17,6 @@ namespace fs = std::filesystem;
 bool fail(std::string* why, const std::string& message) {
   if (why) *why = message;
   return false;
-}
-
-// Object File Format (the CGAL parts): "OFF", counts, vertices, then "n i0 ... i(n-1)" faces.
-bool readOff(const std::string& path, std::vector<Eigen::Vector3f>& vertices,
-             std::vector<Eigen::Vector3i>& triangles, std::string* why) {
-  std::ifstream in(path);
-  if (!in) return fail(why, "cannot open model file '" + path + "'");
-  std::stringstream clean;  // without comments
-  for (std::string line; std::getline(in, line);) clean << line.substr(0, line.find('#')) << '\n';
-  std::string magic;
-  long nv = 0, nf = 0, ne = 0;
-  if (!(clean >> magic) || magic.find("OFF") == std::string::npos || !(clean >> nv >> nf >> ne) ||
-      nv < 0 || nf < 0)
-    return fail(why, "'" + path + "' is not an OFF file (bad header)");
-  vertices.resize(nv);
-  for (auto& v : vertices)
-    if (!(clean >> v.x() >> v.y() >> v.z())) return fail(why, "'" + path + "': truncated vertices");
-  for (long f = 0; f < nf; ++f) {
-    int n = 0;
-    if (!(clean >> n) || n < 3) return fail(why, "'" + path + "': bad face " + std::to_string(f));
-    std::vector<int> ids(n);
-    for (int& id : ids)
-      if (!(clean >> id)) return fail(why, "'" + path + "': truncated faces");
-    for (int k = 1; k + 1 < n; ++k) triangles.emplace_back(ids[0], ids[k], ids[k + 1]);
-  }
-  return true;
-}
-
-bool readWithPcl(const std::string& path, std::vector<Eigen::Vector3f>& vertices,
-                 std::vector<Eigen::Vector3i>& triangles, std::string* why) {
-  pcl::PolygonMesh mesh;
-  if (pcl::io::loadPolygonFile(path, mesh) <= 0 && mesh.polygons.empty())
-    return fail(why, "cannot read model file '" + path + "'");
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  pcl::fromPCLPointCloud2(mesh.cloud, cloud);
-  for (const auto& p : cloud.points) vertices.push_back(p.getVector3fMap());
-  for (const auto& poly : mesh.polygons)
-    for (std::size_t k = 1; k + 1 < poly.vertices.size(); ++k)
-      triangles.emplace_back(static_cast<int>(poly.vertices[0]), static_cast<int>(poly.vertices[k]),
-                             static_cast<int>(poly.vertices[k + 1]));
-  return true;
 }
 
 nlohmann::json matrixJson(const Eigen::Matrix4f& T) {
@@ -90,27 +44,21 @@ bool writeAtomically(const fs::path& path, Writer write, std::string* why) {
   return true;
 }
 
-bool savePly(const TriangleMesh& mesh, const std::string& path) {
-  return pcl::io::savePLYFileBinary(path, toPolygonMesh(mesh)) == 0;
-}
-
 }  // namespace
 
 bool loadModelFile(const std::string& path, float scale, TriangleMesh& out, std::string* why) {
   if (!fs::exists(path)) return fail(why, "model file '" + path + "' does not exist");
-  std::vector<Eigen::Vector3f> vertices;
-  std::vector<Eigen::Vector3i> triangles;
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  const bool ok = ext == ".off" ? readOff(path, vertices, triangles, why)
-                                : readWithPcl(path, vertices, triangles, why);
-  if (!ok) return false;
+  if (!(scale > 0.f)) return fail(why, "model scale must be > 0");
+  // Closed components outward: the simulator counts hits on inner faces to detect a scanner
+  // inside geometry.
+  MeshLoadOptions options;
+  options.orientation = MeshLoadOptions::NormalOrientation::kOutward;
+  TriangleMesh loaded;
+  if (!loadMesh(path, loaded, options, nullptr, why)) return false;
+  std::vector<Eigen::Vector3f> vertices = loaded.vertices();
   for (auto& v : vertices) v *= scale;
-  cleanTriangleSoup(vertices, triangles);
-  mergeCoincidentVertices(vertices, triangles, 0.f);
-  if (triangles.empty()) return fail(why, "model file '" + path + "' has no valid triangles");
-  out = TriangleMesh(std::move(vertices), std::move(triangles));
+  out = TriangleMesh(std::move(vertices), loaded.triangles());
+  out.setNormals(loaded.normals());
   return true;
 }
 
@@ -164,10 +112,7 @@ bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& o
   fs::create_directories(fs::path(dir) / "models", ec);
   if (ec) return fail(why, "cannot create '" + dir + "': " + ec.message());
   const fs::path root(dir);
-  if (!writeAtomically(
-          root / "scan_mesh.ply", [&](const std::string& p) { return savePly(scene.scan_mesh, p); },
-          why))
-    return false;
+  if (!saveMeshPLY((root / "scan_mesh.ply").string(), scene.scan_mesh, true, why)) return false;
   pcl::PointCloud<pcl::PointXYZL> labelled;
   labelled.width = scene.organized->width;
   labelled.height = scene.organized->height;
@@ -185,10 +130,7 @@ bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& o
           [&](const std::string& p) { return pcl::io::savePCDFileBinary(p, labelled) == 0; }, why))
     return false;
   for (const auto& [name, mesh] : scene.models) {
-    if (!writeAtomically(
-            root / "models" / (name + ".ply"),
-            [&](const std::string& p) { return savePly(mesh, p); }, why))
-      return false;
+    if (!saveMeshPLY((root / "models" / (name + ".ply")).string(), mesh, true, why)) return false;
   }
   // Last, so its presence means the set is complete.
   const std::string truth = groundTruthJson(scene, options);

@@ -1,6 +1,7 @@
 #include "pcl_spinrec/simulation/simulated_scene.h"
 
 #include <Eigen/Geometry>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -37,6 +38,7 @@ bool buildModel(const SceneDescription& scene, const SceneObjectSpec& o,
   } else if (!makeProceduralModel(o.model, o.args, mesh, why)) {
     return false;
   }
+  if (!mesh.hasNormals()) mesh.computeVertexNormals();  // procedural: closed and outward
   models.emplace(key, std::move(mesh));
   return true;
 }
@@ -160,7 +162,11 @@ bool simulateScene(const SceneDescription& scene, const SimulationOptions& optio
   for (const auto& o : objects)
     simulator.addInstance(result.models.at(modelKey(o)), o.T_scene_model, o.role == "target");
   std::vector<InstanceScanStats> stats;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   if (!simulator.scan(result.scanner, result.grid, &stats, why, progress)) return false;
+  const auto t1 = Clock::now();
+  result.scan_seconds = std::chrono::duration<double>(t1 - t0).count();
   if (result.grid.returns == 0)
     return fail(why, "scene '" + scene.name +
                          "' yields no returns (all rays missed or were out of "
@@ -171,7 +177,9 @@ bool simulateScene(const SceneDescription& scene, const SimulationOptions& optio
         " of " + std::to_string(result.grid.returns) + " returns hit the inside of a model");
 
   ScanMesh mesh = meshScanGrid(result.grid, scene.meshing);
+  result.mesh_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   result.scan_mesh = std::move(mesh.mesh);
+  result.scan_mesh.computeVertexNormals();  // triangles are wound toward the scanner
   result.scan_mesh_labels = std::move(mesh.vertex_label);
   result.T_scene_scanner = result.scanner.T_scene_scanner;
   result.sensor_origin = result.grid.origin;

@@ -10,6 +10,7 @@
 
 #include "pcl_spinrec/simulation/simulated_scene.h"
 #include "sim_test_helpers.h"
+#include "support/test_data.h"
 
 namespace pcl_spinrec {
 namespace {
@@ -202,11 +203,49 @@ TEST(SceneJson, RandomPlacementsDoNotOverlapAndFollowTheSeed) {
   }
 }
 
+// Issue 5: any mesh file as a model, at random non-overlapping poses in a preset room.
+TEST(SimulatedScene, ExternalMeshesAtRandomPosesInTheRoomPreset) {
+  const std::string part = "cgal_meshes/meshes/fandisk.off";  // unit-box CAD part
+  PCL_SPINREC_REQUIRE_DATA(part);
+  SceneDescription d;
+  ASSERT_TRUE(loadPreset("room", d));
+  RandomPlacementSpec spec;
+  spec.object.name = "fandisk";
+  spec.object.model = "file";
+  spec.object.file = test::dataPath(part);
+  spec.object.scale = 0.3f;  // about 0.28 x 0.15 x 0.3 m
+  spec.count = 3;
+  spec.region_min = {-1.f, -1.f, 0.f};
+  spec.region_max = {1.5f, 1.f, 0.f};
+  d.random_objects.push_back(spec);
+  SimulationOptions o;
+  o.resolution_factor = 0.25;
+  SimulatedScene s;
+  std::string why;
+  ASSERT_TRUE(simulateScene(d, o, s, &why)) << why;
+  ASSERT_EQ(s.truth.size(), 4u);
+  const TriangleMesh& model = s.models.at("fandisk");
+  for (std::size_t i = 1; i < 4; ++i) {
+    const InstanceTruth& t = s.truth[i];
+    SCOPED_TRACE(t.name);
+    EXPECT_GT(t.scan_points, 100u);
+    EXPECT_GT(t.visible_fraction, 0.0);
+    EXPECT_LE(t.visible_fraction, 1.0);
+    std::size_t n = 0, within = 0;
+    for (std::size_t k = 0; k < s.labels.size(); ++k) {
+      if (s.labels[k] != t.label || (n++ % 10) != 0) continue;
+      within += test::pointMeshDistance((*s.organized)[k].getVector3fMap(), model,
+                                        t.T_scene_model) <= 3.0 * s.scanner.range_noise_sigma;
+    }
+    EXPECT_GE(static_cast<double>(within) / ((n + 9) / 10), 0.995);
+  }
+}
+
 class Presets : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Presets, BuildsAndScansAtReducedResolution) {
   SimulationOptions o;
-  o.resolution_factor = GetParam() == "distance_sweep" ? 0.15 : 0.25;
+  o.resolution_factor = GetParam() == "distance_sweep" ? 0.15 : GetParam() == "case3" ? 0.2 : 0.25;
   SimulatedScene s;
   std::string why;
   ASSERT_TRUE(simulatePreset(GetParam(), o, s, &why)) << why;

@@ -46,17 +46,19 @@ struct InstanceTruth {
 /// One simulated scan with everything the recognition stage and its tests need.
 struct SimulatedScene {
   std::string name;
-  TriangleMesh scan_mesh;                         ///< grid mesh of the scan (scene frame, metres)
+  TriangleMesh scan_mesh;  ///< grid mesh of the scan (scene frame, metres), normals toward sensor
   std::vector<int> scan_mesh_labels;              ///< instance label per scan-mesh vertex
   pcl::PointCloud<pcl::PointXYZ>::Ptr organized;  ///< width = azimuth, height = elevation steps
   std::vector<int> labels;                     ///< instance label per organised point, -1 for NaN
   std::vector<InstanceTruth> truth;            ///< one per instance, index = label
-  std::map<std::string, TriangleMesh> models;  ///< model meshes in their own frames
+  std::map<std::string, TriangleMesh> models;  ///< model meshes (own frames), outward normals
   Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
   Eigen::Matrix4f T_scene_scanner = Eigen::Matrix4f::Identity();
   ScannerParams scanner;              ///< the params actually used (after options)
   ScanGrid grid;                      ///< raw grid (counts, true ranges)
   std::vector<std::string> warnings;  ///< e.g. scanner inside geometry, no hits
+  double scan_seconds = 0.0;          ///< wall time of the ray casting, visibility rays included
+  double mesh_seconds = 0.0;          ///< wall time of the grid meshing and the mesh topology
 };
 
 /// Progress of a long scan: called with the fraction done in [0, 1] (from one thread).
@@ -73,8 +75,8 @@ bool simulateScene(const SceneDescription& scene, const SimulationOptions& optio
 bool simulatePreset(const std::string& preset, const SimulationOptions& options,
                     SimulatedScene& out, std::string* why = nullptr);
 
-/// Loads a mesh file (PLY, OBJ, STL, VTK through PCL; OFF read here), scales it to metres and
-/// cleans it (coincident STL corners merged). False (with *why) if unreadable or empty.
+/// Loads a mesh file (PLY, OBJ, STL, OFF, VTK: mesh/mesh_io.h loadMesh()), closed components
+/// oriented outward, scaled to metres by `scale`. False (with *why) if missing or unreadable.
 bool loadModelFile(const std::string& path, float scale, TriangleMesh& out,
                    std::string* why = nullptr);
 

@@ -1,0 +1,201 @@
+// pcl_spinrec_simulate_scan: simulates a terrestrial laser scan of a preset or a scene file and
+// writes the scan mesh, the organised cloud, the models and the ground truth (issue 5).
+//
+//   pcl_spinrec_simulate_scan --preset case1 --out /tmp/case1
+//   pcl_spinrec_simulate_scan --scene my_scene.json --out out --seed 3 --resolution-factor 0.5
+//   pcl_spinrec_simulate_scan --preset room --add-model part.off --model-scale 0.2 --count 3 ...
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/simulation/simulated_scene.h"
+#include "pcl_spinrec/version.h"
+
+namespace po = boost::program_options;
+using namespace pcl_spinrec;
+
+namespace {
+
+// "a,b,c,d" -> four floats; false on anything else.
+bool parseRegion(const std::string& text, Eigen::Vector4f& out) {
+  std::stringstream in(text);
+  std::string item;
+  int k = 0;
+  while (std::getline(in, item, ',')) {
+    if (k >= 4) return false;
+    try {
+      std::size_t used = 0;
+      out[k++] = std::stof(item, &used);
+      if (used != item.size()) return false;
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+  return k == 4 && out[2] > out[0] && out[3] > out[1];
+}
+
+// Progress bar on stderr, redrawn at most every 2%.
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled) {}
+  void operator()(double fraction) {
+    if (!enabled_) return;
+    const int percent = static_cast<int>(fraction * 100.0);
+    if (percent < last_ + 2 && percent < 100) return;
+    last_ = percent;
+    std::fprintf(stderr, "\rscanning: %3d%%", percent);
+    if (percent >= 100) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool enabled_;
+  int last_ = -2;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string preset, scene_file, out_dir, region_text;
+  std::vector<std::string> add_models;
+  SimulationOptions options;
+  float model_scale = 1.f;
+  int count = 1;
+  po::options_description desc("pcl_spinrec_simulate_scan " PCL_SPINREC_VERSION_STRING
+                               ": simulated terrestrial laser scan with ground truth\nOptions");
+  // clang-format off
+  desc.add_options()
+    ("help,h", "this help")
+    ("list-presets", "print the compiled-in presets and exit")
+    ("preset", po::value(&preset), "compiled-in scene: case1, case2, case3, distance_sweep, room")
+    ("scene", po::value(&scene_file), "scene JSON file (format: scenes/README.md)")
+    ("out", po::value(&out_dir), "output folder (created)")
+    ("seed", po::value(&options.seed)->default_value(1), "noise and placement seed")
+    ("resolution-factor", po::value(&options.resolution_factor)->default_value(1.0),
+     "angular steps divided by this (0.5 = a quarter of the rays)")
+    ("noise", po::value(&options.noise_sigma)->default_value(-1.0),
+     "range noise sigma in metres (< 0: the scene's)")
+    ("threads", po::value(&options.num_threads)->default_value(0), "threads (0 = all)")
+    ("add-model", po::value(&add_models)->multitoken(),
+     "mesh file(s) (PLY, OBJ, STL, OFF, VTK) placed at random non-overlapping upright poses")
+    ("model-scale", po::value(&model_scale)->default_value(1.f),
+     "scale of the --add-model files to metres (e.g. 0.001 for millimetres)")
+    ("count", po::value(&count)->default_value(1), "copies of each --add-model file")
+    ("region", po::value(&region_text)->default_value("-1,-1.5,3.5,1.5"),
+     "floor region xmin,ymin,xmax,ymax (metres) for --add-model; default fits the room preset")
+    ("quiet,q", "no progress on stderr");
+  // clang-format on
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << "error: " << e.what() << "\n" << desc << "\n";
+    return 2;
+  }
+  if (vm.count("help")) {
+    std::cout << desc << "\n";
+    return 0;
+  }
+  if (vm.count("list-presets")) {
+    for (const auto& name : presetNames()) std::cout << name << "\n";
+    return 0;
+  }
+  if (preset.empty() == scene_file.empty()) {
+    std::cerr << "error: give exactly one of --preset NAME or --scene FILE\n";
+    return 2;
+  }
+  if (out_dir.empty()) {
+    std::cerr << "error: --out DIR is required\n";
+    return 2;
+  }
+
+  SceneDescription scene;
+  std::string why;
+  const bool loaded =
+      preset.empty() ? loadSceneFile(scene_file, scene, &why) : loadPreset(preset, scene, &why);
+  if (!loaded) {
+    std::cerr << "error: " << why << "\n";
+    return 1;
+  }
+  if (!add_models.empty()) {
+    Eigen::Vector4f region;
+    if (!parseRegion(region_text, region)) {
+      std::cerr << "error: --region: expected xmin,ymin,xmax,ymax with max > min\n";
+      return 2;
+    }
+    if (!(model_scale > 0.f) || count < 1) {
+      std::cerr << "error: --model-scale must be > 0 and --count >= 1\n";
+      return 2;
+    }
+    for (const auto& file : add_models) {
+      RandomPlacementSpec spec;
+      spec.object.model = "file";
+      spec.object.file = file;
+      spec.object.scale = model_scale;
+      spec.object.name = file.substr(file.find_last_of('/') + 1);
+      spec.count = count;
+      spec.region_min << region[0], region[1], 0.f;
+      spec.region_max << region[2], region[3], 0.f;
+      scene.random_objects.push_back(spec);
+    }
+  }
+
+  const ScannerParams scanner = scene.scanner.scaledResolution(options.resolution_factor);
+  std::fprintf(stderr, "scene '%s': %d x %d rays\n", scene.name.c_str(), scanner.width(),
+               scanner.height());
+  Progress progress(!vm.count("quiet"));
+  const auto start = std::chrono::steady_clock::now();
+  SimulatedScene result;
+  if (!simulateScene(scene, options, result, &why, [&](double f) { progress(f); })) {
+    std::cerr << "error: " << why << "\n";
+    return 1;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!writeSimulatedScene(result, options, out_dir, &why)) {
+    std::cerr << "error: " << why << "\n";
+    return 1;
+  }
+  for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
+
+  const auto& g = result.grid;
+  std::printf("scene %s, seed %llu, resolution factor %g, noise sigma %g m\n", result.name.c_str(),
+              static_cast<unsigned long long>(options.seed), options.resolution_factor,
+              result.scanner.range_noise_sigma);
+  std::printf("grid %d x %d = %zu rays: %zu points, %zu misses, %zu out of range, %zu grazing\n",
+              g.width, g.height, g.rays, g.returns, g.misses, g.out_of_range, g.grazing_dropouts);
+  std::printf("scan mesh: %zu vertices, %zu triangles\n", result.scan_mesh.numVertices(),
+              result.scan_mesh.numTriangles());
+  if (!result.scan_mesh.empty()) {
+    Eigen::Vector3f lo = result.scan_mesh.vertices().front(), hi = lo;
+    for (const auto& v : result.scan_mesh.vertices()) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    const Eigen::Vector3f size = hi - lo;
+    std::printf("scan mesh bounds: [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m (%.3f x %.3f x %.3f m)\n",
+                lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), size.x(), size.y(), size.z());
+  }
+  std::printf("%-20s %-22s %-10s %10s %10s %8s\n", "instance", "model", "role", "points",
+              "mesh_vert", "visible");
+  for (const auto& t : result.truth) {
+    char visible[16] = "-";
+    if (std::isfinite(t.visible_fraction))
+      std::snprintf(visible, sizeof visible, "%.3f", t.visible_fraction);
+    std::printf("%-20s %-22s %-10s %10zu %10zu %8s\n", t.name.c_str(), t.model.c_str(),
+                t.role.c_str(), t.scan_points, t.scan_mesh_vertices, visible);
+  }
+  std::printf(
+      "time: %.2f s total; ray casting %.2f s (%.2f M rays/s, visibility rays included), "
+      "meshing %.2f s\n",
+      seconds, result.scan_seconds, g.rays / result.scan_seconds / 1e6, result.mesh_seconds);
+  std::printf("wrote %s/{scan_mesh.ply, scan.pcd, models/*.ply, ground_truth.json}\n",
+              out_dir.c_str());
+  return 0;
+}
