@@ -119,8 +119,10 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
     radius = options.search_radius;
   }
 
+  // Cells of half the radius: a ball query then touches about 2x the ball's points instead of
+  // 3x with radius-sized cells. Coarser cells only if the extent needs too many.
   detail::UniformGrid grid;
-  if (!grid.build(surface_points, radius)) {
+  if (!grid.build(surface_points, 0.5 * radius) && !grid.build(surface_points, radius)) {
     result.error = "surface extent too large for a uniform grid with this search radius";
     return result;
   }
@@ -156,7 +158,7 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
       const Eigen::Vector3f& p = keypoints[i];
       if (!p.allFinite() || !acc.begin(p, keypoint_normals[i])) continue;
       std::size_t count = 0;
-      grid.forEachRun(p, 1, [&](std::size_t first, std::size_t last) {
+      grid.forEachRunInBall(p, radius, [&](std::size_t first, std::size_t last) {
         for (std::size_t k = first; k < last; ++k) {
           if ((pts[k] - p).squaredNorm() >= radius_sq) continue;
           ++count;

@@ -25,8 +25,13 @@ class SpinImageAccumulator {
     // PCL's support_angle_cos == 0 means "off"; Johnson's 180 deg accepts every normal.
     use_angle_ = pcl_ ? params.support_angle_deg < 90 : params.support_angle_deg < 180;
     cos_threshold_ = std::cos(static_cast<double>(params.support_angle_deg) * kPi / 180.0);
+    inv_bin_ = 1.0 / bin_;
     extent_ = bin_ * width_;
     half_extent_ = 0.5 * extent_;
+    extent_sq_ = extent_ * extent_;
+    // The PCL pre-test only rejects: 1e-3 relative margin >> float rounding of the exact test.
+    pre_extent_ = static_cast<float>(extent_ * (1 + 1e-3));
+    pre_extent_sq_ = pre_extent_ * pre_extent_;
   }
 
   /// Starts an image for (p, n); false when n cannot be normalised.
@@ -60,31 +65,39 @@ class SpinImageAccumulator {
 
  private:
   // Mirrors pcl::SpinImageEstimation (rectangular) step by step, in the same float/double mix,
-  // so that results agree to rounding (pcl_notes §1.2, steps 5-8).
+  // so that results agree to rounding (pcl_notes §1.2, steps 5-8). A cheap float pre-test with
+  // a generous margin first drops points clearly outside the cylinder (about half of the
+  // support sphere) before the normal is read; the exact PCL test follows for the rest.
   void addPcl(const Eigen::Vector3f& q, const Eigen::Vector3f& nq) {
+    const Eigen::Vector3f d = q - p_;
+    const float dot_axis = d.dot(n_);
+    const float dist_sq = d.squaredNorm();
+    // Negated so that NaN coordinates are rejected too.
+    if (!(std::abs(dot_axis) <= pre_extent_ && dist_sq - dot_axis * dot_axis <= pre_extent_sq_))
+      return;
     if (use_angle_) {
       const double c = n_.dot(nq);
       // Unoriented normals (|cos|); written so that a NaN normal is rejected.
       if (!(std::abs(c) >= cos_threshold_)) return;
     }
-    const Eigen::Vector3f d = q - p_;
-    const double norm = d.norm();
+    const double norm = std::sqrt(dist_sq);
     if (norm < 10 * std::numeric_limits<double>::epsilon()) return;  // the origin itself
-    const double cos_axis = std::max(-1.0, std::min(1.0, d.dot(n_) / norm));
+    const double cos_axis = std::max(-1.0, std::min(1.0, dot_axis / norm));
     const double beta = norm * cos_axis;                               // Eq. (1)
     const double alpha = norm * std::sqrt(1.0 - cos_axis * cos_axis);  // Eq. (1)
     if (std::abs(beta) >= extent_ || alpha >= extent_) return;         // outside the cylinder
-    int beta_bin = static_cast<int>(std::floor(beta / bin_)) + width_;
-    int alpha_bin = static_cast<int>(std::floor(alpha / bin_));
+    // floor() of non-negative values is a truncation; beta / bin + W >= 0 here.
+    int beta_bin = static_cast<int>(beta * inv_bin_ + width_);
+    int alpha_bin = static_cast<int>(alpha * inv_bin_);
     double a_pos = alpha;
     double b_pos = beta;
     // A point on the outer lattice line would need node W+1; PCL moves it just inside.
-    if (alpha_bin == width_) {
-      --alpha_bin;
+    if (alpha_bin >= width_) {
+      alpha_bin = width_ - 1;
       a_pos = bin_ * (alpha_bin + 1) - std::numeric_limits<double>::epsilon();
     }
-    if (beta_bin == 2 * width_) {
-      --beta_bin;
+    if (beta_bin >= 2 * width_) {
+      beta_bin = 2 * width_ - 1;
       b_pos = bin_ * (beta_bin - width_ + 1) - std::numeric_limits<double>::epsilon();
     }
     const double a = a_pos / bin_ - alpha_bin;
@@ -96,21 +109,23 @@ class SpinImageAccumulator {
     row[cols_ + 1] += a * b;
   }
 
-  // Johnson & Hebert lattice (see SpinImageLayout::kJohnson).
+  // Johnson & Hebert lattice (see SpinImageLayout::kJohnson). Geometry first (no normal read
+  // for points outside the lattice), then the support angle.
   void addJohnson(const Eigen::Vector3f& q, const Eigen::Vector3f& nq) {
-    // Signed normals: the angle between n and n_x must be below the support angle.
-    if (use_angle_ && !(static_cast<double>(n_.dot(nq)) > cos_threshold_)) return;
     const Eigen::Vector3f d = q - p_;
     const double dist_sq = d.squaredNorm();
-    if (!(dist_sq > 0)) return;     // the origin itself
     const double beta = d.dot(n_);  // Eq. (1)
     const double alpha_sq = dist_sq - beta * beta;
+    // Negated so that NaN coordinates are rejected too.
+    if (!(beta >= -half_extent_ && beta < half_extent_ && alpha_sq < extent_sq_)) return;
+    if (!(dist_sq > 0)) return;  // the origin itself
+    // Signed normals: the angle between n and n_x must be below the support angle.
+    if (use_angle_ && !(static_cast<double>(n_.dot(nq)) > cos_threshold_)) return;
     const double alpha = std::sqrt(std::max(0.0, alpha_sq));  // Eq. (1)
-    if (alpha >= extent_ || beta < -half_extent_ || beta >= half_extent_) return;
-    const double u = alpha / bin_;
-    const double v = beta / bin_ + 0.5 * width_;
+    const double u = alpha * inv_bin_;
+    const double v = beta * inv_bin_ + 0.5 * width_;
     const int c0 = std::min(static_cast<int>(u), width_ - 1);
-    const int r0 = std::max(0, std::min(static_cast<int>(std::floor(v)), width_ - 1));
+    const int r0 = std::max(0, std::min(static_cast<int>(v), width_ - 1));  // v >= 0
     const double fu = u - c0;
     const double fv = v - r0;
     double* node = image_.data() + static_cast<std::size_t>(r0) * width_ + c0;
@@ -126,8 +141,12 @@ class SpinImageAccumulator {
   int width_;
   int cols_;
   double bin_;
+  double inv_bin_ = 0;
   double extent_ = 0;
   double half_extent_ = 0;
+  double extent_sq_ = 0;
+  float pre_extent_ = 0;
+  float pre_extent_sq_ = 0;
   bool use_angle_ = false;
   double cos_threshold_ = 0;
   Eigen::Vector3f p_ = Eigen::Vector3f::Zero();

@@ -302,6 +302,51 @@ TEST(SpinImageCore, BatchMatchesBruteForceAndIsThreadIndependent) {
   }
 }
 
+TEST(SpinImageCore, BatchFindsEverySupportPointInVolumesAndWalls) {
+  // The grid's ball query on a volumetric cloud plus a tall vertical wall (many cells per grid
+  // column), against the brute-force support: same images, same support counts.
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-0.3f, 0.3f);
+  OrientedPoints s;
+  for (int i = 0; i < 3000; ++i) {
+    s.points.emplace_back(u(rng), u(rng), u(rng));
+    s.normals.push_back(Eigen::Vector3f(u(rng), u(rng), 1.f).normalized());
+  }
+  for (int i = 0; i < 3000; ++i) {
+    s.points.emplace_back(0.31f, u(rng), 5.f * u(rng));  // wall 3 units tall
+    s.normals.push_back(Eigen::Vector3f::UnitX());
+  }
+  std::vector<Eigen::Vector3f> keys, key_normals;
+  for (std::size_t i = 0; i < s.points.size(); i += 61) {
+    keys.push_back(s.points[i]);
+    key_normals.push_back(s.normals[i]);
+  }
+  for (SpinImageParams params : {johnson(8, 0.02f, 180), pclLayout(8, 0.015f, 90)}) {
+    params.min_support_points = 100;  // the wall alone has fewer: the count matters
+    const SpinImageBatchResult r =
+        computeSpinImages(s.points, s.normals, keys, key_normals, params);
+    ASSERT_TRUE(r.ok) << r.error;
+    const int size = params.descriptorSize();
+    std::size_t valid = 0;
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      const OrientedPoints sup = supportOf(s, keys[k], params.supportRadius());
+      std::vector<float> expected(size);
+      const bool ok = computeSpinImage(keys[k], key_normals[k],
+                                       {sup.points.data(), sup.normals.data(), sup.points.size()},
+                                       params, expected.data());
+      ASSERT_EQ(ok, r.valid[k] == 1) << "keypoint " << k << ", support " << sup.points.size();
+      if (!ok) continue;
+      ++valid;
+      if (params.layout == SpinImageLayout::kJohnson) haarForward2D(expected.data(), 8);
+      const float max_v = *std::max_element(expected.begin(), expected.end());
+      for (int b = 0; b < size; ++b)
+        ASSERT_NEAR(r.descriptors[k * size + b], expected[b], 1e-5f * max_v) << k << "," << b;
+    }
+    EXPECT_GT(valid, keys.size() / 4);  // the test is not vacuous
+    EXPECT_LT(valid, keys.size());      // and the count threshold bites
+  }
+}
+
 TEST(SpinImageCore, BatchRejectsARadiusTooSmallForTheLattice) {
   const OrientedPoints s = test::bumpySurface(10, 0.02f, 0.f);
   const SpinImageParams params = johnson(16, 0.02f);
