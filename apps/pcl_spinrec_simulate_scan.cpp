@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -138,7 +139,7 @@ int main(int argc, char** argv) {
       spec.object.model = "file";
       spec.object.file = file;
       spec.object.scale = model_scale;
-      spec.object.name = file.substr(file.find_last_of('/') + 1);
+      spec.object.name = std::filesystem::path(file).stem().string();
       spec.count = count;
       spec.region_min << region[0], region[1], 0.f;
       spec.region_max << region[2], region[3], 0.f;

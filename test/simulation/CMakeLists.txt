@@ -2,3 +2,28 @@
 pcl_spinrec_add_test(test_sim_procedural_models SOURCES test_procedural_models.cpp LABELS adapter)
 pcl_spinrec_add_test(test_sim_scan_simulator SOURCES test_scan_simulator.cpp LABELS adapter)
 pcl_spinrec_add_test(test_sim_simulated_scene SOURCES test_simulated_scene.cpp LABELS integration)
+
+# The command-line tool end to end: a small case 2 scan writes the four outputs; bad input fails
+# with a message naming the problem.
+if(TARGET pcl_spinrec_simulate_scan)
+  set(_sim_out ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_case2)
+  add_test(NAME sim_app_writes_outputs
+           COMMAND pcl_spinrec_simulate_scan --preset case2 --resolution-factor 0.3 --seed 5 -q
+                   --out ${_sim_out})
+  set_tests_properties(sim_app_writes_outputs PROPERTIES LABELS "integration"
+                       PASS_REGULAR_EXPRESSION "instance.*jig.*target" FIXTURES_SETUP sim_app_out)
+  add_test(NAME sim_app_output_files
+           COMMAND ${CMAKE_COMMAND} -E md5sum ${_sim_out}/ground_truth.json ${_sim_out}/scan_mesh.ply
+                   ${_sim_out}/scan.pcd ${_sim_out}/models/jig.ply)
+  set_tests_properties(sim_app_output_files PROPERTIES LABELS "integration"
+                       FIXTURES_REQUIRED sim_app_out)
+  add_test(NAME sim_app_unknown_preset COMMAND pcl_spinrec_simulate_scan --preset nope --out
+                                               ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_nope)
+  set_tests_properties(sim_app_unknown_preset PROPERTIES LABELS "integration"
+                       PASS_REGULAR_EXPRESSION "unknown preset 'nope'")
+  add_test(NAME sim_app_missing_model
+           COMMAND pcl_spinrec_simulate_scan --preset room --add-model /nonexistent/part.off --out
+                   ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_missing)
+  set_tests_properties(sim_app_missing_model PROPERTIES LABELS "integration"
+                       PASS_REGULAR_EXPRESSION "/nonexistent/part.off' does not exist")
+endif()
