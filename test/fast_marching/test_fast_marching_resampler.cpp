@@ -51,6 +51,34 @@ TEST(FastMarchingResampler, MatchesTheCoreAndReportsTriangles) {
   EXPECT_TRUE(filter.getLastResult().points.empty());
 }
 
+// Every explicitly instantiated point type gives the core's points (and normals when it has
+// them).
+template <typename PointT>
+class FastMarchingResamplerTyped : public ::testing::Test {};
+using InstantiatedTypes =
+    ::testing::Types<pcl::PointNormal, pcl::PointXYZRGBNormal, pcl::PointXYZINormal, pcl::PointXYZ>;
+TYPED_TEST_SUITE(FastMarchingResamplerTyped, InstantiatedTypes);
+
+TYPED_TEST(FastMarchingResamplerTyped, MatchesTheCore) {
+  const auto mesh = plate();
+  FastMarchingResampler<TypeParam> filter;
+  filter.setInputMesh(mesh);
+  filter.setSamplingInterval(0.09f);
+  EXPECT_FLOAT_EQ(filter.getSamplingInterval(), 0.09f);
+  pcl::PointCloud<TypeParam> out;
+  filter.filter(out);
+  ResampleParams params;
+  params.sampling_interval = 0.09f;
+  const ResampleResult core = resampleMesh(*mesh, params);
+  ASSERT_EQ(out.size(), core.points.size());
+  ASSERT_FALSE(out.empty());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].getVector3fMap(), core.points[i]);
+    if constexpr (pcl::traits::has_normal_v<TypeParam>)
+      EXPECT_EQ(out[i].getNormalVector3fMap(), core.normals[i]);
+  }
+}
+
 TEST(FastMarchingResampler, AcceptsPolygonMeshAndPointXYZ) {
   const auto mesh = plate();
   pcl::PolygonMesh polygons = toPolygonMesh(*mesh);
