@@ -241,6 +241,10 @@ int ScanSimulator::addInstance(const TriangleMesh& model, const Eigen::Matrix4f&
 std::size_t ScanSimulator::numInstances() const { return impl_->instances.size(); }
 
 void ScanSimulator::instanceBounds(int label, Eigen::Vector3f& lo, Eigen::Vector3f& hi) const {
+  if (label < 0 || static_cast<std::size_t>(label) >= impl_->instances.size()) {
+    lo = hi = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    return;
+  }
   lo = impl_->instances[label].lo;
   hi = impl_->instances[label].hi;
 }

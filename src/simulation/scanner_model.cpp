@@ -39,7 +39,8 @@ bool ScannerParams::validate(std::string* why) const {
       !(grazing_dropout_end_deg > grazing_dropout_start_deg) || grazing_dropout_end_deg > 90.0)
     return fail(why, "grazing dropout needs 0 <= start < end <= 90 degrees");
   const double cells = static_cast<double>(width()) * height();
-  if (cells > 2.0e9) return fail(why, "grid has more than 2e9 cells");
+  // 5e8 cells hold 10 GB of grid: more is a typo (or a resolution factor far too high).
+  if (cells > 5.0e8) return fail(why, "grid has more than 5e8 cells (angular steps too small)");
   return true;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <new>
 
 #include "pcl_spinrec/simulation/counter_rng.h"
 #include "pcl_spinrec/simulation/mesh_builder.h"
@@ -140,8 +141,9 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toOrganizedCloud(const ScanGrid& grid,
   return cloud;
 }
 
-bool simulateScene(const SceneDescription& scene, const SimulationOptions& options,
-                   SimulatedScene& out, std::string* why, const SimulationProgress& progress) {
+static bool simulateSceneUnguarded(const SceneDescription& scene, const SimulationOptions& options,
+                                   SimulatedScene& out, std::string* why,
+                                   const SimulationProgress& progress) {
   if (!options.validate(why)) return false;
   SimulatedScene result;
   result.name = scene.name;
@@ -206,11 +208,21 @@ bool simulateScene(const SceneDescription& scene, const SimulationOptions& optio
   return true;
 }
 
+bool simulateScene(const SceneDescription& scene, const SimulationOptions& options,
+                   SimulatedScene& out, std::string* why, const SimulationProgress& progress) {
+  try {
+    return simulateSceneUnguarded(scene, options, out, why, progress);
+  } catch (const std::bad_alloc&) {
+    return fail(
+        why, "out of memory simulating scene '" + scene.name + "' (lower the resolution factor)");
+  }
+}
+
 bool simulatePreset(const std::string& preset, const SimulationOptions& options,
-                    SimulatedScene& out, std::string* why) {
+                    SimulatedScene& out, std::string* why, const SimulationProgress& progress) {
   SceneDescription scene;
   if (!loadPreset(preset, scene, why)) return false;
-  return simulateScene(scene, options, out, why);
+  return simulateScene(scene, options, out, why, progress);
 }
 
 }  // namespace pcl_spinrec

@@ -53,6 +53,9 @@ TEST(ScannerParams, ValidateNamesTheProblem) {
   p.max_range = 0.05;
   EXPECT_FALSE(p.validate(&why));
   EXPECT_NE(why.find("range"), std::string::npos);
+  p = ScannerParams{}.scaledResolution(100.0);  // 1e6 x 3.3e5 cells: refused, not allocated
+  EXPECT_FALSE(p.validate(&why));
+  EXPECT_NE(why.find("cells"), std::string::npos);
 }
 
 TEST(ScanSimulator, PlaneRangeNoiseHasTheModelledMeanAndSigma) {

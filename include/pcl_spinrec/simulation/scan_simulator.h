@@ -46,7 +46,7 @@ class ScanSimulator {
   int addInstance(const TriangleMesh& model, const Eigen::Matrix4f& T_scene_model,
                   bool track_visibility = true);
   std::size_t numInstances() const;
-  /// Axis-aligned bounds of instance `label` in the scene frame (metres).
+  /// Axis-aligned bounds of instance `label` in the scene frame (metres); NaN for a bad label.
   void instanceBounds(int label, Eigen::Vector3f& lo, Eigen::Vector3f& hi) const;
 
   /// Casts one ray per grid cell. False (with *why) for invalid params or an Embree failure.

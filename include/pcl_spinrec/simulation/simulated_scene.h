@@ -73,7 +73,8 @@ bool simulateScene(const SceneDescription& scene, const SimulationOptions& optio
 
 /// simulateScene() of a compiled-in preset (scene_description.h: presetNames()).
 bool simulatePreset(const std::string& preset, const SimulationOptions& options,
-                    SimulatedScene& out, std::string* why = nullptr);
+                    SimulatedScene& out, std::string* why = nullptr,
+                    const SimulationProgress& progress = nullptr);
 
 /// Loads a mesh file (PLY, OBJ, STL, OFF, VTK: mesh/mesh_io.h loadMesh()), closed components
 /// oriented outward, scaled to metres by `scale`. False (with *why) if missing or unreadable.
