@@ -251,9 +251,11 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
     haarInverse2D(image.data(), w);
     // The inverse transform leaves round-off where the image is empty; the similarity's overlap
     // mask needs exact zeros there.
+    // Round-off is relative to the image's scale (raw weight sums reach the hundreds).
+    const float cut = 1e-5f * *std::max_element(image.begin(), image.end());
     double total = 0.0, flat = 0.0;
     for (int b = 0; b < bins; ++b) {
-      if (image[b] < 1e-6f) image[b] = 0.f;
+      if (image[b] <= cut) image[b] = 0.f;
       total += image[b];
       const int row = b / w;
       if (row >= mid - 1 && row <= mid + 1) flat += image[b];
@@ -272,8 +274,9 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
       const float* mrr = r.descriptors.data() + static_cast<std::size_t>(kept[row]) * bins;
       float* c = coarse.row(static_cast<Eigen::Index>(row)).data();
       reconstructLevel(mrr, w, level, c);
+      const float coarse_cut = 1e-5f * *std::max_element(c, c + coarse_bins);
       for (int b = 0; b < coarse_bins; ++b)
-        if (c[b] < 1e-6f) c[b] = 0.f;
+        if (c[b] <= coarse_cut) c[b] = 0.f;
     }
   }
   for (int& k : kept) k = indices[static_cast<std::size_t>(k)];
