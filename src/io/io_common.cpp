@@ -93,8 +93,26 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
                              std::to_string(points) + " points need " +
                              std::to_string(static_cast<std::size_t>(points) * point_bytes) +
                              " (truncated?)");
-      if (tok[1] == "binary_compressed" && points > 0 && body < 8)
-        return fail(why, "the compressed PCD body is missing (truncated?)");
+      if (tok[1] == "binary_compressed" && points > 0) {
+        // The body starts with two little-endian uint32: compressed and uncompressed size.
+        if (body < 8) return fail(why, "the compressed PCD body is missing (truncated?)");
+        const auto* b = reinterpret_cast<const unsigned char*>(lines.rest().data());
+        auto u32 = [](const unsigned char* q) {
+          return static_cast<std::size_t>(q[0]) | (static_cast<std::size_t>(q[1]) << 8) |
+                 (static_cast<std::size_t>(q[2]) << 16) | (static_cast<std::size_t>(q[3]) << 24);
+        };
+        const std::size_t compressed = u32(b), uncompressed = u32(b + 4);
+        if (uncompressed != static_cast<std::size_t>(points) * point_bytes)
+          return fail(why, "the compressed PCD body says it unpacks to " +
+                               std::to_string(uncompressed) + " bytes but " +
+                               std::to_string(points) + " points need " +
+                               std::to_string(static_cast<std::size_t>(points) * point_bytes) +
+                               " (corrupt file)");
+        if (body - 8 < compressed)
+          return fail(why, "the compressed PCD body has " + std::to_string(body - 8) +
+                               " bytes but its size field says " + std::to_string(compressed) +
+                               " (truncated?)");
+      }
       return true;
     } else {
       return fail(why,

@@ -163,7 +163,7 @@ TEST(MeshBadInput, TruncatedRealFiles) {
   expectLoadError(writeTemp("uwa_cut.ply", ply.substr(0, ply.size() / 2)), "(truncated?)");
   PCL_SPINREC_REQUIRE_DATA("pcl/milk_cartoon_all_small_clorox.pcd");
   const std::string pcd = test::readAll(test::dataPath("pcl/milk_cartoon_all_small_clorox.pcd"));
-  expectLoadError(writeTemp("milk_cut.pcd", pcd.substr(0, 200000)), "PCD");
+  expectLoadError(writeTemp("milk_cut.pcd", pcd.substr(0, 200000)), "the compressed PCD body has");
 }
 
 TEST(MeshBadInput, BinaryGarbageWithAMeshExtension) {

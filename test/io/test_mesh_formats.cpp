@@ -373,7 +373,7 @@ TEST(MeshFormatsData, GearBinaryAndAsciiStlGiveTheSameConnectedMesh) {
   EXPECT_LT(worst, 1e-4f);
 }
 
-TEST(MeshFormatsData, TumRabbitVtkMatchesPclsVtkReader) {
+TEST(MeshFormatsData, TumRabbitVtkCountsAndComponents) {
   PCL_SPINREC_REQUIRE_DATA("pcl/tum_rabbit.vtk");
   const std::string path = test::dataPath("pcl/tum_rabbit.vtk");
   MeshLoadOptions raw_options;
@@ -383,10 +383,34 @@ TEST(MeshFormatsData, TumRabbitVtkMatchesPclsVtkReader) {
   MeshLoadReport report;
   std::string error;
   ASSERT_TRUE(loadMesh(path, mesh, raw_options, &report, &error)) << error;
+  EXPECT_EQ(report.format, "vtk");
   EXPECT_EQ(mesh.numVertices(), 10429u);  // README: 10429 vertices, 20715 polygons
   EXPECT_EQ(mesh.numTriangles(), 20715u);
   EXPECT_TRUE(report.file_normals);
 
+  TriangleMesh oriented;  // default options: one open component, normals follow the file's
+  ASSERT_TRUE(loadMesh(path, oriented, {}, &report, &error)) << error;
+  EXPECT_EQ(oriented.numComponents(), 1);
+  EXPECT_FALSE(oriented.isComponentClosed(0));
+  EXPECT_FLOAT_EQ(oriented.resolution(), medianEdgeLength(oriented));
+}
+
+TEST(MeshFormatsData, TumRabbitVtkMatchesPclsVtkReader) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Under ASan, Eigen turns off EIGEN_MALLOC_ALREADY_ALIGNED, and the offset-aligned
+  // Eigen::internal::aligned_malloc instantiated in our instrumented code is interposed into
+  // Debian's uninstrumented libpcl_surface, whose inlined aligned_free then free()s a pointer it
+  // did not get from malloc inside pcl::io::vtk2mesh. Not our reader: the Release run compares.
+  GTEST_SKIP() << "pcl::io::loadPolygonFileVTK mixes Eigen allocators under ASan";
+#endif
+  PCL_SPINREC_REQUIRE_DATA("pcl/tum_rabbit.vtk");
+  const std::string path = test::dataPath("pcl/tum_rabbit.vtk");
+  MeshLoadOptions raw_options;
+  raw_options.merge_coincident_vertices = false;
+  raw_options.orientation = MeshLoadOptions::NormalOrientation::kKeepFile;
+  TriangleMesh mesh;
+  std::string error;
+  ASSERT_TRUE(loadMesh(path, mesh, raw_options, nullptr, &error)) << error;
   pcl::PolygonMesh reference;  // PCL/VTK reads a valid file fine
   ASSERT_GT(pcl::io::loadPolygonFileVTK(path, reference), 0);
   pcl::PointCloud<pcl::PointXYZ> points;
@@ -398,11 +422,6 @@ TEST(MeshFormatsData, TumRabbitVtkMatchesPclsVtkReader) {
   for (std::size_t t = 0; t < mesh.numTriangles(); ++t)
     for (int k = 0; k < 3; ++k)
       ASSERT_EQ(static_cast<int>(reference.polygons[t].vertices[k]), mesh.triangles()[t][k]);
-
-  TriangleMesh oriented;  // default options: one open component, normals follow the file's
-  ASSERT_TRUE(loadMesh(path, oriented, {}, &report, &error)) << error;
-  EXPECT_EQ(oriented.numComponents(), 1);
-  EXPECT_FALSE(oriented.isComponentClosed(0));
 }
 
 TEST(MeshFormatsData, UwaPlyMatchesPclsPlyReaderAndFileNormals) {
