@@ -72,9 +72,15 @@ inline float pointMeshDistance(const Eigen::Vector3f& p, const TriangleMesh& mes
   // Work in the model frame: the transform is rigid.
   const Eigen::Vector3f q = T.topLeftCorner<3, 3>().transpose() * (p - T.topRightCorner<3, 1>());
   float best = std::numeric_limits<float>::infinity();
-  for (const auto& t : mesh.triangles())
-    best = std::min(best, pointTriangleDistance(q, mesh.vertices()[t[0]], mesh.vertices()[t[1]],
-                                                mesh.vertices()[t[2]]));
+  for (const auto& t : mesh.triangles()) {
+    const Eigen::Vector3f& a = mesh.vertices()[t[0]];
+    const Eigen::Vector3f& b = mesh.vertices()[t[1]];
+    const Eigen::Vector3f& c = mesh.vertices()[t[2]];
+    // Every point of the triangle is within its longest edge from a: a cheap lower bound.
+    const float reach = std::sqrt(std::max((b - a).squaredNorm(), (c - a).squaredNorm()));
+    if ((q - a).norm() - reach >= best) continue;
+    best = std::min(best, pointTriangleDistance(q, a, b, c));
+  }
   return best;
 }
 
