@@ -1,8 +1,8 @@
 // SpinImageMRR vs pcl::SpinImageEstimation on the milk scene (issue 3, "Performance").
 // Same input, same parameters (PCL layout, W = 8, r = 3 cm, support cos 0.5), same run.
 // Run (about 4 minutes on 2 cores):
-//   bench_spin_image --benchmark_repetitions=3 --benchmark_min_time=0.01 \
-//                    --benchmark_report_aggregates_only=true
+//   bench_spin_image --benchmark_repetitions=3 --benchmark_min_time=0.01
+//                    --benchmark_report_aggregates_only=true   (one command line)
 // Compare medians. "Time" is wall time (meaningful only on an otherwise idle machine); "CPU" is
 // Google Benchmark's CPU time of the benchmark thread, so for threads:2 it leaves out the
 // second OpenMP thread's work, while for threads:1 and for PCL it is the whole work.

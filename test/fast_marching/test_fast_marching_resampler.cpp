@@ -74,8 +74,9 @@ TYPED_TEST(FastMarchingResamplerTyped, MatchesTheCore) {
   ASSERT_FALSE(out.empty());
   for (std::size_t i = 0; i < out.size(); ++i) {
     EXPECT_EQ(out[i].getVector3fMap(), core.points[i]);
-    if constexpr (pcl::traits::has_normal_v<TypeParam>)
+    if constexpr (pcl::traits::has_normal_v<TypeParam>) {
       EXPECT_EQ(out[i].getNormalVector3fMap(), core.normals[i]);
+    }
   }
 }
 
