@@ -3,3 +3,4 @@ pcl_spinrec_add_test(test_grouping_verification CORE_ONLY SOURCES test_grouping_
                      LABELS core)
 pcl_spinrec_add_test(test_recognizer_real SOURCES test_recognizer_real.cpp LABELS integration)
 pcl_spinrec_add_test(test_recognizer_sim SOURCES test_recognizer_sim.cpp LABELS integration slow)
+pcl_spinrec_add_test(test_consistency_grouping_adapter SOURCES test_consistency_grouping_adapter.cpp LABELS adapter)
