@@ -26,19 +26,6 @@ double secondsSince(Clock::time_point start) {
 
 bool finite3(const Eigen::Vector3f& v) { return v.allFinite(); }
 
-Eigen::Vector3f boundingExtent(const std::vector<Eigen::Vector3f>& points) {
-  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
-  Eigen::Vector3f hi = -lo;
-  bool any = false;
-  for (const auto& p : points) {
-    if (!finite3(p)) continue;
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-    any = true;
-  }
-  return any ? Eigen::Vector3f(hi - lo) : Eigen::Vector3f::Zero();
-}
-
 /// Seeded Fisher-Yates permutation of 0..n-1 (std::shuffle's result is library-specific).
 std::vector<int> seededPermutation(std::size_t n, std::uint64_t seed) {
   std::vector<int> order(n);
@@ -77,6 +64,37 @@ bool PipelineParams::validate(std::string* why) const {
                 std::to_string(max_planar_fraction));
   if (num_threads < 0) return fail("num_threads must be >= 0");
   return true;
+}
+
+Eigen::Vector3f boundingExtent(const std::vector<Eigen::Vector3f>& points) {
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Vector3f hi = -lo;
+  bool any = false;
+  for (const auto& p : points) {
+    if (!finite3(p)) continue;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    any = true;
+  }
+  return any ? Eigen::Vector3f(hi - lo) : Eigen::Vector3f::Zero();
+}
+
+std::vector<std::string> unitWarnings(const Eigen::Vector3f& model_extent,
+                                      const Eigen::Vector3f& scene_extent, float d) {
+  std::vector<std::string> warnings;
+  if (model_extent.norm() > 5.f * scene_extent.norm()) {
+    std::ostringstream w;
+    w << "the model (" << model_extent.norm() << " across) is larger than the whole scene ("
+      << scene_extent.norm() << "): are model and scene in the same units (mm vs m)?";
+    warnings.push_back(w.str());
+  }
+  if (model_extent.norm() < 4.f * d) {
+    std::ostringstream w;
+    w << "the model (" << model_extent.norm() << " across) spans fewer than 4 sampling intervals ("
+      << d << "): are model and scene in the same units?";
+    warnings.push_back(w.str());
+  }
+  return warnings;
 }
 
 float defaultSamplingInterval(float scene_resolution, const Eigen::Vector3f& model_extent,
@@ -378,19 +396,7 @@ PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& sc
   float d = params.sampling_interval;
   if (d == 0.f)
     d = defaultSamplingInterval(scene.resolution(), model_extent, params.interval_divisor);
-  std::vector<std::string> warnings;
-  if (model_extent.norm() > 5.f * scene_extent.norm()) {
-    std::ostringstream w;
-    w << "the model (" << model_extent.norm() << " across) is larger than the whole scene ("
-      << scene_extent.norm() << "): are model and scene in the same units (mm vs m)?";
-    warnings.push_back(w.str());
-  }
-  if (model_extent.norm() < 4.f * d) {
-    std::ostringstream w;
-    w << "the model (" << model_extent.norm() << " across) spans fewer than 4 sampling intervals ("
-      << d << "): are model and scene in the same units?";
-    warnings.push_back(w.str());
-  }
+  const std::vector<std::string> warnings = unitWarnings(model_extent, scene_extent, d);
 
   auto t0 = Clock::now();
   if (progress) progress("resampling", 0.0);

@@ -25,16 +25,6 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-Eigen::Vector3f extentOf(const std::vector<Eigen::Vector3f>& points) {
-  if (points.empty()) return Eigen::Vector3f::Zero();
-  Eigen::Vector3f lo = points.front(), hi = points.front();
-  for (const auto& p : points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  return hi - lo;
-}
-
 pcl::PointCloud<pcl::PointNormal>::Ptr toCloud(const OrientedPoints& s,
                                                const std::vector<int>* subset = nullptr) {
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud(new pcl::PointCloud<pcl::PointNormal>);
@@ -225,8 +215,8 @@ RecognizerResult Recognizer::recognize() const {
   }
   const std::vector<Eigen::Vector3f> model_positions = model_.positions();
   const std::vector<Eigen::Vector3f> scene_positions = scene_.positions();
-  const Eigen::Vector3f model_extent = extentOf(model_positions);
-  const Eigen::Vector3f scene_extent = extentOf(scene_positions);
+  const Eigen::Vector3f model_extent = boundingExtent(model_positions);
+  const Eigen::Vector3f scene_extent = boundingExtent(scene_positions);
   auto t0 = Clock::now();
   float d = pp.sampling_interval;
   if (d == 0.f) d = defaultSamplingInterval(scene_.resolution(), model_extent, pp.interval_divisor);
@@ -234,15 +224,7 @@ RecognizerResult Recognizer::recognize() const {
     result.reason = "could not derive a sampling interval (degenerate scene or model)";
     return result;
   }
-  if (model_extent.norm() > 5.f * scene_extent.norm())
-    result.warnings.push_back("the model (" + std::to_string(model_extent.norm()) +
-                              " across) is larger than the whole scene (" +
-                              std::to_string(scene_extent.norm()) +
-                              "): are model and scene in the same units (mm vs m)?");
-  if (model_extent.norm() < 4.f * d)
-    result.warnings.push_back("the model (" + std::to_string(model_extent.norm()) +
-                              " across) spans fewer than 4 sampling intervals (" +
-                              std::to_string(d) + "): are model and scene in the same units?");
+  result.warnings = unitWarnings(model_extent, scene_extent, d);
   for (const auto& w : result.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
 
   if (progress_) progress_("resampling", 0.0);

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <random>
 
 #include "pcl_spinrec/core/grouping.h"
+#include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/point_grid.h"
 #include "pcl_spinrec/core/verification.h"
 #include "support/meshes.h"
@@ -188,6 +190,26 @@ TEST(Verification, AcceptsTheTruePoseAndRejectsAWrongOne) {
   const Eigen::Matrix4f wrong = randomPose(rng, 1.f);
   const VerificationResult bad = verifier.verify(wrong, {{seed_model, seed_scene}});
   EXPECT_FALSE(bad.accepted);
+}
+
+}  // namespace
+}  // namespace pcl_spinrec
+
+namespace pcl_spinrec {
+namespace {
+
+TEST(UnitWarnings, NameTheLikelyUnitMixUp) {
+  const Eigen::Vector3f metre_scene(10.f, 8.f, 3.f), mm_model(500.f, 130.f, 150.f);
+  EXPECT_TRUE(unitWarnings(Eigen::Vector3f(0.5f, 0.13f, 0.15f), metre_scene, 0.01f).empty());
+  const auto too_large = unitWarnings(mm_model, metre_scene, 0.01f);
+  ASSERT_EQ(too_large.size(), 1u);
+  EXPECT_NE(too_large[0].find("same units"), std::string::npos);
+  // A model in metres in a scene whose interval d came from millimetres.
+  EXPECT_EQ(unitWarnings(Eigen::Vector3f(0.5f, 0.13f, 0.15f), mm_model, 4.f).size(), 1u);
+  const std::vector<Eigen::Vector3f> points = {
+      {0, 0, 0}, {1, 2, 3}, {std::nanf(""), 0, 0}, {-1, 0, 1}};
+  EXPECT_TRUE(boundingExtent(points).isApprox(Eigen::Vector3f(2, 2, 3)));
+  EXPECT_TRUE(boundingExtent({}).isZero());
 }
 
 }  // namespace

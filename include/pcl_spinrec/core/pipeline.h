@@ -83,6 +83,14 @@ struct PipelineResult {
 float defaultSamplingInterval(float scene_resolution, const Eigen::Vector3f& model_extent,
                               float interval_divisor);
 
+/// Size of the axis-aligned bounding box of the finite points (zero when there is none).
+Eigen::Vector3f boundingExtent(const std::vector<Eigen::Vector3f>& points);
+
+/// Warnings that model and scene are probably in different units: a model larger than the
+/// whole scene, or one spanning fewer than 4 sampling intervals d. Empty when neither holds.
+std::vector<std::string> unitWarnings(const Eigen::Vector3f& model_extent,
+                                      const Eigen::Vector3f& scene_extent, float d);
+
 /// Median distance to the nearest other point over at most `max_samples` evenly spaced points.
 float medianNeighborSpacing(const std::vector<Eigen::Vector3f>& points,
                             std::size_t max_samples = 4000);
