@@ -44,6 +44,12 @@ if(PCL_SPINREC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen turns off EIGEN_MALLOC_ALREADY_ALIGNED under __SANITIZE_ADDRESS__ and then allocates with
+  # its offset "handmade" allocator, while the distro PCL (built without ASan) uses plain malloc.
+  # Template instantiations such as Eigen::umeyama are exported by libpcl_recognition too, so the
+  # dynamic linker can pair one library's allocation with the other's free: a bad-free in CI.
+  # glibc's and ASan's malloc are 16-byte aligned on x86_64, so keep the distro's Eigen ABI.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(PCL_SPINREC_MARCH_NATIVE)
   add_compile_options(-march=native)

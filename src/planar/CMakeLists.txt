@@ -1,0 +1,1 @@
+# Planar-region filter (paper §4.5); sources are added here once they exist.
