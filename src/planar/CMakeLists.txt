@@ -1,1 +1,3 @@
-# Planar-region filter (paper §4.5); sources are added here once they exist.
+# Planar-region filter (paper §4.5).
+target_sources(pcl_spinrec_core PRIVATE planar_regions.cpp)
+target_sources(pcl_spinrec PRIVATE planar_region_filter.cpp)

@@ -1,0 +1,563 @@
+// Planar-region point filtering (paper §4.5).
+#include "pcl_spinrec/core/planar_regions.h"
+
+#include <omp.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+namespace pcl_spinrec {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool finiteNonZero(const Eigen::Vector3f& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()) &&
+         v.squaredNorm() > 0.f;
+}
+
+// Step 2 on the normals listed in `members` (unit, finite). Writes local labels into `labels`
+// (indexed like `members`) and returns the cluster directions and sizes.
+struct SubsetClusters {
+  std::vector<int> labels;
+  std::vector<Eigen::Vector3f> directions;
+  std::vector<std::size_t> sizes;
+  int iterations = 0;
+  bool converged = false;
+};
+
+SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
+                             const std::vector<int>& members, const NormalClusteringParams& params,
+                             int num_threads) {
+  SubsetClusters out;
+  const int n = static_cast<int>(members.size());
+  out.labels.assign(members.size(), -1);
+  if (n == 0) return out;
+  std::vector<Eigen::Vector3f> seeds = fibonacciSphere(params.num_seeds);  // Step 2.1
+  const double cos_merge = std::cos(params.merge_angle_deg * kPi / 180.0);
+  std::vector<int> previous(members.size(), -1);
+  std::vector<int>& labels = out.labels;
+
+  for (int iteration = 1; iteration <= params.max_iterations; ++iteration) {
+    out.iterations = iteration;
+    // Step 2.2: each vertex to the seed closest to its normal (first of equals: deterministic).
+    const int k = static_cast<int>(seeds.size());
+#pragma omp parallel for schedule(static) num_threads(num_threads) if (n > 20000)
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3f& normal = unit_normals[members[i]];
+      int best = 0;
+      float best_dot = -std::numeric_limits<float>::infinity();
+      for (int s = 0; s < k; ++s) {
+        const float dot = seeds[s].dot(normal);
+        if (dot > best_dot) {
+          best_dot = dot;
+          best = s;
+        }
+      }
+      labels[i] = best;
+    }
+    // Step 2.3: stop when no vertex changed cluster.
+    if (labels == previous) {
+      out.converged = true;
+      break;
+    }
+    // New seeds: the normalised mean of each cluster's normals (sums in vertex order).
+    std::vector<Eigen::Vector3d> sums(seeds.size(), Eigen::Vector3d::Zero());
+    std::vector<std::size_t> counts(seeds.size(), 0);
+    for (int i = 0; i < n; ++i) {
+      sums[labels[i]] += unit_normals[members[i]].cast<double>();
+      ++counts[labels[i]];
+    }
+    // Step 2.4: merge seeds closer than t into the first earlier surviving seed; drop empty ones.
+    std::vector<int> target(seeds.size(), -1);  // old cluster -> surviving old cluster
+    std::vector<int> survivors;
+    std::vector<Eigen::Vector3d> directions(seeds.size(), Eigen::Vector3d::Zero());
+    for (std::size_t s = 0; s < seeds.size(); ++s) {
+      if (counts[s] == 0) continue;
+      const double norm = sums[s].norm();
+      // Opposite normals can cancel: keep the seed where it was rather than divide by ~0.
+      directions[s] = norm > 1e-9 * static_cast<double>(counts[s]) ? Eigen::Vector3d(sums[s] / norm)
+                                                                   : seeds[s].cast<double>();
+      int into = -1;
+      for (const int j : survivors) {
+        if (directions[j].dot(directions[s]) > cos_merge) {
+          into = j;
+          break;
+        }
+      }
+      if (into < 0) {
+        target[s] = static_cast<int>(s);
+        survivors.push_back(static_cast<int>(s));
+        continue;
+      }
+      target[s] = into;
+      sums[into] += sums[s];
+      counts[into] += counts[s];
+      const double merged_norm = sums[into].norm();
+      if (merged_norm > 1e-9 * static_cast<double>(counts[into]))
+        directions[into] = sums[into] / merged_norm;
+    }
+    std::vector<int> compact(seeds.size(), -1);
+    std::vector<Eigen::Vector3f> next;
+    for (const int s : survivors) {
+      compact[s] = static_cast<int>(next.size());
+      next.push_back(directions[s].cast<float>().normalized());
+    }
+    // Step 2.5: the next assignment is compared with this one expressed in the new clusters.
+    for (int i = 0; i < n; ++i) previous[i] = compact[target[labels[i]]];
+    seeds = std::move(next);
+  }
+
+  // Final clusters: members of the last assignment, empty ones dropped, directions the means.
+  std::vector<Eigen::Vector3d> sums(seeds.size(), Eigen::Vector3d::Zero());
+  std::vector<std::size_t> counts(seeds.size(), 0);
+  for (int i = 0; i < n; ++i) {
+    sums[labels[i]] += unit_normals[members[i]].cast<double>();
+    ++counts[labels[i]];
+  }
+  std::vector<int> compact(seeds.size(), -1);
+  for (std::size_t s = 0; s < seeds.size(); ++s) {
+    if (counts[s] == 0) continue;
+    compact[s] = static_cast<int>(out.directions.size());
+    const double norm = sums[s].norm();
+    out.directions.push_back(norm > 1e-9 * static_cast<double>(counts[s])
+                                 ? Eigen::Vector3f((sums[s] / norm).cast<float>())
+                                 : seeds[s]);
+    out.sizes.push_back(counts[s]);
+  }
+  for (int i = 0; i < n; ++i) labels[i] = compact[labels[i]];
+  return out;
+}
+
+int resolveThreads(int num_threads) {
+  return num_threads > 0 ? num_threads : omp_get_max_threads();
+}
+
+// Area-weighted vertex normals (the mesh's own when it has them), unit; zero where undefined.
+std::vector<Eigen::Vector3f> unitVertexNormals(const TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3f> normals;
+  if (mesh.hasNormals()) {
+    normals = mesh.normals();
+  } else {
+    normals.assign(mesh.numVertices(), Eigen::Vector3f::Zero());
+    const auto& v = mesh.vertices();
+    for (const Eigen::Vector3i& t : mesh.triangles()) {
+      const Eigen::Vector3f cross = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]);
+      for (int c = 0; c < 3; ++c) normals[t[c]] += cross;
+    }
+  }
+  for (Eigen::Vector3f& n : normals) {
+    if (finiteNonZero(n))
+      n.normalize();
+    else
+      n.setZero();
+  }
+  return normals;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> fibonacciSphere(int count) {
+  std::vector<Eigen::Vector3f> points;
+  if (count <= 0) return points;
+  points.reserve(static_cast<std::size_t>(count));
+  const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < count; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / count;  // equal-area bands
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = golden_angle * i;
+    points.emplace_back(static_cast<float>(r * std::cos(phi)),
+                        static_cast<float>(r * std::sin(phi)), static_cast<float>(z));
+  }
+  return points;
+}
+
+bool NormalClusteringParams::validate(std::string* why) const {
+  auto fail = [&](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (num_seeds < 1) return fail("num_seeds must be >= 1 (got " + std::to_string(num_seeds) + ")");
+  if (!std::isfinite(merge_angle_deg) || merge_angle_deg < 0.f || merge_angle_deg >= 180.f)
+    return fail("merge_angle_deg must be in [0, 180) (got " + std::to_string(merge_angle_deg) +
+                ")");
+  if (max_iterations < 1)
+    return fail("max_iterations must be >= 1 (got " + std::to_string(max_iterations) + ")");
+  if (num_threads < 0)
+    return fail("num_threads must be >= 0 (got " + std::to_string(num_threads) + ")");
+  return true;
+}
+
+NormalClusters clusterNormals(const std::vector<Eigen::Vector3f>& normals,
+                              const NormalClusteringParams& params) {
+  NormalClusters out;
+  out.labels.assign(normals.size(), -1);
+  if (!params.validate()) return out;
+  std::vector<Eigen::Vector3f> unit(normals.size(), Eigen::Vector3f::Zero());
+  std::vector<int> members;
+  for (std::size_t i = 0; i < normals.size(); ++i) {
+    if (!finiteNonZero(normals[i])) continue;
+    unit[i] = normals[i].normalized();
+    members.push_back(static_cast<int>(i));
+  }
+  SubsetClusters c = clusterSubset(unit, members, params, resolveThreads(params.num_threads));
+  for (std::size_t i = 0; i < members.size(); ++i) out.labels[members[i]] = c.labels[i];
+  out.directions = std::move(c.directions);
+  out.sizes = std::move(c.sizes);
+  out.iterations = c.iterations;
+  out.converged = c.converged || members.empty();
+  return out;
+}
+
+double PlanarRegions::largestRegionArea() const {
+  double best = 0.0;
+  for (const double a : region_areas) best = std::max(best, a);
+  return best;
+}
+
+PlanarRegions extractPlanarRegions(const TriangleMesh& mesh, const PlanarRegionParams& params) {
+  PlanarRegions out;
+  if (!params.validate(&out.error)) return out;
+  out.ok = true;
+  const std::size_t nv = mesh.numVertices();
+  const std::size_t nt = mesh.numTriangles();
+  out.vertex_clusters.assign(nv, -1);
+  out.triangle_regions.assign(nt, -1);
+  if (nt == 0) return out;
+  const int num_threads = resolveThreads(params.clustering.num_threads);
+  const std::vector<Eigen::Vector3f> normals = unitVertexNormals(mesh);
+
+  // Step 1: the vertices (with a normal, used by a triangle) of each connected component.
+  const std::vector<int>& component = mesh.vertexComponents();
+  std::vector<std::vector<int>> members(static_cast<std::size_t>(mesh.numComponents()));
+  std::vector<char> used(nv, 0);
+  for (const Eigen::Vector3i& t : mesh.triangles())
+    for (int c = 0; c < 3; ++c) used[t[c]] = 1;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (used[v] && normals[v].squaredNorm() > 0.f)
+      members[component[v]].push_back(static_cast<int>(v));
+
+  // Step 2 per component; cluster ids are offset to be global.
+  for (std::size_t c = 0; c < members.size(); ++c) {
+    if (members[c].empty()) continue;
+    SubsetClusters sc = clusterSubset(normals, members[c], params.clustering, num_threads);
+    if (!sc.converged) ++out.unconverged_components;
+    const int offset = out.numClusters();
+    for (std::size_t i = 0; i < members[c].size(); ++i)
+      out.vertex_clusters[members[c][i]] = offset + sc.labels[i];
+    for (const Eigen::Vector3f& d : sc.directions) {
+      out.cluster_directions.push_back(d);
+      out.cluster_components.push_back(static_cast<int>(c));
+    }
+  }
+  if (out.unconverged_components > 0)
+    out.warnings.push_back(std::to_string(out.unconverged_components) +
+                           " component(s) did not converge in " +
+                           std::to_string(params.clustering.max_iterations) + " iterations");
+
+  // Step 3: regions grow across edges over triangles whose three vertices share one cluster.
+  const auto& triangles = mesh.triangles();
+  auto planarCluster = [&](int t) {
+    const Eigen::Vector3i& tri = triangles[t];
+    const int c = out.vertex_clusters[tri[0]];
+    return (c >= 0 && out.vertex_clusters[tri[1]] == c && out.vertex_clusters[tri[2]] == c) ? c
+                                                                                            : -1;
+  };
+  std::vector<int> stack;
+  for (std::size_t seed = 0; seed < nt; ++seed) {
+    if (out.triangle_regions[seed] >= 0) continue;
+    const int cluster = planarCluster(static_cast<int>(seed));
+    if (cluster < 0) continue;
+    const int region = static_cast<int>(out.region_areas.size());
+    double area = 0.0;
+    std::size_t count = 0;
+    out.triangle_regions[seed] = region;
+    stack.assign(1, static_cast<int>(seed));
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      area += mesh.triangleArea(t);
+      ++count;
+      const Eigen::Vector3i& adjacent = mesh.triangleNeighbors(t);
+      for (int e = 0; e < 3; ++e) {
+        const int u = adjacent[e];
+        if (u < 0 || out.triangle_regions[u] >= 0 || planarCluster(u) != cluster) continue;
+        out.triangle_regions[u] = region;
+        stack.push_back(u);
+      }
+    }
+    out.region_areas.push_back(area);
+    out.region_clusters.push_back(cluster);
+    out.region_triangles.push_back(count);
+  }
+  return out;
+}
+
+ModelPlanarArea modelPlanarArea(const TriangleMesh& model, const PlanarRegionParams& params) {
+  ModelPlanarArea out;
+  const PlanarRegions regions = extractPlanarRegions(model, params);
+  out.region_area = regions.largestRegionArea();
+  out.model_regions = regions.numRegions();
+  // Flat patches: edge-connected triangles within t of the patch's first face normal.
+  const double cos_t = std::cos(params.clustering.merge_angle_deg * kPi / 180.0);
+  const std::size_t nt = model.numTriangles();
+  std::vector<int> patch(nt, -1);
+  std::vector<int> stack;
+  int patches = 0;
+  for (std::size_t seed = 0; seed < nt; ++seed) {
+    if (patch[seed] >= 0) continue;
+    const Eigen::Vector3f reference = model.faceNormal(static_cast<int>(seed));
+    patch[seed] = patches;
+    double area = 0.0;
+    stack.assign(1, static_cast<int>(seed));
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      area += model.triangleArea(t);
+      if (reference.squaredNorm() == 0.f) continue;  // a degenerate face is a patch of its own
+      const Eigen::Vector3i& adjacent = model.triangleNeighbors(t);
+      for (int e = 0; e < 3; ++e) {
+        const int u = adjacent[e];
+        if (u < 0 || patch[u] >= 0) continue;
+        if (static_cast<double>(model.faceNormal(u).dot(reference)) <= cos_t) continue;
+        patch[u] = patches;
+        stack.push_back(u);
+      }
+    }
+    ++patches;
+    out.flat_patch_area = std::max(out.flat_patch_area, area);
+  }
+  out.area = std::max(out.region_area, out.flat_patch_area);
+  return out;
+}
+
+double PlanarFilterResult::removed_fraction() const {
+  const std::size_t total = kept.size() + removed.size();
+  return total == 0 ? 0.0 : static_cast<double>(removed.size()) / static_cast<double>(total);
+}
+
+namespace {
+
+// Marks the regions with S_i > S_m.
+std::vector<char> removedRegions(const PlanarRegions& regions, double max_region_area,
+                                 std::size_t& count) {
+  std::vector<char> removed(regions.numRegions(), 0);
+  count = 0;
+  for (std::size_t r = 0; r < removed.size(); ++r) {
+    if (regions.region_areas[r] > max_region_area) {  // S_m < S_i
+      removed[r] = 1;
+      ++count;
+    }
+  }
+  return removed;
+}
+
+void keepAll(PlanarFilterResult& out, std::size_t n, const std::string& reason) {
+  out.kept.resize(n);
+  for (std::size_t i = 0; i < n; ++i) out.kept[i] = static_cast<int>(i);
+  out.removed.clear();
+  out.filtered = false;
+  out.removed_regions = 0;
+  out.reason = reason;
+}
+
+bool usableArea(double max_region_area, PlanarFilterResult& out, std::size_t n) {
+  if (std::isfinite(max_region_area) && max_region_area > 0.0) return true;
+  keepAll(out, n,
+          "the model has no planar area (S_m = " + std::to_string(max_region_area) +
+              "): no scene region can be excluded; nothing removed");
+  return false;
+}
+
+}  // namespace
+
+PlanarFilterResult filterSamplesByPlanarRegions(const PlanarRegions& scene_regions,
+                                                const std::vector<int>& sample_triangles,
+                                                double max_region_area) {
+  PlanarFilterResult out;
+  out.ok = true;
+  out.max_region_area = max_region_area;
+  const std::size_t n = sample_triangles.size();
+  if (!scene_regions.ok) {
+    out.ok = false;
+    keepAll(out, n, "the scene regions are invalid: " + scene_regions.error);
+    return out;
+  }
+  std::size_t with_triangle = 0;
+  for (const int t : sample_triangles) {
+    if (t < 0) continue;
+    if (static_cast<std::size_t>(t) >= scene_regions.triangle_regions.size()) {
+      out.ok = false;
+      keepAll(out, n,
+              "sample triangle " + std::to_string(t) + " is outside the scene mesh (" +
+                  std::to_string(scene_regions.triangle_regions.size()) +
+                  " triangles): regions of another mesh?");
+      return out;
+    }
+    ++with_triangle;
+  }
+  out.untracked_samples = n - with_triangle;
+  if (n > 0 && with_triangle == 0) {
+    keepAll(out, n,
+            "no sample has a source triangle (point-cloud scene?): planar regions need a "
+            "triangle mesh; nothing removed");
+    return out;
+  }
+  if (!usableArea(max_region_area, out, n)) return out;
+  const std::vector<char> removed =
+      removedRegions(scene_regions, max_region_area, out.removed_regions);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int t = sample_triangles[i];
+    const int region = t < 0 ? -1 : scene_regions.triangle_regions[t];
+    if (region >= 0 && removed[region])
+      out.removed.push_back(static_cast<int>(i));
+    else
+      out.kept.push_back(static_cast<int>(i));
+  }
+  out.filtered = true;
+  return out;
+}
+
+PlanarFilterResult filterVerticesByPlanarRegions(const TriangleMesh& scene,
+                                                 const PlanarRegions& scene_regions,
+                                                 double max_region_area) {
+  PlanarFilterResult out;
+  out.ok = true;
+  out.max_region_area = max_region_area;
+  const std::size_t n = scene.numVertices();
+  if (!scene_regions.ok || scene_regions.triangle_regions.size() != scene.numTriangles()) {
+    out.ok = false;
+    keepAll(out, n,
+            scene_regions.ok ? "the regions were computed on another mesh (triangle counts differ)"
+                             : "the scene regions are invalid: " + scene_regions.error);
+    return out;
+  }
+  if (scene.empty()) {
+    keepAll(out, n, "the scene has no triangles (point cloud?): planar regions need a mesh");
+    return out;
+  }
+  if (!usableArea(max_region_area, out, n)) return out;
+  const std::vector<char> removed =
+      removedRegions(scene_regions, max_region_area, out.removed_regions);
+  for (std::size_t v = 0; v < n; ++v) {
+    bool drop = false;
+    for (const int t : scene.vertexTriangles(static_cast<int>(v))) {
+      const int region = scene_regions.triangle_regions[t];
+      if (region >= 0 && removed[region]) {
+        drop = true;
+        break;
+      }
+    }
+    (drop ? out.removed : out.kept).push_back(static_cast<int>(v));
+  }
+  out.filtered = true;
+  return out;
+}
+
+PlanarFilterResult planarRegionFilter(const TriangleMesh& scene,
+                                      const std::vector<int>& sample_triangles,
+                                      const TriangleMesh& model, const PlanarRegionParams& params) {
+  std::string why;
+  if (!params.validate(&why)) {
+    PlanarFilterResult out;
+    keepAll(out, sample_triangles.size(), "invalid params: " + why);
+    return out;
+  }
+  const double s_m = modelPlanarArea(model, params).area;
+  return filterSamplesByPlanarRegions(extractPlanarRegions(scene, params), sample_triangles, s_m);
+}
+
+std::vector<Rgb> regionTriangleColors(const PlanarRegions& regions, double max_region_area) {
+  // A fixed, well-separated palette (no randomness: pictures are reproducible).
+  static const Rgb kPalette[] = {
+      {31, 119, 180},  {255, 127, 14},  {44, 160, 44},   {148, 103, 189},
+      {140, 86, 75},   {227, 119, 194}, {188, 189, 34},  {23, 190, 207},
+      {174, 199, 232}, {255, 187, 120}, {152, 223, 138}, {197, 176, 213},
+      {196, 156, 148}, {247, 182, 210}, {219, 219, 141}, {158, 218, 229}};
+  constexpr std::size_t kPaletteSize = sizeof(kPalette) / sizeof(kPalette[0]);
+  const Rgb grey{170, 170, 170};
+  const Rgb red{214, 39, 40};
+  std::vector<Rgb> colors(regions.triangle_regions.size(), grey);
+  for (std::size_t t = 0; t < colors.size(); ++t) {
+    const int r = regions.triangle_regions[t];
+    if (r < 0) continue;
+    const bool removed = max_region_area >= 0.0 &&
+                         regions.region_areas[static_cast<std::size_t>(r)] > max_region_area;
+    colors[t] = removed ? red : kPalette[static_cast<std::size_t>(r) % kPaletteSize];
+  }
+  return colors;
+}
+
+bool savePlanarRegionsPLY(const std::string& path, const TriangleMesh& mesh,
+                          const PlanarRegions& regions, double max_region_area,
+                          std::string* error) {
+  auto fail = [&](const std::string& text) {
+    if (error) *error = text;
+    return false;
+  };
+  if (regions.triangle_regions.size() != mesh.numTriangles())
+    return fail("regions have " + std::to_string(regions.triangle_regions.size()) +
+                " triangles, the mesh " + std::to_string(mesh.numTriangles()));
+  const std::vector<Rgb> face_colors = regionTriangleColors(regions, max_region_area);
+  std::vector<Rgb> vertex_colors(mesh.numVertices(), Rgb{170, 170, 170});
+  std::vector<char> coloured(mesh.numVertices(), 0);
+  const auto& triangles = mesh.triangles();
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    if (regions.triangle_regions[t] < 0) continue;
+    for (int c = 0; c < 3; ++c) {
+      const int v = triangles[t][c];
+      if (coloured[v]) continue;
+      coloured[v] = 1;
+      vertex_colors[v] = face_colors[t];
+    }
+  }
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
+    if (!file) return fail("cannot open '" + temporary + "' for writing");
+    file << "ply\nformat binary_little_endian 1.0\ncomment pcl_spinrec planar regions (paper "
+            "Fig. 8)\nelement vertex "
+         << mesh.numVertices()
+         << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+            "property uchar green\nproperty uchar blue\nelement face "
+         << mesh.numTriangles()
+         << "\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
+            "property uchar blue\nend_header\n";
+    // Byte-wise little-endian output, whatever the host order.
+    auto put32 = [&](std::uint32_t bits) {
+      const char bytes[4] = {
+          static_cast<char>(bits & 0xffu), static_cast<char>((bits >> 8) & 0xffu),
+          static_cast<char>((bits >> 16) & 0xffu), static_cast<char>((bits >> 24) & 0xffu)};
+      file.write(bytes, 4);
+    };
+    auto putRgb = [&](const Rgb& rgb) { file.write(reinterpret_cast<const char*>(rgb.data()), 3); };
+    for (std::size_t v = 0; v < mesh.numVertices(); ++v) {
+      for (int k = 0; k < 3; ++k) {
+        std::uint32_t bits;
+        const float value = mesh.vertices()[v][k];
+        static_assert(sizeof(bits) == sizeof(value), "float must be 32 bits");
+        std::memcpy(&bits, &value, sizeof(bits));
+        put32(bits);
+      }
+      putRgb(vertex_colors[v]);
+    }
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      file.put(3);
+      for (int c = 0; c < 3; ++c) put32(static_cast<std::uint32_t>(triangles[t][c]));
+      putRgb(face_colors[t]);
+    }
+    if (!file.flush()) return fail("write error on '" + temporary + "'");
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    return fail("cannot rename '" + temporary + "' to '" + path + "'");
+  }
+  return true;
+}
+
+}  // namespace pcl_spinrec
