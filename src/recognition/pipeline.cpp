@@ -229,6 +229,76 @@ SurfaceSamples sampleCloud(const std::vector<Eigen::Vector3f>& points,
   return out;
 }
 
+std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams& params) {
+  std::vector<int> indices = seededPermutation(scene_size, params.seed ^ 0x5CE4Eull);
+  const auto keep = static_cast<std::size_t>(
+      std::ceil(params.scene_image_fraction * static_cast<double>(scene_size)));
+  indices.resize(std::min(scene_size, std::max<std::size_t>(keep, scene_size > 0 ? 1 : 0)));
+  std::sort(indices.begin(), indices.end());
+  return indices;
+}
+
+bool comparisonImages(const float* descriptors, std::size_t count, int width, bool mrr,
+                      int coarse_level, float max_planar_fraction, ImageMatrix& fine,
+                      ImageMatrix& coarse, std::vector<int>& rows, std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!isPowerOfTwo(width))
+    return fail("image width must be a power of two, got " + std::to_string(width));
+  if (coarse_level < 0 || (coarse_level > 0 && (width >> coarse_level) < 2))
+    return fail("coarse_level must leave at least a 2x2 image, got " +
+                std::to_string(coarse_level));
+  const int w = width;
+  const std::size_t bins = static_cast<std::size_t>(w) * w;
+  const int coarse_bins = coarse_level > 0 ? (w >> coarse_level) * (w >> coarse_level) : 0;
+  const int mid = w / 2;
+  std::vector<float> image(bins), transform(bins);
+  std::vector<float> kept_fine, kept_coarse;
+  rows.clear();
+  for (std::size_t i = 0; i < count; ++i) {
+    const float* d = descriptors + i * bins;
+    if (!std::all_of(d, d + bins, [](float v) { return std::isfinite(v); })) continue;
+    std::copy(d, d + bins, image.begin());
+    std::copy(d, d + bins, transform.begin());
+    if (mrr)
+      haarInverse2D(image.data(), w);
+    else
+      haarForward2D(transform.data(), w);
+    // The inverse transform leaves round-off where the image is empty; the similarity's overlap
+    // mask needs exact zeros there. Round-off is relative to the image's scale (raw weight sums
+    // reach the hundreds).
+    const float cut = 1e-5f * *std::max_element(image.begin(), image.end());
+    double total = 0.0, flat = 0.0;
+    for (std::size_t b = 0; b < bins; ++b) {
+      if (image[b] <= cut) image[b] = 0.f;
+      total += image[b];
+      const int row = static_cast<int>(b) / w;
+      if (row >= mid - 1 && row <= mid + 1) flat += image[b];
+    }
+    if (!(total > 0.0)) continue;
+    if (max_planar_fraction < 1.f && flat > max_planar_fraction * total) continue;
+    rows.push_back(static_cast<int>(i));
+    kept_fine.insert(kept_fine.end(), image.begin(), image.end());
+    if (coarse_bins > 0) {
+      std::vector<float> c(static_cast<std::size_t>(coarse_bins));
+      reconstructLevel(transform.data(), w, coarse_level, c.data());
+      const float coarse_cut = 1e-5f * *std::max_element(c.begin(), c.end());
+      for (float& v : c)
+        if (v <= coarse_cut) v = 0.f;
+      kept_coarse.insert(kept_coarse.end(), c.begin(), c.end());
+    }
+  }
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  fine = Eigen::Map<const ImageMatrix>(kept_fine.data(), n, static_cast<Eigen::Index>(bins));
+  if (coarse_bins > 0)
+    coarse = Eigen::Map<const ImageMatrix>(kept_coarse.data(), n, coarse_bins);
+  else
+    coarse = ImageMatrix::Zero(n, 1);
+  return true;
+}
+
 bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& indices,
                          const PipelineParams& params, float d, ImageMatrix& fine,
                          ImageMatrix& coarse, std::vector<int>& kept, std::string* error) {
@@ -253,50 +323,14 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
     if (error) *error = r.error;
     return false;
   }
-  const int w = params.image_width;
-  const int bins = w * w;
-  const int level = params.coarse_level;
-  const int coarse_bins = level > 0 ? (w >> level) * (w >> level) : 0;
-  // Plain images of the valid descriptors; flat ones (see max_planar_fraction) are dropped.
-  std::vector<float> image(static_cast<std::size_t>(bins));
-  std::vector<std::vector<float>> plain;
-  kept.clear();
-  const int mid = w / 2;
-  for (std::size_t i = 0; i < indices.size(); ++i) {
-    if (!r.valid[i]) continue;
-    const float* mrr = r.descriptors.data() + i * static_cast<std::size_t>(bins);
-    std::copy(mrr, mrr + bins, image.begin());
-    haarInverse2D(image.data(), w);
-    // The inverse transform leaves round-off where the image is empty; the similarity's overlap
-    // mask needs exact zeros there.
-    // Round-off is relative to the image's scale (raw weight sums reach the hundreds).
-    const float cut = 1e-5f * *std::max_element(image.begin(), image.end());
-    double total = 0.0, flat = 0.0;
-    for (int b = 0; b < bins; ++b) {
-      if (image[b] <= cut) image[b] = 0.f;
-      total += image[b];
-      const int row = b / w;
-      if (row >= mid - 1 && row <= mid + 1) flat += image[b];
-    }
-    if (!(total > 0.0)) continue;
-    if (params.max_planar_fraction < 1.f && flat > params.max_planar_fraction * total) continue;
-    kept.push_back(static_cast<int>(i));
-    plain.push_back(image);
-  }
-  fine.resize(static_cast<Eigen::Index>(kept.size()), bins);
-  coarse.resize(static_cast<Eigen::Index>(kept.size()), std::max(coarse_bins, 1));
-  for (std::size_t row = 0; row < kept.size(); ++row) {
-    std::copy(plain[row].begin(), plain[row].end(),
-              fine.row(static_cast<Eigen::Index>(row)).data());
-    if (level > 0) {
-      const float* mrr = r.descriptors.data() + static_cast<std::size_t>(kept[row]) * bins;
-      float* c = coarse.row(static_cast<Eigen::Index>(row)).data();
-      reconstructLevel(mrr, w, level, c);
-      const float coarse_cut = 1e-5f * *std::max_element(c, c + coarse_bins);
-      for (int b = 0; b < coarse_bins; ++b)
-        if (c[b] <= coarse_cut) c[b] = 0.f;
-    }
-  }
+  // Invalid descriptors become NaN so that comparisonImages() skips them.
+  const std::size_t bins = static_cast<std::size_t>(params.image_width) * params.image_width;
+  for (std::size_t i = 0; i < indices.size(); ++i)
+    if (!r.valid[i])
+      std::fill_n(r.descriptors.data() + i * bins, bins, std::numeric_limits<float>::quiet_NaN());
+  if (!comparisonImages(r.descriptors.data(), indices.size(), params.image_width, true,
+                        params.coarse_level, params.max_planar_fraction, fine, coarse, kept, error))
+    return false;
   for (int& k : kept) k = indices[static_cast<std::size_t>(k)];
   return true;
 }
@@ -324,10 +358,7 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
   report("spin images", 0.0);
   std::vector<int> model_indices(model.size());
   for (std::size_t i = 0; i < model.size(); ++i) model_indices[i] = static_cast<int>(i);
-  std::vector<int> scene_indices = seededPermutation(scene.size(), params.seed ^ 0x5CE4Eull);
-  scene_indices.resize(static_cast<std::size_t>(
-      std::ceil(params.scene_image_fraction * static_cast<double>(scene.size()))));
-  std::sort(scene_indices.begin(), scene_indices.end());
+  const std::vector<int> scene_indices = sceneImageIndices(scene.size(), params);
   ImageMatrix model_fine, model_coarse, scene_fine, scene_coarse;
   RecognitionInput input;
   if (!computeSampleImages(model, model_indices, params, d, model_fine, model_coarse,

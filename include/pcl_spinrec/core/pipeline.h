@@ -115,6 +115,21 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
                          const PipelineParams& params, float d, ImageMatrix& fine,
                          ImageMatrix& coarse, std::vector<int>& kept, std::string* error);
 
+/// The scene samples that get a spin image: a seeded random `scene_image_fraction` of
+/// 0..scene_size-1 (at least one when scene_size > 0), sorted.
+std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams& params);
+
+/// Comparison matrices from stored spin images (`count` descriptors of width² values each,
+/// Haar MRR when `mrr`, else plain row-major images, as SpinImageMRR writes them): row r of
+/// `fine` is the plain image of descriptor `rows[r]`, row r of `coarse` its level-`coarse_level`
+/// block means (coarse_level 0: `coarse` is left with one zero column). Descriptors with a
+/// non-finite value, without any weight, or flat (more than `max_planar_fraction` of the weight
+/// in the three middle rows: a point in a plane, see PipelineParams) are skipped. False with
+/// `error` when width is not a power of two or coarse_level leaves less than a 2×2 image.
+bool comparisonImages(const float* descriptors, std::size_t count, int width, bool mrr,
+                      int coarse_level, float max_planar_fraction, ImageMatrix& fine,
+                      ImageMatrix& coarse, std::vector<int>& rows, std::string* error = nullptr);
+
 /// Recognition from samples (both already at interval d): spin images, correspondences,
 /// grouping, verification, merging. `result` holds the samples given.
 PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, float d,

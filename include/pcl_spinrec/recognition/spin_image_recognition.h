@@ -1,0 +1,223 @@
+#pragma once
+/// \file spin_image_recognition.h
+/// Spin-image object recognition as a pcl::Registration (paper §3.2, Fig. 3): the source is the
+/// model's uniformly spaced samples with normals, the target the scene's; align() finds every
+/// instance of the model in the scene and leaves the best one in getFinalTransformation()
+/// (model -> scene). All instances: getInstances(). It does no ICP: chain PCL's
+/// IterativeClosestPointWithNormals on the result (see examples/quick_start.cpp), or use
+/// Recognizer, which runs the whole chain including ICP.
+///
+/// Spin images are computed here (all source points, a seeded `scene_image_fraction` of the
+/// target points, bin size = the sampling interval d) unless given with setSourceFeatures() /
+/// setTargetFeatures() (SpinImageMRR clouds in the order of the source / target points, made
+/// with bin size d; NaN descriptors are skipped). d: setSamplingInterval(), or 0 (default) =
+/// derived as PipelineParams documents, from the target's median point spacing and the source's
+/// size. Both clouds must be sampled at about that spacing (FastMarchingResampler).
+///
+/// Bad input (empty or too small clouds, non-finite d, nothing matching) never throws: align()
+/// returns with hasConverged() false and getReason() saying why.
+
+#include <pcl/common/transforms.h>
+#include <pcl/console/print.h>
+#include <pcl/correspondence.h>
+#include <pcl/point_cloud.h>
+#include <pcl/registration/registration.h>
+
+#include <Eigen/StdVector>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/point_types.h"
+
+namespace pcl_spinrec {
+
+/// One recognized instance of the model.
+struct SpinImageInstance {
+  Eigen::Matrix4f T_scene_model = Eigen::Matrix4f::Identity();  ///< model -> scene
+  float score = 0.f;  ///< verified fraction of the model samples (Eq. 2 spreading)
+  int inliers = 0;    ///< verified (model point, scene point) pairs
+  float rms = 0.f;    ///< RMS distance of those pairs (input units)
+  pcl::Correspondences correspondences;  ///< the group it came from (query model, match scene)
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+template <typename PointSource, typename PointTarget, typename FeatureT = SpinImageMRR256>
+class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, float> {
+ public:
+  using Base = pcl::Registration<PointSource, PointTarget, float>;
+  using PointCloudSource = typename Base::PointCloudSource;
+  using FeatureCloud = pcl::PointCloud<FeatureT>;
+  using FeatureCloudConstPtr = typename FeatureCloud::ConstPtr;
+  using Instances = std::vector<SpinImageInstance, Eigen::aligned_allocator<SpinImageInstance>>;
+  using Ptr = pcl::shared_ptr<SpinImageRecognition<PointSource, PointTarget, FeatureT>>;
+
+  SpinImageRecognition() { this->reg_name_ = "SpinImageRecognition"; }
+
+  /// d (input units, > 0), or 0 to derive it (see the file comment).
+  void setSamplingInterval(float d) { params_.sampling_interval = d; }
+  float getSamplingInterval() const { return used_interval_; }
+  /// Precomputed spin images of the source (model) / target (scene) points; nullptr = compute.
+  void setSourceFeatures(const FeatureCloudConstPtr& f) { source_features_ = f; }
+  void setTargetFeatures(const FeatureCloudConstPtr& f) { target_features_ = f; }
+  /// true (default) when the precomputed features hold the Haar MRR (SpinImageMRR's default).
+  void setFeaturesMRRLayout(bool mrr) { features_mrr_ = mrr; }
+  /// Every parameter of the chain (spin images, correspondences, grouping, verification).
+  void setParams(const PipelineParams& params) { params_ = params; }
+  const PipelineParams& getParams() const { return params_; }
+  void setNumberOfThreads(int n) { params_.num_threads = n; }
+  void setSeed(std::uint64_t seed) { params_.seed = seed; }
+
+  /// All verified instances of the last align(), best first.
+  const Instances& getInstances() const { return instances_; }
+  /// Counts and stage times of the last align().
+  const RecognitionResult& getRecognitionResult() const { return result_; }
+  /// Why the last align() found nothing, or failed.
+  const std::string& getReason() const { return reason_; }
+
+ protected:
+  void computeTransformation(PointCloudSource& output, const Eigen::Matrix4f& guess) override {
+    instances_.clear();
+    result_ = RecognitionResult();
+    reason_.clear();
+    this->converged_ = false;
+    this->final_transformation_ = guess;
+    run();
+    if (!instances_.empty()) {
+      this->final_transformation_ = instances_.front().T_scene_model;
+      this->transformation_ = this->final_transformation_;
+      this->converged_ = true;
+    } else if (!reason_.empty()) {
+      PCL_DEBUG("[pcl_spinrec::%s] no instance: %s\n", this->reg_name_.c_str(), reason_.c_str());
+    }
+    pcl::transformPointCloudWithNormals(*this->input_, output, this->final_transformation_);
+  }
+
+ private:
+  static OrientedPoints toOriented(const pcl::PointCloud<PointSource>& cloud) {
+    OrientedPoints out;
+    out.points.reserve(cloud.size());
+    out.normals.reserve(cloud.size());
+    for (const auto& p : cloud) {
+      out.points.push_back(p.getVector3fMap());
+      out.normals.push_back(Eigen::Vector3f(p.normal_x, p.normal_y, p.normal_z));
+    }
+    return out;
+  }
+  static OrientedPoints toOrientedTarget(const pcl::PointCloud<PointTarget>& cloud) {
+    OrientedPoints out;
+    out.points.reserve(cloud.size());
+    out.normals.reserve(cloud.size());
+    for (const auto& p : cloud) {
+      out.points.push_back(p.getVector3fMap());
+      out.normals.push_back(Eigen::Vector3f(p.normal_x, p.normal_y, p.normal_z));
+    }
+    return out;
+  }
+
+  bool fail(const std::string& why) {
+    reason_ = why;
+    PCL_ERROR("[pcl_spinrec::%s] %s\n", this->reg_name_.c_str(), why.c_str());
+    return false;
+  }
+
+  /// Images of the given (precomputed) features or of `indices` of `samples`.
+  bool images(const OrientedPoints& samples, const FeatureCloudConstPtr& features,
+              const std::vector<int>& indices, float d, ImageMatrix& fine, ImageMatrix& coarse,
+              std::vector<int>& rows, const char* what) {
+    std::string why;
+    if (features) {
+      if (features->size() != samples.size())
+        return fail(std::string("the ") + what + " features (" + std::to_string(features->size()) +
+                    ") do not match its points (" + std::to_string(samples.size()) + ")");
+      if (features->empty()) return true;
+      int width = 1;
+      while (width * width < kBins) width *= 2;
+      if (width * width != kBins) return fail("the descriptor is not a square power-of-two image");
+      if (!comparisonImages(features->front().histogram, features->size(), width, features_mrr_,
+                            params_.coarse_level, params_.max_planar_fraction, fine, coarse, rows,
+                            &why))
+        return fail(std::string(what) + " features: " + why);
+      return true;
+    }
+    if (!computeSampleImages(samples, indices, params_, d, fine, coarse, rows, &why))
+      return fail(std::string(what) + " spin images: " + why);
+    return true;
+  }
+
+  void run() {
+    std::string why;
+    if (!params_.validate(&why)) {
+      fail("invalid parameters: " + why);
+      return;
+    }
+    const OrientedPoints model = toOriented(*this->input_);
+    const OrientedPoints scene = toOrientedTarget(*this->target_);
+    if (model.size() < 3 || scene.size() < 3) {
+      fail(model.size() < 3 ? "the source (model) has fewer than 3 points"
+                            : "the target (scene) has fewer than 3 points");
+      return;
+    }
+    float d = params_.sampling_interval;
+    if (d == 0.f)
+      d = defaultSamplingInterval(medianNeighborSpacing(scene.points), boundingExtent(model.points),
+                                  params_.interval_divisor);
+    used_interval_ = d;
+    if (!(d > 0.f) || !std::isfinite(d)) {
+      fail("the sampling interval must be finite and > 0, got " + std::to_string(d));
+      return;
+    }
+    std::vector<int> model_indices(model.size());
+    for (std::size_t i = 0; i < model.size(); ++i) model_indices[i] = static_cast<int>(i);
+    std::vector<int> scene_indices = sceneImageIndices(scene.size(), params_);
+    ImageMatrix mf, mc, sf, sc;
+    RecognitionInput input;
+    if (!images(model, source_features_, model_indices, d, mf, mc, input.model_image_points,
+                "source") ||
+        !images(scene, target_features_, scene_indices, d, sf, sc, input.scene_image_points,
+                "target"))
+      return;
+    if (input.model_image_points.empty() || input.scene_image_points.empty()) {
+      reason_ = input.model_image_points.empty() ? "no model point has a usable spin image"
+                                                 : "no scene point has a usable spin image";
+      return;
+    }
+    RecognitionParams rp = params_.recognition;
+    rp.sampling_interval = d;
+    rp.correspondences.seed = params_.seed;
+    rp.correspondences.similarity.num_threads = params_.num_threads;
+    input.model = &model;
+    input.scene = &scene;
+    input.model_images = &mf;
+    input.scene_images = &sf;
+    if (params_.coarse_level > 0) {
+      input.model_coarse = &mc;
+      input.scene_coarse = &sc;
+    }
+    result_ = recognizeInstances(input, rp);
+    reason_ = result_.reason;
+    for (const auto& r : result_.instances) {
+      SpinImageInstance inst;
+      inst.T_scene_model = r.T_scene_model;
+      inst.score = r.score;
+      inst.inliers = r.inliers;
+      inst.rms = r.rms;
+      for (const auto& c : r.correspondences)
+        inst.correspondences.emplace_back(c.model, c.scene, -c.similarity);
+      instances_.push_back(std::move(inst));
+    }
+  }
+
+  static constexpr int kBins = static_cast<int>(sizeof(FeatureT::histogram) / sizeof(float));
+  PipelineParams params_;
+  FeatureCloudConstPtr source_features_, target_features_;
+  bool features_mrr_ = true;
+  float used_interval_ = 0.f;
+  Instances instances_;
+  RecognitionResult result_;
+  std::string reason_;
+};
+
+}  // namespace pcl_spinrec
