@@ -99,6 +99,7 @@ endif()
 if(PCL_SPINREC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+  add_subdirectory(examples)
 endif()
 
 if(PCL_SPINREC_BUILD_BENCHMARKS)
