@@ -343,13 +343,18 @@ double PlanarFilterResult::removed_fraction() const {
 
 namespace {
 
+// S_m < S_i; areas equal up to summation rounding (the model itself in the scene) are not larger.
+bool exceedsModelArea(double region_area, double max_region_area) {
+  return region_area > max_region_area * (1.0 + 1e-9);
+}
+
 // Marks the regions with S_i > S_m.
 std::vector<char> removedRegions(const PlanarRegions& regions, double max_region_area,
                                  std::size_t& count) {
   std::vector<char> removed(regions.numRegions(), 0);
   count = 0;
   for (std::size_t r = 0; r < removed.size(); ++r) {
-    if (regions.region_areas[r] > max_region_area) {  // S_m < S_i
+    if (exceedsModelArea(regions.region_areas[r], max_region_area)) {
       removed[r] = 1;
       ++count;
     }
@@ -486,8 +491,9 @@ std::vector<Rgb> regionTriangleColors(const PlanarRegions& regions, double max_r
   for (std::size_t t = 0; t < colors.size(); ++t) {
     const int r = regions.triangle_regions[t];
     if (r < 0) continue;
-    const bool removed = max_region_area >= 0.0 &&
-                         regions.region_areas[static_cast<std::size_t>(r)] > max_region_area;
+    const bool removed =
+        max_region_area >= 0.0 &&
+        exceedsModelArea(regions.region_areas[static_cast<std::size_t>(r)], max_region_area);
     colors[t] = removed ? red : kPalette[static_cast<std::size_t>(r) % kPaletteSize];
   }
   return colors;

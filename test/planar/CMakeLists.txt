@@ -1,1 +1,2 @@
-# Planar-region filter (paper §4.5); sources are added here once they exist.
+# Tests of the planar-region filter (paper §4.5).
+pcl_spinrec_add_test(test_planar_regions_core CORE_ONLY SOURCES test_planar_regions_core.cpp LABELS core)
