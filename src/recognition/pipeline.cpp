@@ -1,5 +1,7 @@
 #include "pcl_spinrec/core/pipeline.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -227,6 +229,48 @@ SurfaceSamples sampleCloud(const std::vector<Eigen::Vector3f>& points,
     out.triangles.push_back(-1);
   }
   return out;
+}
+
+Eigen::Vector3f estimateViewDirection(const std::vector<Eigen::Vector3f>& points,
+                                      const std::vector<Eigen::Vector3f>& normals) {
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  std::size_t n = 0;
+  const std::size_t count = std::min(points.size(), normals.size());
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!points[i].allFinite() || !normals[i].allFinite() || normals[i].squaredNorm() < 1e-12f)
+      continue;
+    const Eigen::Vector3d u = normals[i].cast<double>().normalized();
+    scatter += u * u.transpose();
+    ++n;
+  }
+  if (n < 3) return Eigen::Vector3f::Zero();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  const Eigen::Vector3f axis = eig.eigenvectors().col(2).cast<float>();
+  // Sense: a scan sees the outside of things, and outward normals of a surface spread apart
+  // (a convex surface's normal field is monotone: (n_i - n_j) . (p_i - p_j) >= 0). Summed over
+  // neighbour pairs of a subsample, with the normals turned to the axis' side.
+  std::vector<Eigen::Vector3f> usable_points, sided;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!points[i].allFinite() || !normals[i].allFinite() || normals[i].squaredNorm() < 1e-12f)
+      continue;
+    const Eigen::Vector3f u = normals[i].normalized();
+    usable_points.push_back(points[i]);
+    sided.push_back(u.dot(axis) < 0.f ? Eigen::Vector3f(-u) : u);
+  }
+  const float radius = 4.f * medianNeighborSpacing(usable_points, 2000);
+  double spread = 0.0;
+  if (radius > 0.f && std::isfinite(radius)) {
+    const PointGrid grid(usable_points, radius);
+    const std::size_t stride = std::max<std::size_t>(1, usable_points.size() / 4000);
+    std::vector<int> near;
+    for (std::size_t i = 0; i < usable_points.size(); i += stride) {
+      grid.radiusSearch(usable_points[i], radius, near);
+      for (int j : near)
+        spread += (sided[i] - sided[static_cast<std::size_t>(j)])
+                      .dot(usable_points[i] - usable_points[static_cast<std::size_t>(j)]);
+    }
+  }
+  return spread >= 0.0 ? axis : Eigen::Vector3f(-axis);
 }
 
 std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams& params) {

@@ -76,7 +76,8 @@ float SurfaceInput::resolution() const {
 }
 
 bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_normals,
-                      SurfaceInput& out, std::string* error, int normal_k, int num_threads) {
+                      SurfaceInput& out, std::string* error, int normal_k, int num_threads,
+                      bool has_viewpoint) {
   auto fail = [error](const std::string& m) {
     if (error) *error = m;
     return false;
@@ -117,16 +118,29 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
       (*finite)[i].normal_y = normals[i].normal_y;
       (*finite)[i].normal_z = normals[i].normal_z;
     }
+    if (!has_viewpoint) {
+      std::vector<Eigen::Vector3f> p, n;
+      for (const auto& q : *finite) {
+        p.push_back(q.getVector3fMap());
+        n.push_back(q.getNormalVector3fMap());
+      }
+      const Eigen::Vector3f toward = estimateViewDirection(p, n);
+      for (auto& q : *finite)
+        if (q.getNormalVector3fMap().dot(toward) < 0.f) q.getNormalVector3fMap() *= -1.f;
+    }
   }
   finite->width = static_cast<std::uint32_t>(finite->size());
   finite->height = 1;
   finite->sensor_origin_ = cloud.sensor_origin_;
   out.cloud = finite;
-  out.viewpoint = viewpoint;
+  if (has_viewpoint) out.viewpoint = viewpoint;
   out.description =
       std::to_string(finite->size()) + " points, " +
-      (has_normals ? std::string("normals from the file")
-                   : "normals from " + std::to_string(normal_k) + "-NN PCA toward the viewpoint");
+      (has_normals     ? std::string("normals from the file")
+       : has_viewpoint ? "normals from " + std::to_string(normal_k) + "-NN PCA toward the viewpoint"
+                       : "normals from " + std::to_string(normal_k) +
+                             "-NN PCA toward the estimated view direction (no viewpoint in the "
+                             "file)");
   return true;
 }
 
@@ -148,7 +162,8 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error,
     CloudLoadReport cloud_report;
     std::string cloud_error;
     if (loadPointCloud(path, cloud, &cloud_report, &cloud_error)) {
-      if (!surfaceFromCloud(cloud, cloud_report.has_normals, out, &cloud_error, 16, num_threads)) {
+      if (!surfaceFromCloud(cloud, cloud_report.has_normals, out, &cloud_error, 16, num_threads,
+                            cloud_report.format == "pcd")) {
         if (error) *error = path + ": " + cloud_error;
         return false;
       }

@@ -115,6 +115,16 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
                          const PipelineParams& params, float d, ImageMatrix& fine,
                          ImageMatrix& coarse, std::vector<int>& kept, std::string* error);
 
+/// For a single-view scan whose file gives no sensor position (e.g. a PLY of points): the unit
+/// direction toward the sensor, from unoriented normals (any sign). The axis is the principal
+/// direction of the normals (a scan sees surfaces facing it); of its two senses, the one that
+/// makes the normals spread apart between neighbouring points (outward normals of the outside of
+/// things, which is what a scan sees). Zero when there are fewer than 3 finite normals. A
+/// heuristic for object scans: a scan from inside a concave room would fool it, so give the
+/// sensor position when the format has one (PCD VIEWPOINT, PTX, E57).
+Eigen::Vector3f estimateViewDirection(const std::vector<Eigen::Vector3f>& points,
+                                      const std::vector<Eigen::Vector3f>& normals);
+
 /// The scene samples that get a spin image: a seeded random `scene_image_fraction` of
 /// 0..scene_size-1 (at least one when scene_size > 0), sorted.
 std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams& params);

@@ -45,11 +45,13 @@ struct SurfaceInput {
 
 /// Builds a SurfaceInput from a point cloud: organized clouds (height > 1) are triangulated as a
 /// grid (jump edges dropped), unorganized ones keep their normals, or get them from
-/// pcl::NormalEstimationOMP (k nearest neighbours) oriented toward the cloud's sensor origin.
-/// Returns false with a message when nothing usable remains.
+/// pcl::NormalEstimationOMP (k nearest neighbours) oriented toward the cloud's sensor origin, or,
+/// when `has_viewpoint` is false (the file gives none, as a PLY of points), toward the view
+/// direction estimateViewDirection() finds (a single-view scan). Returns false with a message
+/// when nothing usable remains.
 bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_normals,
                       SurfaceInput& out, std::string* error = nullptr, int normal_k = 16,
-                      int num_threads = 0);
+                      int num_threads = 0, bool has_viewpoint = true);
 
 /// Loads a surface from any file the mesh loader reads (PLY, OBJ, STL, OFF, VTK, PCD); point
 /// clouds without faces or grid become cloud surfaces (see surfaceFromCloud()).
