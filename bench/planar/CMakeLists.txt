@@ -1,1 +1,2 @@
-# Planar-region filter (paper §4.5); sources are added here once they exist.
+# Benchmarks of the planar-region filter (paper §4.5).
+pcl_spinrec_add_benchmark(bench_planar_filter bench_planar_filter.cpp)

@@ -31,9 +31,9 @@ struct SubsetClusters {
   bool converged = false;
 };
 
-SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
-                             const std::vector<int>& members, const NormalClusteringParams& params,
-                             int num_threads) {
+SubsetClusters kMeansOnSphere(const std::vector<Eigen::Vector3f>& unit_normals,
+                              const std::vector<int>& members, const NormalClusteringParams& params,
+                              int num_threads) {
   SubsetClusters out;
   const int n = static_cast<int>(members.size());
   out.labels.assign(members.size(), -1);
@@ -42,6 +42,18 @@ SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
   const double cos_merge = std::cos(params.merge_angle_deg * kPi / 180.0);
   std::vector<int> previous(members.size(), -1);
   std::vector<int>& labels = out.labels;
+  // Hamerly-style bounds (angles obey the triangle inequality on the sphere): `upper` bounds the
+  // angle to the own seed, `lower` the angle to every other seed. When they stay apart by more
+  // than the rounding margin the nearest seed cannot have changed and the k dot products are
+  // skipped; the assignment is exactly the brute-force one.
+  constexpr float kMargin = 1e-4f;  // radians, far above the accumulated rounding
+  std::vector<float> upper(members.size(), 0.f), lower(members.size(), 0.f);
+  bool bounds_valid = false;
+  // atan2 form in double: acos of a float dot loses ~3e-4 rad near 0, more than the margin.
+  auto angle = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    const Eigen::Vector3d ad = a.cast<double>(), bd = b.cast<double>();
+    return std::atan2(ad.cross(bd).norm(), ad.dot(bd));
+  };
 
   for (int iteration = 1; iteration <= params.max_iterations; ++iteration) {
     out.iterations = iteration;
@@ -50,17 +62,39 @@ SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
 #pragma omp parallel for schedule(static) num_threads(num_threads) if (n > 20000)
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector3f& normal = unit_normals[members[i]];
-      int best = 0;
+      if (bounds_valid) {
+        const int own = previous[i];
+        if (upper[i] + kMargin < lower[i]) {
+          labels[i] = own;
+          continue;
+        }
+        upper[i] = static_cast<float>(angle(seeds[own], normal)) + 1e-6f;
+        if (upper[i] + kMargin < lower[i]) {
+          labels[i] = own;
+          continue;
+        }
+      }
+      int best = -1, second = -1;
       float best_dot = -std::numeric_limits<float>::infinity();
+      float second_dot = -std::numeric_limits<float>::infinity();
       for (int s = 0; s < k; ++s) {
         const float dot = seeds[s].dot(normal);
         if (dot > best_dot) {
+          second_dot = best_dot;
+          second = best;
           best_dot = dot;
           best = s;
+        } else if (dot > second_dot) {
+          second_dot = dot;
+          second = s;
         }
       }
       labels[i] = best;
+      upper[i] = static_cast<float>(angle(seeds[best], normal)) + 1e-6f;
+      // Slightly high / low so float storage never overstates it; 4 > pi: there is no other seed.
+      lower[i] = second >= 0 ? static_cast<float>(angle(seeds[second], normal)) - 1e-6f : 4.f;
     }
+    bounds_valid = true;
     // Step 2.3: stop when no vertex changed cluster.
     if (labels == previous) {
       out.converged = true;
@@ -108,8 +142,20 @@ SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
       compact[s] = static_cast<int>(next.size());
       next.push_back(directions[s].cast<float>().normalized());
     }
+    // How far each old seed moved to its new (possibly merged) seed; the bounds widen by it.
+    std::vector<float> moved(seeds.size(), 0.f);
+    float max_moved = 0.f;
+    for (std::size_t s = 0; s < seeds.size(); ++s) {
+      if (target[s] < 0) continue;
+      moved[s] = static_cast<float>(angle(seeds[s], next[compact[target[s]]])) + 1e-6f;
+      max_moved = std::max(max_moved, moved[s]);
+    }
     // Step 2.5: the next assignment is compared with this one expressed in the new clusters.
-    for (int i = 0; i < n; ++i) previous[i] = compact[target[labels[i]]];
+    for (int i = 0; i < n; ++i) {
+      upper[i] += moved[labels[i]];
+      lower[i] -= max_moved;
+      previous[i] = compact[target[labels[i]]];
+    }
     seeds = std::move(next);
   }
 
@@ -131,6 +177,53 @@ SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
     out.sizes.push_back(counts[s]);
   }
   for (int i = 0; i < n; ++i) labels[i] = compact[labels[i]];
+  return out;
+}
+
+// Step 2 with the k-means loop on at most params.max_cluster_normals evenly strided members (all
+// when 0 or fewer members): every member then goes to the nearest final seed, and the final
+// directions are the means of the full clusters.
+SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
+                             const std::vector<int>& members, const NormalClusteringParams& params,
+                             int num_threads) {
+  const std::size_t n = members.size();
+  const std::size_t cap = static_cast<std::size_t>(params.max_cluster_normals);
+  if (cap == 0 || n <= cap) return kMeansOnSphere(unit_normals, members, params, num_threads);
+  std::vector<int> strided(cap);
+  for (std::size_t j = 0; j < cap; ++j) strided[j] = members[j * n / cap];
+  SubsetClusters sub = kMeansOnSphere(unit_normals, strided, params, num_threads);
+  SubsetClusters out;
+  out.iterations = sub.iterations;
+  out.converged = sub.converged;
+  out.labels.assign(n, -1);
+  const std::vector<Eigen::Vector3f>& seeds = sub.directions;
+  const int k = static_cast<int>(seeds.size());
+  const int count = static_cast<int>(n);
+#pragma omp parallel for schedule(static) num_threads(num_threads)
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3f& normal = unit_normals[members[i]];
+    int best = 0;
+    for (int s = 1; s < k; ++s)
+      if (seeds[s].dot(normal) > seeds[best].dot(normal)) best = s;
+    out.labels[i] = best;
+  }
+  std::vector<Eigen::Vector3d> sums(seeds.size(), Eigen::Vector3d::Zero());
+  std::vector<std::size_t> counts(seeds.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    sums[out.labels[i]] += unit_normals[members[i]].cast<double>();
+    ++counts[out.labels[i]];
+  }
+  std::vector<int> compact(seeds.size(), -1);
+  for (std::size_t s = 0; s < seeds.size(); ++s) {
+    if (counts[s] == 0) continue;
+    compact[s] = static_cast<int>(out.directions.size());
+    const double norm = sums[s].norm();
+    out.directions.push_back(norm > 1e-9 * static_cast<double>(counts[s])
+                                 ? Eigen::Vector3f((sums[s] / norm).cast<float>())
+                                 : seeds[s]);
+    out.sizes.push_back(counts[s]);
+  }
+  for (std::size_t i = 0; i < n; ++i) out.labels[i] = compact[out.labels[i]];
   return out;
 }
 
@@ -188,6 +281,9 @@ bool NormalClusteringParams::validate(std::string* why) const {
                 ")");
   if (max_iterations < 1)
     return fail("max_iterations must be >= 1 (got " + std::to_string(max_iterations) + ")");
+  if (max_cluster_normals < 0)
+    return fail("max_cluster_normals must be >= 0 (got " + std::to_string(max_cluster_normals) +
+                ")");
   if (num_threads < 0)
     return fail("num_threads must be >= 0 (got " + std::to_string(num_threads) + ")");
   return true;
@@ -247,6 +343,7 @@ PlanarRegions extractPlanarRegions(const TriangleMesh& mesh, const PlanarRegionP
     if (members[c].empty()) continue;
     SubsetClusters sc = clusterSubset(normals, members[c], params.clustering, num_threads);
     if (!sc.converged) ++out.unconverged_components;
+    out.max_iterations_used = std::max(out.max_iterations_used, sc.iterations);
     const int offset = out.numClusters();
     for (std::size_t i = 0; i < members[c].size(); ++i)
       out.vertex_clusters[members[c][i]] = offset + sc.labels[i];

@@ -78,6 +78,91 @@ TEST(ClusterNormals, NonFiniteAndZeroNormalsUnlabelled) {
   EXPECT_TRUE(c.converged);
 }
 
+// The paper's loop written plainly (brute-force assignment, no bounds): the oracle for the
+// accelerated clusterNormals().
+std::vector<int> bruteForceClusters(const std::vector<Eigen::Vector3f>& normals, int num_seeds,
+                                    double merge_deg, int max_iterations) {
+  std::vector<Eigen::Vector3f> seeds = fibonacciSphere(num_seeds);
+  std::vector<int> labels(normals.size()), previous(normals.size(), -1);
+  const double cos_merge = std::cos(merge_deg * kPi / 180.0);
+  for (int it = 0; it < max_iterations; ++it) {
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+      int best = 0;
+      for (int s = 1; s < static_cast<int>(seeds.size()); ++s)
+        if (seeds[s].dot(normals[i]) > seeds[best].dot(normals[i])) best = s;
+      labels[i] = best;
+    }
+    if (labels == previous) break;
+    std::vector<Eigen::Vector3d> sum(seeds.size(), Eigen::Vector3d::Zero());
+    std::vector<std::size_t> count(seeds.size(), 0);
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+      sum[labels[i]] += normals[i].cast<double>();
+      ++count[labels[i]];
+    }
+    std::vector<int> into(seeds.size(), -1), kept;
+    std::vector<Eigen::Vector3d> dir(seeds.size());
+    for (std::size_t s = 0; s < seeds.size(); ++s) {
+      if (count[s] == 0) continue;
+      dir[s] = sum[s].norm() > 1e-9 * count[s] ? Eigen::Vector3d(sum[s].normalized())
+                                               : seeds[s].cast<double>();
+      for (const int j : kept)
+        if (dir[j].dot(dir[s]) > cos_merge) {
+          into[s] = j;
+          break;
+        }
+      if (into[s] < 0) {
+        into[s] = static_cast<int>(s);
+        kept.push_back(static_cast<int>(s));
+      } else {
+        sum[into[s]] += sum[s];
+        count[into[s]] += count[s];
+        if (sum[into[s]].norm() > 1e-9 * count[into[s]]) dir[into[s]] = sum[into[s]].normalized();
+      }
+    }
+    std::vector<int> compact(seeds.size(), -1);
+    std::vector<Eigen::Vector3f> next;
+    for (const int s : kept) {
+      compact[s] = static_cast<int>(next.size());
+      next.push_back(dir[s].cast<float>().normalized());
+    }
+    for (std::size_t i = 0; i < normals.size(); ++i) previous[i] = compact[into[labels[i]]];
+    seeds = next;
+  }
+  return labels;  // indices of the last seeds (the library drops empty ones: compare partitions)
+}
+
+TEST(ClusterNormals, EqualsBruteForceLoop) {
+  // Noisy normals around a few directions plus uniform ones: many boundary crossings.
+  std::mt19937 rng(3);
+  std::normal_distribution<float> gauss(0.f, 1.f);
+  std::vector<Eigen::Vector3f> normals;
+  const Eigen::Vector3f centres[] = {Eigen::Vector3f::UnitZ(),
+                                     Eigen::Vector3f(1, 1, 0).normalized(),
+                                     Eigen::Vector3f(-0.3f, 0.2f, -1.f).normalized()};
+  for (int i = 0; i < 6000; ++i) {
+    const Eigen::Vector3f noise(gauss(rng), gauss(rng), gauss(rng));
+    normals.push_back(i % 4 == 3 ? noise.normalized()
+                                 : (centres[i % 3] + 0.15f * noise).normalized());
+  }
+  for (const int max_iterations : {1, 3, 10, 200}) {
+    NormalClusteringParams p;
+    p.max_iterations = max_iterations;
+    p.merge_angle_deg = 3.f;
+    const NormalClusters fast = clusterNormals(normals, p);
+    const std::vector<int> slow = bruteForceClusters(normals, 80, 3.0, max_iterations);
+    // Same partition: label pairs map one to one.
+    std::vector<int> map(200, -1);
+    bool same = true;
+    for (std::size_t i = 0; i < normals.size() && same; ++i) {
+      if (map[slow[i]] < 0) map[slow[i]] = fast.labels[i];
+      same = map[slow[i]] == fast.labels[i];
+    }
+    EXPECT_TRUE(same) << "max_iterations " << max_iterations;
+    std::set<int> distinct(slow.begin(), slow.end());
+    EXPECT_EQ(distinct.size(), fast.directions.size());
+  }
+}
+
 // Two normals symmetric about the bisector of two neighbouring seeds, `degrees` apart: the first
 // assignment puts them in different clusters, so only the merge step (Step 2.4) can join them.
 std::pair<Eigen::Vector3f, Eigen::Vector3f> straddlingNormals(double degrees) {
@@ -109,6 +194,11 @@ TEST(ClusterNormals, MergeThresholdOnNormalSets) {
     const NormalClusters c = clusterNormals(normals);
     EXPECT_TRUE(c.converged);
     EXPECT_EQ(c.directions.size(), degrees < 1.0 ? 1u : 2u) << degrees << "°";
+    NormalClusteringParams capped;  // the loop on 40 strided normals, then one assignment
+    capped.max_cluster_normals = 40;
+    const NormalClusters c40 = clusterNormals(normals, capped);
+    EXPECT_EQ(c40.directions.size(), c.directions.size());
+    EXPECT_EQ(c40.labels, c.labels);
     NormalClusteringParams no_merge;
     no_merge.merge_angle_deg = 0.f;
     EXPECT_EQ(clusterNormals(normals, no_merge).directions.size(), 2u);

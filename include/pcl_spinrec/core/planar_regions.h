@@ -24,8 +24,13 @@ std::vector<Eigen::Vector3f> fibonacciSphere(int count);
 struct NormalClusteringParams {
   int num_seeds = 80;            ///< Step 2.1: initial clusters (Fibonacci-sphere seeds), >= 1
   float merge_angle_deg = 1.0f;  ///< Step 2.4: t, seeds closer than this (degrees) merge; [0, 180)
-  int max_iterations = 100;      ///< bound on the Step 2.2-2.5 loop (>= 1); see converged
-  int num_threads = 0;           ///< OpenMP threads of the assignment step; 0 = OpenMP's default
+  int max_iterations = 200;      ///< bound on the Step 2.2-2.5 loop (>= 1); see converged
+  /// The loop runs on at most this many normals of a component, evenly strided in index order
+  /// (scan meshes: spread over the grid); afterwards every normal goes to the nearest final seed
+  /// once. 0 = all normals (the paper's loop exactly). A 200k-vertex scan component needs ~150
+  /// passes; on 32768 normals they cost a seventh.
+  int max_cluster_normals = 32768;
+  int num_threads = 0;  ///< OpenMP threads of the assignment step; 0 = OpenMP's default
 
   /// True when the options are usable; otherwise `why` (if given) says what is wrong.
   bool validate(std::string* why = nullptr) const;
@@ -44,7 +49,9 @@ struct NormalClusters {
 /// normal goes to the seed with the largest dot product (Step 2.2); when no assignment changed
 /// the loop ends (Step 2.3), else seeds become the normalised means of their members, empty
 /// clusters are dropped and seeds closer than merge_angle_deg are merged (Step 2.4) before the
-/// next assignment (Step 2.5). Deterministic and independent of the thread count. Normals need
+/// next assignment (Step 2.5); see max_cluster_normals for large sets. Assignments use exact
+/// bounds on the angles (Hamerly) to skip seeds, so they equal the brute-force loop's.
+/// Deterministic and independent of the thread count. Normals need
 /// not be unit length (they are normalised); non-finite or zero ones get label -1. Invalid
 /// params give an empty result (labels all -1).
 NormalClusters clusterNormals(const std::vector<Eigen::Vector3f>& normals,
@@ -69,6 +76,7 @@ struct PlanarRegions {
   std::vector<double> region_areas;           ///< S_i (input units squared)
   std::vector<int> region_clusters;           ///< cluster shared by each region's vertices
   std::vector<std::size_t> region_triangles;  ///< triangles in each region
+  int max_iterations_used = 0;                ///< most k-means passes any component needed
   std::size_t unconverged_components = 0;     ///< components that hit max_iterations
   std::vector<std::string> warnings;          ///< e.g. unconverged components
 
