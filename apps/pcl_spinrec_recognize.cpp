@@ -1,8 +1,10 @@
 // pcl_spinrec_recognize: finds every instance of a model in a scene scan (paper Fig. 3) and
 // writes what it found: a table on stdout, result.json, the models placed in the scene, the
-// scene samples labelled by instance, and a picture.
+// scene samples labelled by instance, and a picture. Documented in docs/app.md; result.json in
+// docs/result_schema.json.
 //
 // Exit codes: 0 ran and found instances, 1 ran and found none, 2 bad usage or input.
+#include <pcl/console/print.h>
 #include <pcl/io/png_io.h>
 
 #include <unistd.h>
@@ -15,8 +17,10 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "pcl_spinrec/core/recognition.h"
@@ -24,6 +28,10 @@
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 #include "pcl_spinrec/version.h"
+#include "recognize/params_json.h"
+#include "recognize/picture.h"
+#include "recognize/progress.h"
+#include "recognize/staged_files.h"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -32,41 +40,24 @@ using namespace pcl_spinrec;
 namespace {
 
 constexpr int kExitFound = 0, kExitNone = 1, kExitUsage = 2;
+constexpr const char* kTool = "pcl_spinrec_recognize";
+
+/// Bad usage (an option): one line on stderr, exit 2.
+int usageError(const std::string& message) {
+  std::cerr << kTool << ": " << message << " (run '" << kTool << " --help' for the options)\n";
+  return kExitUsage;
+}
+
+/// Bad input (a file, a parameter value): one line on stderr, exit 2.
+int inputError(const std::string& message) {
+  std::cerr << kTool << ": " << message << "\n";
+  return kExitUsage;
+}
 
 /// A ground-truth instance to compare against.
 struct Truth {
   std::string name;
   Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
-};
-
-int usageError(const std::string& message) {
-  std::cerr << "pcl_spinrec_recognize: " << message << "\n"
-            << "Run 'pcl_spinrec_recognize --help' for the options.\n";
-  return kExitUsage;
-}
-
-/// Progress on stderr: a redrawn bar on a terminal, one line per stage otherwise.
-class Progress {
- public:
-  explicit Progress(bool quiet) : quiet_(quiet), tty_(isatty(fileno(stderr)) != 0) {}
-  void operator()(const std::string& stage, double fraction) {
-    if (quiet_) return;
-    if (tty_) {
-      const int filled = static_cast<int>(fraction * 30.0 + 0.5);
-      std::fprintf(stderr, "\r%-24s [%s%s] %3d%%", stage.c_str(), std::string(filled, '#').c_str(),
-                   std::string(30 - filled, ' ').c_str(), static_cast<int>(fraction * 100.0));
-      if (fraction >= 1.0) std::fprintf(stderr, "\n");
-    } else if (fraction <= 0.0) {
-      std::fprintf(stderr, "%s ...\n", stage.c_str());
-    }
-    std::fflush(stderr);
-  }
-  void line(const std::string& text) {
-    if (!quiet_) std::fprintf(stderr, "%s\n", text.c_str());
-  }
-
- private:
-  bool quiet_, tty_;
 };
 
 nlohmann::json matrixJson(const Eigen::Matrix4f& T) {
@@ -125,24 +116,6 @@ bool loadTruth(const std::string& path, const std::string& model_name, std::vect
   return true;
 }
 
-bool writeAtomically(const fs::path& path, const std::string& content, std::string* why) {
-  const fs::path tmp = path.string() + ".part";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out.write(content.data(), static_cast<std::streamsize>(content.size()))) {
-      *why = "cannot write '" + tmp.string() + "'";
-      return false;
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    *why = "cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message();
-    return false;
-  }
-  return true;
-}
-
 /// Coloured point PLY (ASCII): x y z red green blue.
 std::string coloredPly(const std::vector<Eigen::Vector3f>& points,
                        const std::vector<Eigen::Vector3i>& colors) {
@@ -156,74 +129,6 @@ std::string coloredPly(const std::vector<Eigen::Vector3f>& points,
   return s.str();
 }
 
-Eigen::Vector3i instanceColor(std::size_t k) {
-  static const int palette[][3] = {{230, 60, 50},  {40, 170, 70},  {50, 110, 230}, {240, 170, 30},
-                                   {170, 60, 200}, {30, 190, 190}, {250, 110, 180}};
-  const auto& c = palette[k % 7];
-  return {c[0], c[1], c[2]};
-}
-
-/// A software point renderer: scene samples in grey (shaded by their normal), each instance's
-/// transformed model samples in its colour, seen from `eye` toward the scene centre.
-std::vector<unsigned char> renderPicture(const RecognizerResult& r, const Eigen::Vector3f& eye,
-                                         int width, int height) {
-  std::vector<unsigned char> rgb(static_cast<std::size_t>(width) * height * 3, 255);
-  std::vector<float> depth(static_cast<std::size_t>(width) * height,
-                           std::numeric_limits<float>::infinity());
-  const auto& scene = r.pipeline.scene_samples;
-  if (scene.size() == 0) return rgb;
-  Eigen::Vector3f center = Eigen::Vector3f::Zero();
-  for (const auto& p : scene.points) center += p;
-  center /= static_cast<float>(scene.size());
-  Eigen::Vector3f forward = center - eye;
-  if (forward.norm() < 1e-9f) forward = Eigen::Vector3f::UnitX();
-  forward.normalize();
-  Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
-  if (std::abs(forward.dot(up)) > 0.95f) up = Eigen::Vector3f::UnitY();
-  const Eigen::Vector3f right = forward.cross(up).normalized();
-  up = right.cross(forward);
-  // Focal length so that the scene's angular extent fills the picture.
-  float max_tan = 1e-6f;
-  for (const auto& p : scene.points) {
-    const Eigen::Vector3f v = p - eye;
-    const float z = v.dot(forward);
-    if (z <= 0.f) continue;
-    max_tan = std::max({max_tan, std::abs(v.dot(right) / z), std::abs(v.dot(up) / z)});
-  }
-  const float focal = 0.48f * static_cast<float>(std::min(width, height)) / max_tan;
-  const float spacing = r.pipeline.sampling_interval;
-  auto splat = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3i& c,
-                   float bias) {
-    const Eigen::Vector3f v = p - eye;
-    const float z = v.dot(forward);
-    if (z <= 0.f) return;
-    const float u = width / 2.f + focal * v.dot(right) / z;
-    const float w = height / 2.f - focal * v.dot(up) / z;
-    const int radius = std::clamp(static_cast<int>(focal * spacing / z * 0.6f), 1, 6);
-    const float shade = 0.35f + 0.65f * std::abs(n.dot(v.normalized()));
-    for (int dy = -radius; dy <= radius; ++dy)
-      for (int dx = -radius; dx <= radius; ++dx) {
-        const int x = static_cast<int>(u) + dx, y = static_cast<int>(w) + dy;
-        if (x < 0 || y < 0 || x >= width || y >= height) continue;
-        const std::size_t k = static_cast<std::size_t>(y) * width + x;
-        if (z - bias >= depth[k]) continue;
-        depth[k] = z - bias;
-        for (int ch = 0; ch < 3; ++ch)
-          rgb[3 * k + ch] = static_cast<unsigned char>(std::clamp(c[ch] * shade, 0.f, 255.f));
-      }
-  };
-  for (std::size_t i = 0; i < scene.size(); ++i)
-    splat(scene.points[i], scene.normals[i], {200, 200, 200}, 0.f);
-  for (std::size_t k = 0; k < r.instances.size(); ++k) {
-    const Eigen::Matrix3f R = r.instances[k].T_scene_model.topLeftCorner<3, 3>();
-    const Eigen::Vector3f t = r.instances[k].T_scene_model.topRightCorner<3, 1>();
-    const auto& model = r.pipeline.model_samples;
-    for (std::size_t i = 0; i < model.size(); ++i)
-      splat(R * model.points[i] + t, R * model.normals[i], instanceColor(k), 2.f * spacing);
-  }
-  return rgb;
-}
-
 std::string axisAngle(const Eigen::Matrix4f& T) {
   const Eigen::AngleAxisf aa(Eigen::Matrix3f(T.topLeftCorner<3, 3>()));
   char buf[128];
@@ -232,17 +137,44 @@ std::string axisAngle(const Eigen::Matrix4f& T) {
   return buf;
 }
 
+/// True when the option was given on the command line (not just its default).
+bool given(const po::variables_map& vm, const char* name) {
+  return vm.count(name) > 0 && !vm[name].defaulted();
+}
+
+/// The lengths the library derives from d when their parameter is 0 (recognizer.h, pipeline.h,
+/// recognition.h, grouping.h, verification.h), for the record in result.json.
+nlohmann::json derivedLengths(const RecognizerParams& p, float d) {
+  const auto& rp = p.pipeline.recognition;
+  auto orDefault = [](float value, float fallback) {
+    return app::shortestDecimal(value > 0.f ? value : fallback);
+  };
+  return {
+      {"sampling_interval", d},
+      {"bin_size", p.pipeline.bin_size_factor * d},
+      {"grouping_gamma", orDefault(rp.grouping.gamma, 4.f * d)},
+      {"verification_distance_threshold", orDefault(rp.verification.distance_threshold, 2.f * d)},
+      {"verification_normal_weight", orDefault(rp.verification.normal_weight, 4.f * d * d)},
+      {"verification_spread_radius", orDefault(rp.verification.spread_radius, 1.5f * d)},
+      {"merge_translation", orDefault(rp.merge_translation, 4.f * d)},
+      {"icp_max_distance", orDefault(p.icp_max_distance, 2.f * d)},
+      {"inlier_distance", orDefault(p.inlier_distance, d)}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  const RecognizerParams defaults;
   po::options_description desc(
       "pcl_spinrec_recognize: finds every instance of a model in a scene (spin images, paper "
       "Fig. 3).\nUsage: pcl_spinrec_recognize --model MODEL --scene SCENE [options]\n"
-      "       pcl_spinrec_recognize --demo [options]\nOptions");
-  std::string model_path, scene_path, out_dir, gt_path;
-  float interval = 0.f;
-  int threads = 0, max_instances = 0;
-  unsigned long long seed = 1;
+      "       pcl_spinrec_recognize --demo [options]\n"
+      "Lengths are in the input files' units.\nOptions");
+  std::string model_path, scene_path, out_dir, gt_path, params_path, image_size = "960x720";
+  float interval = defaults.pipeline.sampling_interval;
+  int threads = defaults.pipeline.num_threads;
+  int max_instances = defaults.pipeline.recognition.max_instances;
+  std::uint64_t seed = defaults.pipeline.seed;
   // clang-format off
   desc.add_options()
     ("help,h", "print this help")
@@ -250,16 +182,26 @@ int main(int argc, char** argv) {
     ("scene", po::value(&scene_path), "scene mesh or cloud (same formats; organized PCD is meshed)")
     ("demo", "simulate the built-in scene (paper case 1: four cartons with clutter, scanned by "
              "the TLS simulator) and recognize the carton in it; no files needed")
-    ("interval", po::value(&interval)->default_value(0.f),
-     "sampling interval d in input units; 0 = max(scene resolution, model diagonal / 60)")
+    ("params", po::value(&params_path), "JSON file of recognition parameters (keys as in "
+                                        "--print-params; absent keys keep their default); the "
+                                        "options below override it")
+    ("print-params", "print the parameters that would be used (defaults, then --params, then "
+                     "the options) as a --params file and exit")
+    ("interval", po::value(&interval)->default_value(interval),
+     "sampling interval d (input units); 0 = max(scene resolution, model diagonal / 60)")
     ("out", po::value(&out_dir), "folder for result.json, model_in_scene.ply, "
-                                 "scene_labeled.ply and result.png (created)")
-    ("threads", po::value(&threads)->default_value(0), "threads; 0 = all cores")
-    ("seed", po::value(&seed)->default_value(1), "seed of every random choice")
+                                 "scene_labeled.ply and result.png (created; files appear "
+                                 "only when all are complete)")
+    ("image-size", po::value(&image_size)->default_value(image_size),
+     "size of result.png, WIDTHxHEIGHT in pixels")
+    ("threads", po::value(&threads)->default_value(threads), "threads; 0 = all cores")
+    ("seed", po::value(&seed)->default_value(seed), "seed of every random choice")
     ("gt", po::value(&gt_path), "ground_truth.json (as pcl_spinrec_simulate_scan writes it): "
                                 "prints pose errors and found / missed / false counts")
-    ("max-instances", po::value(&max_instances)->default_value(0), "report at most K; 0 = all")
-    ("quiet", "no progress on stderr");
+    ("max-instances", po::value(&max_instances)->default_value(max_instances),
+     "report at most K; 0 = all")
+    ("quiet", "no progress on stderr")
+    ("verbose", "also show PCL's own console messages");
   // clang-format on
   po::variables_map vm;
   try {
@@ -273,32 +215,65 @@ int main(int argc, char** argv) {
     return kExitFound;
   }
   const bool demo = vm.count("demo") > 0;
+  const bool print_params = vm.count("print-params") > 0;
   if (demo && (vm.count("model") || vm.count("scene") || vm.count("gt")))
     return usageError(
         "--demo builds its own model, scene and ground truth: do not combine it "
         "with --model, --scene or --gt");
-  if (!demo && (model_path.empty() || scene_path.empty()))
+  if (vm.count("quiet") && vm.count("verbose"))
+    return usageError("--quiet and --verbose contradict each other: give one");
+  if (print_params && (demo || vm.count("out")))
+    return usageError(
+        "--print-params only prints the parameters: do not combine it with "
+        "--demo or --out");
+  if (!demo && !print_params && (model_path.empty() || scene_path.empty()))
     return usageError("give --model and --scene (or --demo)");
   if (!(interval >= 0.f) || !std::isfinite(interval))
     return usageError("--interval must be a finite length >= 0, got " + std::to_string(interval));
   if (threads < 0) return usageError("--threads must be >= 0");
   if (max_instances < 0) return usageError("--max-instances must be >= 0");
-  Progress progress(vm.count("quiet") > 0);
+  int width = 0, height = 0;
+  std::string why;
+  if (!app::parseImageSize(image_size, width, height, &why)) return usageError(why);
+  if (!out_dir.empty() && fs::exists(out_dir) && !fs::is_directory(out_dir))
+    return usageError("--out '" + out_dir + "' is a file, not a folder");
+
+  // Parameters: defaults, then the file, then the options given on the command line.
+  RecognizerParams params;
+  if (!params_path.empty() && !app::loadParamsFile(params_path, params, &why))
+    return inputError(why);
+  if (given(vm, "interval")) params.pipeline.sampling_interval = interval;
+  if (given(vm, "threads")) params.pipeline.num_threads = threads;
+  if (given(vm, "seed")) params.pipeline.seed = seed;
+  if (given(vm, "max-instances")) params.pipeline.recognition.max_instances = max_instances;
+  if (!params.validate(&why))
+    return inputError("invalid parameters" +
+                      (params_path.empty() ? std::string() : " (--params '" + params_path + "')") +
+                      ": " + why);
+  if (print_params) {
+    std::cout << app::paramsToJson(params).dump(2) << "\n";
+    return kExitFound;
+  }
+  // The library reports through PCL's console too; the app prints every message itself.
+  if (!vm.count("verbose")) pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  app::Progress progress(stderr, isatty(fileno(stderr)) != 0, vm.count("quiet") > 0);
+  const int num_threads = params.pipeline.num_threads;
 
   // Inputs.
   SurfaceInput model, scene;
   std::vector<Truth> truth;
   Eigen::Vector3f eye = Eigen::Vector3f::Zero();
-  std::string why;
   if (demo) {
     progress.line("demo: simulating paper case 1 (four cartons on the floor, clutter) ...");
     SimulationOptions options;
-    options.seed = seed;
+    options.seed = params.pipeline.seed;
     options.resolution_factor = 0.7;
-    options.num_threads = threads;
+    options.num_threads = num_threads;
     SimulatedScene simulated;
-    if (!simulatePreset("case1", options, simulated, &why))
-      return usageError("demo simulation failed: " + why);
+    if (!simulatePreset("case1", options, simulated, &why,
+                        [&](double f) { progress.update("simulating scan", f); }))
+      return inputError("demo simulation failed: " + why);
+    progress.finish();
     model.mesh = simulated.models.at("carton");
     model.description = "procedural carton (500 x 130 x 150 mm)";
     scene.mesh = simulated.scan_mesh;
@@ -309,40 +284,38 @@ int main(int argc, char** argv) {
       if (t.role == "target" && t.model == "carton") truth.push_back({t.name, t.T_scene_model});
     eye = simulated.sensor_origin;
   } else {
-    if (!loadSurface(model_path, model, &why, threads)) return usageError(why);
-    if (!loadSurface(scene_path, scene, &why, threads)) return usageError(why);
+    if (!loadSurface(model_path, model, &why, num_threads)) return inputError("--model: " + why);
+    if (model.empty()) return inputError("--model '" + model_path + "' has no surface");
+    if (!loadSurface(scene_path, scene, &why, num_threads)) return inputError("--scene: " + why);
+    if (scene.empty()) return inputError("--scene '" + scene_path + "' has no surface");
     if (scene.viewpoint) eye = *scene.viewpoint;
     if (!gt_path.empty() && !loadTruth(gt_path, fs::path(model_path).stem().string(), truth, &why))
-      return usageError(why);
+      return inputError("--gt: " + why);
   }
-  if (model.empty()) return usageError("the model '" + model_path + "' has no surface");
-  if (scene.empty()) return usageError("the scene '" + scene_path + "' has no surface");
   progress.line("model: " + model.description);
   progress.line("scene: " + scene.description);
-  if (!out_dir.empty()) {
-    std::error_code ec;
-    fs::create_directories(out_dir, ec);
-    if (ec) return usageError("cannot create --out folder '" + out_dir + "': " + ec.message());
-  }
 
-  // Recognition.
-  RecognizerParams params;
-  params.pipeline.sampling_interval = interval;
-  params.pipeline.num_threads = threads;
-  params.pipeline.seed = seed;
-  params.pipeline.recognition.max_instances = max_instances;
+  // Recognition. The scanner position the Recognizer takes from the scene, recorded as used.
+  RecognizerParams params_used = params;
+  auto& verification = params_used.pipeline.recognition.verification;
+  if (scene.viewpoint && !verification.has_viewpoint) {
+    verification.has_viewpoint = true;
+    verification.viewpoint = *scene.viewpoint;
+  }
   Recognizer recognizer(params);
   recognizer.setModel(std::move(model));
   recognizer.setScene(std::move(scene));
-  recognizer.setProgressCallback([&](const std::string& s, double f) { progress(s, f); });
+  recognizer.setProgressCallback([&](const std::string& s, double f) { progress.update(s, f); });
   const auto t0 = std::chrono::steady_clock::now();
   const RecognizerResult r = recognizer.recognize();
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.finish();
   for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
-  if (!r.ok) return usageError(r.reason);
+  if (!r.ok) return inputError(r.reason);
+  const float d = r.pipeline.sampling_interval;
+  params_used.pipeline.sampling_interval = d;
 
   // Console table.
-  const float d = r.pipeline.sampling_interval;
   std::printf(
       "pcl_spinrec %s: %zu instance(s) found (d = %g; %zu model samples, %zu scene "
       "samples, %zu correspondences, %zu groups)\n",
@@ -408,37 +381,42 @@ int main(int argc, char** argv) {
                   {"matches", per}};
   }
 
-  // Files.
+  // Files: all staged, then renamed together (result.json last).
   if (!out_dir.empty()) {
-    const fs::path out(out_dir);
+    app::StagedFiles files{fs::path(out_dir)};
+    if (!files.prepare(&why)) return inputError(why);
     nlohmann::json j;
-    j["tool"] = "pcl_spinrec_recognize";
+    j["tool"] = kTool;
     j["version"] = PCL_SPINREC_VERSION_STRING;
+    j["command_line"] = std::vector<std::string>(argv, argv + argc);
     j["model"] = demo ? "demo:carton" : model_path;
     j["scene"] = demo ? "demo:case1" : scene_path;
-    j["parameters"] = {
-        {"sampling_interval", d},
-        {"image_width", params.pipeline.image_width},
-        {"bin_size", params.pipeline.bin_size_factor * d},
-        {"support_angle_deg", params.pipeline.support_angle_deg},
-        {"coarse_level", params.pipeline.coarse_level},
-        {"candidate_fraction", params.pipeline.recognition.correspondences.candidate_fraction},
-        {"scene_image_fraction", params.pipeline.scene_image_fraction},
-        {"normal_averaging_iterations", params.pipeline.normal_averaging_iterations},
-        {"icp", params.icp},
-        {"threads", threads},
-        {"seed", seed}};
+    j["params_file"] = params_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(params_path);
+    j["parameters"] = app::paramsToJson(params_used);
+    j["derived"] = derivedLengths(params_used, d);
+    j["threads_used"] =
+        num_threads > 0 ? num_threads : static_cast<int>(std::thread::hardware_concurrency());
+    j["image_size"] = {width, height};
     nlohmann::json instances = nlohmann::json::array();
-    for (const auto& inst : r.instances)
+    for (const auto& inst : r.instances) {
+      const Eigen::AngleAxisf aa(Eigen::Matrix3f(inst.T_scene_model.topLeftCorner<3, 3>()));
+      const Eigen::Vector3f t = inst.T_scene_model.topRightCorner<3, 1>();
       instances.push_back({{"T_scene_model", matrixJson(inst.T_scene_model)},
                            {"T_before_icp", matrixJson(inst.T_before_icp)},
+                           {"translation", {t.x(), t.y(), t.z()}},
+                           {"rotation_axis", {aa.axis().x(), aa.axis().y(), aa.axis().z()}},
+                           {"rotation_angle_deg", aa.angle() * 180.0 / M_PI},
                            {"score", inst.score},
                            {"inliers", inst.inliers},
                            {"inlier_fraction", inst.inlier_fraction},
                            {"rms", inst.rms},
-                           {"correspondences", inst.correspondences}});
+                           {"icp_converged", inst.icp_converged},
+                           {"correspondences", inst.correspondences},
+                           {"scene_inliers", inst.scene_inliers.size()}});
+    }
     j["instances"] = instances;
-    j["counts"] = {{"model_samples", r.pipeline.model_samples.size()},
+    j["counts"] = {{"instances", r.instances.size()},
+                   {"model_samples", r.pipeline.model_samples.size()},
                    {"scene_samples", r.pipeline.scene_samples.size()},
                    {"model_images", r.pipeline.model_images},
                    {"scene_images", r.pipeline.scene_images},
@@ -450,9 +428,9 @@ int main(int argc, char** argv) {
     for (const auto& s : r.timings) timings[s.stage] = s.seconds;
     timings["total"] = total;
     j["timings_s"] = timings;
+    j["warnings"] = r.warnings;
     j["reason"] = r.reason;
-    if (!evaluation.is_null()) j["ground_truth"] = evaluation;
-    if (!writeAtomically(out / "result.json", j.dump(2) + "\n", &why)) return usageError(why);
+    j["ground_truth"] = evaluation;  // null without ground truth
 
     std::vector<Eigen::Vector3f> points;
     std::vector<Eigen::Vector3i> colors;
@@ -462,24 +440,26 @@ int main(int argc, char** argv) {
       const Eigen::Vector3f t = r.instances[k].T_scene_model.topRightCorner<3, 1>();
       for (const auto& p : ms.points) {
         points.push_back(R * p + t);
-        colors.push_back(instanceColor(k));
+        colors.push_back(app::instanceColor(k));
       }
     }
-    if (!writeAtomically(out / "model_in_scene.ply", coloredPly(points, colors), &why))
-      return usageError(why);
     const auto& ss = r.pipeline.scene_samples;
     std::vector<Eigen::Vector3i> scene_colors(ss.size(), Eigen::Vector3i(160, 160, 160));
     for (std::size_t k = r.instances.size(); k-- > 0;)
-      for (int s : r.instances[k].scene_inliers) scene_colors[s] = instanceColor(k);
-    if (!writeAtomically(out / "scene_labeled.ply", coloredPly(ss.points, scene_colors), &why))
-      return usageError(why);
-    const int width = 960, height = 720;
-    const std::vector<unsigned char> rgb = renderPicture(r, eye, width, height);
-    const fs::path png_tmp = out / "result.png.part.png";
-    pcl::io::saveRgbPNGFile(png_tmp.string(), rgb.data(), width, height);
-    std::error_code ec;
-    fs::rename(png_tmp, out / "result.png", ec);
-    if (ec) return usageError("cannot write '" + (out / "result.png").string() + "'");
+      for (int s : r.instances[k].scene_inliers) scene_colors[s] = app::instanceColor(k);
+    const std::vector<unsigned char> rgb = app::renderPicture(r, eye, width, height);
+    const bool staged =
+        files.add("model_in_scene.ply", coloredPly(points, colors), &why) &&
+        files.add("scene_labeled.ply", coloredPly(ss.points, scene_colors), &why) &&
+        files.addWith(
+            "result.png",
+            [&](const std::string& tmp) {
+              pcl::io::saveRgbPNGFile(tmp, rgb.data(), width, height);
+              return true;  // PCL reports nothing; StagedFiles checks the file is there
+            },
+            &why) &&
+        files.add("result.json", j.dump(2) + "\n", &why);
+    if (!staged || !files.commit(&why)) return inputError(why);
     std::printf("  wrote %s/{result.json, model_in_scene.ply, scene_labeled.ply, result.png}\n",
                 out_dir.c_str());
   }

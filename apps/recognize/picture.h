@@ -1,0 +1,26 @@
+#pragma once
+/// \file picture.h
+/// result.png of pcl_spinrec_recognize: a small software point renderer (no display, no VTK)
+/// showing the scene samples in grey and each recognized instance's model in its colour.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/recognition/recognizer.h"
+
+namespace pcl_spinrec::app {
+
+/// Parses "WxH" (e.g. "960x720"; 'X' also accepted) with 16 <= W, H <= 8192.
+bool parseImageSize(const std::string& text, int& width, int& height, std::string* why);
+
+/// Colour of instance k (cycles through a 7-colour palette), RGB 0..255.
+Eigen::Vector3i instanceColor(std::size_t k);
+
+/// RGB pixels (row-major, top row first, 3 bytes per pixel) of the scene samples seen from
+/// `eye` toward their centroid, with every instance's transformed model samples drawn over
+/// them. A white picture when there are no scene samples.
+std::vector<unsigned char> renderPicture(const RecognizerResult& result, const Eigen::Vector3f& eye,
+                                         int width, int height);
+
+}  // namespace pcl_spinrec::app
