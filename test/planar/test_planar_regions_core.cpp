@@ -21,6 +21,8 @@
 namespace pcl_spinrec {
 namespace {
 
+using test::BoxScene;
+using test::makeBoxScene;
 using test::Soup;
 constexpr double kPi = 3.14159265358979323846;
 
@@ -336,34 +338,6 @@ TEST(ModelPlanarArea, CoarseBoxUsesItsFlatFaces) {
   EXPECT_NEAR(s.flat_patch_area, 0.4 * 0.5, 1e-6);  // the largest face
   EXPECT_DOUBLE_EQ(s.area, s.flat_patch_area);
   EXPECT_EQ(modelPlanarArea(TriangleMesh()).area, 0.0);
-}
-
-// A box on a large floor in front of a wall; the model is the box (paper Fig. 8 in miniature).
-struct BoxScene {
-  TriangleMesh scene;
-  TriangleMesh model;
-  int box_first_triangle = 0;  // scene triangles from here on are the box's
-};
-
-BoxScene makeBoxScene() {
-  BoxScene out;
-  const Eigen::Vector3f lo(1.8f, 1.8f, 0.f), size(0.4f, 0.3f, 0.5f);
-  Soup model;
-  model.addBox(lo, size, 8);
-  out.model = model.weldedMesh();
-  Soup scene;
-  scene.addGrid(Eigen::Vector3f::Zero(), Eigen::Vector3f(4.f, 0.f, 0.f),
-                Eigen::Vector3f(0.f, 4.f, 0.f), 40, 40);  // floor z = 0, 16 m²
-  scene.addGrid(Eigen::Vector3f(0.f, 4.f, 0.f), Eigen::Vector3f(4.f, 0.f, 0.f),
-                Eigen::Vector3f(0.f, 0.f, 2.5f), 40, 25);  // wall y = 4, facing -y, 10 m²
-  out.box_first_triangle = static_cast<int>(scene.triangles.size());
-  const int base = static_cast<int>(scene.vertices.size());
-  scene.vertices.insert(scene.vertices.end(), out.model.vertices().begin(),
-                        out.model.vertices().end());
-  for (const Eigen::Vector3i& t : out.model.triangles())
-    scene.triangles.push_back(t + Eigen::Vector3i::Constant(base));
-  out.scene = scene.mesh();
-  return out;
 }
 
 TEST(PlanarRegionFilterCore, BoxOnFloorBeforeWall) {
