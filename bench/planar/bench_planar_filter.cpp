@@ -15,7 +15,9 @@
 //       bench_planar_filter --resolution=0.25 --recognition
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -45,6 +47,7 @@ struct Case3 {
   TriangleMesh model;  // the force-feedback device, outward normals
   SurfaceSamples samples;
   std::vector<char> on_device;  // per sample, from the ground-truth vertex labels
+  Eigen::Matrix4f T_scene_device = Eigen::Matrix4f::Identity();  // ground truth
   float d = 0.f;
   double simulate_seconds = 0.0, prepare_seconds = 0.0;
   bool ok = false;
@@ -68,6 +71,7 @@ const Case3& case3() {
       if (t.name == "device") {
         device_label = t.label;
         out.model = sim.models.at(t.model);
+        out.T_scene_device = t.T_scene_model;
       }
     start = Clock::now();
     out.scene = sim.scan_mesh;
@@ -194,11 +198,14 @@ void BM_Recognition(benchmark::State& state) {
   state.counters["comparisons"] =
       static_cast<double>(result.model_images) * static_cast<double>(result.scene_images);
   state.counters["instances"] = static_cast<double>(result.recognition.instances.size());
+  // Pose error of the best instances against the device's ground truth.
   for (std::size_t k = 0; k < result.recognition.instances.size() && k < 3; ++k) {
-    const Eigen::Vector3f t = result.recognition.instances[k].T_scene_model.block<3, 1>(0, 3);
-    state.counters["inst" + std::to_string(k) + "_x"] = t.x();
-    state.counters["inst" + std::to_string(k) + "_y"] = t.y();
-    state.counters["inst" + std::to_string(k) + "_z"] = t.z();
+    const Eigen::Matrix4f T =
+        c.T_scene_device.inverse() * result.recognition.instances[k].T_scene_model;
+    const Eigen::Matrix3f R = T.block<3, 3>(0, 0);
+    const float cos_angle = std::clamp((R.trace() - 1.f) / 2.f, -1.f, 1.f);
+    state.counters["inst" + std::to_string(k) + "_err_mm"] = 1000.0 * T.block<3, 1>(0, 3).norm();
+    state.counters["inst" + std::to_string(k) + "_err_deg"] = std::acos(cos_angle) * 180.0 / M_PI;
   }
 }
 
