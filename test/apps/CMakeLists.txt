@@ -1,19 +1,35 @@
-# Command-line behaviour of pcl_spinrec_recognize (issue 8): exit codes and messages.
+# pcl_spinrec_recognize (issue 8): command line, --params, progress, output files, result.json.
 set(recognize $<TARGET_FILE:pcl_spinrec_recognize>)
 add_test(NAME recognize_help COMMAND ${recognize} --help)
-set_tests_properties(recognize_help PROPERTIES PASS_REGULAR_EXPRESSION "--model.*--scene.*--demo")
-add_test(NAME recognize_no_arguments COMMAND ${recognize})
-set_tests_properties(recognize_no_arguments PROPERTIES WILL_FAIL TRUE)
-add_test(NAME recognize_missing_file COMMAND ${recognize} --model /nonexistent/model.ply
-                                              --scene /nonexistent/scene.ply)
-set_tests_properties(recognize_missing_file PROPERTIES WILL_FAIL TRUE)
-add_test(NAME recognize_conflicting_options COMMAND ${recognize} --demo --model x.ply)
-set_tests_properties(recognize_conflicting_options PROPERTIES WILL_FAIL TRUE)
-if(EXISTS "${PCL_SPINREC_DATA_DIR}/pcl/milk.pcd")
-  add_test(NAME recognize_milk
-           COMMAND ${recognize} --quiet --model ${PCL_SPINREC_DATA_DIR}/pcl/milk.pcd
-                   --scene ${PCL_SPINREC_DATA_DIR}/pcl/milk_cartoon_all_small_clorox.pcd
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/milk_out)
-  set_tests_properties(recognize_milk PROPERTIES PASS_REGULAR_EXPRESSION "1 instance\\(s\\) found"
-                                                 LABELS "integration;slow")
-endif()
+set_tests_properties(recognize_help PROPERTIES PASS_REGULAR_EXPRESSION "--model.*--scene.*--demo"
+                                               LABELS apps)
+
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PNG REQUIRED)
+set(recognize_dir ${PROJECT_SOURCE_DIR}/apps)
+
+# Helpers of both suites: running the app, the JSON Schema subset, PNG decoding.
+add_library(pcl_spinrec_app_test_support STATIC app_runner.cpp json_schema_lite.cpp
+                                                png_decode.cpp)
+target_compile_definitions(pcl_spinrec_app_test_support
+                           PUBLIC PCL_SPINREC_RECOGNIZE_APP="${recognize}"
+                                  PCL_SPINREC_RESULT_SCHEMA="${PROJECT_SOURCE_DIR}/docs/result_schema.json")
+target_link_libraries(pcl_spinrec_app_test_support PUBLIC nlohmann_json::nlohmann_json PRIVATE PNG::PNG)
+pcl_spinrec_set_warnings(pcl_spinrec_app_test_support)
+
+# Fast: the app's own pieces plus every bad-input path, on inputs generated at run time.
+pcl_spinrec_add_test(
+  test_recognize_cli
+  SOURCES test_recognize_cli.cpp ${recognize_dir}/recognize/params_json.cpp
+          ${recognize_dir}/recognize/picture.cpp ${recognize_dir}/recognize/progress.cpp
+          ${recognize_dir}/recognize/staged_files.cpp
+  LABELS apps)
+# A real run (PCL milk scene at d = 1 cm; about 5-8 s in Release on 2 busy cores, so slow): schema, library poses, picture.
+pcl_spinrec_add_test(
+  test_recognize_result SOURCES test_recognize_result.cpp ${recognize_dir}/recognize/params_json.cpp
+  LABELS apps integration slow)
+foreach(t test_recognize_cli test_recognize_result)
+  target_include_directories(${t} PRIVATE ${recognize_dir})
+  target_link_libraries(${t} PRIVATE pcl_spinrec_app_test_support)
+  add_dependencies(${t} pcl_spinrec_recognize)
+endforeach()
