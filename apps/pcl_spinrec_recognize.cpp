@@ -178,27 +178,32 @@ int main(int argc, char** argv) {
   // clang-format off
   desc.add_options()
     ("help,h", "print this help")
-    ("model", po::value(&model_path), "model mesh or cloud (PLY, OBJ, STL, OFF, VTK, PCD)")
-    ("scene", po::value(&scene_path), "scene mesh or cloud (same formats; organized PCD is meshed)")
+    ("model", po::value(&model_path)->value_name("FILE"),
+     "model mesh or cloud (PLY, OBJ, STL, OFF, VTK, PCD)")
+    ("scene", po::value(&scene_path)->value_name("FILE"),
+     "scene mesh or cloud (same formats; organized PCD is meshed)")
     ("demo", "simulate the built-in scene (paper case 1: four cartons with clutter, scanned by "
              "the TLS simulator) and recognize the carton in it; no files needed")
-    ("params", po::value(&params_path), "JSON file of recognition parameters (keys as in "
-                                        "--print-params; absent keys keep their default); the "
-                                        "options below override it")
+    ("params", po::value(&params_path)->value_name("FILE"),
+     "JSON file of recognition parameters (keys as --print-params prints them; absent keys keep "
+     "their default); the options below override it")
     ("print-params", "print the parameters that would be used (defaults, then --params, then "
                      "the options) as a --params file and exit")
-    ("interval", po::value(&interval)->default_value(interval),
+    ("interval", po::value(&interval)->default_value(interval)->value_name("D"),
      "sampling interval d (input units); 0 = max(scene resolution, model diagonal / 60)")
-    ("out", po::value(&out_dir), "folder for result.json, model_in_scene.ply, "
-                                 "scene_labeled.ply and result.png (created; files appear "
-                                 "only when all are complete)")
-    ("image-size", po::value(&image_size)->default_value(image_size),
+    ("out", po::value(&out_dir)->value_name("DIR"),
+     "folder for result.json, model_in_scene.ply, scene_labeled.ply and result.png (created; "
+     "the files appear only when all are complete)")
+    ("image-size", po::value(&image_size)->default_value(image_size)->value_name("WxH"),
      "size of result.png, WIDTHxHEIGHT in pixels")
-    ("threads", po::value(&threads)->default_value(threads), "threads; 0 = all cores")
-    ("seed", po::value(&seed)->default_value(seed), "seed of every random choice")
-    ("gt", po::value(&gt_path), "ground_truth.json (as pcl_spinrec_simulate_scan writes it): "
-                                "prints pose errors and found / missed / false counts")
-    ("max-instances", po::value(&max_instances)->default_value(max_instances),
+    ("threads", po::value(&threads)->default_value(threads)->value_name("N"),
+     "threads; 0 = all cores")
+    ("seed", po::value(&seed)->default_value(seed)->value_name("S"),
+     "seed of every random choice")
+    ("gt", po::value(&gt_path)->value_name("FILE"),
+     "ground_truth.json (as pcl_spinrec_simulate_scan writes it): prints pose errors and "
+     "found / missed / false counts")
+    ("max-instances", po::value(&max_instances)->default_value(max_instances)->value_name("K"),
      "report at most K; 0 = all")
     ("quiet", "no progress on stderr")
     ("verbose", "also show PCL's own console messages");
