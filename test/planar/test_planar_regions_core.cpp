@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "pcl_spinrec/core/mesh_resampling.h"
+#include "pcl_spinrec/core/normal_averaging.h"
 #include "pcl_spinrec/core/planar_regions.h"
 #include "planar_test_meshes.h"
 #include "support/meshes.h"
@@ -370,6 +371,38 @@ TEST(PlanarRegionFilterCore, BoxOnFloorBeforeWall) {
   ASSERT_TRUE(v.ok);
   EXPECT_EQ(v.kept.size(), s.model.numVertices());
   EXPECT_EQ(v.removed.size(), s.scene.numVertices() - s.model.numVertices());
+}
+
+// The same scene with scanner-like range noise (σ = 5 mm across 100 mm cells on the floor and
+// the wall, 2 mm on the box) and §4.2 normal averaging: floor and wall still go (at least 98%;
+// all of them at this seed) and the box stays.
+TEST(PlanarRegionFilterCore, BoxOnFloorBeforeWallWithNoise) {
+  const BoxScene s = makeBoxScene();
+  std::vector<Eigen::Vector3f> vertices = s.scene.vertices();
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.f, 1.f);
+  const std::size_t first_box_vertex = vertices.size() - s.model.numVertices();
+  for (std::size_t v = 0; v < vertices.size(); ++v) {
+    const float sigma = v < first_box_vertex ? 0.005f : 0.002f;
+    vertices[v] += sigma * Eigen::Vector3f(noise(rng), noise(rng), noise(rng));
+  }
+  TriangleMesh noisy(vertices, s.scene.triangles());
+  NormalAveragingParams averaging;
+  averaging.iterations = 2;
+  noisy.setNormals(averageNormals(noisy, averaging).normals);
+  ResampleParams rp;
+  rp.sampling_interval = 0.05f;
+  const ResampleResult samples = resampleMesh(noisy, rp);
+  ASSERT_TRUE(samples.ok);
+  const PlanarFilterResult r = planarRegionFilter(noisy, samples.triangles, s.model);
+  ASSERT_TRUE(r.filtered) << r.reason;
+  std::size_t planes = 0, planes_removed = 0;
+  for (const int t : samples.triangles) planes += t < s.box_first_triangle ? 1 : 0;
+  for (const int i : r.removed) {
+    EXPECT_LT(samples.triangles[i], s.box_first_triangle) << "a box sample was removed";
+    ++planes_removed;
+  }
+  EXPECT_GT(static_cast<double>(planes_removed) / static_cast<double>(planes), 0.98);
 }
 
 TEST(PlanarRegionFilterCore, PassThroughCases) {
