@@ -2,6 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -52,6 +54,8 @@ bool PipelineParams::validate(std::string* why) const {
                 std::to_string(sampling_interval));
   if (!(interval_divisor > 0.f)) return fail("interval_divisor must be > 0");
   if (normal_averaging_iterations < 0) return fail("normal_averaging_iterations must be >= 0");
+  if (!(normal_averaging_radius_factor >= 0.f) || !std::isfinite(normal_averaging_radius_factor))
+    return fail("normal_averaging_radius_factor must be finite and >= 0");
   if (!isPowerOfTwo(image_width) || image_width < 4)
     return fail("image_width must be a power of two >= 4, got " + std::to_string(image_width));
   if (!(bin_size_factor > 0.f)) return fail("bin_size_factor must be > 0");
@@ -137,12 +141,35 @@ float medianNeighborSpacing(const std::vector<Eigen::Vector3f>& points, std::siz
   return nearest[nearest.size() / 2];
 }
 
+void averageSampleNormals(OrientedPoints& samples, float radius, int iterations, int num_threads) {
+  if (!(radius > 0.f) || iterations <= 0 || samples.size() == 0) return;
+  const PointGrid grid(samples.points, radius);
+  std::vector<Eigen::Vector3f> next(samples.normals.size());
+  const auto n = static_cast<std::int64_t>(samples.size());
+  for (int it = 0; it < iterations; ++it) {
+#pragma omp parallel num_threads(num_threads > 0 ? num_threads : omp_get_max_threads())
+    {
+      std::vector<int> near;
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < n; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        grid.radiusSearch(samples.points[k], radius, near);
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        for (int j : near) sum += samples.normals[static_cast<std::size_t>(j)];
+        next[k] =
+            sum.squaredNorm() > 1e-12f ? Eigen::Vector3f(sum.normalized()) : samples.normals[k];
+      }
+    }
+    samples.normals.swap(next);
+  }
+}
+
 SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_iterations,
-                          int num_threads, std::string* error) {
+                          int num_threads, std::string* error, float averaging_radius) {
   SurfaceSamples out;
   TriangleMesh work = mesh;
   if (!work.hasNormals()) work.computeVertexNormals();
-  if (averaging_iterations > 0) {
+  if (averaging_iterations > 0 && !(averaging_radius > 0.f)) {
     NormalAveragingParams na;
     na.iterations = averaging_iterations;
     work.setNormals(averageNormals(work, na, num_threads).normals);
@@ -164,6 +191,8 @@ SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_itera
     out.normals.push_back(r.normals[i]);
     out.triangles.push_back(r.triangles[i]);
   }
+  if (averaging_radius > 0.f)
+    averageSampleNormals(out, averaging_radius, averaging_iterations, num_threads);
   return out;
 }
 
@@ -481,10 +510,12 @@ PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& sc
     model_work.orientOutward();
   }
   SurfaceSamples model_samples =
-      sampleMesh(model_work, d, params.normal_averaging_iterations, params.num_threads, &why);
+      sampleMesh(model_work, d, params.normal_averaging_iterations, params.num_threads, &why,
+                 params.normal_averaging_radius_factor * d);
   if (progress) progress("resampling", 0.3);
   SurfaceSamples scene_samples =
-      sampleMesh(scene, d, params.normal_averaging_iterations, params.num_threads, &why);
+      sampleMesh(scene, d, params.normal_averaging_iterations, params.num_threads, &why,
+                 params.normal_averaging_radius_factor * d);
   const double resample_seconds = secondsSince(t0);
   if (progress) progress("resampling", 1.0);
   if (model_samples.size() < 3 || scene_samples.size() < 3) {

@@ -43,7 +43,8 @@ pcl::PointCloud<pcl::PointNormal>::Ptr toCloud(const OrientedPoints& s,
 SurfaceSamples sampleSurface(const SurfaceInput& surface, float d, const PipelineParams& p,
                              std::string* error) {
   if (surface.isMesh())
-    return sampleMesh(surface.mesh, d, p.normal_averaging_iterations, p.num_threads, error);
+    return sampleMesh(surface.mesh, d, p.normal_averaging_iterations, p.num_threads, error,
+                      p.normal_averaging_radius_factor * d);
   std::vector<Eigen::Vector3f> points, normals;
   points.reserve(surface.cloud->size());
   normals.reserve(surface.cloud->size());

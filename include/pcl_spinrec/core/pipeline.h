@@ -31,9 +31,17 @@ struct PipelineParams {
   /// covers about a quarter of the object whatever the scanner resolution.
   float sampling_interval = 0.f;
   float interval_divisor = 60.f;
-  int normal_averaging_iterations = 2;  ///< §4.2 (k); 0 = none
-  int image_width = 16;                 ///< W (power of two, Johnson layout, MRR)
-  float bin_size_factor = 1.f;          ///< b = factor × d (J&H: b ≈ mesh resolution)
+  /// §4.2 normal averaging: `normal_averaging_iterations` passes (0 = none), each replacing a
+  /// normal by the normalised sum of the normals within `normal_averaging_radius_factor` × d.
+  /// The averaging runs on the uniform samples, so that it smooths at the same physical scale on
+  /// the model and on the scene (on the meshes' one-rings, as §4.2 states it, the scale follows
+  /// each mesh's own resolution: a CAD model with 3 mm triangles and a scan with 1 mm ones came
+  /// out with normals 14° apart at corresponding points of the simulated jig; on samples, 8°).
+  /// A factor of 0 averages on the mesh one-rings instead (the paper's literal reading).
+  int normal_averaging_iterations = 1;
+  float normal_averaging_radius_factor = 1.6f;
+  int image_width = 16;         ///< W (power of two, Johnson layout, MRR)
+  float bin_size_factor = 1.f;  ///< b = factor × d (J&H: b ≈ mesh resolution)
   /// Support angle A_s (degrees): a point contributes when its normal is within A_s of the
   /// oriented point's. J&H use 60 for free-form shapes; CAD objects are made of faces meeting at
   /// 90 degrees, and with A_s below 90 every spin image of a box-like part sees only its own flat
@@ -98,7 +106,13 @@ float medianNeighborSpacing(const std::vector<Eigen::Vector3f>& points,
 /// §4.2 + §4.3: averages the mesh's vertex normals (`averaging_iterations` times) and resamples
 /// it at interval d by fast marching. Empty samples and `error` on failure.
 SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_iterations,
-                          int num_threads, std::string* error = nullptr);
+                          int num_threads, std::string* error = nullptr,
+                          float averaging_radius = 0.f);
+
+/// `iterations` passes of normal averaging over the samples: each normal becomes the normalised
+/// sum of the normals of the samples within `radius` (itself included). Normals whose sum
+/// vanishes are kept.
+void averageSampleNormals(OrientedPoints& samples, float radius, int iterations, int num_threads);
 
 /// Uniform samples of a point cloud with normals at spacing d: points are visited in a seeded
 /// random order and kept when no kept point lies within d (Poisson-disk), then each kept normal
