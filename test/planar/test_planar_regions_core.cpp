@@ -258,20 +258,15 @@ TEST(PlanarRegions, WeldedCubeHasSixFaceRegions) {
   ASSERT_EQ(cube.numComponents(), 1);
   const PlanarRegions regions = extractPlanarRegions(cube);
   ASSERT_TRUE(regions.ok);
-  // Edge and corner vertices have blended normals and form clusters of their own, but only
-  // the six faces hold planar regions: one per face, at least the face minus its edge strip.
-  std::vector<std::size_t> order(regions.numRegions());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return regions.region_areas[a] > regions.region_areas[b];
-  });
-  ASSERT_GE(order.size(), 6u);
+  // Edge and corner vertices have blended normals and form clusters of their own (6 faces +
+  // 12 edges + 8 corners), but only the six faces hold planar regions: each the face minus the
+  // strip of triangles touching its edges.
+  EXPECT_EQ(regions.numClusters(), 26);
+  ASSERT_EQ(regions.numRegions(), 6u);
   std::set<int> face_clusters;
   std::set<int> axes;
-  for (std::size_t k = 0; k < 6; ++k) {
-    const std::size_t r = order[k];
-    EXPECT_GE(regions.region_areas[r], std::pow((kCells - 2) * kCell, 2) - 1e-5);
-    EXPECT_LE(regions.region_areas[r], 1.0 + 1e-5);
+  for (std::size_t r = 0; r < 6; ++r) {
+    EXPECT_NEAR(regions.region_areas[r], std::pow((kCells - 2) * kCell, 2), 1e-5);
     const int cluster = regions.region_clusters[r];
     face_clusters.insert(cluster);
     const Eigen::Vector3f& d = regions.cluster_directions[cluster];
@@ -282,8 +277,6 @@ TEST(PlanarRegions, WeldedCubeHasSixFaceRegions) {
   }
   EXPECT_EQ(face_clusters.size(), 6u);
   EXPECT_EQ(axes.size(), 6u);  // ±x, ±y, ±z
-  for (std::size_t k = 6; k < order.size(); ++k)
-    EXPECT_LT(regions.region_areas[order[k]], kCell * kCell) << "a region off the faces";
 }
 
 TEST(PlanarRegions, SphereHasBoundedClustersAndNoLargeRegion) {
@@ -291,7 +284,7 @@ TEST(PlanarRegions, SphereHasBoundedClustersAndNoLargeRegion) {
   const PlanarRegions regions = extractPlanarRegions(sphere);
   ASSERT_TRUE(regions.ok);
   EXPECT_LE(regions.numClusters(), 80);
-  EXPECT_GE(regions.numClusters(), 40);  // k-means keeps the seeds spread, no collapse
+  EXPECT_GE(regions.numClusters(), 60);  // k-means keeps the seeds spread, no collapse (80 here)
   ASSERT_GT(regions.numRegions(), 0u);
   // 80 equal caps would each hold 1/80 of the sphere: no region may approach a big plane.
   EXPECT_LT(regions.largestRegionArea(), 0.05 * sphere.totalArea());
