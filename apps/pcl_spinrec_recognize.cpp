@@ -174,7 +174,7 @@ int main(int argc, char** argv) {
   float interval = defaults.pipeline.sampling_interval;
   int threads = defaults.pipeline.num_threads;
   int max_instances = defaults.pipeline.recognition.max_instances;
-  std::uint64_t seed = defaults.pipeline.seed;
+  std::string seed_text = std::to_string(defaults.pipeline.seed);  // parsed below: no wrap of -1
   // clang-format off
   desc.add_options()
     ("help,h", "print this help")
@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
      "size of result.png, WIDTHxHEIGHT in pixels")
     ("threads", po::value(&threads)->default_value(threads)->value_name("N"),
      "threads; 0 = all cores")
-    ("seed", po::value(&seed)->default_value(seed)->value_name("S"),
+    ("seed", po::value(&seed_text)->default_value(seed_text)->value_name("S"),
      "seed of every random choice")
     ("gt", po::value(&gt_path)->value_name("FILE"),
      "ground_truth.json (as pcl_spinrec_simulate_scan writes it): prints pose errors and "
@@ -236,6 +236,11 @@ int main(int argc, char** argv) {
   if (!(interval >= 0.f) || !std::isfinite(interval))
     return usageError("--interval must be a finite length >= 0, got " + std::to_string(interval));
   if (threads < 0) return usageError("--threads must be >= 0");
+  std::uint64_t seed = 0;
+  if (seed_text.empty() || seed_text.size() > 19 ||
+      seed_text.find_first_not_of("0123456789") != std::string::npos)
+    return usageError("--seed must be an integer from 0 to 10^19 - 1, got '" + seed_text + "'");
+  seed = std::stoull(seed_text);
   if (max_instances < 0) return usageError("--max-instances must be >= 0");
   int width = 0, height = 0;
   std::string why;
