@@ -15,6 +15,7 @@
 #include "pcl_spinrec/core/haar.h"
 #include "pcl_spinrec/core/mesh_resampling.h"
 #include "pcl_spinrec/core/normal_averaging.h"
+#include "pcl_spinrec/core/planar_regions.h"
 #include "pcl_spinrec/core/point_grid.h"
 #include "pcl_spinrec/core/spin_image.h"
 
@@ -54,6 +55,7 @@ bool PipelineParams::validate(std::string* why) const {
                 std::to_string(sampling_interval));
   if (!(interval_divisor > 0.f)) return fail("interval_divisor must be > 0");
   if (normal_averaging_iterations < 0) return fail("normal_averaging_iterations must be >= 0");
+  if (planar_averaging_iterations < 0) return fail("planar_averaging_iterations must be >= 0");
   if (!(normal_averaging_radius_factor >= 0.f) || !std::isfinite(normal_averaging_radius_factor))
     return fail("normal_averaging_radius_factor must be finite and >= 0");
   if (!isPowerOfTwo(image_width) || image_width < 4)
@@ -408,8 +410,34 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
   return true;
 }
 
+std::vector<int> planarFilterCandidates(const TriangleMesh& scene_mesh,
+                                        const SurfaceSamples& scene_samples,
+                                        const TriangleMesh& model_mesh, double* removed_fraction,
+                                        std::string* note, int num_threads,
+                                        int averaging_iterations) {
+  PlanarRegionParams prp;
+  prp.clustering.num_threads = num_threads;
+  // §4.2 before §4.5: scan noise would split every plane into one-vertex clusters.
+  TriangleMesh averaged = scene_mesh;
+  if (!averaged.hasNormals()) averaged.computeVertexNormals();
+  NormalAveragingParams na;
+  na.iterations = averaging_iterations;
+  averaged.setNormals(averageNormals(averaged, na, num_threads).normals);
+  const PlanarFilterResult f =
+      planarRegionFilter(averaged, scene_samples.triangles, model_mesh, prp);
+  if (removed_fraction) *removed_fraction = f.filtered ? f.removed_fraction() : 0.0;
+  if (note) *note = f.filtered ? std::string() : f.reason;
+  if (!f.ok || !f.filtered) {
+    std::vector<int> all(scene_samples.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    return all;
+  }
+  return f.kept;
+}
+
 PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, float d,
-                                const PipelineParams& params, const ProgressCallback& progress) {
+                                const PipelineParams& params, const ProgressCallback& progress,
+                                const std::vector<int>* scene_image_candidates) {
   PipelineResult result;
   result.sampling_interval = d;
   std::string why;
@@ -431,7 +459,13 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
   report("spin images", 0.0);
   std::vector<int> model_indices(model.size());
   for (std::size_t i = 0; i < model.size(); ++i) model_indices[i] = static_cast<int>(i);
-  const std::vector<int> scene_indices = sceneImageIndices(scene.size(), params);
+  std::vector<int> scene_indices;
+  if (scene_image_candidates) {
+    for (int k : sceneImageIndices(scene_image_candidates->size(), params))
+      scene_indices.push_back((*scene_image_candidates)[static_cast<std::size_t>(k)]);
+  } else {
+    scene_indices = sceneImageIndices(scene.size(), params);
+  }
   ImageMatrix model_fine, model_coarse, scene_fine, scene_coarse;
   RecognitionInput input;
   if (!computeSampleImages(model, model_indices, params, d, model_fine, model_coarse,
@@ -527,8 +561,23 @@ PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& sc
     result.warnings = warnings;
     return result;
   }
-  result =
-      recognizeSamples(std::move(model_samples), std::move(scene_samples), d, params, progress);
+  double planar_fraction = 0.0, planar_seconds = 0.0;
+  std::string planar_note;
+  std::vector<int> candidates;
+  if (params.planar_filter) {
+    t0 = Clock::now();
+    candidates =
+        planarFilterCandidates(scene, scene_samples, model_work, &planar_fraction, &planar_note,
+                               params.num_threads, params.planar_averaging_iterations);
+    planar_seconds = secondsSince(t0);
+  }
+  result = recognizeSamples(std::move(model_samples), std::move(scene_samples), d, params, progress,
+                            params.planar_filter ? &candidates : nullptr);
+  if (params.planar_filter) {
+    result.timings.insert(result.timings.begin(), StageTime{"planar filter", planar_seconds});
+    result.planar_removed_fraction = planar_fraction;
+    result.planar_filter_note = planar_note;
+  }
   result.timings.insert(result.timings.begin(), StageTime{"resampling", resample_seconds});
   result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
   return result;

@@ -259,9 +259,33 @@ RecognizerResult Recognizer::recognize() const {
     result.timings.push_back({"resampling", resample_seconds});
     return result;
   }
-  result.pipeline =
-      recognizeSamples(std::move(model_samples), std::move(scene_samples), d, pp, progress_);
+  // §4.5 planar filter (meshes only): which scene samples may get a spin image.
+  std::vector<int> candidates;
+  double planar_fraction = 0.0, planar_seconds = 0.0;
+  std::string planar_note;
+  const bool planar = pp.planar_filter;
+  if (planar) {
+    const auto tp = Clock::now();
+    if (scene_.isMesh() && model_.isMesh()) {
+      candidates =
+          planarFilterCandidates(scene_.mesh, scene_samples, model_.mesh, &planar_fraction,
+                                 &planar_note, pp.num_threads, pp.planar_averaging_iterations);
+    } else {
+      planar_note =
+          "the planar filter needs triangle meshes of the model and the scene; a point "
+          "cloud was given, so every scene sample was kept";
+      PCL_WARN("[pcl_spinrec::Recognizer] %s\n", planar_note.c_str());
+      candidates.resize(scene_samples.size());
+      for (std::size_t i = 0; i < candidates.size(); ++i) candidates[i] = static_cast<int>(i);
+    }
+    planar_seconds = secondsSince(tp);
+  }
+  result.pipeline = recognizeSamples(std::move(model_samples), std::move(scene_samples), d, pp,
+                                     progress_, planar ? &candidates : nullptr);
+  result.pipeline.planar_removed_fraction = planar_fraction;
+  result.pipeline.planar_filter_note = planar_note;
   result.timings.push_back({"resampling", resample_seconds});
+  if (planar) result.timings.push_back({"planar filter", planar_seconds});
   result.timings.insert(result.timings.end(), result.pipeline.timings.begin(),
                         result.pipeline.timings.end());
   result.ok = result.pipeline.ok;

@@ -8,3 +8,4 @@ pcl_spinrec_add_test(test_spin_image_recognition SOURCES test_spin_image_recogni
 pcl_spinrec_add_test(test_recognizer_bunny SOURCES test_recognizer_bunny.cpp LABELS integration slow)
 pcl_spinrec_add_test(test_view_direction CORE_ONLY SOURCES test_view_direction.cpp LABELS core)
 pcl_spinrec_add_test(test_recognizer_chef SOURCES test_recognizer_chef.cpp LABELS integration slow)
+pcl_spinrec_add_test(test_symmetry SOURCES test_symmetry.cpp LABELS core)

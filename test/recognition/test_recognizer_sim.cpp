@@ -4,7 +4,9 @@
 
 #include <cstdio>
 
+#include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/core/symmetry.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 
@@ -17,17 +19,23 @@ struct Matched {
 };
 
 /// Matches instances to the targets of the scene by pose (each target at most once).
+/// Errors are symmetry-aware: the smallest over the model's self-symmetries (a carton turned
+/// 180 degrees about one of its axes is the same surface).
 Matched matchTargets(const RecognizerResult& r, const SimulatedScene& scene,
                      const std::string& model, double max_translation, double max_rotation_deg) {
   Matched m;
+  const TriangleMesh& mesh = scene.models.at(model);
+  const float spacing = boundingExtent(mesh.vertices()).norm() / 150.f;
+  const Poses symmetries = findModelSymmetries(mesh, spacing, spacing);
+  std::printf("  %s: %zu self-symmetries (identity included)\n", model.c_str(), symmetries.size());
   std::vector<bool> used(scene.truth.size(), false);
   for (const auto& inst : r.instances) {
     bool matched = false;
     for (std::size_t t = 0; t < scene.truth.size(); ++t) {
       const InstanceTruth& truth = scene.truth[t];
       if (used[t] || truth.role != "target" || truth.model != model) continue;
-      const double dt = translationDifference(inst.T_scene_model, truth.T_scene_model);
-      const double dr = rotationDifferenceDeg(inst.T_scene_model, truth.T_scene_model);
+      double dr = 0.0, dt = 0.0;
+      symmetricPoseError(inst.T_scene_model, truth.T_scene_model, symmetries, &dr, &dt);
       std::printf("  instance score %.3f vs %s: %.2f mm, %.2f deg\n", inst.score,
                   truth.name.c_str(), 1000 * dt, dr);
       if (dt <= max_translation && dr <= max_rotation_deg) {
@@ -41,16 +49,21 @@ Matched matchTargets(const RecognizerResult& r, const SimulatedScene& scene,
   return m;
 }
 
-RecognizerResult recognizeIn(const SimulatedScene& scene, const TriangleMesh& model) {
+RecognizerResult recognizeIn(const SimulatedScene& scene, const TriangleMesh& model,
+                             bool planar_filter = true) {
   SurfaceInput model_surface, scene_surface;
   model_surface.mesh = model;
   scene_surface.mesh = scene.scan_mesh;
   scene_surface.viewpoint = scene.sensor_origin;
-  Recognizer recognizer;
+  RecognizerParams params;
+  params.pipeline.planar_filter = planar_filter;
+  Recognizer recognizer(params);
   recognizer.setModel(model_surface);
   recognizer.setScene(scene_surface);
   RecognizerResult r = recognizer.recognize();
   for (const auto& t : r.timings) std::printf("  %s: %.3f s\n", t.stage.c_str(), t.seconds);
+  std::printf("  planar filter removed %.1f%% of the scene samples %s\n",
+              100.0 * r.pipeline.planar_removed_fraction, r.pipeline.planar_filter_note.c_str());
   std::printf("  d=%g model samples %zu scene samples %zu corr %zu groups %zu instances %zu %s\n",
               r.pipeline.sampling_interval, r.pipeline.model_samples.size(),
               r.pipeline.scene_samples.size(), r.pipeline.recognition.correspondences,
@@ -58,9 +71,11 @@ RecognizerResult recognizeIn(const SimulatedScene& scene, const TriangleMesh& mo
   return r;
 }
 
-// Not met yet (issue 6 stays open): on the simulated jig the true pose verifies (valid fraction
-// 0.32, no free-space violation) but no correspondence group reaches it, so the best accepted
-// hypotheses are wrong. Disabled so that CI runs; run with --gtest_also_run_disabled_tests.
+// Not met yet (issue 6 stays open). With the planar filter (40% of the scene removed) and
+// min_normal_spread 0.15, no hypothesis verifies: the true pose would (valid fraction 0.32, no
+// free-space violation) but the spin images of true pairs rank at a median 15% among all scene
+// images (the CAD jig's images are dominated by faces the scan never sees), so no group reaches
+// it. Disabled so that CI runs; run with --gtest_also_run_disabled_tests.
 TEST(RecognizerSim, DISABLED_FindsTheJigInCase2) {
   SimulationOptions options;
   options.resolution_factor = 0.7;
@@ -90,8 +105,10 @@ TEST(RecognizerSim, NoInstanceWhereTheObjectIsNot) {
 }
 
 // Not met yet (issue 6 stays open): the four true carton poses verify (valid fraction 0.31 to
-// 0.47) but grouping finds no consistent group among the correspondences. Disabled so that CI
-// runs; run with --gtest_also_run_disabled_tests.
+// 0.47), but with the planar filter (79% of the scene removed) no consistent group forms at this
+// resolution; without it the one instance found is carton_2 turned 180 degrees about its
+// cross-section diagonal (150 x 130 mm: almost, not exactly, a symmetry). Errors here are
+// symmetry-aware. Disabled so that CI runs; run with --gtest_also_run_disabled_tests.
 TEST(RecognizerSim, DISABLED_FindsTheCartonsInCase1) {
   SimulationOptions options;
   options.resolution_factor = 0.7;

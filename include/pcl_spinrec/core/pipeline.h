@@ -58,6 +58,15 @@ struct PipelineParams {
   /// §3.2: spin images are computed for all model samples and for this seeded random fraction
   /// of the scene samples (every scene sample still takes part in verification).
   float scene_image_fraction = 0.5f;
+  /// §4.5 planar-region filter: scene samples in a planar region larger than the model's
+  /// largest one get no spin image (they still take part in verification). Needs a scene mesh
+  /// and a model mesh; otherwise it passes everything and says so in the result.
+  bool planar_filter = false;
+  /// One-ring normal averaging passes on the scene mesh before its planar regions are found
+  /// (§4.2 before §4.5): with raw scan normals, range noise splits every plane into clusters of
+  /// single vertices. On simulated case 1 (2 mm noise), 2 passes let the filter remove 13% of the
+  /// samples, 5 passes 78% (floor and walls).
+  int planar_averaging_iterations = 5;
   RecognitionParams recognition;  ///< sampling_interval is set from d
   int num_threads = 0;            ///< OpenMP threads for every stage (0 = all cores)
   std::uint64_t seed = 1;         ///< drives every random choice; same seed, same result
@@ -84,7 +93,11 @@ struct PipelineResult {
   std::size_t scene_images = 0;       ///< valid scene spin images
   std::vector<StageTime> timings;     ///< in execution order
   std::vector<std::string> warnings;  ///< e.g. inconsistent units
-  std::string reason;                 ///< why there is no instance / why !ok
+  /// Planar filter (PipelineParams::planar_filter): fraction of the scene samples it removed
+  /// from the spin-image comparison, and why it passed everything when it did.
+  double planar_removed_fraction = 0.0;
+  std::string planar_filter_note;
+  std::string reason;  ///< why there is no instance / why !ok
 };
 
 /// Default d from the scene resolution and model size (see PipelineParams::sampling_interval).
@@ -156,9 +169,20 @@ bool comparisonImages(const float* descriptors, std::size_t count, int width, bo
 
 /// Recognition from samples (both already at interval d): spin images, correspondences,
 /// grouping, verification, merging. `result` holds the samples given.
+/// `scene_image_candidates` (optional, ascending sample indices): the scene samples that may get
+/// a spin image (e.g. those the planar filter kept); the seeded fraction is drawn from them.
 PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, float d,
-                                const PipelineParams& params,
-                                const ProgressCallback& progress = {});
+                                const PipelineParams& params, const ProgressCallback& progress = {},
+                                const std::vector<int>* scene_image_candidates = nullptr);
+
+/// The §4.5 filter for the pipeline: the scene samples (indices) outside planar regions of
+/// `scene_mesh` larger than `model_mesh`'s largest, with the removed fraction and a note when it
+/// passed everything. `scene_samples` must come from `scene_mesh` (sampleMesh()).
+std::vector<int> planarFilterCandidates(const TriangleMesh& scene_mesh,
+                                        const SurfaceSamples& scene_samples,
+                                        const TriangleMesh& model_mesh, double* removed_fraction,
+                                        std::string* note, int num_threads = 0,
+                                        int averaging_iterations = 5);
 
 /// The whole chain from meshes (normals are computed when absent: model outward, scene as given
 /// or as computed). d = 0 in params derives it (defaultSamplingInterval()).
