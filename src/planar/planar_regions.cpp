@@ -58,8 +58,10 @@ SubsetClusters kMeansOnSphere(const std::vector<Eigen::Vector3f>& unit_normals,
   for (int iteration = 1; iteration <= params.max_iterations; ++iteration) {
     out.iterations = iteration;
     // Step 2.2: each vertex to the seed closest to its normal (first of equals: deterministic).
+    // Threads only for large sets: a pass over the capped 32768 normals takes ~2 ms, and a
+    // parallel region per pass costs more than it saves on a loaded machine.
     const int k = static_cast<int>(seeds.size());
-#pragma omp parallel for schedule(static) num_threads(num_threads) if (n > 20000)
+#pragma omp parallel for schedule(static) num_threads(num_threads) if (n > 100000)
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector3f& normal = unit_normals[members[i]];
       if (bounds_valid) {
