@@ -9,3 +9,4 @@ pcl_spinrec_add_test(test_recognizer_bunny SOURCES test_recognizer_bunny.cpp LAB
 pcl_spinrec_add_test(test_view_direction CORE_ONLY SOURCES test_view_direction.cpp LABELS core)
 pcl_spinrec_add_test(test_recognizer_chef SOURCES test_recognizer_chef.cpp LABELS integration slow)
 pcl_spinrec_add_test(test_symmetry SOURCES test_symmetry.cpp LABELS core)
+pcl_spinrec_add_test(test_recognizer_ycb SOURCES test_recognizer_ycb.cpp LABELS integration slow)
