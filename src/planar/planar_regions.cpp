@@ -201,9 +201,26 @@ SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
   const std::vector<Eigen::Vector3f>& seeds = sub.directions;
   const int k = static_cast<int>(seeds.size());
   const int count = static_cast<int>(n);
+  // A normal within half the gap between seed s and its nearest other seed has s as its nearest
+  // (triangle inequality); try the seed of the nearest strided normal first (neighbours in index
+  // order have similar normals on a scan grid), with a margin so the answer is the brute force's.
+  std::vector<float> cos_inner(seeds.size(), 2.f);  // 2: no shortcut
+  for (int s = 0; s < k; ++s) {
+    double gap = kPi;
+    for (int t = 0; t < k; ++t)
+      if (t != s)
+        gap = std::min(
+            gap, std::acos(std::clamp(static_cast<double>(seeds[s].dot(seeds[t])), -1.0, 1.0)));
+    if (gap > 2e-3) cos_inner[s] = static_cast<float>(std::cos(0.5 * gap - 1e-3));
+  }
 #pragma omp parallel for schedule(static) num_threads(num_threads)
   for (int i = 0; i < count; ++i) {
     const Eigen::Vector3f& normal = unit_normals[members[i]];
+    const int guess = sub.labels[static_cast<std::size_t>(i) * cap / n];
+    if (seeds[guess].dot(normal) > cos_inner[guess]) {
+      out.labels[i] = guess;
+      continue;
+    }
     int best = 0;
     for (int s = 1; s < k; ++s)
       if (seeds[s].dot(normal) > seeds[best].dot(normal)) best = s;
