@@ -21,12 +21,25 @@ struct PreparedImages {
 // C of one pair over the bins where both images have data.
 float fineSimilarity(const PreparedImages& model, int m, const PreparedImages& scene, int s,
                      const SimilarityParams& params) {
-  const auto p = model.values.row(m), p2 = model.squares.row(m), mp = model.masks.row(m);
-  const auto q = scene.values.row(s), q2 = scene.squares.row(s), mq = scene.masks.row(s);
-  const float n = mp.dot(mq);
+  const float* p = model.values.row(m).data();
+  const float* p2 = model.squares.row(m).data();
+  const float* mp = model.masks.row(m).data();
+  const float* q = scene.values.row(s).data();
+  const float* q2 = scene.squares.row(s).data();
+  const float* mq = scene.masks.row(s).data();
+  const auto bins = static_cast<int>(model.values.cols());
+  // The six sums in one pass; `omp simd` lets the compiler vectorise the reductions.
+  float n = 0.f, sp = 0.f, sq = 0.f, spq = 0.f, sp2 = 0.f, sq2 = 0.f;
+#pragma omp simd reduction(+ : n, sp, sq, spq, sp2, sq2)
+  for (int b = 0; b < bins; ++b) {
+    n += mp[b] * mq[b];
+    sp += p[b] * mq[b];
+    sq += mp[b] * q[b];
+    spq += p[b] * q[b];
+    sp2 += p2[b] * mq[b];
+    sq2 += mp[b] * q2[b];
+  }
   if (n < static_cast<float>(params.min_overlap)) return kNoSimilarity;
-  const float sp = p.dot(mq), sq = mp.dot(q), spq = p.dot(q);
-  const float sp2 = p2.dot(mq), sq2 = mp.dot(q2);
   const float var_p = n * sp2 - sp * sp, var_q = n * sq2 - sq * sq;
   if (!(var_p > 0.f) || !(var_q > 0.f)) return kNoSimilarity;
   const float r = std::clamp((n * spq - sp * sq) / std::sqrt(var_p * var_q), 0.f, 1.f - 1e-6f);
