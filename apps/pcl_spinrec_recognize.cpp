@@ -438,6 +438,8 @@ int main(int argc, char** argv) {
     for (const auto& s : r.timings) timings[s.stage] = s.seconds;
     timings["total"] = total;
     j["timings_s"] = timings;
+    j["planar_filter"] = {{"removed_fraction", r.pipeline.planar_removed_fraction},
+                          {"note", r.pipeline.planar_filter_note}};
     j["warnings"] = r.warnings;
     j["reason"] = r.reason;
     j["ground_truth"] = evaluation;  // null without ground truth

@@ -50,7 +50,8 @@ std::vector<unsigned char> renderPicture(const RecognizerResult& r, const Eigen:
   if (forward.norm() < 1e-9f) forward = Eigen::Vector3f::UnitX();
   forward.normalize();
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
-  if (std::abs(forward.dot(up)) > 0.95f) up = Eigen::Vector3f::UnitY();
+  // Looking along z: a camera frame (depth sensors, PCL scenes), where y points down.
+  if (std::abs(forward.dot(up)) > 0.95f) up = -Eigen::Vector3f::UnitY();
   const Eigen::Vector3f right = forward.cross(up).normalized();
   up = right.cross(forward);
   // Focal length and image centre so that the scene's angular extent fills the picture.

@@ -381,6 +381,7 @@ TEST_F(RecognizeCli, ConflictingOrMissingOptions) {
                  {"--quiet", "--verbose"});
   expectRejected({"--model", cube_}, {"--scene"});
   expectRejected({"--model", cube_, "--scene", cube_, "--threads", "-1"}, {"--threads"});
+  expectRejected({"--model", cube_, "--scene", cube_, "--seed", "-1"}, {"--seed", "'-1'"});
   expectRejected({"--model", cube_, "--scene", cube_, "--interval", "abc"}, {"interval"});
   expectRejected({"--model", cube_, "--scene", cube_, "--frobnicate"}, {"frobnicate"});
   expectRejected({"--model", cube_, "--scene", cube_, "--image-size", "640by480"},
