@@ -1,5 +1,6 @@
 #include "pcl_spinrec/core/recognition.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -33,6 +34,10 @@ bool RecognitionParams::validate(std::string* why) const {
     return fail("sampling_interval (d, input units) must be > 0 (got " +
                 std::to_string(sampling_interval) + ")");
   if (!correspondences.validate(why)) return false;
+  if (!(symmetry_extent_tolerance >= 0.f) || !std::isfinite(symmetry_extent_tolerance))
+    return fail("symmetry_extent_tolerance must be finite and >= 0");
+  if (!(symmetry_min_gain >= 1.f) || !std::isfinite(symmetry_min_gain))
+    return fail("symmetry_min_gain must be finite and >= 1");
   GroupingParams g = grouping;
   g.resolution = sampling_interval;
   if (!g.validate(why)) return false;
@@ -46,6 +51,40 @@ bool RecognitionParams::validate(std::string* why) const {
   if (max_instances < 0) return fail("max_instances must be >= 0 (0 = all)");
   return true;
 }
+
+namespace {
+
+// The axis-aligned rotations (the cube's 24) about the bounding-box centre of the model samples
+// whose turned box extents agree with the box's within `tolerance` (relative); identity first.
+std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>> nearSymmetricTurns(
+    const OrientedPoints& model, float tolerance) {
+  std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>> out;
+  out.push_back(Eigen::Matrix4f::Identity());
+  if (!(tolerance > 0.f) || model.size() == 0) return out;
+  Eigen::Vector3f lo = model.points.front(), hi = lo;
+  for (const auto& p : model.points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3f extent = hi - lo, centre = 0.5f * (lo + hi);
+  if (!(extent.minCoeff() >= 0.f) || !(extent.maxCoeff() > 0.f)) return out;
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const auto& perm : perms)
+    for (int signs = 0; signs < 8; ++signs) {
+      Eigen::Matrix3f R = Eigen::Matrix3f::Zero();
+      for (int r = 0; r < 3; ++r) R(r, perm[r]) = (signs >> r) & 1 ? -1.f : 1.f;
+      if (R.determinant() < 0.f || R.isIdentity()) continue;
+      const Eigen::Vector3f turned = (R * extent).cwiseAbs();
+      if (((turned - extent).cwiseAbs().array() > tolerance * extent.maxCoeff()).any()) continue;
+      Eigen::Matrix4f S = Eigen::Matrix4f::Identity();
+      S.topLeftCorner<3, 3>() = R;
+      S.topRightCorner<3, 1>() = centre - R * centre;
+      out.push_back(S);
+    }
+  return out;
+}
+
+}  // namespace
 
 RecognitionResult recognizeInstances(const RecognitionInput& input,
                                      const RecognitionParams& params) {
@@ -115,6 +154,46 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     for (int m : groups.groups[h].members)
       seeds.emplace_back(correspondences[m].model, correspondences[m].scene);
     verified[h] = verifier.verify(groups.groups[h].T_scene_model, seeds);
+  }
+  // Near-symmetric models: the best of the bounding-box turns of each accepted hypothesis.
+  const std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>> turns =
+      nearSymmetricTurns(model, params.symmetry_extent_tolerance);
+  if (turns.size() > 1) {
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int h = 0; h < hypotheses; ++h) {
+      if (!verified[h].accepted) continue;
+      // Alternatives are refined by the verifier (least squares on their pairs) and compared
+      // by the pairs that fit tightly (within d / 2): at the 2 d match threshold a carton
+      // turned by a quarter turn still covers its visible faces.
+      const float tight2 = 0.25f * params.sampling_interval * params.sampling_interval;
+      auto tightPairs = [&](const VerificationResult& v) {
+        const Eigen::Matrix3f R = v.T_scene_model.topLeftCorner<3, 3>();
+        const Eigen::Vector3f t = v.T_scene_model.topRightCorner<3, 1>();
+        std::size_t n = 0;
+        for (const auto& [i, j] : v.pairs)
+          n += (R * model.points[i] + t - scene.points[j]).squaredNorm() < tight2;
+        return n;
+      };
+      const Eigen::Matrix4f T = verified[h].T_scene_model;
+      const std::size_t base = tightPairs(verified[h]);
+      std::size_t best = base;
+      VerificationResult best_alt;
+      for (std::size_t k = 1; k < turns.size(); ++k) {
+        const Eigen::Matrix4f Tk = T * turns[k];
+        // A turned pose starts up to a box-size difference off: a few rounds of the verifier's
+        // refinement, each from all the pairs the previous pose matches.
+        VerificationResult alt = verifier.verify(Tk, verifier.matchAll(Tk));
+        for (int round = 1; round < 4 && alt.pairs.size() >= 3; ++round)
+          alt = verifier.verify(alt.T_scene_model, verifier.matchAll(alt.T_scene_model));
+        const std::size_t n = alt.accepted ? tightPairs(alt) : 0;
+        if (n > best) {
+          best = n;
+          best_alt = std::move(alt);
+        }
+      }
+      if (best > params.symmetry_min_gain * static_cast<double>(base))
+        verified[h] = std::move(best_alt);
+    }
   }
   result.hypotheses_verified = hypotheses;
   result.seconds_verification = secondsSince(t0);

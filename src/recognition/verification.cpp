@@ -129,6 +129,18 @@ std::vector<std::pair<int, int>> Verifier::spread(
   return pairs;
 }
 
+std::vector<std::pair<int, int>> Verifier::matchAll(const Eigen::Matrix4f& T) const {
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  std::vector<std::pair<int, int>> pairs;
+  for (std::size_t i = 0; i < model_.size(); ++i) {
+    float d;
+    const int j = bestSceneMatch(R * model_.points[i] + t, R * model_.normals[i], &d);
+    if (j >= 0) pairs.emplace_back(static_cast<int>(i), j);
+  }
+  return pairs;
+}
+
 VerificationResult Verifier::verify(const Eigen::Matrix4f& T_scene_model,
                                     const std::vector<std::pair<int, int>>& seeds) const {
   VerificationResult result;

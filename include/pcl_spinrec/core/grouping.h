@@ -32,7 +32,7 @@ struct GroupingParams {
   /// Correspondences consistent with fewer than this fraction of the others are dropped before
   /// grouping. J&H use 1/4 with one object per scene; several instances of the object and clutter
   /// each hold only a part of the correspondences, so the default is lower.
-  float min_consistent_fraction = 0.05f;
+  float min_consistent_fraction = 0.01f;
   int min_group_size = 3;    ///< groups need at least this many correspondences (>= 3)
   int max_group_size = 200;  ///< growing stops here (the pose is determined long before)
 

@@ -29,6 +29,16 @@ struct RecognitionParams {
   float merge_rotation_deg = 10.f;
   float merge_shared_fraction = 0.5f;
   int max_instances = 0;  ///< 0 = all
+  /// Near-symmetric models (a carton of 150 x 130 mm cross-section, a box, a cylinder): the
+  /// local shape that spin images see cannot tell a pose from the same pose turned by a quarter
+  /// or half turn that maps the model's bounding box (nearly) onto itself. For each accepted
+  /// hypothesis, the turns of the 24 axis-aligned rotations about the model's bounding-box
+  /// centre whose turned box extents agree within `symmetry_extent_tolerance` × the longest
+  /// extent are also verified (with the verifier's least-squares refinement), and the turn with
+  /// the most pairs fitting within d / 2 replaces the hypothesis when it has more than
+  /// `symmetry_min_gain` × as many as the hypothesis itself. 0 = off.
+  float symmetry_extent_tolerance = 0.3f;
+  float symmetry_min_gain = 1.05f;
 
   bool validate(std::string* why = nullptr) const;
 };

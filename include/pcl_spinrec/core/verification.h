@@ -72,6 +72,10 @@ class Verifier {
   VerificationResult verify(const Eigen::Matrix4f& T_scene_model,
                             const std::vector<std::pair<int, int>>& seeds) const;
 
+  /// Every model sample matched under `T_scene_model` (the Eq. (2) best scene sample within the
+  /// threshold), without spreading: the pairs found. Used to compare alternative poses.
+  std::vector<std::pair<int, int>> matchAll(const Eigen::Matrix4f& T_scene_model) const;
+
   const VerificationParams& params() const { return params_; }
 
  private:
