@@ -155,48 +155,45 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
       seeds.emplace_back(correspondences[m].model, correspondences[m].scene);
     verified[h] = verifier.verify(groups.groups[h].T_scene_model, seeds);
   }
-  // Near-symmetric models: the best of the bounding-box turns of each accepted hypothesis.
-  const std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>> turns =
-      nearSymmetricTurns(model, params.symmetry_extent_tolerance);
-  if (turns.size() > 1) {
-#pragma omp parallel for schedule(dynamic, 1)
-    for (int h = 0; h < hypotheses; ++h) {
-      if (!verified[h].accepted) continue;
-      // Alternatives are refined by the verifier (least squares on their pairs) and compared
-      // by the pairs that fit tightly (within d / 2): at the 2 d match threshold a carton
-      // turned by a quarter turn still covers its visible faces.
-      const float tight2 = 0.25f * params.sampling_interval * params.sampling_interval;
-      auto tightPairs = [&](const VerificationResult& v) {
-        const Eigen::Matrix3f R = v.T_scene_model.topLeftCorner<3, 3>();
-        const Eigen::Vector3f t = v.T_scene_model.topRightCorner<3, 1>();
-        std::size_t n = 0;
-        for (const auto& [i, j] : v.pairs)
-          n += (R * model.points[i] + t - scene.points[j]).squaredNorm() < tight2;
-        return n;
-      };
-      const Eigen::Matrix4f T = verified[h].T_scene_model;
-      const std::size_t base = tightPairs(verified[h]);
-      std::size_t best = base;
-      VerificationResult best_alt;
-      for (std::size_t k = 1; k < turns.size(); ++k) {
-        const Eigen::Matrix4f Tk = T * turns[k];
-        // A turned pose starts up to a box-size difference off: a few rounds of the verifier's
-        // refinement, each from all the pairs the previous pose matches.
-        VerificationResult alt = verifier.verify(Tk, verifier.matchAll(Tk));
-        for (int round = 1; round < 4 && alt.pairs.size() >= 3; ++round)
-          alt = verifier.verify(alt.T_scene_model, verifier.matchAll(alt.T_scene_model));
-        const std::size_t n = alt.accepted ? tightPairs(alt) : 0;
-        if (n > best) {
-          best = n;
-          best_alt = std::move(alt);
-        }
-      }
-      if (best > params.symmetry_min_gain * static_cast<double>(base))
-        verified[h] = std::move(best_alt);
-    }
-  }
   result.hypotheses_verified = hypotheses;
   result.seconds_verification = secondsSince(t0);
+
+  // Near-symmetric models: the best of the bounding-box turns of each accepted hypothesis
+  // that is not a duplicate of a better one (turning costs a few verifications, so only those).
+  const std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>> turns =
+      nearSymmetricTurns(model, params.symmetry_extent_tolerance);
+  auto bestTurn = [&](VerificationResult& current) {
+    // Alternatives are refined by the verifier (least squares on their pairs) and compared
+    // by the pairs that fit tightly (within d / 2): at the 2 d match threshold a carton
+    // turned by a quarter turn still covers its visible faces.
+    const float tight2 = 0.25f * params.sampling_interval * params.sampling_interval;
+    auto tightPairs = [&](const VerificationResult& v) {
+      const Eigen::Matrix3f R = v.T_scene_model.topLeftCorner<3, 3>();
+      const Eigen::Vector3f t = v.T_scene_model.topRightCorner<3, 1>();
+      std::size_t n = 0;
+      for (const auto& [i, j] : v.pairs)
+        n += (R * model.points[i] + t - scene.points[j]).squaredNorm() < tight2;
+      return n;
+    };
+    const Eigen::Matrix4f T = current.T_scene_model;
+    const std::size_t base = tightPairs(current);
+    std::size_t best = base;
+    VerificationResult best_alt;
+    for (std::size_t k = 1; k < turns.size(); ++k) {
+      const Eigen::Matrix4f Tk = T * turns[k];
+      // A turned pose starts up to a box-size difference off: a few rounds of the verifier's
+      // refinement, each from all the pairs the previous pose matches.
+      VerificationResult alt = verifier.verify(Tk, verifier.matchAll(Tk));
+      for (int round = 1; round < 4 && alt.pairs.size() >= 3; ++round)
+        alt = verifier.verify(alt.T_scene_model, verifier.matchAll(alt.T_scene_model));
+      const std::size_t n = alt.accepted ? tightPairs(alt) : 0;
+      if (n > best) {
+        best = n;
+        best_alt = std::move(alt);
+      }
+    }
+    if (best > params.symmetry_min_gain * static_cast<double>(base)) current = std::move(best_alt);
+  };
 
   // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
   std::vector<int> order;
@@ -225,6 +222,23 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
       if (smaller > 0 && shared > params.merge_shared_fraction * smaller) duplicate = true;
     }
     if (duplicate) continue;
+    if (turns.size() > 1) {
+      VerificationResult turned = verified[h];
+      bestTurn(turned);
+      if (turned.T_scene_model != v.T_scene_model) {
+        // The turned pose may be one already kept.
+        bool same = false;
+        for (const auto& other : result.instances)
+          same =
+              same || (translationDifference(other.T_scene_model, turned.T_scene_model) < merge_t &&
+                       rotationDifferenceDeg(other.T_scene_model, turned.T_scene_model) <
+                           params.merge_rotation_deg);
+        if (same) continue;
+        verified[h] = std::move(turned);
+        inliers.clear();
+        for (const auto& pair : verified[h].pairs) inliers.insert(pair.second);
+      }
+    }
     RecognizedInstance instance;
     instance.T_scene_model = v.T_scene_model;
     instance.score = v.valid_fraction;
