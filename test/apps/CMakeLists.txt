@@ -27,7 +27,10 @@ pcl_spinrec_add_test(
 # A real run (PCL milk scene at d = 1 cm; about 5-8 s in Release on 2 busy cores, so slow): schema, library poses, picture.
 pcl_spinrec_add_test(
   test_recognize_result SOURCES test_recognize_result.cpp ${recognize_dir}/recognize/params_json.cpp
-  LABELS apps integration slow)
+  LABELS slow)
+# One label each: pcl_spinrec_add_test passes LABELS through gtest_discover_tests PROPERTIES,
+# which keeps only the first element of a list (CMake 3.25), so "apps integration slow" would
+# label the tests "apps" only and the sanitizer run (-LE slow) would not skip them.
 foreach(t test_recognize_cli test_recognize_result)
   target_include_directories(${t} PRIVATE ${recognize_dir})
   target_link_libraries(${t} PRIVATE pcl_spinrec_app_test_support)
