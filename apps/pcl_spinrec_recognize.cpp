@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <cmath>
@@ -23,7 +24,9 @@
 #include <thread>
 #include <vector>
 
+#include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/core/symmetry.h"
 #include "pcl_spinrec/mesh/mesh_io.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
@@ -285,7 +288,7 @@ int main(int argc, char** argv) {
       return inputError("demo simulation failed: " + why);
     progress.finish();
     model.mesh = simulated.models.at("carton");
-    model.description = "procedural carton (500 x 130 x 150 mm)";
+    model.description = "procedural carton (500 x 150 x 130 mm)";
     scene.mesh = simulated.scan_mesh;
     scene.viewpoint = simulated.sensor_origin;
     scene.description = "simulated TLS scan of case 1, " +
@@ -311,6 +314,13 @@ int main(int argc, char** argv) {
   if (scene.viewpoint && !verification.has_viewpoint) {
     verification.has_viewpoint = true;
     verification.viewpoint = *scene.viewpoint;
+  }
+  // Pose errors against --gt are symmetry-aware: a carton turned by a half turn about one of
+  // its axes is the same surface (core/symmetry.h).
+  Poses symmetries;
+  if (!truth.empty() && model.isMesh()) {
+    const float spacing = boundingExtent(model.mesh.vertices()).norm() / 150.f;
+    symmetries = findModelSymmetries(model.mesh, spacing, spacing);
   }
   Recognizer recognizer(params);
   recognizer.setModel(std::move(model));
@@ -357,8 +367,8 @@ int main(int argc, char** argv) {
       double best_t = 0, best_r = 0;
       for (std::size_t g = 0; g < truth.size(); ++g) {
         if (used[g]) continue;
-        const double dt = translationDifference(r.instances[k].T_scene_model, truth[g].T);
-        const double dr = rotationDifferenceDeg(r.instances[k].T_scene_model, truth[g].T);
+        double dt = 0.0, dr = 0.0;
+        symmetricPoseError(r.instances[k].T_scene_model, truth[g].T, symmetries, &dr, &dt);
         if (dt <= max_t && dr <= max_r && (best < 0 || dt < best_t)) {
           best = static_cast<int>(g);
           best_t = dt;
@@ -381,8 +391,10 @@ int main(int argc, char** argv) {
     }
     const int missed = static_cast<int>(truth.size()) - found;
     const int false_positives = static_cast<int>(r.instances.size()) - found;
-    std::printf("  ground truth: %d found, %d missed, %d false (tolerance %.4f and %.1f deg)\n",
-                found, missed, false_positives, max_t, max_r);
+    std::printf(
+        "  ground truth: %d found, %d missed, %d false (tolerance %.4f and %.1f deg; errors "
+        "modulo the model's %zu self-symmetries)\n",
+        found, missed, false_positives, max_t, max_r, std::max<std::size_t>(symmetries.size(), 1));
     evaluation = {{"found", found},
                   {"missed", missed},
                   {"false", false_positives},

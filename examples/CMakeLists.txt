@@ -7,6 +7,6 @@ if(PCL_SPINREC_DATA_DIR AND EXISTS ${PCL_SPINREC_DATA_DIR}/stanford_bunny_scans/
   set(bunny ${PCL_SPINREC_DATA_DIR}/stanford_bunny_scans/reconstruction)
   add_test(NAME QuickStart.FindsTheBunnyInTheBunny
            COMMAND pcl_spinrec_quick_start ${bunny}/bun_zipper_res3.ply ${bunny}/bun_zipper.ply)
-  set_tests_properties(QuickStart.FindsTheBunnyInTheBunny PROPERTIES LABELS integration
+  set_tests_properties(QuickStart.FindsTheBunnyInTheBunny PROPERTIES LABELS "integration,slow"
                        PASS_REGULAR_EXPRESSION "found [1-9]")
 endif()

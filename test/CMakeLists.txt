@@ -32,7 +32,11 @@ function(pcl_spinrec_add_test name)
   endif()
   target_link_libraries(${name} PRIVATE pcl_spinrec_test_support GTest::gtest_main)
   pcl_spinrec_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${arg_LABELS}")
+  # gtest_discover_tests keeps only the first element of a list-valued property, so the labels
+  # become one label joined by commas; ctest -L / -LE take regular expressions, so
+  # `-LE slow` still excludes "integration,slow".
+  string(JOIN "," labels ${arg_LABELS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
 endfunction()
 
 add_subdirectory(mesh)

@@ -55,6 +55,8 @@ std::vector<Field> fieldsOf(RecognizerParams& p) {
       {"recognition.merge_rotation_deg", &rp.merge_rotation_deg},
       {"recognition.merge_shared_fraction", &rp.merge_shared_fraction},
       {"recognition.max_instances", &rp.max_instances},
+      {"recognition.symmetry_extent_tolerance", &rp.symmetry_extent_tolerance},
+      {"recognition.symmetry_min_gain", &rp.symmetry_min_gain},
       {"recognition.correspondences.auto_lambda", &cp.auto_lambda},
       {"recognition.correspondences.lambda", &cp.similarity.lambda},
       {"recognition.correspondences.min_overlap", &cp.similarity.min_overlap},

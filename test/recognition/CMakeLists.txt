@@ -10,3 +10,4 @@ pcl_spinrec_add_test(test_view_direction CORE_ONLY SOURCES test_view_direction.c
 pcl_spinrec_add_test(test_recognizer_chef SOURCES test_recognizer_chef.cpp LABELS integration slow)
 pcl_spinrec_add_test(test_symmetry SOURCES test_symmetry.cpp LABELS core)
 pcl_spinrec_add_test(test_recognizer_ycb SOURCES test_recognizer_ycb.cpp LABELS integration slow)
+pcl_spinrec_add_test(test_planar_recognition SOURCES test_planar_recognition.cpp LABELS integration)

@@ -50,7 +50,7 @@ Matched matchTargets(const RecognizerResult& r, const SimulatedScene& scene,
 }
 
 RecognizerResult recognizeIn(const SimulatedScene& scene, const TriangleMesh& model,
-                             bool planar_filter = true) {
+                             bool planar_filter = false) {
   SurfaceInput model_surface, scene_surface;
   model_surface.mesh = model;
   scene_surface.mesh = scene.scan_mesh;
@@ -104,11 +104,10 @@ TEST(RecognizerSim, NoInstanceWhereTheObjectIsNot) {
   EXPECT_FALSE(r.reason.empty());
 }
 
-// Not met yet (issue 6 stays open): the four true carton poses verify (valid fraction 0.31 to
-// 0.47), but with the planar filter (79% of the scene removed) no consistent group forms at this
-// resolution; without it the one instance found is carton_2 turned 180 degrees about its
-// cross-section diagonal (150 x 130 mm: almost, not exactly, a symmetry). Errors here are
-// symmetry-aware. Disabled so that CI runs; run with --gtest_also_run_disabled_tests.
+// Not met yet (issue 6 stays open): 2 of the 4 cartons are found (1.9 mm / 1.0 deg and 3.9 mm /
+// 0.7 deg, symmetry-aware), none falsely; the other two true poses verify (valid fraction 0.31
+// to 0.47) but no correspondence group reaches them. Disabled so that CI runs; run with
+// --gtest_also_run_disabled_tests. The level reached is pinned by the test after this one.
 TEST(RecognizerSim, DISABLED_FindsTheCartonsInCase1) {
   SimulationOptions options;
   options.resolution_factor = 0.7;
@@ -120,6 +119,21 @@ TEST(RecognizerSim, DISABLED_FindsTheCartonsInCase1) {
   const Matched m = matchTargets(r, scene, "carton", 0.005, 2.0);
   std::printf("case1: %d of 4 cartons, %d false\n", m.found, m.false_positives);
   EXPECT_GE(m.found, 3);
+  EXPECT_EQ(m.false_positives, 0);
+}
+
+// The level reached on case 1 (paper: 2 of 4), so that it cannot silently regress.
+TEST(RecognizerSim, FindsTwoCartonsInCase1WithoutFalsePoses) {
+  SimulationOptions options;
+  options.resolution_factor = 0.7;
+  SimulatedScene scene;
+  std::string why;
+  ASSERT_TRUE(simulatePreset("case1", options, scene, &why)) << why;
+  const RecognizerResult r = recognizeIn(scene, scene.models.at("carton"));
+  ASSERT_TRUE(r.ok) << r.reason;
+  const Matched m = matchTargets(r, scene, "carton", 0.005, 2.0);
+  std::printf("case1: %d of 4 cartons, %d false\n", m.found, m.false_positives);
+  EXPECT_GE(m.found, 2);
   EXPECT_EQ(m.false_positives, 0);
 }
 
