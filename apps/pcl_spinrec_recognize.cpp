@@ -24,7 +24,9 @@
 #include <thread>
 #include <vector>
 
+#include "pcl_spinrec/core/normal_averaging.h"
 #include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/core/planar_regions.h"
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/core/symmetry.h"
 #include "pcl_spinrec/mesh/mesh_io.h"
@@ -208,6 +210,9 @@ int main(int argc, char** argv) {
      "found / missed / false counts")
     ("max-instances", po::value(&max_instances)->default_value(max_instances)->value_name("K"),
      "report at most K; 0 = all")
+    ("planar-filter", "skip spin images of scene samples in planar regions larger than the "
+     "model's largest (paper 4.5; meshes only); with --out, also writes planar_regions.ply "
+     "(regions coloured, removed ones red)")
     ("quiet", "no progress on stderr")
     ("verbose", "also show PCL's own console messages");
   // clang-format on
@@ -259,6 +264,7 @@ int main(int argc, char** argv) {
   if (given(vm, "threads")) params.pipeline.num_threads = threads;
   if (given(vm, "seed")) params.pipeline.seed = seed;
   if (given(vm, "max-instances")) params.pipeline.recognition.max_instances = max_instances;
+  if (vm.count("planar-filter")) params.pipeline.planar_filter = true;
   if (!params.validate(&why))
     return inputError("invalid parameters" +
                       (params_path.empty() ? std::string() : " (--params '" + params_path + "')") +
@@ -321,6 +327,12 @@ int main(int argc, char** argv) {
   if (!truth.empty() && model.isMesh()) {
     const float spacing = boundingExtent(model.mesh.vertices()).norm() / 150.f;
     symmetries = findModelSymmetries(model.mesh, spacing, spacing);
+  }
+  // The planar regions picture (paper Fig. 8) needs the meshes after they are moved below.
+  std::optional<TriangleMesh> region_scene, region_model;
+  if (params.pipeline.planar_filter && !out_dir.empty() && scene.isMesh() && model.isMesh()) {
+    region_scene = scene.mesh;
+    region_model = model.mesh;
   }
   Recognizer recognizer(params);
   recognizer.setModel(std::move(model));
@@ -483,9 +495,26 @@ int main(int argc, char** argv) {
             },
             &why) &&
         files.add("result.json", j.dump(2) + "\n", &why);
-    if (!staged || !files.commit(&why)) return inputError(why);
-    std::printf("  wrote %s/{result.json, model_in_scene.ply, scene_labeled.ply, result.png}\n",
-                out_dir.c_str());
+    bool regions_ok = true;
+    if (staged && region_scene) {
+      // As the pipeline sees them: scene normals averaged first (PipelineParams).
+      TriangleMesh averaged = *region_scene;
+      if (!averaged.hasNormals()) averaged.computeVertexNormals();
+      NormalAveragingParams na;
+      na.iterations = params.pipeline.planar_averaging_iterations;
+      averaged.setNormals(averageNormals(averaged, na).normals);
+      const PlanarRegions regions = extractPlanarRegions(averaged);
+      const double s_m = modelPlanarArea(*region_model).area;
+      regions_ok = files.addWith(
+          "planar_regions.ply",
+          [&](const std::string& tmp) {
+            return savePlanarRegionsPLY(tmp, averaged, regions, s_m, &why);
+          },
+          &why);
+    }
+    if (!staged || !regions_ok || !files.commit(&why)) return inputError(why);
+    std::printf("  wrote %s/{result.json, model_in_scene.ply, scene_labeled.ply, result.png%s}\n",
+                out_dir.c_str(), region_scene ? ", planar_regions.ply" : "");
   }
   return r.instances.empty() ? kExitNone : kExitFound;
 }

@@ -28,9 +28,14 @@ pcl_spinrec_add_test(
 pcl_spinrec_add_test(
   test_recognize_result SOURCES test_recognize_result.cpp ${recognize_dir}/recognize/params_json.cpp
   LABELS slow)
-# One label each: pcl_spinrec_add_test passes LABELS through gtest_discover_tests PROPERTIES,
-# which keeps only the first element of a list (CMake 3.25), so "apps integration slow" would
-# label the tests "apps" only and the sanitizer run (-LE slow) would not skip them.
+# The built-in demo end to end, with the planar filter: it runs, reports against its ground truth
+# and writes the regions picture of §4.5 next to the other outputs (exit 0: instances found).
+add_test(NAME recognize_demo_planar_filter
+         COMMAND ${recognize} --demo --planar-filter --quiet --out
+                 ${CMAKE_CURRENT_BINARY_DIR}/demo_planar_out)
+set_tests_properties(recognize_demo_planar_filter
+                     PROPERTIES PASS_REGULAR_EXPRESSION "ground truth: [1-9] found.*planar_regions.ply"
+                                LABELS "apps,slow")
 foreach(t test_recognize_cli test_recognize_result)
   target_include_directories(${t} PRIVATE ${recognize_dir})
   target_link_libraries(${t} PRIVATE pcl_spinrec_app_test_support)
