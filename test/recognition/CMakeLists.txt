@@ -11,3 +11,4 @@ pcl_spinrec_add_test(test_recognizer_chef SOURCES test_recognizer_chef.cpp LABEL
 pcl_spinrec_add_test(test_symmetry SOURCES test_symmetry.cpp LABELS core)
 pcl_spinrec_add_test(test_recognizer_ycb SOURCES test_recognizer_ycb.cpp LABELS integration slow)
 pcl_spinrec_add_test(test_planar_recognition SOURCES test_planar_recognition.cpp LABELS integration)
+pcl_spinrec_add_test(test_planar_case3_recognition SOURCES test_planar_case3_recognition.cpp LABELS integration slow)
