@@ -36,6 +36,12 @@ add_test(NAME recognize_demo_planar_filter
 set_tests_properties(recognize_demo_planar_filter
                      PROPERTIES PASS_REGULAR_EXPRESSION "ground truth: [1-9] found.*planar_regions.ply"
                                 LABELS "apps,slow")
+# The README's demo as scripts/demo.sh runs it: every instance it reports lies within tolerance of
+# a ground-truth carton (no false one), and it finds at least the two it finds today.
+add_test(NAME recognize_demo COMMAND ${recognize} --demo --quiet)
+set_tests_properties(recognize_demo PROPERTIES PASS_REGULAR_EXPRESSION
+                                               "ground truth: [2-4] found, [0-2] missed, 0 false"
+                                               LABELS "apps,slow")
 foreach(t test_recognize_cli test_recognize_result)
   target_include_directories(${t} PRIVATE ${recognize_dir})
   target_link_libraries(${t} PRIVATE pcl_spinrec_app_test_support)
