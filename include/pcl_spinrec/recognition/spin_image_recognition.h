@@ -96,17 +96,9 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
   }
 
  private:
-  static OrientedPoints toOriented(const pcl::PointCloud<PointSource>& cloud) {
-    OrientedPoints out;
-    out.points.reserve(cloud.size());
-    out.normals.reserve(cloud.size());
-    for (const auto& p : cloud) {
-      out.points.push_back(p.getVector3fMap());
-      out.normals.push_back(Eigen::Vector3f(p.normal_x, p.normal_y, p.normal_z));
-    }
-    return out;
-  }
-  static OrientedPoints toOrientedTarget(const pcl::PointCloud<PointTarget>& cloud) {
+  // Points and normals of a cloud of the source or the target type.
+  template <typename PointT>
+  static OrientedPoints toOriented(const pcl::PointCloud<PointT>& cloud) {
     OrientedPoints out;
     out.points.reserve(cloud.size());
     out.normals.reserve(cloud.size());
@@ -154,7 +146,7 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
       return;
     }
     const OrientedPoints model = toOriented(*this->input_);
-    const OrientedPoints scene = toOrientedTarget(*this->target_);
+    const OrientedPoints scene = toOriented(*this->target_);
     if (model.size() < 3 || scene.size() < 3) {
       fail(model.size() < 3 ? "the source (model) has fewer than 3 points"
                             : "the target (scene) has fewer than 3 points");
