@@ -7,7 +7,7 @@ function(pcl_spinrec_add_app name)
 endfunction()
 pcl_spinrec_add_app(
   pcl_spinrec_recognize pcl_spinrec_recognize.cpp recognize/params_json.cpp recognize/picture.cpp
-  recognize/progress.cpp recognize/staged_files.cpp)
+  recognize/progress.cpp recognize/resources.cpp recognize/staged_files.cpp)
 target_include_directories(pcl_spinrec_recognize PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(pcl_spinrec_recognize PRIVATE nlohmann_json::nlohmann_json)

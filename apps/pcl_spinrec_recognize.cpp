@@ -3,7 +3,8 @@
 // scene samples labelled by instance, and a picture. Documented in docs/app.md; result.json in
 // docs/result_schema.json.
 //
-// Exit codes: 0 ran and found instances, 1 ran and found none, 2 bad usage or input.
+// Exit codes: 0 ran and found instances, 1 ran and found none, 2 bad usage or input,
+// 130 interrupted (SIGINT / SIGTERM; no output files).
 #include <pcl/console/print.h>
 #include <pcl/io/png_io.h>
 
@@ -36,6 +37,7 @@
 #include "recognize/params_json.h"
 #include "recognize/picture.h"
 #include "recognize/progress.h"
+#include "recognize/resources.h"
 #include "recognize/staged_files.h"
 
 namespace po = boost::program_options;
@@ -57,6 +59,12 @@ int usageError(const std::string& message) {
 int inputError(const std::string& message) {
   std::cerr << kTool << ": " << message << "\n";
   return kExitUsage;
+}
+
+/// Stopped by SIGINT / SIGTERM: one line, exit 130 (the staged files remove themselves).
+int interrupted() {
+  std::cerr << kTool << ": interrupted; no output written\n";
+  return app::kExitInterrupted;
 }
 
 /// A ground-truth instance to compare against.
@@ -169,6 +177,8 @@ nlohmann::json derivedLengths(const RecognizerParams& p, float d) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // First, before any thread starts: SIGINT / SIGTERM cancel the run (resources.h).
+  app::installInterruptHandling(0.75);
   const RecognizerParams defaults;
   po::options_description desc(
       "pcl_spinrec_recognize: finds every instance of a model in a scene (spin images, paper "
@@ -176,6 +186,7 @@ int main(int argc, char** argv) {
       "       pcl_spinrec_recognize --demo [options]\n"
       "Lengths are in the input files' units.\nOptions");
   std::string model_path, scene_path, out_dir, gt_path, params_path, image_size = "960x720";
+  std::string max_memory = "50%";
   float interval = defaults.pipeline.sampling_interval;
   int threads = defaults.pipeline.num_threads;
   int max_instances = defaults.pipeline.recognition.max_instances;
@@ -205,6 +216,10 @@ int main(int argc, char** argv) {
      "threads; 0 = all cores")
     ("seed", po::value(&seed_text)->default_value(seed_text)->value_name("S"),
      "seed of every random choice")
+    ("max-memory", po::value(&max_memory)->default_value(max_memory)->value_name("SIZE"),
+     "memory budget of the recognition: bytes, or with a unit K, M, G, T (powers of 1024), or a "
+     "percentage of the physical memory; a run whose estimated buffers (samples ~ area / d^2, "
+     "spin images, similarity matrices) exceed it is refused (exit 2) before they are allocated")
     ("gt", po::value(&gt_path)->value_name("FILE"),
      "ground_truth.json (as pcl_spinrec_simulate_scan writes it): prints pose errors and "
      "found / missed / false counts")
@@ -224,7 +239,9 @@ int main(int argc, char** argv) {
     return usageError(e.what());
   }
   if (vm.count("help")) {
-    std::cout << desc << "\nExit codes: 0 instances found, 1 none found, 2 bad usage or input.\n";
+    std::cout << desc
+              << "\nExit codes: 0 instances found, 1 none found, 2 bad usage or input, 130 "
+                 "interrupted (SIGINT or SIGTERM: stops within a second, writes no file).\n";
     return kExitFound;
   }
   const bool demo = vm.count("demo") > 0;
@@ -243,15 +260,20 @@ int main(int argc, char** argv) {
     return usageError("give --model and --scene (or --demo)");
   if (!(interval >= 0.f) || !std::isfinite(interval))
     return usageError("--interval must be a finite length >= 0, got " + std::to_string(interval));
-  if (threads < 0) return usageError("--threads must be >= 0");
+  if (threads < 0 || threads > kMaxThreads)
+    return usageError("--threads must be in [0, " + std::to_string(kMaxThreads) + "], got " +
+                      std::to_string(threads));
+  std::string why;
   std::uint64_t seed = 0;
   if (seed_text.empty() || seed_text.size() > 19 ||
       seed_text.find_first_not_of("0123456789") != std::string::npos)
     return usageError("--seed must be an integer from 0 to 10^19 - 1, got '" + seed_text + "'");
   seed = std::stoull(seed_text);
   if (max_instances < 0) return usageError("--max-instances must be >= 0");
+  std::uint64_t max_memory_bytes = 0;
+  if (!app::parseMemorySize(max_memory, physicalMemoryBytes(), max_memory_bytes, &why))
+    return usageError(why);
   int width = 0, height = 0;
-  std::string why;
   if (!app::parseImageSize(image_size, width, height, &why)) return usageError(why);
   if (!out_dir.empty() && fs::exists(out_dir) && !fs::is_directory(out_dir))
     return usageError("--out '" + out_dir + "' is a file, not a folder");
@@ -265,6 +287,7 @@ int main(int argc, char** argv) {
   if (given(vm, "seed")) params.pipeline.seed = seed;
   if (given(vm, "max-instances")) params.pipeline.recognition.max_instances = max_instances;
   if (vm.count("planar-filter")) params.pipeline.planar_filter = true;
+  if (given(vm, "max-memory")) params.pipeline.max_memory_bytes = max_memory_bytes;
   if (!params.validate(&why))
     return inputError("invalid parameters" +
                       (params_path.empty() ? std::string() : " (--params '" + params_path + "')") +
@@ -293,6 +316,7 @@ int main(int argc, char** argv) {
                         [&](double f) { progress.update("simulating scan", f); }))
       return inputError("demo simulation failed: " + why);
     progress.finish();
+    if (app::interruptFlag()) return interrupted();
     model.mesh = simulated.models.at("carton");
     model.description = "procedural carton (500 x 150 x 130 mm)";
     scene.mesh = simulated.scan_mesh;
@@ -311,6 +335,7 @@ int main(int argc, char** argv) {
     if (!gt_path.empty() && !loadTruth(gt_path, fs::path(model_path).stem().string(), truth, &why))
       return inputError("--gt: " + why);
   }
+  if (app::interruptFlag()) return interrupted();
   progress.line("model: " + model.description);
   progress.line("scene: " + scene.description);
 
@@ -334,6 +359,7 @@ int main(int argc, char** argv) {
     region_scene = scene.mesh;
     region_model = model.mesh;
   }
+  params.pipeline.cancel = &app::interruptFlag();
   Recognizer recognizer(params);
   recognizer.setModel(std::move(model));
   recognizer.setScene(std::move(scene));
@@ -342,8 +368,12 @@ int main(int argc, char** argv) {
   const RecognizerResult r = recognizer.recognize();
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.finish();
+  if (r.cancelled || app::interruptFlag()) return interrupted();
   for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
-  if (!r.ok) return inputError(r.reason);
+  if (!r.ok)
+    return inputError(r.reason + (r.reason.find("memory budget") != std::string::npos
+                                      ? " (the budget is --max-memory)"
+                                      : ""));
   const float d = r.pipeline.sampling_interval;
   params_used.pipeline.sampling_interval = d;
 
@@ -418,6 +448,8 @@ int main(int argc, char** argv) {
   // Files: all staged, then renamed together (result.json last).
   if (!out_dir.empty()) {
     app::StagedFiles files{fs::path(out_dir)};
+    app::setInterruptOutputFolder(out_dir);
+    if (app::interruptFlag()) return interrupted();
     if (!files.prepare(&why)) return inputError(why);
     nlohmann::json j;
     j["tool"] = kTool;
@@ -512,6 +544,7 @@ int main(int argc, char** argv) {
           },
           &why);
     }
+    if (app::interruptFlag()) return interrupted();  // the staged files remove themselves
     if (!staged || !regions_ok || !files.commit(&why)) return inputError(why);
     std::printf("  wrote %s/{result.json, model_in_scene.ply, scene_labeled.ply, result.png%s}\n",
                 out_dir.c_str(), region_scene ? ", planar_regions.ply" : "");

@@ -50,6 +50,7 @@ std::vector<Field> fieldsOf(RecognizerParams& p) {
       {"planar_averaging_iterations", &pp.planar_averaging_iterations},
       {"threads", &pp.num_threads},
       {"seed", &pp.seed},
+      {"max_memory_bytes", &pp.max_memory_bytes},
       {"recognition.max_hypotheses", &rp.max_hypotheses},
       {"recognition.merge_translation", &rp.merge_translation},
       {"recognition.merge_rotation_deg", &rp.merge_rotation_deg},

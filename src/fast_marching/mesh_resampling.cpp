@@ -1,10 +1,12 @@
 #include "pcl_spinrec/core/mesh_resampling.h"
+#include "pcl_spinrec/core/resource_guard.h"
 
 #include <omp.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -105,14 +107,28 @@ bool ResampleParams::validate(std::string* why) const {
   if (min_samples_per_component < 0)
     return fail("min_samples_per_component must be >= 0 (got " +
                 std::to_string(min_samples_per_component) + ")");
-  if (num_threads < 0)
-    return fail("num_threads must be >= 0 (got " + std::to_string(num_threads) + ")");
+  if (num_threads < 0 || num_threads > kMaxThreads)
+    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (got " +
+                std::to_string(num_threads) + ")");
   return true;
 }
 
 ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& params) {
   ResampleResult result;
   if (!params.validate(&result.error)) return result;
+  {
+    // One sample per d^2 of surface; ~100 bytes each with the per-component buffers and the
+    // merged output.
+    const double d = params.sampling_interval;
+    const double area = input.totalArea();
+    const double samples = area / (d * d) + static_cast<double>(input.numComponents());
+    char detail[160];
+    std::snprintf(detail, sizeof detail, "%.3g samples: %.4g units^2 at sampling_interval d = %g",
+                  samples, area, d);
+    if (!checkMemoryBudget("fast-marching resampling", 100.0 * samples, detail,
+                           params.max_memory_bytes, &result.error))
+      return result;
+  }
   result.ok = true;
   if (input.empty()) {
     result.isolated_vertices = input.numVertices();

@@ -1,4 +1,5 @@
 #include "pcl_spinrec/core/normal_averaging.h"
+#include "pcl_spinrec/core/resource_guard.h"
 
 #include <omp.h>
 
@@ -26,8 +27,10 @@ NeighborGraph NeighborGraph::fromMesh(const TriangleMesh& mesh) {
 }
 
 bool NormalAveragingParams::validate(std::string* why) const {
-  if (iterations < 0) {
-    if (why) *why = "iterations must be >= 0 (got " + std::to_string(iterations) + ")";
+  if (iterations < 0 || iterations > kMaxSmoothingIterations) {
+    if (why)
+      *why = "iterations must be in [0, " + std::to_string(kMaxSmoothingIterations) + "] (got " +
+             std::to_string(iterations) + ")";
     return false;
   }
   return true;

@@ -1,5 +1,6 @@
 // Planar-region point filtering (paper §4.5).
 #include "pcl_spinrec/core/planar_regions.h"
+#include "pcl_spinrec/core/resource_guard.h"
 
 #include <omp.h>
 
@@ -294,7 +295,8 @@ bool NormalClusteringParams::validate(std::string* why) const {
     if (why) *why = text;
     return false;
   };
-  if (num_seeds < 1) return fail("num_seeds must be >= 1 (got " + std::to_string(num_seeds) + ")");
+  if (num_seeds < 1 || num_seeds > (1 << 16))
+    return fail("num_seeds must be in [1, 65536] (got " + std::to_string(num_seeds) + ")");
   if (!std::isfinite(merge_angle_deg) || merge_angle_deg < 0.f || merge_angle_deg >= 180.f)
     return fail("merge_angle_deg must be in [0, 180) (got " + std::to_string(merge_angle_deg) +
                 ")");
@@ -303,8 +305,9 @@ bool NormalClusteringParams::validate(std::string* why) const {
   if (max_cluster_normals < 0)
     return fail("max_cluster_normals must be >= 0 (got " + std::to_string(max_cluster_normals) +
                 ")");
-  if (num_threads < 0)
-    return fail("num_threads must be >= 0 (got " + std::to_string(num_threads) + ")");
+  if (num_threads < 0 || num_threads > kMaxThreads)
+    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (got " +
+                std::to_string(num_threads) + ")");
   return true;
 }
 

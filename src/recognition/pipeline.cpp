@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -53,15 +54,29 @@ bool PipelineParams::validate(std::string* why) const {
   if (!(sampling_interval >= 0.f) || !std::isfinite(sampling_interval))
     return fail("sampling_interval must be finite and >= 0 (0 = derived), got " +
                 std::to_string(sampling_interval));
-  if (!(interval_divisor > 0.f)) return fail("interval_divisor must be > 0");
-  if (normal_averaging_iterations < 0) return fail("normal_averaging_iterations must be >= 0");
-  if (planar_averaging_iterations < 0) return fail("planar_averaging_iterations must be >= 0");
+  if (!(interval_divisor > 0.f) || !std::isfinite(interval_divisor))
+    return fail("interval_divisor must be finite and > 0, got " + std::to_string(interval_divisor));
+  if (normal_averaging_iterations < 0 || normal_averaging_iterations > kMaxSmoothingIterations)
+    return fail("normal_averaging_iterations must be in [0, " +
+                std::to_string(kMaxSmoothingIterations) + "], got " +
+                std::to_string(normal_averaging_iterations));
+  if (planar_averaging_iterations < 0 || planar_averaging_iterations > kMaxSmoothingIterations)
+    return fail("planar_averaging_iterations must be in [0, " +
+                std::to_string(kMaxSmoothingIterations) + "], got " +
+                std::to_string(planar_averaging_iterations));
   if (!(normal_averaging_radius_factor >= 0.f) || !std::isfinite(normal_averaging_radius_factor))
     return fail("normal_averaging_radius_factor must be finite and >= 0");
-  if (!isPowerOfTwo(image_width) || image_width < 4)
-    return fail("image_width must be a power of two >= 4, got " + std::to_string(image_width));
-  if (!(bin_size_factor > 0.f)) return fail("bin_size_factor must be > 0");
-  if (coarse_level < 0 || (coarse_level > 0 && (image_width >> coarse_level) < 2))
+  if (!isPowerOfTwo(image_width) || image_width < 4 || image_width > 256)
+    return fail("image_width must be a power of two in [4, 256], got " +
+                std::to_string(image_width));
+  if (!(bin_size_factor > 0.f) || !std::isfinite(bin_size_factor))
+    return fail("bin_size_factor must be finite and > 0, got " + std::to_string(bin_size_factor));
+  if (!(support_angle_deg > 0.f && support_angle_deg <= 180.f))
+    return fail("support_angle_deg must be in (0, 180], got " + std::to_string(support_angle_deg));
+  if (min_support_points < 0)
+    return fail("min_support_points must be >= 0, got " + std::to_string(min_support_points));
+  if (coarse_level < 0 ||
+      (coarse_level > 0 && (coarse_level >= 30 || (image_width >> coarse_level) < 2)))
     return fail("coarse_level must leave at least a 2x2 image, got " +
                 std::to_string(coarse_level));
   if (!(scene_image_fraction > 0.f && scene_image_fraction <= 1.f))
@@ -70,7 +85,14 @@ bool PipelineParams::validate(std::string* why) const {
   if (!(max_planar_fraction > 0.f && max_planar_fraction <= 1.f))
     return fail("max_planar_fraction must be in (0, 1], got " +
                 std::to_string(max_planar_fraction));
-  if (num_threads < 0) return fail("num_threads must be >= 0");
+  if (num_threads < 0 || num_threads > kMaxThreads)
+    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) +
+                "] (0 = all cores), got " + std::to_string(num_threads));
+  // The stage parameters too, with a placeholder d (the chain sets the real one): a bad value
+  // is refused before any work, by name.
+  RecognitionParams stages = recognition;
+  stages.sampling_interval = 1.f;
+  if (!stages.validate(why)) return false;
   return true;
 }
 
@@ -103,6 +125,39 @@ std::vector<std::string> unitWarnings(const Eigen::Vector3f& model_extent,
     warnings.push_back(w.str());
   }
   return warnings;
+}
+
+double estimateMeshSamples(double area, float d) {
+  if (!(d > 0.f)) return std::numeric_limits<double>::infinity();
+  return std::max(area, 0.0) / (static_cast<double>(d) * d) + 1.0;
+}
+
+double estimatePipelineBytes(double model_samples, double scene_samples,
+                             const PipelineParams& params) {
+  const double bins = static_cast<double>(params.image_width) * params.image_width;
+  const double coarse = params.coarse_level > 0 ? 1.0 / double(1 << (2 * params.coarse_level)) : 0;
+  const double scene_images = params.scene_image_fraction * scene_samples;
+  const double images = model_samples + scene_images;
+  // Samples: position, normal, triangle, with the copies between the stages, and the grids.
+  const double samples = 128.0 * (model_samples + scene_samples);
+  // Spin images: the batch's descriptors, the kept copy and the comparison matrices.
+  const double spin = 4.0 * bins * (3.0 + coarse) * images;
+  const double sampled = std::min(
+      scene_images, static_cast<double>(params.recognition.correspondences.distribution_sample));
+  const double comparison = 4.0 * 2.0 * model_samples * sampled;
+  const double n = params.recognition.correspondences.max_correspondences;
+  const double grouping = 8.0 * n * n;
+  return samples + spin + comparison + grouping;
+}
+
+bool checkPipelineMemory(double model_samples, double scene_samples, const PipelineParams& params,
+                         const std::string& detail, std::string* why) {
+  char counts[128];
+  std::snprintf(counts, sizeof counts, "%.3g model and %.3g scene samples", model_samples,
+                scene_samples);
+  return checkMemoryBudget(
+      "recognition", estimatePipelineBytes(model_samples, scene_samples, params),
+      std::string(counts) + (detail.empty() ? "" : ", " + detail), params.max_memory_bytes, why);
 }
 
 float defaultSamplingInterval(float scene_resolution, const Eigen::Vector3f& model_extent,
@@ -322,9 +377,12 @@ bool comparisonImages(const float* descriptors, std::size_t count, int width, bo
   };
   if (!isPowerOfTwo(width))
     return fail("image width must be a power of two, got " + std::to_string(width));
-  if (coarse_level < 0 || (coarse_level > 0 && (width >> coarse_level) < 2))
+  if (coarse_level < 0 || (coarse_level > 0 && (coarse_level >= 30 || (width >> coarse_level) < 2)))
     return fail("coarse_level must leave at least a 2x2 image, got " +
                 std::to_string(coarse_level));
+  if (!(max_planar_fraction > 0.f && max_planar_fraction <= 1.f))
+    return fail("max_planar_fraction must be in (0, 1], got " +
+                std::to_string(max_planar_fraction));
   const int w = width;
   const std::size_t bins = static_cast<std::size_t>(w) * w;
   const int coarse_bins = coarse_level > 0 ? (w >> coarse_level) * (w >> coarse_level) : 0;
@@ -393,6 +451,7 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
   }
   SpinImageBatchOptions options;
   options.num_threads = params.num_threads;
+  options.cancel = params.cancel;
   SpinImageBatchResult r = computeSpinImages(samples.points, samples.normals, kp, kn, sp, options);
   if (!r.ok) {
     if (error) *error = r.error;
@@ -452,6 +511,28 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
   auto report = [&](const std::string& stage, double f) {
     if (progress) progress(stage, f);
   };
+  auto stop = [&](const std::string& reason, bool cancelled) {
+    result.ok = false;
+    result.cancelled = cancelled;
+    result.reason = reason;
+    result.model_samples = std::move(model);
+    result.scene_samples = std::move(scene);
+    return std::move(result);
+  };
+  if (isCancelled(params.cancel)) return stop(cancelledReason(), true);
+  if (!checkPipelineMemory(static_cast<double>(model.size()), static_cast<double>(scene.size()),
+                           params, "d = " + std::to_string(d), &why))
+    return stop(why, false);
+  {
+    // The sample grids index cells of size d by 21 bits per axis (point_grid.h).
+    const float extent =
+        std::max(boundingExtent(model.points).maxCoeff(), boundingExtent(scene.points).maxCoeff());
+    if (!(extent / d < float(1 << 20)))
+      return stop("sampling_interval d = " + std::to_string(d) + " is too small for samples " +
+                      std::to_string(extent) +
+                      " units across: the grids hold at most 2^20 cells of size d per axis",
+                  false);
+  }
   result.ok = true;
 
   // Spin images: all model samples, a seeded fraction of the scene samples.
@@ -472,11 +553,8 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
                            input.model_image_points, &why) ||
       !computeSampleImages(scene, scene_indices, params, d, scene_fine, scene_coarse,
                            input.scene_image_points, &why)) {
-    result.ok = false;
-    result.reason = "spin images: " + why;
-    result.model_samples = std::move(model);
-    result.scene_samples = std::move(scene);
-    return result;
+    if (isCancelled(params.cancel)) return stop(cancelledReason(), true);
+    return stop("spin images: " + why, false);
   }
   result.model_images = input.model_image_points.size();
   result.scene_images = input.scene_image_points.size();
@@ -490,6 +568,8 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
   rp.sampling_interval = d;
   rp.correspondences.seed = params.seed;
   rp.correspondences.similarity.num_threads = params.num_threads;
+  rp.max_memory_bytes = params.max_memory_bytes;
+  rp.cancel = params.cancel;
   input.model = &model;
   input.scene = &scene;
   input.model_images = &model_fine;
@@ -511,6 +591,10 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
   (void)t0;
   report("matching", 1.0);
   result.reason = result.recognition.reason;
+  if (result.recognition.cancelled || result.recognition.out_of_memory_budget) {
+    result.ok = false;
+    result.cancelled = result.recognition.cancelled;
+  }
   result.model_samples = std::move(model);
   result.scene_samples = std::move(scene);
   return result;
@@ -535,6 +619,28 @@ PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& sc
   if (d == 0.f)
     d = defaultSamplingInterval(scene.resolution(), model_extent, params.interval_divisor);
   const std::vector<std::string> warnings = unitWarnings(model_extent, scene_extent, d);
+  if (!(d > 0.f) || !std::isfinite(d)) {
+    result.reason = "could not derive a sampling interval (degenerate scene or model)";
+    return result;
+  }
+  if (!checkPipelineMemory(estimateMeshSamples(model.totalArea(), d),
+                           estimateMeshSamples(scene.totalArea(), d), params,
+                           "mesh areas / d^2 at d = " + std::to_string(d), &why)) {
+    result.reason = why;
+    return result;
+  }
+  const float extent = std::max(model_extent.maxCoeff(), scene_extent.maxCoeff());
+  if (!(extent / d < float(1 << 20))) {
+    result.reason = "sampling_interval d = " + std::to_string(d) + " is too small for surfaces " +
+                    std::to_string(extent) +
+                    " units across: the sample grids hold at most 2^20 cells of size d per axis";
+    return result;
+  }
+  if (isCancelled(params.cancel)) {
+    result.reason = cancelledReason();
+    result.cancelled = true;
+    return result;
+  }
 
   auto t0 = Clock::now();
   if (progress) progress("resampling", 0.0);

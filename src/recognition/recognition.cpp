@@ -1,5 +1,7 @@
 #include "pcl_spinrec/core/recognition.h"
 
+#include <omp.h>
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
@@ -44,10 +46,17 @@ bool RecognitionParams::validate(std::string* why) const {
   VerificationParams v = verification;
   v.resolution = sampling_interval;
   if (!v.validate(why)) return false;
-  if (max_hypotheses <= 0) return fail("max_hypotheses must be > 0");
-  if (!(merge_translation >= 0.f) || !(merge_rotation_deg >= 0.f) ||
-      !(merge_shared_fraction >= 0.f && merge_shared_fraction <= 1.f))
-    return fail("merge tolerances must be >= 0 (shared fraction in [0, 1])");
+  if (max_hypotheses <= 0)
+    return fail("max_hypotheses must be > 0 (got " + std::to_string(max_hypotheses) + ")");
+  if (!(merge_translation >= 0.f) || !std::isfinite(merge_translation))
+    return fail("merge_translation must be finite and >= 0 (0 = 4 d), got " +
+                std::to_string(merge_translation));
+  if (!(merge_rotation_deg >= 0.f) || !std::isfinite(merge_rotation_deg))
+    return fail("merge_rotation_deg must be finite and >= 0, got " +
+                std::to_string(merge_rotation_deg));
+  if (!(merge_shared_fraction >= 0.f && merge_shared_fraction <= 1.f))
+    return fail("merge_shared_fraction must be in [0, 1], got " +
+                std::to_string(merge_shared_fraction));
   if (max_instances < 0) return fail("max_instances must be >= 0 (0 = all)");
   return true;
 }
@@ -109,10 +118,37 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   }
 
   // 1. Correspondences between spin images (§3.2, §4.4); rows -> sample indices.
+  // Their largest buffers: the model x distribution-sample similarity matrices (fine and
+  // coarse) and one tile set per thread.
+  {
+    const double rows = static_cast<double>(input.model_images->rows());
+    const double sampled = std::min<double>(static_cast<double>(input.scene_images->rows()),
+                                            params.correspondences.distribution_sample);
+    const auto& sim = params.correspondences.similarity;
+    const double bytes =
+        4.0 * (2.0 * rows * sampled +
+               8.0 * double(sim.model_tile) * double(sim.scene_tile) *
+                   (sim.num_threads > 0 ? sim.num_threads : omp_get_max_threads()));
+    if (!checkMemoryBudget("the spin-image comparison", bytes,
+                           std::to_string(input.model_images->rows()) + " model images x " +
+                               std::to_string(static_cast<long long>(sampled)) +
+                               " sampled scene images",
+                           params.max_memory_bytes, &why)) {
+      result.reason = why;
+      result.out_of_memory_budget = true;
+      return result;
+    }
+  }
   auto t0 = std::chrono::steady_clock::now();
-  const CorrespondenceResult found =
-      findCorrespondences(*input.model_images, *input.scene_images, input.model_coarse,
-                          input.scene_coarse, params.correspondences);
+  CorrespondenceParams cp = params.correspondences;
+  cp.similarity.cancel = params.cancel;
+  const CorrespondenceResult found = findCorrespondences(
+      *input.model_images, *input.scene_images, input.model_coarse, input.scene_coarse, cp);
+  if (isCancelled(params.cancel)) {
+    result.reason = cancelledReason();
+    result.cancelled = true;
+    return result;
+  }
   result.lambda = found.lambda;
   result.comparison_flops = found.flops;
   result.fine_pairs = found.fine_pairs;
@@ -129,7 +165,18 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     return result;
   }
 
-  // 2. Geometric-consistency groups with a pose each.
+  // 2. Geometric-consistency groups with a pose each: two n x n float matrices.
+  {
+    const double n = static_cast<double>(correspondences.size());
+    if (!checkMemoryBudget("the geometric-consistency grouping", 8.0 * n * n,
+                           std::to_string(correspondences.size()) +
+                               " correspondences (correspondences.max_correspondences)",
+                           params.max_memory_bytes, &why)) {
+      result.reason = why;
+      result.out_of_memory_budget = true;
+      return result;
+    }
+  }
   GroupingParams grouping = params.grouping;
   grouping.resolution = params.sampling_interval;
   t0 = std::chrono::steady_clock::now();
@@ -137,6 +184,11 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   result.groups = groups.groups.size();
   result.seconds_grouping = secondsSince(t0);
   t0 = std::chrono::steady_clock::now();
+  if (isCancelled(params.cancel)) {
+    result.reason = cancelledReason();
+    result.cancelled = true;
+    return result;
+  }
   if (groups.groups.empty()) {
     result.reason = groups.reason;
     return result;
@@ -150,6 +202,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   std::vector<VerificationResult> verified(hypotheses);
 #pragma omp parallel for schedule(dynamic, 1)
   for (int h = 0; h < hypotheses; ++h) {
+    if (isCancelled(params.cancel)) continue;
     std::vector<std::pair<int, int>> seeds;
     for (int m : groups.groups[h].members)
       seeds.emplace_back(correspondences[m].model, correspondences[m].scene);
@@ -157,6 +210,11 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   }
   result.hypotheses_verified = hypotheses;
   result.seconds_verification = secondsSince(t0);
+  if (isCancelled(params.cancel)) {
+    result.reason = cancelledReason();
+    result.cancelled = true;
+    return result;
+  }
 
   // Near-symmetric models: the best of the bounding-box turns of each accepted hypothesis
   // that is not a duplicate of a better one (turning costs a few verifications, so only those).
@@ -207,6 +265,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
       params.merge_translation > 0.f ? params.merge_translation : 4.f * params.sampling_interval;
   std::vector<std::unordered_set<int>> kept_scene_inliers;
   for (int h : order) {
+    if (isCancelled(params.cancel)) break;
     const VerificationResult& v = verified[h];
     std::unordered_set<int> inliers;
     for (const auto& pair : v.pairs) inliers.insert(pair.second);
@@ -251,6 +310,12 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     if (params.max_instances > 0 &&
         static_cast<int>(result.instances.size()) >= params.max_instances)
       break;
+  }
+  if (isCancelled(params.cancel)) {
+    result.instances.clear();
+    result.reason = cancelledReason();
+    result.cancelled = true;
+    return result;
   }
   if (result.instances.empty())
     result.reason = "no pose hypothesis passed verification (" +

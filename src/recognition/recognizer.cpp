@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "pcl_spinrec/core/point_grid.h"
@@ -38,6 +39,21 @@ pcl::PointCloud<pcl::PointNormal>::Ptr toCloud(const OrientedPoints& s,
     q.curvature = 0.f;
   }
   return cloud;
+}
+
+/// Upper estimate of the samples `surface` gives at interval d: area / d^2 on a mesh, at most
+/// one per point on a cloud.
+double expectedSamples(const SurfaceInput& surface, float d, std::string* detail) {
+  char buf[160];
+  if (surface.isMesh()) {
+    const double area = surface.mesh.totalArea();
+    std::snprintf(buf, sizeof buf, "%.4g units^2 of mesh at sampling_interval d = %g", area, d);
+    *detail += (detail->empty() ? "" : "; ") + std::string(buf);
+    return estimateMeshSamples(area, d);
+  }
+  std::snprintf(buf, sizeof buf, "%zu cloud points", surface.cloud->size());
+  *detail += (detail->empty() ? "" : "; ") + std::string(buf);
+  return static_cast<double>(surface.cloud->size());
 }
 
 SurfaceSamples sampleSurface(const SurfaceInput& surface, float d, const PipelineParams& p,
@@ -184,9 +200,13 @@ bool RecognizerParams::validate(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (icp_max_iterations < 0) return fail("icp_max_iterations must be >= 0");
-  if (!(icp_max_distance >= 0.f)) return fail("icp_max_distance must be >= 0 (0 = 2 d)");
-  if (!(inlier_distance >= 0.f)) return fail("inlier_distance must be >= 0 (0 = d)");
+  if (icp_max_iterations < 0 || icp_max_iterations > 10000)
+    return fail("icp_max_iterations must be in [0, 10000], got " +
+                std::to_string(icp_max_iterations));
+  if (!(icp_max_distance >= 0.f) || !std::isfinite(icp_max_distance))
+    return fail("icp_max_distance must be finite and >= 0 (0 = 2 d)");
+  if (!(inlier_distance >= 0.f) || !std::isfinite(inlier_distance))
+    return fail("inlier_distance must be finite and >= 0 (0 = d)");
   if (normal_k < 3) return fail("normal_k must be >= 3");
   return true;
 }
@@ -242,6 +262,28 @@ RecognizerResult Recognizer::recognize() const {
   }
   result.warnings = unitWarnings(model_extent, scene_extent, d);
   for (const auto& w : result.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
+  auto refuse = [&](const std::string& reason) {
+    result.ok = false;
+    result.reason = reason;
+    result.pipeline.sampling_interval = d;
+    PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", reason.c_str());
+    return result;
+  };
+  // Memory budget, before anything proportional to the samples is allocated.
+  std::string detail;
+  const double model_expected = expectedSamples(model_, d, &detail);
+  const double scene_expected = expectedSamples(scene_, d, &detail);
+  if (!checkPipelineMemory(model_expected, scene_expected, pp, detail, &why)) return refuse(why);
+  // The sample grids index cells by 21 bits per axis (point_grid.h).
+  const float extent = std::max(model_extent.maxCoeff(), scene_extent.maxCoeff());
+  if (!(extent / d < float(1 << 20)))
+    return refuse("sampling_interval d = " + std::to_string(d) + " is too small for surfaces " +
+                  std::to_string(extent) +
+                  " units across: the sample grids hold at most 2^20 cells of size d per axis");
+  if (isCancelled(pp.cancel)) {
+    result.cancelled = true;
+    return refuse(cancelledReason());
+  }
 
   if (progress_) progress_("resampling", 0.0);
   std::string model_error, scene_error;
@@ -250,6 +292,10 @@ RecognizerResult Recognizer::recognize() const {
   SurfaceSamples scene_samples = sampleSurface(scene_, d, pp, &scene_error);
   if (progress_) progress_("resampling", 1.0);
   const double resample_seconds = secondsSince(t0);
+  if (isCancelled(pp.cancel)) {
+    result.cancelled = true;
+    return refuse(cancelledReason());
+  }
   result.ok = true;
   if (model_samples.size() < 3 || scene_samples.size() < 3) {
     result.reason = model_samples.size() < 3
@@ -290,6 +336,11 @@ RecognizerResult Recognizer::recognize() const {
                         result.pipeline.timings.end());
   result.ok = result.pipeline.ok;
   result.reason = result.pipeline.reason;
+  result.cancelled = result.pipeline.cancelled;
+  if (!result.ok) {
+    PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", result.reason.c_str());
+    return result;
+  }
 
   // ICP refinement and final inlier statistics.
   t0 = Clock::now();
@@ -330,6 +381,11 @@ RecognizerResult Recognizer::recognize() const {
 
   const auto& found = result.pipeline.recognition.instances;
   for (std::size_t k = 0; k < found.size(); ++k) {
+    if (isCancelled(pp.cancel)) {
+      result.instances.clear();
+      result.cancelled = true;
+      return refuse(cancelledReason());
+    }
     if (progress_) progress_("icp", static_cast<double>(k) / static_cast<double>(found.size()));
     const RecognizedInstance& ri = found[k];
     RecognizerInstance inst;
@@ -362,6 +418,11 @@ RecognizerResult Recognizer::recognize() const {
       }
     }
     result.instances.push_back(std::move(inst));
+  }
+  if (isCancelled(pp.cancel)) {
+    result.instances.clear();
+    result.cancelled = true;
+    return refuse(cancelledReason());
   }
   // ICP can bring two hypotheses onto the same instance: merge those that now share most inliers.
   std::vector<RecognizerInstance> merged;

@@ -38,7 +38,13 @@ bool SimilarityParams::validate(std::string* why) const {
     return fail("lambda must be finite and >= 0 (got " + std::to_string(lambda) + ")");
   if (min_overlap < 4)
     return fail("min_overlap must be >= 4 for 1/(N-3) (got " + std::to_string(min_overlap) + ")");
-  if (model_tile <= 0 || scene_tile <= 0) return fail("model_tile and scene_tile must be > 0");
+  if (model_tile <= 0 || model_tile > (1 << 20))
+    return fail("model_tile must be in [1, 2^20] (got " + std::to_string(model_tile) + ")");
+  if (scene_tile <= 0 || scene_tile > (1 << 20))
+    return fail("scene_tile must be in [1, 2^20] (got " + std::to_string(scene_tile) + ")");
+  if (num_threads < 0 || num_threads > kMaxThreads)
+    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (got " +
+                std::to_string(num_threads) + ")");
   return true;
 }
 
@@ -77,6 +83,7 @@ double forEachSimilarityTile(
         value_products, sq_products, tile;
 #pragma omp for schedule(dynamic, 1)
     for (int mtile = 0; mtile < num_model_tiles; ++mtile) {
+      if (isCancelled(params.cancel)) continue;
       const int m0 = mtile * mt;
       const int rows = std::min(mt, num_model - m0);
       const auto p = model.middleRows(m0, rows);
@@ -91,6 +98,7 @@ double forEachSimilarityTile(
       left_value_side.bottomRows(rows) = p_mask;
 
       for (int s0 = 0; s0 < num_scene; s0 += st) {
+        if (isCancelled(params.cancel)) break;
         const int cols = std::min(st, num_scene - s0);
         const auto q = scene.middleRows(s0, cols);
         scene_mask = maskOf(q);

@@ -26,8 +26,10 @@ bool VerificationParams::validate(std::string* why) const {
   if (refine_iterations < 0) return fail("refine_iterations must be >= 0");
   if (!(min_normal_spread >= 0.f && min_normal_spread <= 1.f))
     return fail("min_normal_spread must be in [0, 1]");
-  if (!(max_free_space_violations >= 0.f) || !(free_space_depth >= 2.f))
-    return fail("max_free_space_violations must be >= 0 and free_space_depth >= 2");
+  if (!(max_free_space_violations >= 0.f) || !std::isfinite(max_free_space_violations))
+    return fail("max_free_space_violations must be finite and >= 0");
+  if (!(free_space_depth >= 2.f) || !std::isfinite(free_space_depth))
+    return fail("free_space_depth must be finite and >= 2");
   if (has_viewpoint && !viewpoint.allFinite()) return fail("viewpoint must be finite");
   return true;
 }

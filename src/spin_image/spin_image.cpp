@@ -45,8 +45,8 @@ bool SpinImageParams::validate(std::string* why) const {
     msg << "image_width must be a power of two for the MRR (store_mrr), got " << image_width;
   } else if (!(bin_size > 0) || !std::isfinite(bin_size)) {
     msg << "bin_size must be > 0 and finite, got " << bin_size;
-  } else if (!(support_angle_deg > 0) || !std::isfinite(support_angle_deg)) {
-    msg << "support_angle_deg must be > 0, got " << support_angle_deg;
+  } else if (!(support_angle_deg > 0 && support_angle_deg <= 180)) {
+    msg << "support_angle_deg must be in (0, 180], got " << support_angle_deg;
   } else if (min_support_points < 0) {
     msg << "min_support_points must be >= 0, got " << min_support_points;
   } else {
@@ -94,6 +94,11 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
   std::string why;
   if (!params.validate(&why)) {
     result.error = why;
+    return result;
+  }
+  if (options.num_threads < 0 || options.num_threads > kMaxThreads) {
+    result.error = "num_threads must be in [0, " + std::to_string(kMaxThreads) + "], got " +
+                   std::to_string(options.num_threads);
     return result;
   }
   if (surface_points.size() != surface_normals.size()) {
@@ -155,6 +160,7 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
 #pragma omp for schedule(dynamic, 32)
 #endif
     for (long i = 0; i < num_keypoints; ++i) {
+      if (isCancelled(options.cancel)) continue;  // the remaining chunks finish at once
       const Eigen::Vector3f& p = keypoints[i];
       if (!p.allFinite() || !acc.begin(p, keypoint_normals[i])) continue;
       std::size_t count = 0;
@@ -173,6 +179,10 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
       if (mrr) haarForward2D(out, params.image_width);
       result.valid[i] = 1;
     }
+  }
+  if (isCancelled(options.cancel)) {
+    result.error = cancelledReason();
+    return result;
   }
   result.num_invalid = static_cast<std::size_t>(
       std::count(result.valid.begin(), result.valid.end(), std::uint8_t{0}));

@@ -42,7 +42,11 @@ add_test(NAME recognize_demo COMMAND ${recognize} --demo --quiet)
 set_tests_properties(recognize_demo PROPERTIES PASS_REGULAR_EXPRESSION
                                                "ground truth: [2-4] found, [0-2] missed, 0 false"
                                                LABELS "apps,slow")
-foreach(t test_recognize_cli test_recognize_result)
+# Issue 10: hostile options, the memory budget, SIGINT and determinism (two demo runs and the
+# milk pair, three runs each: slow).
+pcl_spinrec_add_test(test_recognize_hardening SOURCES test_recognize_hardening.cpp
+                     LABELS "apps,slow")
+foreach(t test_recognize_cli test_recognize_result test_recognize_hardening)
   if(NOT TARGET ${t})  # slow tests are not built in the sanitizer configuration
     continue()
   endif()

@@ -328,9 +328,10 @@ class RecognizeCli : public ::testing::Test {
 TEST_F(RecognizeCli, HelpListsEveryOption) {
   const test::AppRun run = runRecognizeApp({"--help"}, dir_);
   EXPECT_EQ(run.exit_code, 0);
-  for (const char* option : {"--model", "--scene", "--demo", "--params", "--print-params",
-                             "--interval", "--out", "--image-size", "--threads", "--seed", "--gt",
-                             "--max-instances", "--quiet", "--verbose", "Exit codes"})
+  for (const char* option :
+       {"--model", "--scene", "--demo", "--params", "--print-params", "--interval", "--out",
+        "--image-size", "--threads", "--seed", "--gt", "--max-instances", "--max-memory", "--quiet",
+        "--verbose", "Exit codes"})
     EXPECT_NE(run.out.find(option), std::string::npos) << option;
 }
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ struct ResampleParams {
   /// style soups would otherwise fall apart into one component per triangle). Default true.
   bool weld_coincident_vertices = true;
   int num_threads = 0;  ///< OpenMP threads over components; 0 = OpenMP's default
+  /// Memory budget of the samples (bytes; 0 = half of the physical memory, resource_guard.h):
+  /// a mesh whose area / d^2 samples would exceed it is refused before marching.
+  std::uint64_t max_memory_bytes = 0;
 
   /// True when the options are usable; otherwise `why` (if given) says what is wrong.
   bool validate(std::string* why = nullptr) const;

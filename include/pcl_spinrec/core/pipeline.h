@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/core/resource_guard.h"
 #include "pcl_spinrec/core/triangle_mesh.h"
 
 namespace pcl_spinrec {
@@ -70,6 +71,15 @@ struct PipelineParams {
   RecognitionParams recognition;  ///< sampling_interval is set from d
   int num_threads = 0;            ///< OpenMP threads for every stage (0 = all cores)
   std::uint64_t seed = 1;         ///< drives every random choice; same seed, same result
+  /// Memory budget in bytes (0 = half of the physical memory): before resampling and before the
+  /// spin images, the chain estimates its buffers (samples ~ surface area / d^2, spin images,
+  /// similarity matrices, grouping pairs) and refuses with a reason naming this parameter, the
+  /// estimate and the budget when they would exceed it (pcl_spinrec/core/resource_guard.h).
+  std::uint64_t max_memory_bytes = 0;
+  /// Cancellation (not a parameter of the file formats): when non-null and set, every long
+  /// stage stops at its next check and the result is !ok, `cancelled`, with a reason saying
+  /// so. May be set from another thread, a progress callback or a signal handler.
+  const CancelFlag* cancel = nullptr;
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -97,8 +107,25 @@ struct PipelineResult {
   /// from the spin-image comparison, and why it passed everything when it did.
   double planar_removed_fraction = 0.0;
   std::string planar_filter_note;
-  std::string reason;  ///< why there is no instance / why !ok
+  std::string reason;      ///< why there is no instance / why !ok
+  bool cancelled = false;  ///< stopped by PipelineParams::cancel (ok is false)
 };
+
+/// Samples that fast marching at interval d gives on `area` of surface (one per d^2; iso-lines
+/// d apart, samples d apart along them). Infinite when d is not > 0.
+double estimateMeshSamples(double area, float d);
+
+/// Bytes of the chain's own buffers for `model_samples` model and `scene_samples` scene samples:
+/// samples (with their copies), spin images and comparison matrices of all model samples and
+/// the scene_image_fraction of the scene samples, the distribution-sample similarity matrices,
+/// the grouping's pair matrices (max_correspondences^2).
+double estimatePipelineBytes(double model_samples, double scene_samples,
+                             const PipelineParams& params);
+
+/// checkMemoryBudget() of estimatePipelineBytes() against params.max_memory_bytes; `detail`
+/// says where the sample counts come from (e.g. "d = 1e-09 on 12 m^2 of scene").
+bool checkPipelineMemory(double model_samples, double scene_samples, const PipelineParams& params,
+                         const std::string& detail, std::string* why);
 
 /// Default d from the scene resolution and model size (see PipelineParams::sampling_interval).
 float defaultSamplingInterval(float scene_resolution, const Eigen::Vector3f& model_extent,

@@ -39,6 +39,11 @@ struct RecognitionParams {
   /// `symmetry_min_gain` × as many as the hypothesis itself. 0 = off.
   float symmetry_extent_tolerance = 0.3f;
   float symmetry_min_gain = 1.05f;
+  /// Memory budget of the stages (bytes; 0 = half of the physical memory, resource_guard.h):
+  /// the correspondences and the grouping's pair matrices are refused when they would exceed it.
+  std::uint64_t max_memory_bytes = 0;
+  /// Cancellation flag (resource_guard.h); set: stops at the next check, reason says so.
+  const CancelFlag* cancel = nullptr;
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -61,7 +66,9 @@ struct RecognitionResult {
   float lambda = 0.f;
   double comparison_flops = 0.0;
   std::size_t fine_pairs = 0, coarse_pairs = 0;
-  std::string reason;  ///< why there is no instance, when there is none
+  std::string reason;                 ///< why there is no instance, when there is none
+  bool cancelled = false;             ///< stopped by RecognitionParams::cancel
+  bool out_of_memory_budget = false;  ///< refused by RecognitionParams::max_memory_bytes
   /// Wall time of the stages (seconds).
   double seconds_correspondences = 0.0, seconds_grouping = 0.0, seconds_verification = 0.0;
 };

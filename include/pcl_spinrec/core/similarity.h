@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "pcl_spinrec/core/resource_guard.h"
+
 namespace pcl_spinrec {
 
 /// One image (or one coarse Haar approximation) per row.
@@ -31,6 +33,8 @@ struct SimilarityParams {
   int model_tile = 256;  ///< model rows per block (memory per thread ∝ model_tile·scene_tile)
   int scene_tile = 512;  ///< scene rows per block
   int num_threads = 0;   ///< OpenMP threads, 0 = all cores
+  /// When set (resource_guard.h), the remaining tiles are skipped; the caller checks the flag.
+  const CancelFlag* cancel = nullptr;
 
   bool validate(std::string* why = nullptr) const;
 };

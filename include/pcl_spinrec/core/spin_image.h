@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "pcl_spinrec/core/resource_guard.h"
+
 namespace pcl_spinrec {
 
 /// Which lattice the spin map of Eq. (1) is accumulated onto.
@@ -83,6 +85,8 @@ bool computeSpinImage(const Eigen::Vector3f& p, const Eigen::Vector3f& n, const 
 struct SpinImageBatchOptions {
   int num_threads = 0;       ///< OpenMP threads; 0 = all cores. Output does not depend on it.
   double search_radius = 0;  ///< input units; 0 = params.supportRadius(); smaller is an error
+  /// When set (resource_guard.h), the remaining keypoints are skipped and the result is !ok.
+  const CancelFlag* cancel = nullptr;
 };
 
 /// Descriptors of many keypoints.

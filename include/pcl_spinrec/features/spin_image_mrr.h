@@ -118,6 +118,8 @@ class SpinImageMRR : public pcl::FeatureFromNormals<PointInT, PointNT, PointOutT
   double resolved_radius_ = 0;
   unsigned threads_ = 0;
   PointCloudNConstPtr origin_normals_;
+  bool bad_support_angle_cos_ = false;  ///< setSupportAngleCos() got a value outside [-1, 1]
+  double bad_cos_value_ = 0.0;
 };
 
 }  // namespace pcl_spinrec

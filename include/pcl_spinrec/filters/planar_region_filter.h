@@ -54,7 +54,10 @@ class PlanarRegionFilter : public pcl::FilterIndices<PointT> {
   /// The model: S_m = modelPlanarArea(model).area, computed here (the model is not kept).
   void setModelMesh(const TriangleMesh& model);
   /// S_m directly (input units squared); regions with a larger area are removed.
-  void setModelPlanarArea(double area) { model_area_ = area; }
+  void setModelPlanarArea(double area) {
+    model_area_ = area;
+    area_given_ = true;
+  }
   /// S_m in use (NaN until a model or an area is set).
   double getModelPlanarArea() const { return model_area_; }
 
@@ -90,6 +93,7 @@ class PlanarRegionFilter : public pcl::FilterIndices<PointT> {
   std::shared_ptr<const TriangleMesh> scene_;
   std::vector<int> sample_triangles_;
   double model_area_ = std::numeric_limits<double>::quiet_NaN();
+  bool area_given_ = false;  ///< setModelPlanarArea() was called (an invalid value is an error)
   PlanarRegions regions_;
   bool regions_valid_ = false;
   std::vector<int> point_regions_;

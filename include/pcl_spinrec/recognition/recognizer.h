@@ -59,9 +59,9 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error 
                  int num_threads = 0);
 
 struct RecognizerParams {
-  PipelineParams pipeline;  ///< sampling, spin images, matching, grouping, verification
-  bool icp = true;          ///< refine every verified pose with point-to-plane ICP
-  int icp_max_iterations = 30;
+  PipelineParams pipeline;      ///< sampling, spin images, matching, grouping, verification
+  bool icp = true;              ///< refine every verified pose with point-to-plane ICP
+  int icp_max_iterations = 30;  ///< at most 10000 (a bound, so that a run always ends)
   /// Pairs farther apart than this are rejected by ICP (input units; 0 = 2 d).
   float icp_max_distance = 0.f;
   /// A model sample is an inlier of the final pose when a scene sample lies within this
@@ -90,7 +90,8 @@ struct RecognizerResult {
   PipelineResult pipeline;                    ///< samples, counts, timings of the core stages
   std::vector<StageTime> timings;             ///< all stages including ICP
   std::vector<std::string> warnings;
-  std::string reason;  ///< why there is no instance (or why !ok)
+  std::string reason;      ///< why there is no instance (or why !ok)
+  bool cancelled = false;  ///< stopped by params.pipeline.cancel (ok is false)
 };
 
 /// The chain of Fig. 3 with one parameter struct. Not thread-safe; recognize() uses

@@ -55,9 +55,10 @@ class SpinImageCorrespondenceEstimation {
   /// Fraction of scene images kept per model image after the coarse comparison (default 0.2).
   void setCandidateFraction(float f) { params_.candidate_fraction = f; }
   /// λ of the similarity; 0 (default) = half the median overlap of the model's images.
+  /// Negative or non-finite values are refused by determineCorrespondences().
   void setLambda(float lambda) {
     params_.similarity.lambda = lambda;
-    params_.auto_lambda = !(lambda > 0.f);
+    params_.auto_lambda = lambda == 0.f;
   }
   /// Keep correspondences with C ≥ this × the best C (default 0.5).
   void setRelativeSimilarity(float f) { params_.relative_similarity = f; }

@@ -3,6 +3,7 @@
 #include <pcl/common/point_tests.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -25,9 +26,14 @@ SpinImageMRR<PointInT, PointNT, PointOutT>::SpinImageMRR()
 template <typename PointInT, typename PointNT, typename PointOutT>
 void SpinImageMRR<PointInT, PointNT, PointOutT>::setSupportAngleCos(double cos_angle) {
   const double kPi = 3.14159265358979323846;
-  // PCL: 0 means "no support angle"; 90 deg disables the PCL-layout test the same way.
-  const double clamped = std::max(-1.0, std::min(1.0, cos_angle));
-  params_.support_angle_deg = static_cast<float>(std::acos(clamped) * 180.0 / kPi);
+  // PCL: 0 means "no support angle"; 90 deg disables the PCL-layout test the same way. A value
+  // outside [-1, 1] (or NaN) is not clamped: compute() refuses it by name.
+  bad_support_angle_cos_ = !(cos_angle >= -1.0 && cos_angle <= 1.0);
+  if (bad_support_angle_cos_) {
+    bad_cos_value_ = cos_angle;
+    return;
+  }
+  params_.support_angle_deg = static_cast<float>(std::acos(cos_angle) * 180.0 / kPi);
 }
 
 template <typename PointInT, typename PointNT, typename PointOutT>
@@ -78,6 +84,19 @@ template <typename PointInT, typename PointNT, typename PointOutT>
 bool SpinImageMRR<PointInT, PointNT, PointOutT>::resolveParams() {
   SpinImageParams params = params_;
   std::ostringstream msg;
+  if (bad_support_angle_cos_) {
+    msg << "setSupportAngleCos: the cosine must be in [-1, 1], got " << bad_cos_value_;
+    return fail(msg.str());
+  }
+  if (threads_ > static_cast<unsigned>(kMaxThreads)) {
+    msg << "setNumberOfThreads: num_threads must be in [0, " << kMaxThreads << "], got "
+        << threads_;
+    return fail(msg.str());
+  }
+  if (params.min_support_points < 0) {
+    msg << "setMinPointCountInNeighbourhood: min_support_points must be at most " << INT_MAX;
+    return fail(msg.str());
+  }
   if (!(params.bin_size >= 0) || !std::isfinite(params.bin_size)) {
     msg << "bin_size must be > 0 (or 0 to derive it), got " << params.bin_size;
     return fail(msg.str());

@@ -3,8 +3,10 @@
 #include <pcl/common/point_tests.h>
 #include <pcl/search/kdtree.h>
 
+#include <cmath>
 #include <string>
 
+#include "pcl_spinrec/core/resource_guard.h"
 #include "pcl_spinrec/filters/normal_averaging.h"
 
 namespace pcl_spinrec {
@@ -22,6 +24,20 @@ bool NormalAveraging<PointT>::buildGraph(NeighborGraph& graph) {
     }
     graph = NeighborGraph::fromMesh(*mesh_);
     return true;
+  }
+  if (!std::isfinite(radius_) || radius_ < 0.0) {
+    PCL_ERROR(
+        "[pcl_spinrec::NormalAveraging::applyFilter] setRadiusSearch: the radius must be finite "
+        "and >= 0, got %g\n",
+        radius_);
+    return false;
+  }
+  if (k_ < 0 || (k_ > 0 && static_cast<std::size_t>(k_) >= cloud.size())) {
+    PCL_ERROR(
+        "[pcl_spinrec::NormalAveraging::applyFilter] setKSearch: k must be in [1, number of "
+        "points - 1 = %zu], got %d\n",
+        cloud.size() > 0 ? cloud.size() - 1 : 0, k_);
+    return false;
   }
   if ((radius_ > 0.0) == (k_ > 0)) {
     PCL_ERROR(
@@ -56,7 +72,10 @@ template <typename PointT>
 void NormalAveraging<PointT>::applyFilter(PointCloud& output) {
   std::string why;
   NeighborGraph graph;
-  if (!params_.validate(&why) || !buildGraph(graph)) {
+  if (threads_ < 0 || threads_ > kMaxThreads)
+    why = "setNumberOfThreads: num_threads must be in [0, " + std::to_string(kMaxThreads) +
+          "], got " + std::to_string(threads_);
+  if (!why.empty() || !params_.validate(&why) || !buildGraph(graph)) {
     if (!why.empty()) PCL_ERROR("[pcl_spinrec::NormalAveraging::applyFilter] %s\n", why.c_str());
     output.clear();
     output.width = output.height = 0;

@@ -19,6 +19,7 @@ void PlanarRegionFilter<PointT>::setSceneMesh(const std::shared_ptr<const Triang
 template <typename PointT>
 void PlanarRegionFilter<PointT>::setModelMesh(const TriangleMesh& model) {
   model_area_ = modelPlanarArea(model, params_).area;
+  area_given_ = false;
 }
 
 template <typename PointT>
@@ -79,6 +80,16 @@ void PlanarRegionFilter<PointT>::applyFilter(pcl::Indices& indices) {
         name);
     last_.ok = true;
     last_.reason = "no scene mesh";
+    passThrough(indices);
+    return;
+  }
+  if (area_given_ && !(std::isfinite(model_area_) && model_area_ > 0.0)) {
+    PCL_ERROR(
+        "%s setModelPlanarArea: the area must be finite and > 0, got %g; passing all points "
+        "through\n",
+        name, model_area_);
+    last_.ok = false;
+    last_.reason = "invalid model planar area";
     passThrough(indices);
     return;
   }

@@ -1,0 +1,36 @@
+#pragma once
+/// \file resources.h
+/// Resource options of pcl_spinrec_recognize: the --max-memory size and SIGINT / SIGTERM.
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace pcl_spinrec::app {
+
+/// Parses a memory size: a number of bytes with an optional unit K, M, G, T (powers of 1024;
+/// "KiB", "MB", "GiB", ... are read the same way, case-insensitive), or a percentage of
+/// `physical_bytes` ("50%"). False with *why (naming --max-memory) on anything else, on 0 and
+/// on sizes beyond 2^63 bytes.
+bool parseMemorySize(const std::string& text, std::uint64_t physical_bytes, std::uint64_t& bytes,
+                     std::string* why);
+
+/// Exit code of a run stopped by SIGINT / SIGTERM (128 + SIGINT, as shells report it).
+constexpr int kExitInterrupted = 130;
+
+/// Installs the interrupt handling; call first in main(), before any thread starts. SIGINT and
+/// SIGTERM are blocked in every thread and received by a watcher thread: the first one sets
+/// interruptFlag() (the library's cancel flag) and says so on stderr; if the process is still
+/// running `grace_seconds` later (a stage that does not check the flag), the watcher removes
+/// this process's staged temporaries in the output folder and exits with kExitInterrupted. A
+/// second signal exits at once the same way.
+void installInterruptHandling(double grace_seconds);
+
+/// Set once SIGINT or SIGTERM arrived.
+const std::atomic<bool>& interruptFlag();
+
+/// The folder whose staged temporaries ("*.part-PID*", StagedFiles) the watcher removes.
+void setInterruptOutputFolder(const std::filesystem::path& folder);
+
+}  // namespace pcl_spinrec::app
