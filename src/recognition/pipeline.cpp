@@ -145,7 +145,12 @@ double estimatePipelineBytes(double model_samples, double scene_samples,
   const double sampled = std::min(
       scene_images, static_cast<double>(params.recognition.correspondences.distribution_sample));
   const double comparison = 4.0 * 2.0 * model_samples * sampled;
-  const double n = params.recognition.correspondences.max_correspondences;
+  // The grouping's pair matrices: 8 n^2 bytes for n correspondences, at most
+  // max_correspondences; before matching, n is taken as at most 8 per model image (the exact
+  // n is checked again before grouping, recognizeInstances()).
+  const int max_corr = params.recognition.correspondences.max_correspondences;
+  const double n =
+      std::min(max_corr > 0 ? static_cast<double>(max_corr) : 1e300, 8.0 * model_samples);
   const double grouping = 8.0 * n * n;
   return samples + spin + comparison + grouping;
 }
@@ -454,7 +459,11 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
   options.cancel = params.cancel;
   SpinImageBatchResult r = computeSpinImages(samples.points, samples.normals, kp, kn, sp, options);
   if (!r.ok) {
-    if (error) *error = r.error;
+    if (error)
+      *error =
+          r.error == cancelledReason()
+              ? r.error
+              : "bin_size = bin_size_factor x d = " + std::to_string(sp.bin_size) + ": " + r.error;
     return false;
   }
   // Invalid descriptors become NaN so that comparisonImages() skips them.

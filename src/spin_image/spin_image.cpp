@@ -128,7 +128,11 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
   // 3x with radius-sized cells. Coarser cells only if the extent needs too many.
   detail::UniformGrid grid;
   if (!grid.build(surface_points, 0.5 * radius) && !grid.build(surface_points, radius)) {
-    result.error = "surface extent too large for a uniform grid with this search radius";
+    std::ostringstream msg;
+    msg << "bin_size " << params.bin_size << " (search radius " << radius
+        << ") is too small for the extent of the surface: its grid holds at most 2^21 cells of "
+           "that size per axis";
+    result.error = msg.str();
     return result;
   }
   std::vector<Eigen::Vector3f> normals(grid.order().size());

@@ -4,6 +4,7 @@
 // it is a legal value, the computation finishes normally. Never a crash, a hang or a silent
 // clamp (a clamp would show as a success for a value the table says is invalid).
 #include <gtest/gtest.h>
+#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -55,6 +56,13 @@ struct Setter {
 
 /// Runs `compute(object)` for every hostile value of every setter on a fresh object from
 /// `make()`. compute returns true on success; the PCL console output is captured.
+/// Only errors reach the console from here on (PCL prints no level tag when stderr is not a
+/// terminal): any captured output is a PCL_ERROR.
+struct ErrorsOnly {
+  ErrorsOnly() { pcl::console::setVerbosityLevel(pcl::console::L_ERROR); }
+};
+const ErrorsOnly errors_only;
+
 template <typename Object>
 void checkSetters(const std::string& cls, const std::function<std::unique_ptr<Object>()>& make,
                   const std::function<bool(Object&)>& compute,
@@ -71,7 +79,7 @@ void checkSetters(const std::string& cls, const std::function<std::unique_ptr<Ob
         EXPECT_TRUE(ok) << what << " is legal but failed: " << err;
       } else {
         EXPECT_FALSE(ok) << what << " was accepted (silently)";
-        EXPECT_NE(err.find("ERROR"), std::string::npos) << what << ": no PCL_ERROR: " << err;
+        EXPECT_FALSE(err.empty()) << what << ": no PCL_ERROR: " << err;
         EXPECT_NE(err.find(s.name), std::string::npos)
             << what << ": message does not name it: " << err;
       }
@@ -82,7 +90,6 @@ void checkSetters(const std::string& cls, const std::function<std::unique_ptr<Ob
 bool positive(double v) { return v > 0 && std::isfinite(v); }
 bool nonNegative(double v) { return v >= 0 && std::isfinite(v); }
 bool never(double) { return false; }
-bool always(double) { return true; }
 bool unitInterval(double v) { return v >= 0 && v <= 1; }
 int asInt(double v) { return static_cast<int>(v); }
 
@@ -233,7 +240,8 @@ TEST(HostileParameters, SpinImageMRR) {
       },
       {{"image_width", true, [](E& e, double v) { e.setImageWidth(asInt(v)); }, never},
        {"bin_size", false, [](E& e, double v) { e.setBinSize(float(v)); },
-        [](double v) { return v == 0 || positive(v); }},  // 0: derived from the spacing
+        // 0: derived from the spacing; 1e-30: refused (the grid would need 2^100 cells).
+        [](double v) { return v == 0 || (positive(v) && v > 1e-20); }},
        {"support_angle_deg", false, [](E& e, double v) { e.setSupportAngle(float(v)); },
         [](double v) { return v > 0 && v <= 180; }},
        {"setSupportAngleCos", false, [](E& e, double v) { e.setSupportAngleCos(v); },
@@ -250,7 +258,7 @@ Features::Ptr sphereFeatures(const Cloud::Ptr& cloud) {
   SpinEstimator e;
   e.setInputCloud(cloud);
   e.setInputNormals(cloud);
-  e.setBinSize(0.01f);
+  e.setBinSize(0.02f);
   Features::Ptr out(new Features);
   e.compute(*out);
   return out;
@@ -258,7 +266,7 @@ Features::Ptr sphereFeatures(const Cloud::Ptr& cloud) {
 
 TEST(HostileParameters, SpinImageCorrespondenceEstimation) {
   using C = SpinImageCorrespondenceEstimation<SpinImageMRR256>;
-  const Cloud::Ptr cloud = sphereCloud();
+  const Cloud::Ptr cloud = sphereCloud(0.02f);
   const Features::Ptr features = sphereFeatures(cloud);
   checkSetters<C>(
       "SpinImageCorrespondenceEstimation",
@@ -291,7 +299,7 @@ TEST(HostileParameters, SpinImageCorrespondenceEstimation) {
 
 TEST(HostileParameters, SpinImageConsistencyGrouping) {
   using G = SpinImageConsistencyGrouping<pcl::PointNormal, pcl::PointNormal>;
-  const Cloud::Ptr cloud = sphereCloud();
+  const Cloud::Ptr cloud = sphereCloud(0.02f);
   const Features::Ptr features = sphereFeatures(cloud);
   SpinImageCorrespondenceEstimation<SpinImageMRR256> est;
   est.setInputSource(features);
@@ -405,7 +413,7 @@ TEST(HostileParameters, RecognizerParamsEveryKey) {
       doc[nlohmann::json::json_pointer(pointer)] = v;
       const std::string what = key + " = " + v.dump();
       RecognizerParams params;
-      params.pipeline.sampling_interval = 0.02f;  // unless the key is this one
+      params.pipeline.sampling_interval = 0.04f;  // unless the key is this one
       std::string why;
       if (!app::applyParamsJson(doc, params, &why)) {
         ++refused;
@@ -428,7 +436,7 @@ TEST(HostileParameters, RecognizerParamsEveryKey) {
       if (!result.ok) {
         EXPECT_NE(result.reason.find(leaf(key)), std::string::npos)
             << what << ": " << result.reason;
-        EXPECT_NE(err.find("ERROR"), std::string::npos) << what;
+        EXPECT_FALSE(err.empty()) << what;
       }
     }
   }

@@ -161,6 +161,18 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
       fail("the sampling interval must be finite and > 0, got " + std::to_string(d));
       return;
     }
+    const float extent =
+        std::max(boundingExtent(model.points).maxCoeff(), boundingExtent(scene.points).maxCoeff());
+    if (!(extent / d < float(1 << 20))) {
+      fail("sampling_interval d = " + std::to_string(d) + " is too small for clouds " +
+           std::to_string(extent) + " units across (at most 2^20 cells of size d per axis)");
+      return;
+    }
+    if (!checkPipelineMemory(double(model.size()), double(scene.size()), params_,
+                             "d = " + std::to_string(d), &why)) {
+      fail(why);
+      return;
+    }
     std::vector<int> model_indices(model.size());
     for (std::size_t i = 0; i < model.size(); ++i) model_indices[i] = static_cast<int>(i);
     std::vector<int> scene_indices = sceneImageIndices(scene.size(), params_);
@@ -180,6 +192,8 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
     rp.sampling_interval = d;
     rp.correspondences.seed = params_.seed;
     rp.correspondences.similarity.num_threads = params_.num_threads;
+    rp.max_memory_bytes = params_.max_memory_bytes;
+    rp.cancel = params_.cancel;
     input.model = &model;
     input.scene = &scene;
     input.model_images = &mf;
