@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): installs what is missing, then
 #   1. Release build of everything (library, apps, tests, benchmarks) and ctest,
-#   2. the tests again in an AddressSanitizer + UndefinedBehaviorSanitizer build,
+#   2. the whole test suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build,
 #   3. a clang-format check of the whole tree,
 #   4. an outside CMake project built against the installed package (find_package).
 # Exits non-zero on the first failure.
@@ -24,14 +24,16 @@ step "ctest (Release)"
 (cd build && ctest --output-on-failure -j "$jobs" --timeout 600)
 
 step "ASan+UBSan build (build-asan/)"
+# -O1 -g1 (line tables for the reports' stack traces): half the compile time of -O2 -g.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_SPINREC_SANITIZE=ON \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DPCL_SPINREC_BUILD_TESTS=ON -DPCL_SPINREC_BUILD_BENCHMARKS=OFF -DPCL_SPINREC_DATA_DIR="$data_dir"
 cmake --build build-asan -j "$jobs"
 step "ctest (ASan+UBSan)"
 # detect_leaks=0: PCL/VTK/OpenMP runtimes keep process-lifetime allocations.
 (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --output-on-failure -j "$jobs" --timeout 1200 -LE slow)
+  ctest --output-on-failure -j "$jobs" --timeout 1200)
 
 step "clang-format check"
 mapfile -t sources < <(git ls-files '*.h' '*.hpp' '*.cpp' '*.cc')

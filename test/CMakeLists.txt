@@ -24,10 +24,6 @@ target_link_libraries(pcl_spinrec_test_support PUBLIC pcl_spinrec_core GTest::gt
 # CORE_ONLY tests link only the PCL-free core (they prove the core needs no PCL).
 function(pcl_spinrec_add_test name)
   cmake_parse_arguments(arg "CORE_ONLY" "" "SOURCES;LABELS" ${ARGN})
-  # The sanitizer run skips `slow` tests (ctest -LE slow), so their binaries are not built there.
-  if(PCL_SPINREC_SANITIZE AND "slow" IN_LIST arg_LABELS)
-    return()
-  endif()
   add_executable(${name} ${arg_SOURCES})
   if(arg_CORE_ONLY)
     target_link_libraries(${name} PRIVATE pcl_spinrec_core)

@@ -156,6 +156,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     verified[h] = verifier.verify(groups.groups[h].T_scene_model, seeds);
   }
   result.hypotheses_verified = hypotheses;
+  for (const auto& v : verified) result.hypotheses_prechecked_out += v.prechecked_out;
   result.seconds_verification = secondsSince(t0);
 
   // Near-symmetric models: the best of the bounding-box turns of each accepted hypothesis
@@ -183,9 +184,9 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
       const Eigen::Matrix4f Tk = T * turns[k];
       // A turned pose starts up to a box-size difference off: a few rounds of the verifier's
       // refinement, each from all the pairs the previous pose matches.
-      VerificationResult alt = verifier.verify(Tk, verifier.matchAll(Tk));
+      VerificationResult alt = verifier.verify(Tk, verifier.matchAll(Tk), false);
       for (int round = 1; round < 4 && alt.pairs.size() >= 3; ++round)
-        alt = verifier.verify(alt.T_scene_model, verifier.matchAll(alt.T_scene_model));
+        alt = verifier.verify(alt.T_scene_model, verifier.matchAll(alt.T_scene_model), false);
       const std::size_t n = alt.accepted ? tightPairs(alt) : 0;
       if (n > best) {
         best = n;

@@ -24,6 +24,9 @@ bool VerificationParams::validate(std::string* why) const {
   if (!(min_valid_fraction >= 0.f && min_valid_fraction <= 1.f))
     return fail("min_valid_fraction must be in [0, 1]");
   if (refine_iterations < 0) return fail("refine_iterations must be >= 0");
+  if (!(precheck_fraction >= 0.f && precheck_fraction <= 1.f))
+    return fail("precheck_fraction must be in [0, 1] (0 = no pre-test)");
+  if (precheck_samples < 1) return fail("precheck_samples must be >= 1");
   if (!(min_normal_spread >= 0.f && min_normal_spread <= 1.f))
     return fail("min_normal_spread must be in [0, 1]");
   if (!(max_free_space_violations >= 0.f) || !(free_space_depth >= 2.f))
@@ -46,6 +49,9 @@ Verifier::Verifier(const OrientedPoints& model, const OrientedPoints& scene,
     model_graph_.addNode(neighbors);
   }
   scene_grid_ = PointGrid(scene.points, threshold_);
+  const std::size_t subset = std::min<std::size_t>(
+      model.size(), static_cast<std::size_t>(std::max(1, params.precheck_samples)));
+  for (std::size_t k = 0; k < subset; ++k) precheck_subset_.push_back(k * model.size() / subset);
   if (params.has_viewpoint) scene_grid_fine_ = PointGrid(scene.points, d);
 }
 
@@ -129,6 +135,30 @@ std::vector<std::pair<int, int>> Verifier::spread(
   return pairs;
 }
 
+bool Verifier::hasMatchWithin(const Eigen::Vector3f& p, const Eigen::Vector3f& n,
+                              float threshold) const {
+  thread_local std::vector<int> candidates;
+  scene_grid_.radiusSearch(p, threshold, candidates);
+  const float t2 = threshold * threshold;
+  for (int j : candidates) {
+    const float d2 = (scene_.points[j] - p).squaredNorm() +
+                     normal_weight_ * (scene_.normals[j] - n).squaredNorm();
+    if (d2 < t2) return true;
+  }
+  return false;
+}
+
+float Verifier::precheckFraction(const Eigen::Matrix4f& T) const {
+  if (precheck_subset_.empty()) return 0.f;
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  const float threshold = 2.f * threshold_;
+  std::size_t matched = 0;
+  for (int i : precheck_subset_)
+    matched += hasMatchWithin(R * model_.points[i] + t, R * model_.normals[i], threshold);
+  return static_cast<float>(matched) / static_cast<float>(precheck_subset_.size());
+}
+
 std::vector<std::pair<int, int>> Verifier::matchAll(const Eigen::Matrix4f& T) const {
   const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
   const Eigen::Vector3f t = T.topRightCorner<3, 1>();
@@ -142,10 +172,16 @@ std::vector<std::pair<int, int>> Verifier::matchAll(const Eigen::Matrix4f& T) co
 }
 
 VerificationResult Verifier::verify(const Eigen::Matrix4f& T_scene_model,
-                                    const std::vector<std::pair<int, int>>& seeds) const {
+                                    const std::vector<std::pair<int, int>>& seeds,
+                                    bool precheck) const {
   VerificationResult result;
   result.T_scene_model = T_scene_model;
   if (!params_.validate() || model_.size() == 0) return result;
+  if (precheck && params_.precheck_fraction > 0.f &&
+      precheckFraction(T_scene_model) < params_.precheck_fraction * params_.min_valid_fraction) {
+    result.prechecked_out = true;
+    return result;
+  }
   result.pairs = spread(T_scene_model, seeds);
   for (int it = 0; it < params_.refine_iterations && result.pairs.size() >= 3; ++it) {
     // Fit on the pairs closer than d only: pairs near the edge of the visible part (hidden model

@@ -43,9 +43,6 @@ set_tests_properties(recognize_demo PROPERTIES PASS_REGULAR_EXPRESSION
                                                "ground truth: [2-4] found, [0-2] missed, 0 false"
                                                LABELS "apps,slow")
 foreach(t test_recognize_cli test_recognize_result)
-  if(NOT TARGET ${t})  # slow tests are not built in the sanitizer configuration
-    continue()
-  endif()
   target_include_directories(${t} PRIVATE ${recognize_dir})
   target_link_libraries(${t} PRIVATE pcl_spinrec_app_test_support)
   add_dependencies(${t} pcl_spinrec_recognize)

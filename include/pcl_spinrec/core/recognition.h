@@ -58,6 +58,7 @@ struct RecognitionResult {
   std::size_t groups = 0;
   std::size_t hypotheses_verified = 0;
   std::size_t hypotheses_accepted = 0;
+  std::size_t hypotheses_prechecked_out = 0;  ///< rejected by the verifier's cheap pre-test
   float lambda = 0.f;
   double comparison_flops = 0.0;
   std::size_t fine_pairs = 0, coarse_pairs = 0;

@@ -44,6 +44,14 @@ struct VerificationParams {
   /// Times the pose is re-estimated from all valid pairs and verified again (an ICP-like
   /// refinement on the samples; 0 = none).
   int refine_iterations = 3;
+  /// Cheap pre-test of a hypothesis before the spreading and refinement: the fraction of an
+  /// evenly spaced subset of `precheck_samples` model samples that have an Eq. (2) match under
+  /// the pose at twice the threshold. Below `precheck_fraction` × `min_valid_fraction` the
+  /// hypothesis is rejected without the full verification (about a fifteenth of its cost on
+  /// simulated case 1), so that every group can be verified rather than only the largest.
+  /// 0 = off.
+  float precheck_fraction = 0.5f;
+  int precheck_samples = 256;
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -56,6 +64,7 @@ struct VerificationResult {
   float rms = 0.f;                         ///< RMS point distance of the valid pairs (input units)
   float normal_spread = 0.f;       ///< second / first eigenvalue of the verified normals' scatter
   int free_space_violations = -1;  ///< see max_free_space_violations (-1: not tested)
+  bool prechecked_out = false;     ///< rejected by the pre-test (see precheck_fraction)
 };
 
 /// Spreads validity over model and scene samples for one pose hypothesis. Built once per
@@ -69,9 +78,14 @@ class Verifier {
   /// below the threshold marks both valid; validity then spreads to the model neighbours of
   /// valid samples, each matched to the scene sample near its transformed position that
   /// minimises Eq. (2).
+  /// `precheck` false skips the pre-test (see VerificationParams::precheck_fraction).
   VerificationResult verify(const Eigen::Matrix4f& T_scene_model,
-                            const std::vector<std::pair<int, int>>& seeds) const;
+                            const std::vector<std::pair<int, int>>& seeds,
+                            bool precheck = true) const;
 
+  /// The pre-test of verify() alone: fraction of the evenly spaced model subset with a match
+  /// within twice the Eq. (2) threshold under `T_scene_model`.
+  float precheckFraction(const Eigen::Matrix4f& T_scene_model) const;
   /// Every model sample matched under `T_scene_model` (the Eq. (2) best scene sample within the
   /// threshold), without spreading: the pairs found. Used to compare alternative poses.
   std::vector<std::pair<int, int>> matchAll(const Eigen::Matrix4f& T_scene_model) const;
@@ -84,6 +98,7 @@ class Verifier {
   int countFreeSpaceViolations(const Eigen::Matrix4f& T,
                                const std::vector<std::pair<int, int>>& pairs) const;
   int bestSceneMatch(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float* d) const;
+  bool hasMatchWithin(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float threshold) const;
 
   const OrientedPoints& model_;
   const OrientedPoints& scene_;
@@ -92,6 +107,7 @@ class Verifier {
   NeighborGraph model_graph_;
   PointGrid scene_grid_;
   PointGrid scene_grid_fine_;  // cell d, for the free-space test
+  std::vector<int> precheck_subset_;  // evenly spaced model samples of the pre-test
 };
 
 }  // namespace pcl_spinrec
