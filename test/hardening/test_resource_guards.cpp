@@ -97,8 +97,8 @@ TEST(ResourceGuards, SmallBudgetRefusesWhatTheDefaultBudgetRuns) {
   const double samples =
       static_cast<double>(runs.pipeline.model_samples.size() + runs.pipeline.scene_samples.size());
   // The estimate of the samples from the areas is the right order of magnitude.
-  const double expected = estimateMeshSamples(in.model.totalArea(), kD) +
-                          estimateMeshSamples(in.scene.totalArea(), kD);
+  const double expected =
+      estimateMeshSamples(in.model.totalArea(), kD) + estimateMeshSamples(in.scene.totalArea(), kD);
   std::printf("  %.0f samples, %.0f estimated from area / d^2\n", samples, expected);
   EXPECT_GT(expected, 0.7 * samples);
   EXPECT_LT(expected, 2.0 * samples);
