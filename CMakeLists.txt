@@ -17,6 +17,7 @@ option(PCL_SPINREC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PCL_SPINREC_BUILD_BENCHMARKS "Build the benchmarks in bench/" OFF)
 option(PCL_SPINREC_BUILD_APPS "Build the command-line apps" ON)
 option(PCL_SPINREC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(PCL_SPINREC_BUILD_FUZZERS "Build the libFuzzer targets in test/fuzz (clang only)" OFF)
 option(PCL_SPINREC_MARCH_NATIVE
        "Opt-in -march=native (breaks Eigen alignment against the distro PCL; see DESIGN)" OFF)
 set(PCL_SPINREC_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
@@ -50,6 +51,9 @@ if(PCL_SPINREC_SANITIZE)
   # dynamic linker can pair one library's allocation with the other's free: a bad-free in CI.
   # glibc's and ASan's malloc are 16-byte aligned on x86_64, so keep the distro's Eigen ABI.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+if(PCL_SPINREC_BUILD_FUZZERS)
+  include(PclSpinrecFuzzing)  # libFuzzer + ASan/UBSan instrumentation of everything we build
 endif()
 if(PCL_SPINREC_MARCH_NATIVE)
   add_compile_options(-march=native)
@@ -104,6 +108,10 @@ endif()
 
 if(PCL_SPINREC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+if(PCL_SPINREC_BUILD_FUZZERS)
+  add_subdirectory(test/fuzz)
 endif()
 
 # ---------------------------------------------------------------------------------------------
