@@ -391,12 +391,24 @@ std::size_t mergeCoincidentVertices(std::vector<Eigen::Vector3f>& vertices,
     auto cellKey = [](std::int64_t i, std::int64_t j, std::int64_t k) {
       return (i & 0x1fffff) | ((j & 0x1fffff) << 21) | ((k & 0x1fffff) << 42);
     };
+    // Cell coordinate of one axis. Far-out coordinates (p / tolerance beyond 2^62, e.g. 1e30 m
+    // at a 1e-3 tolerance) clamp instead of overflowing the integer conversion: they may share
+    // a cell with other far-out points, and the distance test below still decides the match.
+    auto cellOf = [tolerance](float x) {
+      constexpr double kLimit = 4.6e18;  // < 2^62, so that ci + di cannot overflow either
+      const double c = std::floor(static_cast<double>(x) / static_cast<double>(tolerance));
+      return static_cast<std::int64_t>(std::max(-kLimit, std::min(c, kLimit)));
+    };
     const float tol2 = tolerance * tolerance;
     for (int v = 0; v < num_v; ++v) {
       const Eigen::Vector3f& p = vertices[v];
-      const std::int64_t ci = static_cast<std::int64_t>(std::floor(p.x() / tolerance));
-      const std::int64_t cj = static_cast<std::int64_t>(std::floor(p.y() / tolerance));
-      const std::int64_t ck = static_cast<std::int64_t>(std::floor(p.z() / tolerance));
+      if (!p.allFinite()) {
+        // Never merged (NaN has no cell); cleanTriangleSoup() drops it and its triangles.
+        remap[v] = static_cast<int>(merged.size());
+        merged.push_back(p);
+        continue;
+      }
+      const std::int64_t ci = cellOf(p.x()), cj = cellOf(p.y()), ck = cellOf(p.z());
       int match = -1;
       for (int di = -1; di <= 1 && match < 0; ++di)
         for (int dj = -1; dj <= 1 && match < 0; ++dj)

@@ -194,6 +194,35 @@ TEST(TriangleMeshCore, MergeCoincidentVerticesConnectsASoup) {
   EXPECT_EQ(merged.numBoundaryEdges(), 0u);
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_resample/): with a tolerance, a NaN vertex or
+// one far beyond tolerance * 2^63 made the cell index conversion overflow (undefined
+// behaviour; the sanitizer build stops on the int64 overflow of the neighbouring-cell index).
+// Such vertices are now never merged (non-finite) or clamp to a shared far cell (huge), and
+// the distance test still decides.
+TEST(TriangleMeshCore, MergeWithToleranceSurvivesNonFiniteAndFarVertices) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<Eigen::Vector3f> v = {{0, 0, 0},   {1, 0, 0},         {0, 1, 0},
+                                    {nan, 0, 0}, {1e30f, 0, 0},     {-1e30f, 2e30f, 0},
+                                    {inf, 0, 0}, {1e30f, 0, 1e-4f}, {0, 0, 1e-4f}};
+  std::vector<Eigen::Vector3i> t = {{0, 1, 2}, {3, 1, 2}, {4, 5, 6}, {7, 8, 1}};
+  // Merged: 7 into 4 (1e-4 apart, tolerance 1e-3) and 8 into 0; nothing else.
+  EXPECT_EQ(mergeCoincidentVertices(v, t, 1e-3f), 2u);
+  ASSERT_EQ(v.size(), 7u);
+  EXPECT_TRUE(std::isnan(v[3].x()));
+  EXPECT_EQ(v[4], Eigen::Vector3f(1e30f, 0, 0));
+  EXPECT_EQ(v[5], Eigen::Vector3f(-1e30f, 2e30f, 0));
+  EXPECT_EQ(v[6].x(), inf);
+  // The last triangle became (4, 0, 1); the others keep their indices.
+  ASSERT_EQ(t.size(), 4u);
+  EXPECT_EQ(t[3], Eigen::Vector3i(4, 0, 1));
+  // A tiny tolerance on ordinary coordinates overflows the same way without the clamp.
+  std::vector<Eigen::Vector3f> w = {{1.f, 2.f, 3.f}, {1.f, 2.f, 3.f}, {3.f, 2.f, 1.f}};
+  std::vector<Eigen::Vector3i> u = {{0, 1, 2}};
+  EXPECT_EQ(mergeCoincidentVertices(w, u, 1e-30f), 1u);
+  EXPECT_TRUE(u.empty());  // the triangle became degenerate
+}
+
 TEST(TriangleMeshCore, EmptyMesh) {
   const TriangleMesh empty;
   EXPECT_TRUE(empty.empty());
