@@ -67,6 +67,8 @@ bool IsoLineSampler::levelRange(int t, long& lo, long& hi) const {
   if (!std::isfinite(t0) || !std::isfinite(t1) || !std::isfinite(t2)) return false;
   const double tmin = std::min({t0, t1, t2});
   const double tmax = std::max({t0, t1, t2});
+  // resampleMesh() refuses components this long; the test keeps the conversions below defined.
+  if (!(tmax / interval_ < 4e18)) return false;
   lo = std::max(1L, static_cast<long>(std::floor(tmin / interval_)) + 1);
   while (lo > 1 && static_cast<double>(lo - 1) * interval_ > tmin) --lo;
   while (static_cast<double>(lo) * interval_ <= tmin) ++lo;

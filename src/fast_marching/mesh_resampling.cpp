@@ -92,6 +92,11 @@ void addFarthestVertices(const TriangleMesh& mesh, const std::vector<Eigen::Vect
   }
 }
 
+// Iso-lines per component (geodesic extent / d) beyond which resampleMesh() refuses: level
+// indices stay far inside the integer range, and no real surface needs 2^31 lines (10 km at
+// 5 um).
+constexpr double kMaxIsoLines = 2147483648.0;
+
 }  // namespace
 
 bool ResampleParams::validate(std::string* why) const {
@@ -189,6 +194,7 @@ ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& par
       for (int t : comp_tris[c])
         for (int k = 0; k < 3; ++k)
           extent[c] = std::max(extent[c], state.times[mesh.triangles()[t][k]]);
+      if (extent[c] / d > kMaxIsoLines) continue;  // refused below, nothing allocated for it
       const bool below = extent[c] < d;
       if (params.min_samples_per_component == 0 && below) continue;
       // Level n = 0 is the source itself; the first iso-line is then d away from it.
@@ -204,6 +210,17 @@ ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& par
       if (out.points.size() < wanted)
         addFarthestVertices(mesh, normals, comp_tris[c], usable, wanted, out);
     }
+  }
+
+  for (int c : order) {
+    if (!(extent[c] / d > kMaxIsoLines)) continue;
+    ResampleResult refused;
+    refused.error = "component " + std::to_string(c) + " has a geodesic extent of " +
+                    std::to_string(extent[c]) + " (input units), " + std::to_string(extent[c] / d) +
+                    " times sampling_interval d = " + std::to_string(d) +
+                    ": more iso-lines than the resampler traces (" + std::to_string(kMaxIsoLines) +
+                    "). Increase sampling_interval, or check the mesh's units and coordinates";
+    return refused;
   }
 
   std::size_t total = 0;

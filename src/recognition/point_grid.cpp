@@ -27,7 +27,18 @@ PointGrid::PointGrid(const std::vector<Eigen::Vector3f>& points, float cell_size
 }
 
 Eigen::Vector3i PointGrid::cellOf(const Eigen::Vector3f& p) const {
-  return (p / cell_size_).array().floor().cast<int>();
+  // Clamped before the conversion: a tiny cell or a huge radius must not overflow int (keys
+  // of clamped cells may collide; candidates are distance-checked, so results stay exact).
+  const Eigen::Array3f c = (p / cell_size_).array().floor();
+  const float limit = 1e9f;
+  return Eigen::Vector3i(static_cast<int>(std::max(-limit, std::min(limit, c.x()))),
+                         static_cast<int>(std::max(-limit, std::min(limit, c.y()))),
+                         static_cast<int>(std::max(-limit, std::min(limit, c.z()))));
+}
+
+bool PointGrid::spansManyCells(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) const {
+  const Eigen::Array3d span = (hi - lo).cast<double>().array() + 1.0;
+  return span.prod() > static_cast<double>(cells_.size()) + 27.0;
 }
 
 std::int64_t PointGrid::key(const Eigen::Vector3i& c) const {
@@ -44,6 +55,12 @@ void PointGrid::radiusSearch(const Eigen::Vector3f& query, float radius,
   const Eigen::Vector3i lo = cellOf(query - Eigen::Vector3f::Constant(radius));
   const Eigen::Vector3i hi = cellOf(query + Eigen::Vector3f::Constant(radius));
   const float r2 = radius * radius;
+  if (spansManyCells(lo, hi)) {  // a radius far above the cell size: scan the points instead
+    for (int i : order_)
+      if (((*points_)[i] - query).squaredNorm() <= r2) out.push_back(i);
+    std::sort(out.begin(), out.end());
+    return;
+  }
   for (int x = lo.x(); x <= hi.x(); ++x)
     for (int y = lo.y(); y <= hi.y(); ++y)
       for (int z = lo.z(); z <= hi.z(); ++z) {
@@ -61,6 +78,18 @@ int PointGrid::nearestWithin(const Eigen::Vector3f& query, float radius, float* 
   const Eigen::Vector3i hi = cellOf(query + Eigen::Vector3f::Constant(radius));
   float best = radius * radius;
   int best_index = -1;
+  if (spansManyCells(lo, hi)) {
+    for (int i : order_) {
+      const float d2 = ((*points_)[i] - query).squaredNorm();
+      if (d2 < best || (d2 == best && (best_index < 0 || i < best_index))) {
+        best = d2;
+        best_index = i;
+      }
+    }
+    if (distance)
+      *distance = best_index >= 0 ? std::sqrt(best) : std::numeric_limits<float>::infinity();
+    return best_index;
+  }
   for (int x = lo.x(); x <= hi.x(); ++x)
     for (int y = lo.y(); y <= hi.y(); ++y)
       for (int z = lo.z(); z <= hi.z(); ++z) {

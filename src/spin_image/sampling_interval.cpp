@@ -36,15 +36,25 @@ double estimateSamplingInterval(const std::vector<Eigen::Vector3f>& points,
     std::int64_t c[3];
     grid.cellOf(q, c);
     double best_sq = std::numeric_limits<double>::max();
+    auto visit = [&](std::size_t first, std::size_t last) {
+      for (std::size_t k = first; k < last; ++k) {
+        if (grid.order()[k] == index) continue;
+        const double d_sq = (grid.points()[k] - q).cast<double>().squaredNorm();
+        if (d_sq > 0 && d_sq < best_sq) best_sq = d_sq;
+      }
+    };
     // Expanding rings: once ring k is done, every unvisited point is at least k cells away.
+    // Ring k looks up (2k+1)^2 columns, so a point whose nearest distinct neighbour is far
+    // (an outlier, or one whose neighbours all coincide with it) would walk O(maxRing^3) mostly
+    // empty columns; once the lookups outnumber the points, testing every point is cheaper.
+    double lookups = 0;
     for (int ring = 0; ring <= grid.maxRing(); ++ring) {
-      grid.forEachRunOnRing(c, ring, [&](std::size_t first, std::size_t last) {
-        for (std::size_t k = first; k < last; ++k) {
-          if (grid.order()[k] == index) continue;
-          const double d_sq = (grid.points()[k] - q).cast<double>().squaredNorm();
-          if (d_sq > 0 && d_sq < best_sq) best_sq = d_sq;
-        }
-      });
+      lookups += (2.0 * ring + 1) * (2.0 * ring + 1);
+      if (lookups > static_cast<double>(grid.points().size())) {
+        visit(0, grid.points().size());
+        break;
+      }
+      grid.forEachRunOnRing(c, ring, visit);
       const double reached = ring * grid.cellSize();
       if (best_sq <= reached * reached) break;
     }

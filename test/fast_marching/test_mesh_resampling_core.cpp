@@ -239,5 +239,18 @@ TEST(ResampleMesh, DuplicatedVerticesAreWelded) {
   EXPECT_EQ(resampleMesh(soup, raw).components_processed, t.size());
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_resample/iso_level_overflow): a mesh 1e37 units
+// across at d = 1 made the iso-line level index overflow its integer conversion (undefined
+// behaviour) and the level bookkeeping ask for ~1e37 entries. Refused with a message instead.
+TEST(ResampleMesh, GeodesicExtentOfTooManyIntervalsIsRefused) {
+  const TriangleMesh mesh({{0.f, 0.f, 0.f}, {1e37f, 0.f, 0.f}, {0.f, 1e37f, 0.f}}, {{0, 1, 2}});
+  ResampleParams params;
+  params.sampling_interval = 1.f;
+  const ResampleResult r = resampleMesh(mesh, params);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(r.points.empty());
+  EXPECT_NE(r.error.find("sampling_interval"), std::string::npos) << r.error;
+}
+
 }  // namespace
 }  // namespace pcl_spinrec

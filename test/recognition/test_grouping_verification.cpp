@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "pcl_spinrec/core/grouping.h"
@@ -145,6 +146,47 @@ TEST(PointGrid, RadiusSearchMatchesBruteForce) {
         EXPECT_FLOAT_EQ(d, best);
       }
     }
+  }
+}
+
+// Fuzz regression (test/fuzz/regressions/fuzz_recognizer/): cell indices beyond the int range
+// were converted with overflow (undefined; on x86 they became INT_MIN), so a query box from
+// inside the range to beyond it was empty and missed a point at distance 0.
+TEST(PointGrid, FindsPointsBeyondTheIntCellRange) {
+  const float x = 2147483648.f;  // 2^31 cells of size 1; floats are 256 apart here
+  const std::vector<Eigen::Vector3f> points = {{x, 0.f, 0.f}, {0.f, 0.f, 0.f}};
+  const PointGrid grid(points, 1.f);
+  std::vector<int> found;
+  grid.radiusSearch(Eigen::Vector3f(x, 0.f, 0.f), 256.f, found);
+  EXPECT_EQ(found, std::vector<int>{0});
+  float d = -1.f;
+  EXPECT_EQ(grid.nearestWithin(Eigen::Vector3f(x, 0.f, 0.f), 256.f, &d), 0);
+  EXPECT_EQ(d, 0.f);
+  grid.radiusSearch(Eigen::Vector3f(-x, 0.f, 0.f), 256.f, found);
+  EXPECT_TRUE(found.empty());
+}
+
+// A radius far above the cell size (here 10^7 cells per axis) used to walk every cell of the
+// query box, a hang; it now tests the points directly, with the same answer as brute force.
+TEST(PointGrid, HugeRadiusMatchesBruteForceWithoutWalkingCells) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<Eigen::Vector3f> points(200);
+  for (auto& p : points) p = Eigen::Vector3f(u(rng), u(rng), u(rng));
+  points.emplace_back(1e30f, 0.f, 0.f);
+  const PointGrid grid(points, 1e-3f);
+  std::vector<int> found;
+  for (float radius : {1.5f, 1e4f, std::numeric_limits<float>::infinity()}) {
+    const Eigen::Vector3f query(0.5f, 0.f, 0.f);
+    grid.radiusSearch(query, radius, found);
+    std::vector<int> expected;
+    for (int i = 0; i < static_cast<int>(points.size()); ++i)
+      if ((points[i] - query).squaredNorm() <= radius * radius) expected.push_back(i);
+    EXPECT_EQ(found, expected) << "radius " << radius;
+    float d = 0.f;
+    const int nearest = grid.nearestWithin(query, radius, &d);
+    ASSERT_GE(nearest, 0);
+    for (const auto& p : points) EXPECT_LE(d, (p - query).norm());
   }
 }
 

@@ -367,5 +367,17 @@ TEST(SpinImageCore, SamplingIntervalOfAGrid) {
   EXPECT_EQ(estimateSamplingInterval({}), 0.0);
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_spin_image/): points whose only distinct
+// neighbour is far away made the expanding-ring search walk O(maxRing^3) empty cells (here
+// 1700 cells along x: ~10^9 lookups per sample, hours; without the fix this test hits the
+// ctest timeout). The search now tests every point once the ring lookups outnumber them; the
+// answer is the same exact nearest distinct neighbour.
+TEST(SpinImageCore, SamplingIntervalOfCoincidentPointsAndAFarOneIsFast) {
+  std::vector<Eigen::Vector3f> points(5000, Eigen::Vector3f::Zero());
+  points.back() = Eigen::Vector3f(1.f, 0.f, 0.f);
+  // Every sample but the far point has its nearest distinct neighbour at distance 1.
+  EXPECT_DOUBLE_EQ(estimateSamplingInterval(points), 1.0);
+}
+
 }  // namespace
 }  // namespace pcl_spinrec

@@ -29,6 +29,8 @@ class PointGrid {
  private:
   std::int64_t key(const Eigen::Vector3i& cell) const;
   Eigen::Vector3i cellOf(const Eigen::Vector3f& p) const;
+  /// More cells in [lo, hi] than the grid holds: a linear scan is cheaper (and bounded).
+  bool spansManyCells(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) const;
 
   const std::vector<Eigen::Vector3f>* points_ = nullptr;
   float cell_size_ = 1.f;
