@@ -8,24 +8,31 @@
 # TSan about OpenMP's synchronisation. The distro PCL is not instrumented: its own threads
 # (NormalEstimationOMP, built against libgomp) are not checked, and its memory accesses are
 # invisible to TSan. Exits non-zero on any report; prints the time taken.
+#   scripts/tsan.sh [--all]
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${PCL_SPINREC_TSAN_BUILD:-$here/build-tsan}
 jobs=${PCL_SPINREC_JOBS:-$(nproc)}
 data_dir=${PCL_SPINREC_DATA_DIR:-$here/../shared/data}
 archer=${PCL_SPINREC_ARCHER:-/usr/lib/llvm-14/lib/libarcher.so}
-# One binary per threaded region (see the comment of each below).
+# One binary per threaded region. Default: the PCL-free core's tests (they need only the core
+# library, a few minutes to build). `scripts/tsan.sh --all` adds the PCL adapter tests, which
+# need the whole library under TSan (about 10 CPU-minutes more).
 tests=(
   test_spin_image_core          # spin_image.cpp: computeSpinImages
-  test_spin_image_mrr           # spin_image_mrr.hpp: SpinImageMRR::computeFeature
   test_mesh_resampling_core     # mesh_resampling.cpp: components in parallel
   test_normal_averaging_core    # normal_averaging.cpp
   test_planar_regions_core      # planar_regions.cpp
   test_similarity               # similarity.cpp
   test_grouping_verification    # grouping.cpp, correspondences.cpp, recognition.cpp
-  test_sim_scan_simulator       # scan_simulator.cpp
-  test_recognizer_real          # pipeline.cpp (the whole chain on real data)
 )
+if [ "${1:-}" = "--all" ]; then
+  tests+=(
+    test_spin_image_mrr         # spin_image_mrr.hpp: SpinImageMRR::computeFeature
+    test_sim_scan_simulator     # scan_simulator.cpp
+    test_recognizer_real        # pipeline.cpp: averageSampleNormals (the whole chain)
+  )
+fi
 start=$(date +%s)
 step() { echo "=== [tsan.sh $(( $(date +%s) - start ))s] $*" >&2; }
 

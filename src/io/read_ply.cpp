@@ -237,6 +237,9 @@ bool readPly(std::string_view bytes, RawMesh& mesh, std::string* why) {
       iy = findProperty(element, {"y"});
       iz = findProperty(element, {"z"});
       if (ix < 0 || iy < 0 || iz < 0) return fail(why, "the vertex element has no x, y, z");
+      // A second vertex element (one with normals, one without) would leave the normals out of
+      // step with the vertices.
+      if (have_vertices) return fail(why, "the PLY file has more than one 'vertex' element");
       inx = findProperty(element, {"nx", "normal_x"});
       iny = findProperty(element, {"ny", "normal_y"});
       inz = findProperty(element, {"nz", "normal_z"});

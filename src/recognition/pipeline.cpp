@@ -214,10 +214,14 @@ SurfaceSamples sampleCloud(const std::vector<Eigen::Vector3f>& points,
   // Kept samples live in their own grid, rebuilt lazily: a hash of cells to kept indices.
   std::vector<Eigen::Vector3f> kept_points;
   std::unordered_map<std::int64_t, std::vector<int>> kept_cells;
+  // Cell indices clamp to +-1e9 (as PointGrid's do): a point 1e13 cells out must not overflow
+  // the int conversion; clamped cells may share a key, and the distance test still decides.
   auto cell_of = [d](const Eigen::Vector3f& p) {
-    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / d)),
-                           static_cast<int>(std::floor(p.y() / d)),
-                           static_cast<int>(std::floor(p.z() / d)));
+    auto axis = [d](float x) {
+      const double c = std::floor(static_cast<double>(x) / static_cast<double>(d));
+      return static_cast<int>(std::max(-1e9, std::min(c, 1e9)));
+    };
+    return Eigen::Vector3i(axis(p.x()), axis(p.y()), axis(p.z()));
   };
   auto key = [](const Eigen::Vector3i& c) {
     return (static_cast<std::int64_t>(c.x() & 0x1FFFFF) << 42) |

@@ -16,10 +16,11 @@ namespace {
 // d relative to the mesh size, so the expected sample count (area / d^2) stays small enough
 // for thousands of runs per second; or a hostile value (0, negative, NaN, Inf, huge).
 float samplingInterval(FuzzedDataProvider& in, const std::vector<Eigen::Vector3f>& vertices) {
-  Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = -lo;
+  // In double: float extents near 3e38 would overflow to Inf and lose the scale.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
   for (const auto& v : vertices)
-    if (v.allFinite()) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
-  const float diag = (hi - lo).allFinite() ? (hi - lo).norm() : 1.f;
+    if (v.allFinite()) lo = lo.cwiseMin(v.cast<double>()), hi = hi.cwiseMax(v.cast<double>());
+  const double extent = (hi - lo).allFinite() && (hi - lo).norm() > 0.0 ? (hi - lo).norm() : 1.0;
   const std::uint8_t mode = in.ConsumeIntegral<std::uint8_t>();
   switch (mode % 12) {
     case 0:
@@ -33,8 +34,8 @@ float samplingInterval(FuzzedDataProvider& in, const std::vector<Eigen::Vector3f
     case 4:
       return 1e30f;
     default: {
-      const float d = diag * in.ConsumeFloatingPointInRange<float>(1.f / 16.f, 2.f);
-      return d > 0.f && std::isfinite(d) ? d : 1.f;
+      const double d = extent * in.ConsumeFloatingPointInRange<double>(1.0 / 16.0, 2.0);
+      return static_cast<float>(std::min(d, 3.0e38));
     }
   }
 }

@@ -233,5 +233,22 @@ TEST(CloudBadInput, MissingAndUnsupported) {
   EXPECT_NE(error.find("differ in length"), std::string::npos) << error;
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_cloud_load/ply_two_vertex_elements): a PLY with a
+// second 'vertex' element (the first with normals, the second without) left fewer normals than
+// vertices, and loadPointCloud() read past the end of the normals (heap overflow under ASan).
+TEST(MeshBadInput, PlyWithTwoVertexElementsIsRefused) {
+  const std::string path = writeTemp(
+      "two_vertex_elements.ply",
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+      "element vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+      "0 0 0 0 0 1\n1 0 0\n0 1 0\n");
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  EXPECT_FALSE(loadPointCloud(path, cloud, nullptr, &error));
+  EXPECT_NE(error.find("more than one 'vertex' element"), std::string::npos) << error;
+  expectLoadError(path, "more than one 'vertex' element");
+}
+
 }  // namespace
 }  // namespace pcl_spinrec

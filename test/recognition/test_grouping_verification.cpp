@@ -190,6 +190,19 @@ TEST(PointGrid, HugeRadiusMatchesBruteForceWithoutWalkingCells) {
   }
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_recognizer/sample_cloud_cell_overflow): the
+// Poisson-disk cell index of a point 1e13 intervals out overflowed int (undefined; the sanitizer
+// build stops on the neighbouring-cell arithmetic). Far points are sampled like near ones.
+TEST(SampleCloud, PointsFarBeyondTheIntCellRangeAreSampled) {
+  const std::vector<Eigen::Vector3f> points = {
+      {0.f, 0.f, 0.f}, {1e13f, 0.f, 0.f}, {1e13f, 0.f, 0.5f}, {-1e13f, 3e13f, 0.f}};
+  const std::vector<Eigen::Vector3f> normals(points.size(), Eigen::Vector3f::UnitZ());
+  const SurfaceSamples s = sampleCloud(points, normals, 1.f, 1);
+  // The two points 0.5 apart are one sample; the other two are their own.
+  EXPECT_EQ(s.points.size(), 3u);
+  for (const auto& p : s.points) EXPECT_TRUE(p.allFinite());
+}
+
 TEST(Verification, AcceptsTheTruePoseAndRejectsAWrongOne) {
   std::mt19937 rng(9);
   const OrientedPoints model = bumpySamples(0.1f);

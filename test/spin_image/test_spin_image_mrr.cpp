@@ -189,6 +189,23 @@ TEST(SpinImageMRRAdapter, BadConfigurationGivesEmptyOutput) {
   }
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_spin_image/out_of_range_index): setIndices with
+// an index outside the input cloud was used as is (a read past the end of the cloud). Refused
+// like every bad configuration: PCL_ERROR and an empty output.
+TEST(SpinImageMRRAdapter, OutOfRangeIndicesGiveEmptyOutput) {
+  const Fixture f;
+  for (int bad : {-1, static_cast<int>(f.cloud->size()), static_cast<int>(f.cloud->size()) + 5}) {
+    Johnson256 est;
+    est.setInputCloud(f.cloud);
+    est.setInputNormals(f.normals);
+    est.setBinSize(0.02f);
+    est.setIndices(pcl::IndicesPtr(new pcl::Indices{0, bad}));
+    pcl::PointCloud<SpinImageMRR256> out;
+    est.compute(out);
+    EXPECT_TRUE(out.empty()) << "index " << bad;
+  }
+}
+
 TEST(SpinImageMRRAdapter, NonFiniteKeypointsAndSparseSupportGiveNaN) {
   Fixture f;
   (*f.normals)[5].normal_x = std::numeric_limits<float>::quiet_NaN();

@@ -69,6 +69,14 @@ bool SpinImageMRR<PointInT, PointNT, PointOutT>::initCompute() {
           "setInputOriginNormals, or use setInputCloud(surface) + setIndices(keypoints)");
     }
   }
+  for (const auto index : *indices_) {
+    if (index < 0 || static_cast<std::size_t>(index) >= input_->size()) {
+      std::ostringstream msg;
+      msg << "setIndices holds index " << index << " but the input cloud has " << input_->size()
+          << " points";
+      return fail(msg.str());
+    }
+  }
   if (!resolveParams()) return false;
   if (tree_ && tree_->getInputCloud() != surface_) tree_->setInputCloud(surface_);
   return true;
