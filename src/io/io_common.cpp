@@ -35,6 +35,31 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
+namespace {
+
+// PCL's PCDReader keeps reading header lines after DATA while they look like header lines
+// (keywords matched by prefix), even in a binary body; a body that starts like that sends it
+// into the binary data as text (a 100 TB string request, found by
+// fuzz_mesh_load). Returns the keyword such a body starts with, or an empty view.
+std::string_view headerLikeBodyStart(std::string_view body) {
+  static constexpr std::string_view kKeywords[] = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
+                                                   "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
+                                                   "VIEWPOINT", "POINTS", "DATA"};
+  LineReader lines(body);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  while (lines.next(line) && lines.lineNumber() <= 64) {
+    splitTokens(line, tok);
+    if (tok.empty()) continue;
+    for (std::string_view key : kKeywords)
+      if (tok[0].substr(0, key.size()) == key) return key;
+    return {};
+  }
+  return {};
+}
+
+}  // namespace
+
 bool checkPcdHeader(std::string_view bytes, std::string* why) {
   LineReader lines(bytes);
   std::string_view line;
@@ -87,6 +112,10 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
                              std::to_string(height) + " but POINTS = " + std::to_string(points));
       for (std::size_t i = 0; i < sizes.size(); ++i)
         point_bytes += static_cast<std::size_t>(sizes[i] * (counts.empty() ? 1 : counts[i]));
+      const std::string_view odd_start = headerLikeBodyStart(lines.rest());
+      if (!odd_start.empty())
+        return fail(why, "the PCD body after the DATA line starts like a header line (" +
+                             quoteToken(odd_start) + "): corrupt file");
       const std::size_t body = lines.rest().size();
       if (tok[1] == "binary" && body < static_cast<std::size_t>(points) * point_bytes)
         return fail(why, "the binary PCD body has " + std::to_string(body) + " bytes but " +

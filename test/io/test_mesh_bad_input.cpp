@@ -250,5 +250,21 @@ TEST(MeshBadInput, PlyWithTwoVertexElementsIsRefused) {
   expectLoadError(path, "more than one 'vertex' element");
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_mesh_load/pcd_body_starts_with_keyword): PCL's
+// PCD reader parsed a binary body beginning with a header keyword as more header and asked for a
+// 100 TB string (an abort). Refused by our header check before PCL reads the file.
+TEST(MeshBadInput, PcdBodyStartingWithAHeaderKeywordIsRefused) {
+  std::string pcd =
+      "# .PCD v0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4\nHEIGHT 3\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 12\nDATA binary\nCOLUMNS";
+  pcd.append(12 * 12, '\xff');
+  const std::string path = writeTemp("body_keyword.pcd", pcd);
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  EXPECT_FALSE(loadPointCloud(path, cloud, nullptr, &error));
+  EXPECT_NE(error.find("starts like a header line"), std::string::npos) << error;
+  expectLoadError(path, "starts like a header line");
+}
+
 }  // namespace
 }  // namespace pcl_spinrec
