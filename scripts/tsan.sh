@@ -55,7 +55,8 @@ built=$(( $(date +%s) - start ))
 
 export OMP_NUM_THREADS=2
 export OMP_TOOL_LIBRARIES=$archer
-export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:report_signal_unsafe=0}
+# ignore_noninstrumented_modules: libomp itself is not instrumented (Archer asks for it).
+export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1}
 failed=0
 for t in "${tests[@]}"; do
   bin=$(find "$build/test" -type f -name "$t" -perm -u+x | head -n 1)

@@ -105,6 +105,10 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
     if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) finite->push_back(q);
   if (finite->size() < 3) return fail("the cloud has fewer than 3 finite points");
   if (!has_normals) {
+    // k <= 0 reached PCL's k-search as a huge unsigned count (std::length_error out of
+    // NormalEstimationOMP, found by fuzz_recognizer); a plane needs 3 points.
+    if (normal_k < 3)
+      return fail("normal_k must be >= 3 to estimate normals, got " + std::to_string(normal_k));
     pcl::NormalEstimationOMP<pcl::PointNormal, pcl::PointNormal> ne;
     ne.setNumberOfThreads(static_cast<unsigned>(std::max(num_threads, 0)));
     ne.setInputCloud(finite);
@@ -114,6 +118,9 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
     ne.setViewPoint(viewpoint.x(), viewpoint.y(), viewpoint.z());
     pcl::PointCloud<pcl::PointNormal> normals;
     ne.compute(normals);
+    if (normals.size() != finite->size())  // PCL_ERROR'd (e.g. k above the point count)
+      return fail("normal estimation with normal_k = " + std::to_string(normal_k) + " failed on " +
+                  std::to_string(finite->size()) + " points");
     for (std::size_t i = 0; i < finite->size(); ++i) {
       (*finite)[i].normal_x = normals[i].normal_x;
       (*finite)[i].normal_y = normals[i].normal_y;

@@ -41,5 +41,29 @@ TEST(RecognizerReal, FindsTheMilkCartonOnceAtIdentity) {
               r.pipeline.recognition.correspondences, r.pipeline.recognition.groups);
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_recognizer/normal_k_negative): a cloud without
+// normals and normal_k <= 0 reached PCL's k-search as a huge count, and std::length_error
+// escaped from surfaceFromCloud(). Refused by name; k = 3 still works.
+TEST(RecognizerReal, SurfaceFromCloudRefusesNormalKBelowThree) {
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      pcl::PointNormal p;
+      p.x = 0.01f * i;
+      p.y = 0.01f * j;
+      p.z = 0.001f * i * j;
+      cloud.push_back(p);
+    }
+  for (int k : {-1, 0, 2}) {
+    SurfaceInput surface;
+    std::string error;
+    EXPECT_FALSE(surfaceFromCloud(cloud, false, surface, &error, k)) << k;
+    EXPECT_NE(error.find("normal_k"), std::string::npos) << error;
+  }
+  SurfaceInput surface;
+  std::string error;
+  EXPECT_TRUE(surfaceFromCloud(cloud, false, surface, &error, 3)) << error;
+}
+
 }  // namespace
 }  // namespace pcl_spinrec
