@@ -12,9 +12,12 @@ namespace pcl_spinrec {
 namespace {
 
 // Unit length for finite non-zero normals (the UWA PLY stores them unnormalised), NaN otherwise.
+// In double: the squares of float components below ~1e-19 are denormal or zero in float, and
+// the "unit" result was then off by percents (found by fuzz_cloud_load).
 Eigen::Vector3f unitOrNan(const Eigen::Vector3f& n) {
-  const float len = n.norm();
-  if (len > 0.f && std::isfinite(len)) return n / len;
+  const Eigen::Vector3d d = n.cast<double>();
+  const double len = d.norm();
+  if (len > 0.0 && std::isfinite(len)) return (d / len).cast<float>();
   return Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
 }
 

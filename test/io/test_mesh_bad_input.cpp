@@ -266,5 +266,22 @@ TEST(MeshBadInput, PcdBodyStartingWithAHeaderKeywordIsRefused) {
   expectLoadError(path, "starts like a header line");
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_cloud_load/tiny_normal): a normal with components
+// near 1e-22 was normalised in float, where their squares are denormal, and came out percents
+// away from unit length. Normalised in double now.
+TEST(MeshBadInput, TinyPlyNormalsAreNormalisedToUnitLength) {
+  const std::string path =
+      writeTemp("tiny_normal.ply",
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                "end_header\n0 0 0 3e-22 4e-22 0\n");
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  ASSERT_TRUE(loadPointCloud(path, cloud, nullptr, &error)) << error;
+  ASSERT_EQ(cloud.size(), 1u);
+  EXPECT_NEAR(cloud[0].getNormalVector3fMap().norm(), 1.f, 1e-6f);
+  EXPECT_NEAR(cloud[0].normal_x, 0.6f, 1e-6f);
+}
+
 }  // namespace
 }  // namespace pcl_spinrec
