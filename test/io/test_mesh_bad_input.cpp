@@ -233,5 +233,55 @@ TEST(CloudBadInput, MissingAndUnsupported) {
   EXPECT_NE(error.find("differ in length"), std::string::npos) << error;
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_cloud_load/ply_two_vertex_elements): a PLY with a
+// second 'vertex' element (the first with normals, the second without) left fewer normals than
+// vertices, and loadPointCloud() read past the end of the normals (heap overflow under ASan).
+TEST(MeshBadInput, PlyWithTwoVertexElementsIsRefused) {
+  const std::string path = writeTemp(
+      "two_vertex_elements.ply",
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+      "element vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+      "0 0 0 0 0 1\n1 0 0\n0 1 0\n");
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  EXPECT_FALSE(loadPointCloud(path, cloud, nullptr, &error));
+  EXPECT_NE(error.find("more than one 'vertex' element"), std::string::npos) << error;
+  expectLoadError(path, "more than one 'vertex' element");
+}
+
+// Fuzz regression (test/fuzz/regressions/fuzz_mesh_load/pcd_body_starts_with_keyword): PCL's
+// PCD reader parsed a binary body beginning with a header keyword as more header and asked for a
+// 100 TB string (an abort). Refused by our header check before PCL reads the file.
+TEST(MeshBadInput, PcdBodyStartingWithAHeaderKeywordIsRefused) {
+  std::string pcd =
+      "# .PCD v0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4\nHEIGHT 3\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 12\nDATA binary\nCOLUMNS";
+  pcd.append(12 * 12, '\xff');
+  const std::string path = writeTemp("body_keyword.pcd", pcd);
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  EXPECT_FALSE(loadPointCloud(path, cloud, nullptr, &error));
+  EXPECT_NE(error.find("starts like a header line"), std::string::npos) << error;
+  expectLoadError(path, "starts like a header line");
+}
+
+// Fuzz regression (test/fuzz/regressions/fuzz_cloud_load/tiny_normal): a normal with components
+// near 1e-22 was normalised in float, where their squares are denormal, and came out percents
+// away from unit length. Normalised in double now.
+TEST(MeshBadInput, TinyPlyNormalsAreNormalisedToUnitLength) {
+  const std::string path =
+      writeTemp("tiny_normal.ply",
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                "end_header\n0 0 0 3e-22 4e-22 0\n");
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  ASSERT_TRUE(loadPointCloud(path, cloud, nullptr, &error)) << error;
+  ASSERT_EQ(cloud.size(), 1u);
+  EXPECT_NEAR(cloud[0].getNormalVector3fMap().norm(), 1.f, 1e-6f);
+  EXPECT_NEAR(cloud[0].normal_x, 0.6f, 1e-6f);
+}
+
 }  // namespace
 }  // namespace pcl_spinrec
