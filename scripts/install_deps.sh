@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev   # scene preset JSON (simulator) and result.json
   libembree-dev        # ray casting for the TLS scan simulator
   clang-format
+  gnuplot-nox          # PNG charts of the benchmark tables (scripts/bench_plots.sh)
 )
 
 missing=()

@@ -8,6 +8,9 @@ pcl_spinrec_add_test(test_spin_image_recognition SOURCES test_spin_image_recogni
 pcl_spinrec_add_test(test_recognizer_bunny SOURCES test_recognizer_bunny.cpp LABELS integration slow)
 pcl_spinrec_add_test(test_view_direction CORE_ONLY SOURCES test_view_direction.cpp LABELS core)
 pcl_spinrec_add_test(test_recognizer_chef SOURCES test_recognizer_chef.cpp LABELS integration slow)
+if(TARGET test_recognizer_chef)  # the PCL tutorial peer it compares with, shared with bench/
+  target_include_directories(test_recognizer_chef PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+endif()
 pcl_spinrec_add_test(test_symmetry SOURCES test_symmetry.cpp LABELS core)
 pcl_spinrec_add_test(test_recognizer_ycb SOURCES test_recognizer_ycb.cpp LABELS integration slow)
 pcl_spinrec_add_test(test_planar_recognition SOURCES test_planar_recognition.cpp LABELS integration)

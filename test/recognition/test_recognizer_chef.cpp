@@ -2,18 +2,14 @@
 // compared with the one PCL's alignment_prerejective tutorial pipeline (FPFH +
 // SampleConsensusPrerejective, its parameters) finds in the same run.
 #include <gtest/gtest.h>
-#include <pcl/features/fpfh_omp.h>
-#include <pcl/features/normal_3d_omp.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/registration/sample_consensus_prerejective.h>
 
 #include <cmath>
-#include <cstdlib>
 
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/recognition/recognizer.h"
+#include "peers/pcl_peers.h"
 #include "support/test_data.h"
 
 namespace pcl_spinrec {
@@ -21,47 +17,13 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointNormal>;
 
-// alignment_prerejective.rst, as pcl_notes.md §4.2 records it.
+// alignment_prerejective.rst with its own parameters (chef.pcd is its data): the shared peer
+// of the benchmarks (bench/peers/pcl_peers.h).
 Eigen::Matrix4f pclPrerejectivePose(const Cloud::Ptr& object, const Cloud::Ptr& scene) {
-  const float leaf = 0.005f;
-  Cloud::Ptr obj(new Cloud), scn(new Cloud);
-  pcl::VoxelGrid<pcl::PointNormal> grid;
-  grid.setLeafSize(leaf, leaf, leaf);
-  grid.setInputCloud(object);
-  grid.filter(*obj);
-  grid.setInputCloud(scene);
-  grid.filter(*scn);
-  pcl::NormalEstimationOMP<pcl::PointNormal, pcl::PointNormal> ne;
-  ne.setRadiusSearch(0.005);
-  ne.setInputCloud(scn);
-  ne.setSearchSurface(scene);
-  ne.compute(*scn);
-  using Features = pcl::PointCloud<pcl::FPFHSignature33>;
-  Features::Ptr fo(new Features), fs(new Features);
-  pcl::FPFHEstimationOMP<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33> fpfh;
-  fpfh.setRadiusSearch(0.025);
-  fpfh.setInputCloud(obj);
-  fpfh.setInputNormals(obj);
-  fpfh.compute(*fo);
-  fpfh.setInputCloud(scn);
-  fpfh.setInputNormals(scn);
-  fpfh.compute(*fs);
-  pcl::SampleConsensusPrerejective<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33> align;
-  align.setInputSource(obj);
-  align.setSourceFeatures(fo);
-  align.setInputTarget(scn);
-  align.setTargetFeatures(fs);
-  align.setMaximumIterations(50000);
-  align.setNumberOfSamples(3);
-  align.setCorrespondenceRandomness(5);
-  align.setSimilarityThreshold(0.95f);
-  align.setMaxCorrespondenceDistance(2.5f * leaf);
-  align.setInlierFraction(0.25f);
-  std::srand(1);  // PCL's sampler draws with rand()
-  Cloud aligned;
-  align.align(aligned);
-  EXPECT_TRUE(align.hasConverged());
-  return align.getFinalTransformation();
+  const peers::PeerResult r =
+      peers::prerejective(object, scene, Eigen::Vector3f::Zero(), 0, peers::PrerejectiveParams{});
+  EXPECT_EQ(r.instances.size(), 1u);  // converged
+  return r.instances.empty() ? Eigen::Matrix4f::Identity() : r.instances.front().T_scene_model;
 }
 
 // Fraction of the model's points within `radius` of the scene under pose T.

@@ -1,0 +1,1249 @@
+// pcl_spinrec_bench: the evaluation harness of issue 9. Runs a named suite (paper_table1,
+// paper_table2, ablation, real, components) at a size (smoke or full) and writes
+// <out>/<suite>.json, <out>/<suite>.md and gnuplot data files <out>/<suite>_*.dat.
+//
+// Every measurement (one data set x one method) runs in a child process (this program again,
+// with --task): the parent reads the child's JSON from a pipe, takes its peak memory from
+// wait4()'s rusage, and kills it at the time limit (reported as a time-out, never shrunk). A child
+// prepares the inputs once and runs the method --runs times; times are medians. Peak memory of a
+// child includes its inputs: the "inputs" task of each data set measures that baseline alone.
+//
+// Usage: pcl_spinrec_bench --suite S [--size smoke|full] [--out DIR] [--runs N] [--threads T]
+//                          [--timeout SEC] [--budget SEC] [--gbench-dir DIR]
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/kdtree/kdtree_flann.h>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/core/symmetry.h"
+#include "pcl_spinrec/recognition/recognizer.h"
+#include "pcl_spinrec/simulation/simulated_scene.h"
+#include "pcl_spinrec/version.h"
+#include "peers/pcl_peers.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace pcl_spinrec;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string dataDir() {
+  const char* env = std::getenv("PCL_SPINREC_DATA_DIR");
+  return env && *env ? std::string(env) : std::string(PCL_SPINREC_DATA_DIR);
+}
+std::string dataPath(const std::string& rel) { return (fs::path(dataDir()) / rel).string(); }
+
+// ---------------------------------------------------------------------------------------------
+// Inputs of one measurement: one or more cases (model, scene, ground truth).
+
+struct Truth {
+  std::string name;
+  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();  ///< model -> scene
+};
+
+struct Case {
+  std::string name;
+  SurfaceInput model, scene;
+  std::vector<Truth> truth;
+  Poses symmetries;  ///< of the model (identity alone when empty)
+  /// "pose": translation and rotation within tolerance; "centroid": the model centroid within
+  /// max_t (symmetric objects, YCB); "none": no ground truth (chef), reports the model fraction
+  /// within 3 mm of the scene.
+  std::string metric = "pose";
+  double max_t = 0.005, max_r = 2.0;
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+};
+
+bool fail(std::string* why, const std::string& m) {
+  *why = m;
+  return false;
+}
+
+bool simCases(const json& task, std::vector<Case>& cases, std::string* why) {
+  SimulationOptions options;
+  options.seed = task.value("seed", 1);
+  options.resolution_factor = task.value("resolution_factor", 1.0);
+  options.num_threads = task.value("threads", 0);
+  SimulatedScene sim;
+  const std::string preset = task.at("preset");
+  const auto t0 = Clock::now();
+  if (!simulatePreset(preset, options, sim, why)) return false;
+  std::fprintf(stderr, "  simulated %s (x%.2f): %zu scan vertices in %.1f s\n", preset.c_str(),
+               options.resolution_factor, sim.scan_mesh.numVertices(), since(t0));
+  const std::string model = task.at("model");
+  if (!sim.models.count(model)) return fail(why, "preset " + preset + " has no model " + model);
+  Case c;
+  c.name = preset;
+  c.model.mesh = sim.models.at(model);
+  c.model.description = model;
+  c.scene.mesh = std::move(sim.scan_mesh);
+  c.scene.viewpoint = sim.sensor_origin;
+  for (const auto& t : sim.truth)
+    if (t.role == "target" && t.model == model) c.truth.push_back({t.name, t.T_scene_model});
+  const float spacing = boundingExtent(c.model.mesh.vertices()).norm() / 150.f;
+  c.symmetries = findModelSymmetries(c.model.mesh, spacing, spacing);
+  c.max_t = 0.005;
+  c.max_r = 2.0;
+  cases.push_back(std::move(c));
+  return true;
+}
+
+std::map<std::string, Eigen::Matrix4f> readBunnyTruth(const std::string& path) {
+  std::map<std::string, Eigen::Matrix4f> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string name;
+    Eigen::Matrix4f T;
+    if (!(row >> name)) continue;
+    for (int k = 0; k < 16; ++k) row >> T(k / 4, k % 4);
+    if (row) out[name] = T;
+  }
+  return out;
+}
+
+// The YCB-Video frame as test_recognizer_ycb.cpp reads it: the 640x480 grid rebuilt from the
+// cloud's u, v indices; models = surface points with PCA normals turned outward.
+bool ycbScene(pcl::PointCloud<pcl::PointNormal>& grid, std::string* why) {
+  const std::string path = dataPath("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(why, "cannot read " + path);
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line) && line != "end_header")
+    if (line.rfind("element vertex ", 0) == 0) n = std::stoul(line.substr(15));
+  if (n == 0) return fail(why, path + ": no vertices");
+  pcl::PointNormal nan;
+  nan.x = nan.y = nan.z = std::numeric_limits<float>::quiet_NaN();
+  grid = pcl::PointCloud<pcl::PointNormal>(640, 480, nan);
+  char rec[17];
+  for (std::size_t i = 0; i < n && in.read(rec, sizeof rec); ++i) {
+    float xyz[3];
+    std::uint16_t u = 0, v = 0;
+    std::memcpy(xyz, rec, 12);
+    std::memcpy(&u, rec + 13, 2);
+    std::memcpy(&v, rec + 15, 2);
+    if (u >= 640 || v >= 480) return fail(why, path + ": pixel index out of the 640x480 grid");
+    auto& p = grid.at(u, v);
+    p.x = xyz[0];
+    p.y = xyz[1];
+    p.z = xyz[2];
+  }
+  grid.is_dense = false;
+  if (!in) return fail(why, path + ": truncated");
+  return true;
+}
+
+bool ycbModel(const std::string& name, SurfaceInput& out, Eigen::Vector3f& centroid,
+              std::string* why) {
+  const std::string path = dataPath("ycb_video_rgbd_frame000002/models/" + name + "/points.xyz");
+  std::ifstream in(path);
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  pcl::PointNormal p;
+  centroid.setZero();
+  while (in >> p.x >> p.y >> p.z) {
+    cloud.push_back(p);
+    centroid += p.getVector3fMap();
+  }
+  if (cloud.empty()) return fail(why, "no points in " + path);
+  centroid /= static_cast<float>(cloud.size());
+  cloud.sensor_origin_ = Eigen::Vector4f(centroid.x(), centroid.y(), centroid.z(), 1.f);
+  if (!surfaceFromCloud(cloud, false, out, why, 16)) return false;
+  for (auto& q : *out.cloud) q.getNormalVector3fMap() *= -1.f;
+  out.viewpoint.reset();
+  return true;
+}
+
+bool realCases(const json& task, std::vector<Case>& cases, std::string* why) {
+  const std::string set = task.at("dataset");
+  const int threads = task.value("threads", 0);
+  if (set == "milk") {
+    Case c;
+    c.name = "milk";
+    if (!loadSurface(dataPath("pcl/milk.pcd"), c.model, why, threads) ||
+        !loadSurface(dataPath("pcl/milk_cartoon_all_small_clorox.pcd"), c.scene, why, threads))
+      return false;
+    c.truth.push_back({"milk", Eigen::Matrix4f::Identity()});
+    c.max_t = 0.002;
+    c.max_r = 1.0;
+    cases.push_back(std::move(c));
+  } else if (set == "chef") {
+    Case c;
+    c.name = "chef_rs1";
+    if (!loadSurface(dataPath("pcl/chef.pcd"), c.model, why, threads) ||
+        !loadSurface(dataPath("pcl/rs1.pcd"), c.scene, why, threads))
+      return false;
+    c.metric = "none";
+    cases.push_back(std::move(c));
+  } else if (set == "bunny") {
+    const auto truth = readBunnyTruth(dataPath("stanford_bunny_scans/gt_model_T_scan.txt"));
+    if (truth.empty()) return fail(why, "no bunny ground truth under " + dataDir());
+    SurfaceInput model;
+    if (!loadSurface(dataPath("stanford_bunny_scans/reconstruction/bun_zipper.ply"), model, why,
+                     threads))
+      return false;
+    const int limit = task.value("limit", 0);
+    for (const auto& [name, T_model_scan] : truth) {
+      if (limit > 0 && static_cast<int>(cases.size()) >= limit) break;
+      Case c;
+      c.name = "bunny/" + name;
+      c.model = model;
+      if (!loadSurface(dataPath("stanford_bunny_scans/data/" + name), c.scene, why, threads))
+        return false;
+      c.truth.push_back({name, T_model_scan.inverse()});
+      c.max_t = 0.003;
+      c.max_r = 2.0;
+      cases.push_back(std::move(c));
+    }
+  } else if (set == "ycb") {
+    pcl::PointCloud<pcl::PointNormal> grid;
+    if (!ycbScene(grid, why)) return false;
+    SurfaceInput scene;
+    if (!surfaceFromCloud(grid, false, scene, why)) return false;
+    const std::string gt_path = dataPath("ycb_video_rgbd_frame000002/gt_poses_000002.txt");
+    std::ifstream gt(gt_path);
+    if (!gt) return fail(why, "cannot read " + gt_path);
+    std::string line;
+    while (std::getline(gt, line)) {
+      std::istringstream row(line);
+      int cls = 0;
+      std::string name;
+      if (line.empty() || line[0] == '#' || !(row >> cls >> name)) continue;
+      Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+      for (int k = 0; k < 12; ++k) row >> T(k / 4, k % 4);
+      if (!row) continue;
+      Case c;
+      c.name = "ycb/" + name;
+      if (!ycbModel(name, c.model, c.centroid, why)) return false;
+      c.scene = scene;
+      c.truth.push_back({name, T});
+      c.metric = "centroid";
+      c.max_t = 0.01;
+      cases.push_back(std::move(c));
+    }
+  } else {
+    return fail(why, "unknown data set '" + set + "'");
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Methods.
+
+struct Found {
+  std::vector<Eigen::Matrix4f> poses;  ///< best first
+  std::vector<int> support;
+  double seconds = 0.0;
+  json stages = json::object(), counts = json::object(), params = json::object();
+  std::string reason;
+};
+
+peers::Cloud::Ptr positionsCloud(const SurfaceInput& s, bool with_normals) {
+  peers::Cloud::Ptr c(new peers::Cloud);
+  if (s.isMesh()) {
+    TriangleMesh m = s.mesh;
+    if (!m.hasNormals()) m.computeVertexNormals();
+    for (std::size_t i = 0; i < m.numVertices(); ++i) {
+      pcl::PointNormal p;
+      p.getVector3fMap() = m.vertices()[i];
+      p.getNormalVector3fMap() = with_normals ? m.normals()[i] : Eigen::Vector3f::Zero();
+      c->push_back(p);
+    }
+  } else {
+    for (const auto& q : *s.cloud) {
+      pcl::PointNormal p = q;
+      if (!with_normals) p.getNormalVector3fMap().setZero();
+      c->push_back(p);
+    }
+  }
+  return c;
+}
+
+/// The model as a PCL user would feed it to a peer: its points with outward normals; a mesh
+/// (a CAD model has few vertices) is sampled uniformly at `spacing` first.
+peers::Cloud::Ptr peerModel(const SurfaceInput& model, float spacing, int threads) {
+  if (!model.isMesh()) return positionsCloud(model, true);
+  TriangleMesh m = model.mesh;
+  if (!m.hasNormals()) {
+    m.computeVertexNormals();
+    m.orientOutward();
+  }
+  std::string why;
+  const SurfaceSamples s = sampleMesh(m, spacing, 0, threads, &why);
+  peers::Cloud::Ptr c(new peers::Cloud);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    pcl::PointNormal p;
+    p.getVector3fMap() = s.points[i];
+    p.getNormalVector3fMap() = s.normals[i];
+    c->push_back(p);
+  }
+  return c;
+}
+
+/// cloudResolution() of a tutorial's data file (0 when it cannot be read): the peers' lengths
+/// are the tutorial's scaled by (our data's resolution / this).
+double tutorialResolution(const std::string& rel) {
+  static std::map<std::string, double> cache;
+  if (!cache.count(rel)) {
+    peers::Cloud::Ptr c(new peers::Cloud);
+    cache[rel] = pcl::io::loadPCDFile(dataPath(rel), *c) == 0 ? peers::cloudResolution(c) : 0.0;
+  }
+  return cache[rel];
+}
+
+json pairsJson(const std::vector<std::pair<std::string, double>>& v) {
+  json j = json::object();
+  for (const auto& [k, x] : v) j[k] = x;
+  return j;
+}
+
+/// Samples of a scene mesh without resampling: its vertices, normals averaged on them as the
+/// pipeline averages its samples.
+SurfaceSamples rawSamples(const TriangleMesh& mesh, float d, const PipelineParams& p) {
+  TriangleMesh m = mesh;
+  if (!m.hasNormals()) m.computeVertexNormals();
+  SurfaceSamples s;
+  s.points = m.vertices();
+  s.normals = m.normals();
+  s.triangles.assign(s.points.size(), -1);
+  averageSampleNormals(s, p.normal_averaging_radius_factor * d, p.normal_averaging_iterations,
+                       p.num_threads);
+  return s;
+}
+
+struct MethodSpec {
+  std::string method;  ///< ours, core, cg_hough, cg_gc, fpfh, inputs
+  json variant = json::object();
+  int threads = 0;
+  std::uint64_t seed = 1;
+};
+
+RecognizerParams oursParams(const MethodSpec& m) {
+  RecognizerParams p;
+  p.pipeline.num_threads = m.threads;
+  p.pipeline.seed = m.seed;
+  const json& v = m.variant;
+  if (v.contains("normal_averaging_iterations"))
+    p.pipeline.normal_averaging_iterations = v["normal_averaging_iterations"];
+  if (v.contains("coarse_level")) p.pipeline.coarse_level = v["coarse_level"];
+  if (v.contains("planar_filter")) p.pipeline.planar_filter = v["planar_filter"];
+  if (v.contains("max_planar_fraction")) p.pipeline.max_planar_fraction = v["max_planar_fraction"];
+  return p;
+}
+
+Found runMethod(const MethodSpec& m, const Case& c) {
+  Found f;
+  if (m.method == "ours") {
+    RecognizerParams p = oursParams(m);
+    Recognizer recognizer(p);
+    recognizer.setModel(c.model);
+    recognizer.setScene(c.scene);
+    const auto t0 = Clock::now();
+    const RecognizerResult r = recognizer.recognize();
+    f.seconds = since(t0);
+    for (const auto& i : r.instances) {
+      f.poses.push_back(i.T_scene_model);
+      f.support.push_back(i.correspondences);
+    }
+    for (const auto& s : r.timings) f.stages[s.stage] = s.seconds;
+    f.counts = {{"d", r.pipeline.sampling_interval},
+                {"model_samples", r.pipeline.model_samples.size()},
+                {"scene_samples", r.pipeline.scene_samples.size()},
+                {"model_images", r.pipeline.model_images},
+                {"scene_images", r.pipeline.scene_images},
+                {"correspondences", r.pipeline.recognition.correspondences},
+                {"groups", r.pipeline.recognition.groups},
+                {"comparison_gflop", r.pipeline.recognition.comparison_flops * 1e-9}};
+    f.params = {{"defaults", "RecognizerParams{} (pcl_spinrec " PCL_SPINREC_VERSION_STRING ")"},
+                {"variant", m.variant},
+                {"threads", m.threads}};
+    f.reason = r.ok ? r.reason : "not ok: " + r.reason;
+    return f;
+  }
+  if (m.method == "core") {
+    // The core chain (no ICP) from samples: uniform samples of model and scene, or the scene's
+    // raw mesh vertices ("resample": false), as paper Table 2 compares them.
+    RecognizerParams rp = oursParams(m);
+    PipelineParams p = rp.pipeline;
+    if (c.scene.viewpoint) {
+      p.recognition.verification.has_viewpoint = true;
+      p.recognition.verification.viewpoint = *c.scene.viewpoint;
+    }
+    if (!c.model.isMesh() || !c.scene.isMesh()) {
+      f.reason = "the core variant needs meshes";
+      return f;
+    }
+    const auto t0 = Clock::now();
+    const float d = defaultSamplingInterval(
+        c.scene.mesh.resolution(), boundingExtent(c.model.mesh.vertices()), p.interval_divisor);
+    TriangleMesh model = c.model.mesh;
+    if (!model.hasNormals()) {
+      model.computeVertexNormals();
+      model.orientOutward();
+    }
+    std::string why;
+    SurfaceSamples ms = sampleMesh(model, d, p.normal_averaging_iterations, p.num_threads, &why,
+                                   p.normal_averaging_radius_factor * d);
+    const bool resample = m.variant.value("resample", true);
+    SurfaceSamples ss = resample
+                            ? sampleMesh(c.scene.mesh, d, p.normal_averaging_iterations,
+                                         p.num_threads, &why, p.normal_averaging_radius_factor * d)
+                            : rawSamples(c.scene.mesh, d, p);
+    const double t_sample = since(t0);
+    const std::size_t n_scene = ss.size(), n_model = ms.size();
+    const PipelineResult r = recognizeSamples(std::move(ms), std::move(ss), d, p);
+    f.seconds = since(t0);
+    f.stages["samples"] = t_sample;
+    for (const auto& s : r.timings) f.stages[s.stage] = s.seconds;
+    for (const auto& i : r.recognition.instances) {
+      f.poses.push_back(i.T_scene_model);
+      f.support.push_back(static_cast<int>(i.correspondences.size()));
+    }
+    f.counts = {{"d", d},
+                {"model_samples", n_model},
+                {"scene_samples", n_scene},
+                {"scene_images", r.scene_images},
+                {"correspondences", r.recognition.correspondences},
+                {"groups", r.recognition.groups}};
+    f.params = {{"defaults", "PipelineParams{} via recognizeSamples (no ICP)"},
+                {"variant", m.variant},
+                {"threads", m.threads}};
+    f.reason = r.ok ? r.recognition.reason : "not ok: " + r.reason;
+    return f;
+  }
+  if (m.method == "cg_hough" || m.method == "cg_gc" || m.method == "fpfh") {
+    // Inputs as a PCL user has them: the scene's points, the model's points (CAD meshes sampled
+    // at the scene's resolution) with outward normals. Preparation is not timed.
+    const float r_scene = c.scene.resolution();
+    const peers::Cloud::Ptr model = peerModel(c.model, r_scene, m.threads);
+    const peers::Cloud::Ptr scene = positionsCloud(c.scene, false);
+    // Scene normals: PCL's viewpoint rule where the file gives the sensor; else (PLY scans) they
+    // are turned like ours, so that no peer loses on orientation alone.
+    const peers::Cloud::Ptr oriented =
+        c.scene.viewpoint ? peers::Cloud::Ptr() : positionsCloud(c.scene, true);
+    const Eigen::Vector3f vp = c.scene.viewpoint.value_or(Eigen::Vector3f::Zero());
+    const double r_model = peers::cloudResolution(model);
+    peers::PeerResult pr;
+    if (m.method == "fpfh") {
+      peers::PrerejectiveParams pp;
+      const double r_chef = tutorialResolution("pcl/chef.pcd");
+      if (r_chef > 0.0) pp.leaf = 0.005 * r_model / r_chef;
+      pp.seed = static_cast<unsigned>(m.seed);
+      pr = peers::prerejective(model, scene, vp, m.threads, pp, oriented);
+      f.params = pairsJson(pr.parameters);
+      f.params["leaf_rule"] = "0.005 m x model resolution / chef.pcd resolution";
+      f.params["chef_resolution"] = r_chef;
+    } else {
+      peers::CgParams cp;
+      cp.tutorial_resolution = tutorialResolution("pcl/milk.pcd");
+      pr = peers::correspondenceGrouping(model, scene, vp, r_model, m.method == "cg_hough",
+                                         m.threads, cp, oriented);
+      f.params = pairsJson(pr.parameters);
+      f.params["scale_rule"] = "tutorial lengths x model resolution / milk.pcd resolution";
+      f.params["milk_resolution"] = cp.tutorial_resolution;
+    }
+    f.params["model_points"] = model->size();
+    f.params["scene_points"] = scene->size();
+    f.params["threads"] = m.threads;
+    f.params["scene_normals"] = c.scene.viewpoint ? "recomputed, toward the file's viewpoint"
+                                                  : "recomputed, oriented like ours";
+    f.seconds = pr.seconds;
+    for (const auto& i : pr.instances) {
+      f.poses.push_back(i.T_scene_model);
+      f.support.push_back(i.support);
+    }
+    // Hough / GC return clusters unsorted: best (most correspondences) first, as ours.
+    std::vector<std::size_t> order(f.poses.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return f.support[a] > f.support[b]; });
+    std::vector<Eigen::Matrix4f> poses;
+    std::vector<int> support;
+    for (std::size_t i : order) {
+      poses.push_back(f.poses[i]);
+      support.push_back(f.support[i]);
+    }
+    f.poses = poses;
+    f.support = support;
+    f.stages = pairsJson(pr.stages);
+    f.counts = pairsJson(pr.counts);
+    return f;
+  }
+  f.reason = "unknown method " + m.method;
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Evaluation.
+
+double fractionWithin(const SurfaceInput& model, const SurfaceInput& scene,
+                      const Eigen::Matrix4f& T, float radius) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr s(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : scene.positions()) s->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(s);
+  const std::vector<Eigen::Vector3f> mp = model.positions();
+  std::vector<int> k(1);
+  std::vector<float> d2(1);
+  int near = 0;
+  for (const auto& p : mp) {
+    const Eigen::Vector3f q = T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
+    near += tree.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, k, d2) == 1 &&
+            d2[0] <= radius * radius;
+  }
+  return mp.empty() ? 0.0 : static_cast<double>(near) / static_cast<double>(mp.size());
+}
+
+json evaluate(const Case& c, const Found& f) {
+  json e;
+  e["instances"] = f.poses.size();
+  if (c.metric == "none") {
+    e["found"] = nullptr;
+    e["fraction_within_3mm"] =
+        f.poses.empty() ? 0.0 : fractionWithin(c.model, c.scene, f.poses.front(), 0.003f);
+    return e;
+  }
+  auto error = [&](const Eigen::Matrix4f& est, const Truth& t, double* dt, double* dr) {
+    if (c.metric == "centroid") {
+      const Eigen::Vector4f h(c.centroid.x(), c.centroid.y(), c.centroid.z(), 1.f);
+      *dt = (est * h - t.T * h).norm();
+      *dr = 0.0;
+    } else {
+      symmetricPoseError(est, t.T, c.symmetries, dr, dt);
+    }
+  };
+  std::vector<bool> used(c.truth.size(), false);
+  std::vector<int> match_of_truth(c.truth.size(), -1);
+  int found = 0;
+  for (std::size_t k = 0; k < f.poses.size(); ++k) {
+    int best = -1;
+    double best_t = 0.0;
+    for (std::size_t g = 0; g < c.truth.size(); ++g) {
+      if (used[g]) continue;
+      double dt = 0, dr = 0;
+      error(f.poses[k], c.truth[g], &dt, &dr);
+      if (dt <= c.max_t && dr <= c.max_r && (best < 0 || dt < best_t)) {
+        best = static_cast<int>(g);
+        best_t = dt;
+      }
+    }
+    if (best >= 0) {
+      used[best] = true;
+      match_of_truth[best] = static_cast<int>(k);
+      ++found;
+    }
+  }
+  json per = json::array();
+  for (std::size_t g = 0; g < c.truth.size(); ++g) {
+    // The matched instance, or else the nearest one (by translation), to show how far off.
+    int k = match_of_truth[g];
+    double dt = -1, dr = -1;
+    if (k >= 0) {
+      error(f.poses[k], c.truth[g], &dt, &dr);
+    } else {
+      for (std::size_t i = 0; i < f.poses.size(); ++i) {
+        double t = 0, r = 0;
+        error(f.poses[i], c.truth[g], &t, &r);
+        if (dt < 0 || t < dt) {
+          dt = t;
+          dr = r;
+          k = static_cast<int>(i);
+        }
+      }
+    }
+    per.push_back({{"truth", c.truth[g].name},
+                   {"found", match_of_truth[g] >= 0},
+                   {"instance", k},
+                   {"support", k >= 0 ? f.support[k] : 0},
+                   {"translation_error", dt},
+                   {"rotation_error_deg", dr}});
+  }
+  e["found"] = found;
+  e["missed"] = static_cast<int>(c.truth.size()) - found;
+  e["false"] = static_cast<int>(f.poses.size()) - found;
+  e["targets"] = per;
+  e["tolerance"] = {{"metric", c.metric}, {"translation", c.max_t}, {"rotation_deg", c.max_r}};
+  return e;
+}
+
+/// The child: prepares the cases of `task`, runs the method `runs` times, prints one JSON line.
+int runTask(const std::string& text) {
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  json task = json::parse(text);
+  std::vector<Case> cases;
+  std::string why;
+  const auto t0 = Clock::now();
+  const bool ok =
+      task.at("dataset") == "sim" ? simCases(task, cases, &why) : realCases(task, cases, &why);
+  json out;
+  out["input_seconds"] = since(t0);
+  if (!ok) {
+    out["error"] = why;
+    std::cout << out.dump() << std::endl;
+    return 3;
+  }
+  MethodSpec m;
+  m.method = task.at("method");
+  m.variant = task.value("variant", json::object());
+  m.threads = task.value("threads", 0);
+  m.seed = task.value("seed", 1);
+  json per_case = json::array();
+  if (m.method != "inputs") {
+    const int runs = task.value("runs", 3);
+    for (const auto& c : cases) {
+      json runs_j = json::array();
+      json first;
+      for (int r = 0; r < runs; ++r) {
+        std::fprintf(stderr, "  %s %s run %d/%d ...\n", c.name.c_str(), m.method.c_str(), r + 1,
+                     runs);
+        const Found f = runMethod(m, c);
+        json rj = {{"seconds", f.seconds}, {"stages", f.stages}};
+        if (r == 0) {
+          first = {{"evaluation", evaluate(c, f)},
+                   {"counts", f.counts},
+                   {"params", f.params},
+                   {"reason", f.reason}};
+        } else {
+          // Deterministic for a seed: later runs must find the same instances.
+          rj["instances"] = f.poses.size();
+        }
+        runs_j.push_back(rj);
+      }
+      first["case"] = c.name;
+      first["runs"] = runs_j;
+      per_case.push_back(first);
+    }
+  }
+  out["cases"] = per_case;
+  std::cout << out.dump() << std::endl;
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The parent: suites, child processes, aggregation, reports.
+
+struct ChildResult {
+  bool timed_out = false;
+  int status = 0;
+  double seconds = 0.0;
+  double peak_mib = 0.0;
+  json output;
+};
+
+ChildResult runChild(const std::vector<std::string>& args, double timeout_s) {
+  ChildResult res;
+  int fd[2];
+  if (pipe(fd) != 0) {
+    res.status = -1;
+    return res;
+  }
+  const auto t0 = Clock::now();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fd[1], STDOUT_FILENO);
+    close(fd[0]);
+    close(fd[1]);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  close(fd[1]);
+  std::string text;
+  char buf[65536];
+  for (;;) {
+    const double left = timeout_s - since(t0);
+    if (left <= 0) {
+      kill(pid, SIGKILL);
+      res.timed_out = true;
+      break;
+    }
+    pollfd p{fd[0], POLLIN, 0};
+    const int n = poll(&p, 1, static_cast<int>(std::min(left, 1.0) * 1000) + 1);
+    if (n > 0) {
+      const ssize_t got = read(fd[0], buf, sizeof buf);
+      if (got <= 0) break;
+      text.append(buf, static_cast<std::size_t>(got));
+    }
+  }
+  close(fd[0]);
+  int status = 0;
+  rusage ru{};
+  wait4(pid, &status, 0, &ru);
+  res.seconds = since(t0);
+  res.peak_mib = static_cast<double>(ru.ru_maxrss) / 1024.0;  // kB on Linux
+  res.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  const auto nl = text.rfind('{');
+  if (!res.timed_out && nl != std::string::npos) {
+    try {
+      res.output = json::parse(text.substr(
+          text.rfind("\n{") == std::string::npos ? text.find('{') : text.rfind("\n{") + 1));
+    } catch (const std::exception&) {
+      res.output = json();
+    }
+  }
+  return res;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Job {
+  std::string label;  ///< row label (method / variant)
+  json task;
+  std::string baseline;  ///< label of the row its time ratio is against ("" = none)
+};
+
+struct Options {
+  std::string suite, size = "smoke", out = "bench/results", gbench_dir;
+  int runs = 0, threads = 2;
+  double timeout = 0, budget = 0;
+};
+
+json simTask(const std::string& preset, const std::string& model, double factor) {
+  return {{"dataset", "sim"}, {"preset", preset}, {"model", model}, {"resolution_factor", factor}};
+}
+
+const char* kPeerNames[] = {"cg_hough", "cg_gc", "fpfh"};
+
+void addWithPeers(std::vector<Job>& jobs, const std::string& prefix, const json& base) {
+  json t = base;
+  t["method"] = "inputs";
+  jobs.push_back({prefix + "inputs", t, ""});
+  t["method"] = "ours";
+  jobs.push_back({prefix + "ours", t, ""});
+  for (const char* p : kPeerNames) {
+    t["method"] = p;
+    jobs.push_back({prefix + p, t, prefix + "ours"});
+  }
+}
+
+std::vector<Job> suiteJobs(const Options& o) {
+  const bool full = o.size == "full";
+  std::vector<Job> jobs;
+  if (o.suite == "paper_table1") {
+    const double f = full ? 1.0 : 0.15;
+    addWithPeers(jobs, "case1/", simTask("case1", "carton", f));
+    addWithPeers(jobs, "case2/", simTask("case2", "jig", f));
+    addWithPeers(jobs, "case3/", simTask("case3", "force_feedback_device", full ? 1.0 : 0.1));
+  } else if (o.suite == "paper_table2") {
+    json t = simTask("distance_sweep", "force_feedback_device", full ? 1.0 : 0.25);
+    t["method"] = "inputs";
+    jobs.push_back({"inputs", t, ""});
+    t["method"] = "core";
+    t["variant"] = {{"resample", true}};
+    jobs.push_back({"with_sampling", t, ""});
+    t["variant"] = {{"resample", false}};
+    jobs.push_back({"without_sampling", t, "with_sampling"});
+  } else if (o.suite == "ablation") {
+    json t = simTask("case1", "carton", full ? 1.0 : 0.15);
+    t["method"] = "inputs";
+    jobs.push_back({"inputs", t, ""});
+    t["method"] = "ours";
+    jobs.push_back({"default", t, ""});
+    const std::vector<std::pair<std::string, json>> variants = {
+        {"no_normal_averaging", {{"normal_averaging_iterations", 0}}},
+        {"no_mrr (full-resolution comparison)", {{"coarse_level", 0}}},
+        {"no_flat_image_filter", {{"max_planar_fraction", 1.0}}},
+        {"with_planar_filter (4.5)", {{"planar_filter", true}}}};
+    for (const auto& [name, v] : variants) {
+      t["variant"] = v;
+      jobs.push_back({name, t, "default"});
+    }
+    t["method"] = "core";
+    t["variant"] = {{"resample", true}};
+    jobs.push_back({"core_with_resampling", t, ""});
+    t["variant"] = {{"resample", false}};
+    jobs.push_back({"core_without_resampling", t, "core_with_resampling"});
+  } else if (o.suite == "real") {
+    addWithPeers(jobs, "milk/", {{"dataset", "milk"}});
+    if (full) {
+      addWithPeers(jobs, "chef/", {{"dataset", "chef"}});
+      addWithPeers(jobs, "bunny/", {{"dataset", "bunny"}});
+      addWithPeers(jobs, "ycb/", {{"dataset", "ycb"}});
+    }
+  }
+  return jobs;
+}
+
+std::string fmt(const char* f, double x) {
+  if (!std::isfinite(x)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, f, x);
+  return b;
+}
+
+/// The components suite: the Google Benchmark binaries, their JSON, one table.
+int runComponents(const Options& o, json& report, std::string& md) {
+  const bool full = o.size == "full";
+  struct Bin {
+    std::string dir, name, filter;
+    std::vector<std::string> args;
+  };
+  // Smoke: the smallest inputs of each (the fast-marching scan at 400 x 300 rays).
+  const std::vector<Bin> bins = {
+      {"spin_image",
+       "bench_spin_image",
+       full ? "." : "Estimation/keypoints:10000|Pcl153/keypoints:10000/threads:2",
+       {}},
+      {"fast_marching", "bench_fast_marching", ".",
+       full ? std::vector<std::string>{} : std::vector<std::string>{"--columns=400", "--rows=300"}},
+      {"recognition",
+       "bench_recognition",
+       full ? "EigenSgemm|SimilarityAllPairs|Correspondences" : "EigenSgemm|SimilarityAllPairs",
+       {}}};
+  md += "| benchmark | real time (median) | unit | counters |\n|---|---:|---|---|\n";
+  json all = json::array();
+  for (const auto& b : bins) {
+    const std::string exe = (fs::path(o.gbench_dir) / b.dir / b.name).string();
+    if (!fs::exists(exe)) {
+      md += "| " + b.name + " | not built | | |\n";
+      continue;
+    }
+    const std::string json_path = (fs::path(o.out) / ("components_" + b.name + ".json")).string();
+    std::vector<std::string> args = {exe,
+                                     "--benchmark_filter=" + b.filter,
+                                     "--benchmark_repetitions=3",
+                                     "--benchmark_report_aggregates_only=true",
+                                     "--benchmark_out_format=json",
+                                     "--benchmark_out=" + json_path};
+    args.insert(args.end(), b.args.begin(), b.args.end());
+    std::fprintf(stderr, "components: %s\n", b.name.c_str());
+    const ChildResult r = runChild(args, o.timeout);
+    std::ifstream in(json_path);
+    json j;
+    try {
+      in >> j;
+    } catch (const std::exception&) {
+      md += "| " + b.name + " | " + (r.timed_out ? "time-out" : "failed") + " | | |\n";
+      continue;
+    }
+    for (const auto& bm : j["benchmarks"]) {
+      if (bm.value("aggregate_name", "") != "median") continue;
+      std::string counters;
+      for (auto it = bm.begin(); it != bm.end(); ++it) {
+        static const std::vector<std::string> skip = {"name",
+                                                      "run_name",
+                                                      "run_type",
+                                                      "repetitions",
+                                                      "threads",
+                                                      "aggregate_name",
+                                                      "real_time",
+                                                      "cpu_time",
+                                                      "time_unit",
+                                                      "iterations",
+                                                      "family_index",
+                                                      "per_family_instance_index",
+                                                      "repetition_index",
+                                                      "aggregate_unit"};
+        if (std::find(skip.begin(), skip.end(), it.key()) != skip.end()) continue;
+        if (it->is_number()) counters += it.key() + "=" + fmt("%.4g", it->get<double>()) + " ";
+      }
+      md += "| " + bm["name"].get<std::string>() + " | " +
+            fmt("%.4g", bm["real_time"].get<double>()) + " | " + bm.value("time_unit", "") + " | " +
+            counters + "|\n";
+      all.push_back(bm);
+    }
+    report["peak_mib"][b.name] = r.peak_mib;
+  }
+  report["benchmarks"] = all;
+  return 0;
+}
+
+/// The row's cases by name (empty when the row did not run).
+std::map<std::string, json> casesOf(const json& row) {
+  std::map<std::string, json> out;
+  if (row.contains("cases"))
+    for (const auto& c : row["cases"]) out[c["case"].get<std::string>()] = c;
+  return out;
+}
+
+std::string methodOf(const std::string& label) {
+  const auto slash = label.rfind('/');
+  return slash == std::string::npos ? label : label.substr(slash + 1);
+}
+
+/// gnuplot data: <suite>_time.dat (case x method median seconds, "?" = missing) and
+/// <suite>_stages.dat (our stages per case), plus the suite's own comparison tables in `md`.
+void writeSuiteExtras(const Options& o, const json& rows, std::string& md) {
+  std::vector<std::string> methods, case_names;
+  std::map<std::string, std::map<std::string, double>> t;  // case -> method -> s
+  std::map<std::string, json> stages;                      // case -> stages of ours/default
+  for (const auto& row : rows) {
+    const std::string m = methodOf(row["label"]);
+    if (m == "inputs") continue;
+    if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
+    for (const auto& [name, c] : casesOf(row)) {
+      if (std::find(case_names.begin(), case_names.end(), name) == case_names.end())
+        case_names.push_back(name);
+      t[name][m] = c["median_s"];
+      if (m == "ours" || m == "default" || m == "with_sampling") stages[name] = c["median_stages"];
+    }
+  }
+  // Cases of rows that did not run still get a line (all "?").
+  std::ofstream td(fs::path(o.out) / (o.suite + "_time.dat"));
+  td << "case";
+  for (const auto& m : methods) td << ' ' << '"' << m << '"';
+  td << '\n';
+  for (const auto& cn : case_names) {
+    td << '"' << cn << '"';
+    for (const auto& m : methods) {
+      const auto it = t[cn].find(m);
+      td << ' ' << (it == t[cn].end() ? std::string("?") : fmt("%.4f", it->second));
+    }
+    td << '\n';
+  }
+  std::vector<std::string> stage_names;
+  for (const auto& [cn, st] : stages)
+    for (auto it = st.begin(); it != st.end(); ++it)
+      if (std::find(stage_names.begin(), stage_names.end(), it.key()) == stage_names.end())
+        stage_names.push_back(it.key());
+  std::ofstream sd(fs::path(o.out) / (o.suite + "_stages.dat"));
+  sd << "case";
+  for (const auto& s : stage_names) sd << " \"" << s << '"';
+  sd << '\n';
+  for (const auto& cn : case_names) {
+    if (!stages.count(cn)) continue;
+    sd << '"' << cn << '"';
+    for (const auto& s : stage_names)
+      sd << ' ' << (stages[cn].contains(s) ? fmt("%.4f", stages[cn][s].get<double>()) : "0");
+    sd << '\n';
+  }
+
+  if (o.suite == "paper_table1") {
+    struct Paper {
+      std::string c, found;
+      double seconds;
+    };
+    const std::vector<Paper> paper = {
+        {"case1", "2 of 4", 175}, {"case2", "1 of 1", 559}, {"case3", "1 of 1", 780}};
+    md +=
+        "\n## Next to the paper (Table 1; Core 2 Quad 2.4 GHz)\n\n| case | paper found | paper "
+        "time s | method | found | time s | paper / ours time "
+        "|\n|---|---|---:|---|---|---:|---:|\n";
+    for (const auto& p : paper)
+      for (const auto& row : rows) {
+        const std::string label = row["label"];
+        if (label.rfind(p.c + "/", 0) != 0 || methodOf(label) == "inputs") continue;
+        const auto cs = casesOf(row);
+        std::string found = row.value("status", std::string("?")), time = "-", ratio = "-";
+        if (cs.count(p.c)) {
+          const json& e = cs.at(p.c)["evaluation"];
+          found = std::to_string(e["found"].get<int>()) + " of " +
+                  std::to_string(e["found"].get<int>() + e["missed"].get<int>()) + " (" +
+                  std::to_string(e["false"].get<int>()) + " false)";
+          const double s = cs.at(p.c)["median_s"];
+          time = fmt("%.2f", s);
+          ratio = fmt("%.1f", p.seconds / s);
+        }
+        md += "| " + p.c + " | " + p.found + " | " + fmt("%.0f", p.seconds) + " | " +
+              methodOf(label) + " | " + found + " | " + time + " | " + ratio + " |\n";
+      }
+  }
+  if (o.suite == "paper_table2") {
+    const int before[] = {71, 51, 88, 25, 0, 1}, after[] = {385, 245, 215, 260, 142, 68};
+    std::map<std::string, json> with, without;
+    for (const auto& row : rows) {
+      const auto cs = casesOf(row);
+      if (!cs.count("distance_sweep")) continue;
+      auto& dst = row["label"] == "with_sampling" ? with : without;
+      for (const auto& tj : cs.at("distance_sweep")["evaluation"]["targets"])
+        dst[tj["truth"].get<std::string>()] = tj;
+    }
+    md +=
+        "\n## Next to the paper (Table 2)\n\nSupport = correspondences in the group of the "
+        "instance matched to that device (after grouping and consistency filtering; the "
+        "paper's counts are correspondences to the object).\n\n| distance | paper before "
+        "sampling | paper after | ours without sampling: recognized (support) | ours with "
+        "sampling: recognized (support) |\n|---|---:|---:|---|---|\n";
+    std::ofstream dd(fs::path(o.out) / "paper_table2_distance.dat");
+    dd << "distance paper_before paper_after ours_without ours_with found_without found_with\n";
+    for (int k = 0; k < 6; ++k) {
+      const std::string name = "device_" + std::to_string(k + 2) + "m";
+      auto cell = [&](std::map<std::string, json>& m, int* support, int* found) {
+        *support = 0;
+        *found = 0;
+        if (!m.count(name)) return std::string("not run");
+        const json& tj = m[name];
+        *found = tj["found"].get<bool>();
+        *support = *found ? tj["support"].get<int>() : 0;
+        return std::string(*found ? "yes (" + std::to_string(*support) + ")" : "no");
+      };
+      int s_wo = 0, s_w = 0, f_wo = 0, f_w = 0;
+      const std::string c_wo = cell(without, &s_wo, &f_wo), c_w = cell(with, &s_w, &f_w);
+      md += "| " + std::to_string(k + 2) + " m | " + std::to_string(before[k]) + " | " +
+            std::to_string(after[k]) + " | " + c_wo + " | " + c_w + " |\n";
+      dd << k + 2 << ' ' << before[k] << ' ' << after[k] << ' ' << s_wo << ' ' << s_w << ' ' << f_wo
+         << ' ' << f_w << '\n';
+    }
+    md += "\nPaper: recognized up to 6 m with sampling, up to 4 m without.\n";
+  }
+}
+
+int runSuite(const Options& o, const std::string& self) {
+  fs::create_directories(o.out);
+  const auto t_suite = Clock::now();
+  json report;
+  report["suite"] = o.suite;
+  report["size"] = o.size;
+  report["version"] = PCL_SPINREC_VERSION_STRING;
+  report["threads"] = o.threads;
+  report["runs"] = o.runs;
+  report["timeout_s"] = o.timeout;
+  report["budget_s"] = o.budget;
+  {
+    std::ifstream cpu("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(cpu, line))
+      if (line.rfind("model name", 0) == 0) {
+        report["cpu"] = line.substr(line.find(':') + 2);
+        break;
+      }
+    report["hardware_threads"] = std::thread::hardware_concurrency();
+  }
+  std::string md = "# Suite " + o.suite + " (" + o.size + ")\n\n";
+  md += "pcl_spinrec " PCL_SPINREC_VERSION_STRING ", " + report.value("cpu", std::string("?")) +
+        ", " + std::to_string(o.threads) + " threads, median of " + std::to_string(o.runs) +
+        " runs per row; peak memory = max RSS of the row's child process (inputs included: "
+        "see the `inputs` rows).\n\n";
+  if (o.suite == "components") {
+    runComponents(o, report, md);
+  } else {
+    const std::vector<Job> jobs = suiteJobs(o);
+    if (jobs.empty()) {
+      std::cerr << "pcl_spinrec_bench: unknown suite '" << o.suite
+                << "' (paper_table1, paper_table2, ablation, real, components)\n";
+      return 2;
+    }
+    json rows = json::array();
+    std::map<std::string, std::map<std::string, double>> time_of;  // label -> case -> median
+    for (const auto& job : jobs) {
+      json task = job.task;
+      task["runs"] = o.runs;
+      task["threads"] = o.threads;
+      task["seed"] = 1;
+      json row = {{"label", job.label}, {"task", task}, {"baseline", job.baseline}};
+      const double left = o.budget - since(t_suite);
+      if (left < 5.0) {
+        row["status"] = "not run: suite budget of " + fmt("%.0f", o.budget) + " s used up";
+        rows.push_back(row);
+        std::fprintf(stderr, "%s: skipped (suite budget)\n", job.label.c_str());
+        continue;
+      }
+      const double limit = std::min(o.timeout, left);
+      std::fprintf(stderr, "%s (limit %.0f s)\n", job.label.c_str(), limit);
+      const ChildResult r = runChild({self, "--task", task.dump()}, limit);
+      row["wall_s"] = r.seconds;
+      row["peak_mib"] = r.peak_mib;
+      if (r.timed_out) {
+        row["status"] = "time-out after " + fmt("%.0f", limit) + " s";
+      } else if (r.output.is_null()) {
+        row["status"] = "failed (exit " + std::to_string(r.status) + ")";
+      } else if (r.output.contains("error")) {
+        row["status"] = "error: " + r.output["error"].get<std::string>();
+      } else {
+        row["status"] = "ok";
+        row["input_seconds"] = r.output["input_seconds"];
+        json cases = r.output["cases"];
+        for (auto& c : cases) {
+          std::vector<double> t;
+          bool same = true;
+          const int n0 = c["evaluation"]["instances"];
+          for (const auto& run : c["runs"]) {
+            t.push_back(run["seconds"]);
+            if (run.contains("instances") && run["instances"] != n0) same = false;
+          }
+          c["median_s"] = median(t);
+          c["min_s"] = *std::min_element(t.begin(), t.end());
+          c["max_s"] = *std::max_element(t.begin(), t.end());
+          c["deterministic"] = same;
+          // Median of each stage.
+          json stages = json::object();
+          for (auto it = c["runs"][0]["stages"].begin(); it != c["runs"][0]["stages"].end(); ++it) {
+            std::vector<double> s;
+            for (const auto& run : c["runs"])
+              if (run["stages"].contains(it.key())) s.push_back(run["stages"][it.key()]);
+            stages[it.key()] = median(s);
+          }
+          c["median_stages"] = stages;
+          time_of[job.label][c["case"]] = c["median_s"];
+        }
+        row["cases"] = cases;
+      }
+      rows.push_back(row);
+    }
+    // Ratios against the baseline row of the same run.
+    for (auto& row : rows) {
+      if (!row.contains("cases") || row["baseline"] == "") continue;
+      const auto& base = time_of[row["baseline"].get<std::string>()];
+      for (auto& c : row["cases"]) {
+        const auto it = base.find(c["case"].get<std::string>());
+        if (it != base.end() && it->second > 0.0)
+          c["time_ratio_vs_baseline"] = c["median_s"].get<double>() / it->second;
+      }
+    }
+    report["rows"] = rows;
+    writeSuiteExtras(o, rows, md);
+
+    // Markdown.
+    md +=
+        "\n## All rows\n\n"
+        "| case | method | found | missed | false | errors (mm / deg) per target | time s "
+        "(median, min-max) | x baseline | peak MiB | note |\n"
+        "|---|---|---:|---:|---:|---|---:|---:|---:|---|\n";
+    for (const auto& row : rows) {
+      const std::string label = row["label"];
+      if (!row.contains("cases") || row["cases"].empty()) {
+        if (row["status"] == "ok")
+          md += "| | " + label + " | | | | inputs only (" +
+                fmt("%.1f", row.value("input_seconds", 0.0)) + " s) | | | " +
+                fmt("%.0f", row.value("peak_mib", 0.0)) + " | |\n";
+        else
+          md += "| | " + label + " | | | | | " + row["status"].get<std::string>() + " | | " +
+                fmt("%.0f", row.value("peak_mib", 0.0)) + " | |\n";
+        continue;
+      }
+      for (const auto& c : row["cases"]) {
+        const json& e = c["evaluation"];
+        std::string errs;
+        if (e.contains("targets")) {
+          for (const auto& t : e["targets"]) {
+            const double dt = t["translation_error"], dr = t["rotation_error_deg"];
+            errs +=
+                (t["found"].get<bool>() ? "" : "~") +
+                (dt < 0 ? std::string("none") : fmt("%.1f", 1000 * dt) + "/" + fmt("%.1f", dr)) +
+                " ";
+          }
+        } else if (e.contains("fraction_within_3mm")) {
+          errs =
+              "model within 3 mm: " + fmt("%.1f", 100.0 * e["fraction_within_3mm"].get<double>()) +
+              "%";
+        }
+        const auto num = [&](const char* k) {
+          return e.contains(k) && e[k].is_number() ? std::to_string(e[k].get<int>())
+                                                   : std::string("-");
+        };
+        std::string note = c.value("reason", std::string());
+        if (!c.value("deterministic", true)) note += " (runs differ)";
+        if (note.size() > 60) note = note.substr(0, 57) + "...";
+        md += "| " + c["case"].get<std::string>() + " | " + label + " | " + num("found") + " | " +
+              num("missed") + " | " + num("false") + " | " + errs + "| " +
+              fmt("%.2f", c["median_s"].get<double>()) + " (" +
+              fmt("%.2f", c["min_s"].get<double>()) + "-" + fmt("%.2f", c["max_s"].get<double>()) +
+              ") | " +
+              (c.contains("time_ratio_vs_baseline")
+                   ? fmt("%.2f", c["time_ratio_vs_baseline"].get<double>())
+                   : std::string("")) +
+              " | " + fmt("%.0f", row.value("peak_mib", 0.0)) + " | " + note + " |\n";
+      }
+    }
+    md +=
+        "\nErrors: translation (mm) / rotation (deg) of the instance matched to each target, "
+        "symmetry-aware; `~` marks a target not found, with the nearest instance's error; `none`: "
+        "no instance at all. x baseline: median time over the baseline row's (ours, or the "
+        "default variant) in this run. Parameters of every row: in " +
+        o.suite + ".json (rows[].cases[].params).\n";
+  }
+  report["suite_seconds"] = since(t_suite);
+  md += "\nSuite wall time: " + fmt("%.0f", since(t_suite)) + " s.\n";
+  const fs::path jp = fs::path(o.out) / (o.suite + ".json");
+  const fs::path mp = fs::path(o.out) / (o.suite + ".md");
+  std::ofstream(jp) << report.dump(1) << "\n";
+  std::ofstream(mp) << md;
+  std::fprintf(stderr, "wrote %s and %s (%.0f s)\n", jp.c_str(), mp.c_str(), since(t_suite));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--task") {
+    try {
+      return runTask(argv[2]);
+    } catch (const std::exception& e) {
+      std::cout << json({{"error", std::string("exception: ") + e.what()}}).dump() << std::endl;
+      return 3;
+    }
+  }
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << "pcl_spinrec_bench: " << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--suite")
+      o.suite = value();
+    else if (a == "--size")
+      o.size = value();
+    else if (a == "--out")
+      o.out = value();
+    else if (a == "--runs")
+      o.runs = std::stoi(value());
+    else if (a == "--threads")
+      o.threads = std::stoi(value());
+    else if (a == "--timeout")
+      o.timeout = std::stod(value());
+    else if (a == "--budget")
+      o.budget = std::stod(value());
+    else if (a == "--gbench-dir")
+      o.gbench_dir = value();
+    else {
+      std::cerr << "pcl_spinrec_bench: unknown option '" << a
+                << "'\nusage: pcl_spinrec_bench --suite S [--size smoke|full] [--out DIR] "
+                   "[--runs N] [--threads T] [--timeout S] [--budget S] [--gbench-dir DIR]\n";
+      return 2;
+    }
+  }
+  if (o.suite.empty() || (o.size != "smoke" && o.size != "full")) {
+    std::cerr << "pcl_spinrec_bench: give --suite and --size smoke|full\n";
+    return 2;
+  }
+  if (o.runs <= 0) o.runs = o.size == "full" ? 3 : 1;  // smoke checks that it runs, not speed
+  if (o.timeout <= 0) o.timeout = o.size == "full" ? 300 : 60;
+  if (o.budget <= 0) o.budget = o.size == "full" ? 590 : 120;
+  if (o.threads <= 0) {
+    std::cerr << "pcl_spinrec_bench: --threads must be >= 1\n";
+    return 2;
+  }
+  return runSuite(o, fs::read_symlink("/proc/self/exe").string());
+}
