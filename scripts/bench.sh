@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs benchmark suites of issue 9 and writes bench/results/<suite>.{json,md} (+ PNG plots when
 # gnuplot is installed). Usage: scripts/bench.sh SUITE|all [--size smoke|full] [--build DIR]
-#   [--out DIR] [--runs N] [--threads T] [--timeout S] [--budget S]
+#   [--out DIR] [--runs N] [--threads T] [--timeout S] [--budget S] [--peer-timeout S]
 # Suites: paper_table1 paper_table2 ablation real components. Full size: each suite is capped
 # at --budget seconds (default 590) and each measurement at --timeout (default 300); what does
 # not fit is reported as a time-out or "not run", never shrunk. Builds the targets it needs in
@@ -22,7 +22,7 @@ while [ $# -gt 0 ]; do
     --size) size=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
-    --runs|--threads|--timeout|--budget) extra+=("$1" "$2"); shift 2 ;;
+    --runs|--threads|--timeout|--budget|--peer-timeout) extra+=("$1" "$2"); shift 2 ;;
     *) echo "bench.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -56,5 +56,8 @@ for s in "${suites[@]}"; do
     echo "bench.sh: gnuplot not installed (scripts/install_deps.sh): no plots" >&2
   fi
 done
+if [ "$suite" = all ] && [ "$size" = full ] && [ "$out" = "$root/bench/results" ]; then
+  "$root/scripts/bench_docs.sh" "$out" "$root/docs/results.md" || status=1
+fi
 echo "bench.sh: ${suites[*]} ($size) took $(( $(date +%s) - start )) s, exit $status" >&2
 exit $status

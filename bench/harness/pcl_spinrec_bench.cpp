@@ -734,6 +734,7 @@ struct Options {
   std::string suite, size = "smoke", out = "bench/results", gbench_dir;
   int runs = 0, threads = 2;
   double timeout = 0, budget = 0;
+  double peer_timeout = 0;  ///< limit of a peer's measurement (they can take very long)
 };
 
 json simTask(const std::string& preset, const std::string& model, double factor) {
@@ -742,12 +743,17 @@ json simTask(const std::string& preset, const std::string& model, double factor)
 
 const char* kPeerNames[] = {"cg_hough", "cg_gc", "fpfh"};
 
-void addWithPeers(std::vector<Job>& jobs, const std::string& prefix, const json& base) {
+/// Ours first for every data set (the rows that matter most get the suite's budget first),
+/// then the peers.
+void addOurs(std::vector<Job>& jobs, const std::string& prefix, const json& base) {
   json t = base;
   t["method"] = "inputs";
   jobs.push_back({prefix + "inputs", t, ""});
   t["method"] = "ours";
   jobs.push_back({prefix + "ours", t, ""});
+}
+void addPeers(std::vector<Job>& jobs, const std::string& prefix, const json& base) {
+  json t = base;
   for (const char* p : kPeerNames) {
     t["method"] = p;
     jobs.push_back({prefix + p, t, prefix + "ours"});
@@ -759,9 +765,12 @@ std::vector<Job> suiteJobs(const Options& o) {
   std::vector<Job> jobs;
   if (o.suite == "paper_table1") {
     const double f = full ? 1.0 : 0.15;
-    addWithPeers(jobs, "case1/", simTask("case1", "carton", f));
-    addWithPeers(jobs, "case2/", simTask("case2", "jig", f));
-    addWithPeers(jobs, "case3/", simTask("case3", "force_feedback_device", full ? 1.0 : 0.1));
+    const std::vector<std::pair<std::string, json>> sets = {
+        {"case1/", simTask("case1", "carton", f)},
+        {"case2/", simTask("case2", "jig", f)},
+        {"case3/", simTask("case3", "force_feedback_device", full ? 1.0 : 0.1)}};
+    for (const auto& [prefix, t] : sets) addOurs(jobs, prefix, t);
+    for (const auto& [prefix, t] : sets) addPeers(jobs, prefix, t);
   } else if (o.suite == "paper_table2") {
     json t = simTask("distance_sweep", "force_feedback_device", full ? 1.0 : 0.25);
     t["method"] = "inputs";
@@ -792,12 +801,14 @@ std::vector<Job> suiteJobs(const Options& o) {
     t["variant"] = {{"resample", false}};
     jobs.push_back({"core_without_resampling", t, "core_with_resampling"});
   } else if (o.suite == "real") {
-    addWithPeers(jobs, "milk/", {{"dataset", "milk"}});
+    std::vector<std::pair<std::string, json>> sets = {{"milk/", {{"dataset", "milk"}}}};
     if (full) {
-      addWithPeers(jobs, "chef/", {{"dataset", "chef"}});
-      addWithPeers(jobs, "bunny/", {{"dataset", "bunny"}});
-      addWithPeers(jobs, "ycb/", {{"dataset", "ycb"}});
+      sets.push_back({"chef/", {{"dataset", "chef"}}});
+      sets.push_back({"bunny/", {{"dataset", "bunny"}}});
+      sets.push_back({"ycb/", {{"dataset", "ycb"}}});
     }
+    for (const auto& [prefix, t] : sets) addOurs(jobs, prefix, t);
+    for (const auto& [prefix, t] : sets) addPeers(jobs, prefix, t);
   }
   return jobs;
 }
@@ -816,14 +827,14 @@ int runComponents(const Options& o, json& report, std::string& md) {
     std::string dir, name, filter;
     std::vector<std::string> args;
   };
-  // Smoke: the smallest inputs of each (the fast-marching scan at 400 x 300 rays).
+  // Smoke: the smallest inputs of each (the fast-marching scan at 200 x 150 rays).
   const std::vector<Bin> bins = {
       {"spin_image",
        "bench_spin_image",
        full ? "." : "Estimation/keypoints:10000|Pcl153/keypoints:10000/threads:2",
        {}},
       {"fast_marching", "bench_fast_marching", ".",
-       full ? std::vector<std::string>{} : std::vector<std::string>{"--columns=400", "--rows=300"}},
+       full ? std::vector<std::string>{} : std::vector<std::string>{"--columns=200", "--rows=150"}},
       {"recognition",
        "bench_recognition",
        full ? "EigenSgemm|SimilarityAllPairs|Correspondences" : "EigenSgemm|SimilarityAllPairs",
@@ -976,6 +987,15 @@ void writeSuiteExtras(const Options& o, const json& rows, std::string& md) {
               methodOf(label) + " | " + found + " | " + time + " | " + ratio + " |\n";
       }
   }
+  if (o.suite == "ablation") {
+    md +=
+        "\n## Next to the paper (§5.2-5.3)\n\nPaper: the coarse-to-fine MRR comparison took 18.7% "
+        "of the time of the full-resolution one; point filtering brought the time to 63%. Here: "
+        "each variant's time over the default's (same run) in the `x baseline` column below; "
+        "`no_mrr` over `default` is the inverse of the paper's 18.7% (i.e. 5.3 there), "
+        "`with_planar_filter` over `default` compares with 0.63. The comparison stage alone: "
+        "ablation_stages.dat / .png.\n";
+  }
   if (o.suite == "paper_table2") {
     const int before[] = {71, 51, 88, 25, 0, 1}, after[] = {385, 245, 215, 260, 142, 68};
     std::map<std::string, json> with, without;
@@ -1027,6 +1047,7 @@ int runSuite(const Options& o, const std::string& self) {
   report["runs"] = o.runs;
   report["timeout_s"] = o.timeout;
   report["budget_s"] = o.budget;
+  report["peer_timeout_s"] = o.peer_timeout;
   {
     std::ifstream cpu("/proc/cpuinfo");
     std::string line;
@@ -1066,7 +1087,9 @@ int runSuite(const Options& o, const std::string& self) {
         std::fprintf(stderr, "%s: skipped (suite budget)\n", job.label.c_str());
         continue;
       }
-      const double limit = std::min(o.timeout, left);
+      const bool peer = job.task.value("method", std::string()).rfind("cg_", 0) == 0 ||
+                        job.task.value("method", std::string()) == "fpfh";
+      const double limit = std::min(peer ? o.peer_timeout : o.timeout, left);
       std::fprintf(stderr, "%s (limit %.0f s)\n", job.label.c_str(), limit);
       const ChildResult r = runChild({self, "--task", task.dump()}, limit);
       row["wall_s"] = r.seconds;
@@ -1230,7 +1253,8 @@ int main(int argc, char** argv) {
     else {
       std::cerr << "pcl_spinrec_bench: unknown option '" << a
                 << "'\nusage: pcl_spinrec_bench --suite S [--size smoke|full] [--out DIR] "
-                   "[--runs N] [--threads T] [--timeout S] [--budget S] [--gbench-dir DIR]\n";
+                   "[--runs N] [--threads T] [--timeout S] [--budget S] [--peer-timeout S] "
+                   "[--gbench-dir DIR]\n";
       return 2;
     }
   }
@@ -1241,6 +1265,7 @@ int main(int argc, char** argv) {
   if (o.runs <= 0) o.runs = o.size == "full" ? 3 : 1;  // smoke checks that it runs, not speed
   if (o.timeout <= 0) o.timeout = o.size == "full" ? 300 : 60;
   if (o.budget <= 0) o.budget = o.size == "full" ? 590 : 120;
+  if (o.peer_timeout <= 0) o.peer_timeout = o.size == "full" ? 150 : 60;
   if (o.threads <= 0) {
     std::cerr << "pcl_spinrec_bench: --threads must be >= 1\n";
     return 2;

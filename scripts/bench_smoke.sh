@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# CI step for the benchmark harness (issue 9): every suite at smoke size into a temporary folder
+# (the committed bench/results stay untouched); fails when a suite fails or any measurement
+# ended in an error or crash (a time-out is reported, not a failure). Prints its time.
+# Usage: scripts/bench_smoke.sh [BUILD_DIR]
+set -euo pipefail
+start=$(date +%s)
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+status=0
+"$root/scripts/bench.sh" all --size smoke --build "$build" --out "$out" || status=1
+for s in real paper_table1 paper_table2 ablation components; do
+  if [ ! -s "$out/$s.json" ] || [ ! -s "$out/$s.md" ]; then
+    echo "bench_smoke: suite $s wrote no report" >&2
+    status=1
+  elif grep -Eq '"status": "(failed|error)' "$out/$s.json"; then
+    echo "bench_smoke: suite $s has failed measurements:" >&2
+    grep -E '"status": "(failed|error)' "$out/$s.json" >&2
+    status=1
+  fi
+done
+echo "bench_smoke: $( [ $status -eq 0 ] && echo passed || echo FAILED ) in $(( $(date +%s) - start )) s" >&2
+exit $status
