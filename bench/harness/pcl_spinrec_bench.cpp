@@ -639,6 +639,15 @@ int runTask(const std::string& text) {
           rj["instances"] = f.poses.size();
         }
         runs_j.push_back(rj);
+        // Partial report after every run: a time-out keeps what was measured.
+        json partial = out;
+        partial["cases"] = per_case;
+        json cur = first;
+        cur["case"] = c.name;
+        cur["runs"] = runs_j;
+        partial["cases"].push_back(cur);
+        partial["partial"] = true;
+        std::cout << partial.dump() << std::endl;
       }
       first["case"] = c.name;
       first["runs"] = runs_j;
@@ -705,13 +714,14 @@ ChildResult runChild(const std::vector<std::string>& args, double timeout_s) {
   res.seconds = since(t0);
   res.peak_mib = static_cast<double>(ru.ru_maxrss) / 1024.0;  // kB on Linux
   res.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  const auto nl = text.rfind('{');
-  if (!res.timed_out && nl != std::string::npos) {
+  // The last complete JSON line (a killed child may leave a partial one after it).
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] != '{') continue;
     try {
-      res.output = json::parse(text.substr(
-          text.rfind("\n{") == std::string::npos ? text.find('{') : text.rfind("\n{") + 1));
+      res.output = json::parse(line);
     } catch (const std::exception&) {
-      res.output = json();
     }
   }
   return res;
@@ -769,8 +779,12 @@ std::vector<Job> suiteJobs(const Options& o) {
         {"case1/", simTask("case1", "carton", f)},
         {"case2/", simTask("case2", "jig", f)},
         {"case3/", simTask("case3", "force_feedback_device", full ? 1.0 : 0.1)}};
-    for (const auto& [prefix, t] : sets) addOurs(jobs, prefix, t);
-    for (const auto& [prefix, t] : sets) addPeers(jobs, prefix, t);
+    // Per case ours then the peers: the peers of case 1 and 2 run in the same suite even when
+    // case 3 (4.8M scan vertices) uses up the budget.
+    for (const auto& [prefix, t] : sets) {
+      addOurs(jobs, prefix, t);
+      addPeers(jobs, prefix, t);
+    }
   } else if (o.suite == "paper_table2") {
     json t = simTask("distance_sweep", "force_feedback_device", full ? 1.0 : 0.25);
     t["method"] = "inputs";
@@ -807,8 +821,14 @@ std::vector<Job> suiteJobs(const Options& o) {
       sets.push_back({"bunny/", {{"dataset", "bunny"}}});
       sets.push_back({"ycb/", {{"dataset", "ycb"}}});
     }
-    for (const auto& [prefix, t] : sets) addOurs(jobs, prefix, t);
-    for (const auto& [prefix, t] : sets) addPeers(jobs, prefix, t);
+    // The small data sets with their peers first, then the large ones (10 bunny scans, 4 YCB
+    // objects), so that a budget cut takes the peers of the large ones last.
+    for (std::size_t k = 0; k < sets.size() && k < 2; ++k) {
+      addOurs(jobs, sets[k].first, sets[k].second);
+      addPeers(jobs, sets[k].first, sets[k].second);
+    }
+    for (std::size_t k = 2; k < sets.size(); ++k) addOurs(jobs, sets[k].first, sets[k].second);
+    for (std::size_t k = 2; k < sets.size(); ++k) addPeers(jobs, sets[k].first, sets[k].second);
   }
   return jobs;
 }
@@ -1094,14 +1114,17 @@ int runSuite(const Options& o, const std::string& self) {
       const ChildResult r = runChild({self, "--task", task.dump()}, limit);
       row["wall_s"] = r.seconds;
       row["peak_mib"] = r.peak_mib;
-      if (r.timed_out) {
+      const bool partial = r.output.is_object() && r.output.value("partial", false);
+      if (r.timed_out && (!partial || !r.output.contains("cases"))) {
         row["status"] = "time-out after " + fmt("%.0f", limit) + " s";
       } else if (r.output.is_null()) {
         row["status"] = "failed (exit " + std::to_string(r.status) + ")";
       } else if (r.output.contains("error")) {
         row["status"] = "error: " + r.output["error"].get<std::string>();
       } else {
-        row["status"] = "ok";
+        row["status"] = r.timed_out ? "time-out after " + fmt("%.0f", limit) +
+                                          " s: the runs it finished are reported"
+                                    : std::string("ok");
         row["input_seconds"] = r.output["input_seconds"];
         json cases = r.output["cases"];
         for (auto& c : cases) {
@@ -1184,6 +1207,9 @@ int runSuite(const Options& o, const std::string& self) {
         };
         std::string note = c.value("reason", std::string());
         if (!c.value("deterministic", true)) note += " (runs differ)";
+        if (c["runs"].size() < static_cast<std::size_t>(o.runs))
+          note = std::to_string(c["runs"].size()) + " of " + std::to_string(o.runs) +
+                 " runs before the time limit; " + note;
         if (note.size() > 60) note = note.substr(0, 57) + "...";
         md += "| " + c["case"].get<std::string>() + " | " + label + " | " + num("found") + " | " +
               num("missed") + " | " + num("false") + " | " + errs + "| " +
