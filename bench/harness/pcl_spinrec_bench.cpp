@@ -1079,10 +1079,14 @@ int runSuite(const Options& o, const std::string& self) {
     report["hardware_threads"] = std::thread::hardware_concurrency();
   }
   std::string md = "# Suite " + o.suite + " (" + o.size + ")\n\n";
-  md += "pcl_spinrec " PCL_SPINREC_VERSION_STRING ", " + report.value("cpu", std::string("?")) +
-        ", " + std::to_string(o.threads) + " threads, median of " + std::to_string(o.runs) +
-        " runs per row; peak memory = max RSS of the row's child process (inputs included: "
-        "see the `inputs` rows).\n\n";
+  if (o.suite == "components")
+    md += "pcl_spinrec " PCL_SPINREC_VERSION_STRING ", " + report.value("cpu", std::string("?")) +
+          ": the Google Benchmark binaries of bench/, median of 3 repetitions each.\n\n";
+  else
+    md += "pcl_spinrec " PCL_SPINREC_VERSION_STRING ", " + report.value("cpu", std::string("?")) +
+          ", " + std::to_string(o.threads) + " threads, median of " + std::to_string(o.runs) +
+          " runs per row; peak memory = max RSS of the row's child process (inputs included: "
+          "see the `inputs` rows).\n\n";
   if (o.suite == "components") {
     runComponents(o, report, md);
   } else {
