@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -61,6 +62,8 @@ std::string_view headerLikeBodyStart(std::string_view body) {
 }  // namespace
 
 bool checkPcdHeader(std::string_view bytes, std::string* why) {
+  constexpr long long kMaxPcdCount = 1LL << 20;   // values of one field (PCL's largest: 1980)
+  constexpr long long kMaxPcdPoints = 1LL << 40;  // WIDTH, HEIGHT, POINTS
   LineReader lines(bytes);
   std::string_view line;
   std::vector<std::string_view> tok;
@@ -85,8 +88,10 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
       list.clear();
       for (std::size_t i = 1; i < tok.size(); ++i) {
         long long v = 0;
-        if (!parseInt(tok[i], v) || v < 1 || (key == "SIZE" && v > 8))
-          return fail(why, where + ": bad " + std::string(key) + " value " + quoteToken(tok[i]));
+        if (!parseInt(tok[i], v) || v < 1 || (key == "SIZE" && v > 8) ||
+            (key == "COUNT" && v > kMaxPcdCount))
+          return fail(why, where + ": bad " + std::string(key) + " value " + quoteToken(tok[i]) +
+                               (key == "SIZE" ? " (1 to 8)" : " (1 to 1048576)"));
         list.push_back(v);
       }
       (key == "SIZE" ? num_sizes : num_counts) = n;
@@ -97,8 +102,9 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
       num_types = n;
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       long long v = 0;
-      if (n != 1 || !parseInt(tok[1], v) || v < 0)
-        return fail(why, where + ": " + std::string(key) + " needs one non-negative integer");
+      if (n != 1 || !parseInt(tok[1], v) || v < 0 || v > kMaxPcdPoints)
+        return fail(why, where + ": " + std::string(key) +
+                             " needs one integer from 0 to 2^40 (1099511627776)");
       (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
     } else if (key == "DATA") {
       if (n != 1 || (tok[1] != "ascii" && tok[1] != "binary" && tok[1] != "binary_compressed"))
@@ -107,16 +113,31 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
           (num_counts != 0 && num_counts != num_fields))
         return fail(why, "the PCD header's FIELDS, SIZE, TYPE and COUNT lists differ in length");
       if (width < 0 || points < 0) return fail(why, "the PCD header lacks WIDTH or POINTS");
-      if (width * height != points)
+      // Each of WIDTH, HEIGHT, POINTS is at most 2^40: the product is compared without overflow.
+      if ((height > 0 && width > points / height) || width * height != points)
         return fail(why, "the PCD header says WIDTH x HEIGHT = " + std::to_string(width) + " x " +
                              std::to_string(height) + " but POINTS = " + std::to_string(points));
-      for (std::size_t i = 0; i < sizes.size(); ++i)
-        point_bytes += static_cast<std::size_t>(sizes[i] * (counts.empty() ? 1 : counts[i]));
+      std::size_t values = 0;  // per point; SIZE <= 8, COUNT <= 2^20 and <= 64 lines of fields
+      for (std::size_t i = 0; i < sizes.size(); ++i) {
+        const auto count = static_cast<std::size_t>(counts.empty() ? 1 : counts[i]);
+        values += count;
+        point_bytes += static_cast<std::size_t>(sizes[i]) * count;
+      }
+      const auto num_points = static_cast<std::size_t>(points);
+      if (point_bytes > 0 && num_points > std::numeric_limits<std::size_t>::max() / point_bytes)
+        return fail(why, "the PCD header describes " + std::to_string(points) + " points of " +
+                             std::to_string(point_bytes) + " bytes: more than 2^64 bytes");
       const std::string_view odd_start = headerLikeBodyStart(lines.rest());
       if (!odd_start.empty())
         return fail(why, "the PCD body after the DATA line starts like a header line (" +
                              quoteToken(odd_start) + "): corrupt file");
       const std::size_t body = lines.rest().size();
+      // ASCII: every value takes at least one byte, so a body shorter than that is truncated
+      // (and PCL's reader would first allocate the whole cloud the header announces).
+      if (tok[1] == "ascii" && values > 0 && num_points > body / values)
+        return fail(why, "the ASCII PCD body has " + std::to_string(body) + " bytes, too few for " +
+                             std::to_string(points) + " points of " + std::to_string(values) +
+                             " values (truncated?)");
       if (tok[1] == "binary" && body < static_cast<std::size_t>(points) * point_bytes)
         return fail(why, "the binary PCD body has " + std::to_string(body) + " bytes but " +
                              std::to_string(points) + " points need " +

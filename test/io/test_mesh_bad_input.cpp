@@ -283,5 +283,42 @@ TEST(MeshBadInput, TinyPlyNormalsAreNormalisedToUnitLength) {
   EXPECT_NEAR(cloud[0].normal_x, 0.6f, 1e-6f);
 }
 
+// Fuzz findings (fuzz_cloud_load, fuzz_mesh_load; artifacts not committed): COUNT 5.6e18 made
+// the header check's SIZE x COUNT overflow (undefined behaviour), and an ASCII header announcing
+// billions of points made PCL's reader allocate the whole cloud (48 GB) before reading the body.
+TEST(MeshBadInput, PcdHeaderWithHugeCountsOrPointsIsRefused) {
+  struct Case {
+    const char* name;
+    std::string header;
+    const char* message;
+  };
+  const std::vector<Case> cases = {
+      {"huge_count.pcd",
+       "FIELDS x\nSIZE 4\nTYPE F\nCOUNT 5600000000000000000\nWIDTH 1\nHEIGHT 1\nPOINTS 1\n"
+       "DATA binary\n",
+       "bad COUNT value"},
+      {"huge_width.pcd",
+       "FIELDS x\nSIZE 4\nTYPE F\nWIDTH 4611686018427387904\nHEIGHT 4\nPOINTS 0\n"
+       "DATA ascii\n",
+       "WIDTH needs one integer from 0 to 2^40"},
+      {"overflowing_product.pcd",
+       "FIELDS x\nSIZE 4\nTYPE F\nWIDTH 1099511627776\nHEIGHT 1099511627776\nPOINTS 0\n"
+       "DATA ascii\n",
+       "but POINTS = 0"},
+      {"ascii_too_short.pcd",
+       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 4000000000\nHEIGHT 1\n"
+       "POINTS 4000000000\nDATA ascii\n0 0 0\n",
+       "too few for 4000000000 points"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = writeTemp(c.name, c.header);
+    pcl::PointCloud<pcl::PointNormal> cloud;
+    std::string error;
+    EXPECT_FALSE(loadPointCloud(path, cloud, nullptr, &error)) << c.name;
+    EXPECT_NE(error.find(c.message), std::string::npos) << c.name << ": " << error;
+    expectLoadError(path, c.message);
+  }
+}
+
 }  // namespace
 }  // namespace pcl_spinrec
