@@ -5,12 +5,17 @@ function(pcl_spinrec_add_app name)
   pcl_spinrec_set_warnings(${name})
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
-pcl_spinrec_add_app(
-  pcl_spinrec_recognize pcl_spinrec_recognize.cpp recognize/params_json.cpp recognize/picture.cpp
-  recognize/progress.cpp recognize/resources.cpp recognize/staged_files.cpp)
-target_include_directories(pcl_spinrec_recognize PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(pcl_spinrec_recognize PRIVATE nlohmann_json::nlohmann_json)
+# The app's pieces, compiled once for the app and for the tests that drive them directly
+# (--params reader, picture, progress, staged output files); not installed.
+add_library(pcl_spinrec_recognize_parts STATIC recognize/params_json.cpp recognize/picture.cpp
+                                               recognize/progress.cpp recognize/resources.cpp
+                                               recognize/staged_files.cpp)
+target_include_directories(pcl_spinrec_recognize_parts PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pcl_spinrec_recognize_parts PUBLIC pcl_spinrec nlohmann_json::nlohmann_json)
+pcl_spinrec_set_warnings(pcl_spinrec_recognize_parts)
+pcl_spinrec_add_app(pcl_spinrec_recognize pcl_spinrec_recognize.cpp)
+target_link_libraries(pcl_spinrec_recognize PRIVATE pcl_spinrec_recognize_parts)
 # Single-source tools owned by the stages; each is built once its source exists.
 foreach(tool spin_images simulate_scan geodesic_accuracy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pcl_spinrec_${tool}.cpp)

@@ -10,7 +10,7 @@ if(PCL_SPINREC_SANITIZE)
                       "leave PCL_SPINREC_SANITIZE off")
 endif()
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                    -fno-sanitize-recover=undefined -g)
+                    -fno-sanitize-recover=undefined -gline-tables-only)
 add_link_options(-fsanitize=address,undefined)
 # Same reason as PCL_SPINREC_SANITIZE (top-level CMakeLists.txt): keep the distro PCL's Eigen
 # allocator ABI under ASan, or Eigen's handmade aligned allocator pairs with PCL's plain free.

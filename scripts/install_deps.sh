@@ -10,6 +10,8 @@ packages=(
   nlohmann-json3-dev   # scene preset JSON (simulator) and result.json
   libembree-dev        # ray casting for the TLS scan simulator
   clang-format
+  clang libclang-rt-14-dev   # libFuzzer + sanitizer runtimes (scripts/fuzz_ci.sh, scripts/tsan.sh)
+  libomp-14-dev        # clang's OpenMP runtime with Archer, for ThreadSanitizer (scripts/tsan.sh)
   gnuplot-nox          # PNG charts of the benchmark tables (scripts/bench_plots.sh)
 )
 

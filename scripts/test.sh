@@ -2,8 +2,11 @@
 # The test command (README, .ci/run): installs what is missing, then
 #   1. Release build of everything (library, apps, tests, benchmarks) and ctest,
 #   2. the whole test suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build,
-#   3. a clang-format check of the whole tree,
-#   4. an outside CMake project built against the installed package (find_package).
+#   3. ThreadSanitizer on the multi-threaded core tests (scripts/tsan.sh, clang + libomp/Archer),
+#   4. the fuzz regression pass: every committed crash input replayed, then each libFuzzer
+#      target fuzzed for a short fixed time on its seed corpus (scripts/fuzz_ci.sh),
+#   5. a clang-format check of the whole tree,
+#   6. an outside CMake project built against the installed package (find_package).
 # Exits non-zero on the first failure.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -21,6 +24,9 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPCL_SPINREC_BUILD_TESTS=ON \
   -DPCL_SPINREC_BUILD_BENCHMARKS=ON -DPCL_SPINREC_DATA_DIR="$data_dir"
 cmake --build build -j "$jobs"
 step "ctest (Release)"
+# Tests run $jobs at a time, each with OpenMP threads of its own: passive waiting keeps idle
+# OpenMP threads from spinning on the cores another test is using.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 (cd build && ctest --output-on-failure -j "$jobs" --timeout 600)
 
 step "ASan+UBSan build (build-asan/)"
@@ -34,6 +40,13 @@ step "ctest (ASan+UBSan)"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --output-on-failure -j "$jobs" --timeout 1200)
+
+step "ThreadSanitizer (build-tsan/, scripts/tsan.sh)"
+PCL_SPINREC_TSAN_BUILD="$here/build-tsan" PCL_SPINREC_DATA_DIR="$data_dir" "$here/scripts/tsan.sh"
+
+step "fuzz regression pass (build-fuzz/, scripts/fuzz_ci.sh)"
+PCL_SPINREC_FUZZ_BUILD="$here/build-fuzz" PCL_SPINREC_FUZZ_SECONDS=${PCL_SPINREC_FUZZ_SECONDS:-10} \
+  "$here/scripts/fuzz_ci.sh"
 
 step "clang-format check"
 mapfile -t sources < <(git ls-files '*.h' '*.hpp' '*.cpp' '*.cc')

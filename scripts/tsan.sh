@@ -44,7 +44,9 @@ step "configure + build ($build)"
 if [ ! -f "$build/CMakeCache.txt" ]; then
   # Warnings are not errors here: the -Werror gate is the GCC build's.
   env -u CI CC=clang CXX=clang++ cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_C_FLAGS="-fsanitize=thread" -DCMAKE_CXX_FLAGS="-fsanitize=thread -gline-tables-only" \
+    -DCMAKE_C_FLAGS="-fsanitize=thread" -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread" \
     -DPCL_SPINREC_BUILD_TESTS=ON -DPCL_SPINREC_BUILD_APPS=OFF -DPCL_SPINREC_BUILD_BENCHMARKS=OFF \
     -DPCL_SPINREC_DATA_DIR="$data_dir" >"$build.configure.log" 2>&1 ||

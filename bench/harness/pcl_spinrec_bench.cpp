@@ -133,7 +133,7 @@ std::map<std::string, Eigen::Matrix4f> readBunnyTruth(const std::string& path) {
   return out;
 }
 
-// The YCB-Video frame as test_recognizer_ycb.cpp reads it: the 640x480 grid rebuilt from the
+// The YCB-Video frame: the 640x480 grid rebuilt from the
 // cloud's u, v indices; models = surface points with PCA normals turned outward.
 bool ycbScene(pcl::PointCloud<pcl::PointNormal>& grid, std::string* why) {
   const std::string path = dataPath("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -71,6 +72,7 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
   long long width = -1, height = 1, points = -1;
   std::size_t point_bytes = 0;
   std::vector<long long> sizes, counts;
+  std::vector<std::string_view> seen;
   while (lines.next(line)) {
     if (lines.lineNumber() > 64) break;
     if (!looksLikeText(line)) return fail(why, "binary data in the PCD header (not a PCD file?)");
@@ -79,6 +81,12 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
     const std::string where = "PCD header line " + std::to_string(lines.lineNumber());
     const std::string_view key = tok[0];
     const std::size_t n = tok.size() - 1;
+    // PCL's reader lets a repeated line override the first one (FIELDS twice with different
+    // lengths sent it into a std::length_error, found by fuzz_cloud_load): a header names each
+    // keyword once.
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      return fail(why, where + ": the PCD header repeats " + quoteToken(key) + " (corrupt file)");
+    seen.push_back(key);
     if (key == "VERSION" || key == "VIEWPOINT") {
       continue;
     } else if (key == "FIELDS") {
@@ -179,8 +187,14 @@ bool readPcd(const std::string& path, std::string_view bytes, pcl::PCLPointCloud
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   int version = 0;
   pcl::PCDReader reader;
-  if (reader.read(path, blob, origin, orientation, version) < 0)
-    return fail(why, "PCL's PCD reader rejected the body (truncated or corrupt data)");
+  // Whatever our header check lets through, an exception out of PCL's reader (std::length_error,
+  // std::bad_alloc, ...) is a corrupt file to the caller, never a terminate().
+  try {
+    if (reader.read(path, blob, origin, orientation, version) < 0)
+      return fail(why, "PCL's PCD reader rejected the body (truncated or corrupt data)");
+  } catch (const std::exception& e) {
+    return fail(why, std::string("PCL's PCD reader failed (") + e.what() + "): corrupt file");
+  }
   viewpoint = origin.head<3>();
   return true;
 }

@@ -1,5 +1,7 @@
 #include "pcl_spinrec/core/grouping.h"
 
+#include <omp.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -30,6 +32,9 @@ bool GroupingParams::validate(std::string* why) const {
     return fail("min_consistent_fraction must be in [0, 1]");
   if (min_group_size < 3) return fail("min_group_size must be >= 3 (a rigid pose needs 3)");
   if (max_group_size < min_group_size) return fail("max_group_size must be >= min_group_size");
+  if (num_threads < 0 || num_threads > kMaxThreads)
+    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (got " +
+                std::to_string(num_threads) + ")");
   return true;
 }
 
@@ -70,10 +75,11 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
   }
   const float gamma = params.gamma > 0.f ? params.gamma : 4.f * params.resolution;
   const float inf = std::numeric_limits<float>::infinity();
+  const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
 
   // D_gc (consistency) and W_gc (distance-weighted) for all pairs, symmetric.
   Eigen::MatrixXf D(n, n), W(n, n);
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
   for (int a = 0; a < n; ++a) {
     const auto& ca = correspondences[a];
     for (int b = 0; b < n; ++b) {
@@ -124,7 +130,7 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
   // Seed a group from every kept correspondence (in similarity order); grow greedily.
   const int k = static_cast<int>(kept.size());
   std::vector<std::vector<int>> seeded(k);
-#pragma omp parallel for schedule(dynamic, 4)
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (int s = 0; s < k; ++s) {
     std::vector<float> worst(k);  // max W_gc to the current members
     std::vector<char> in_group(k, 0);

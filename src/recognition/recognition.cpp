@@ -179,6 +179,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   }
   GroupingParams grouping = params.grouping;
   grouping.resolution = params.sampling_interval;
+  grouping.num_threads = params.correspondences.similarity.num_threads;
   t0 = std::chrono::steady_clock::now();
   const GroupingResult groups = groupCorrespondences(correspondences, model, scene, grouping);
   result.groups = groups.groups.size();
@@ -200,7 +201,10 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   const Verifier verifier(model, scene, verification);
   const int hypotheses = std::min<int>(params.max_hypotheses, groups.groups.size());
   std::vector<VerificationResult> verified(hypotheses);
-#pragma omp parallel for schedule(dynamic, 1)
+  const int threads = params.correspondences.similarity.num_threads > 0
+                          ? params.correspondences.similarity.num_threads
+                          : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int h = 0; h < hypotheses; ++h) {
     if (isCancelled(params.cancel)) continue;
     std::vector<std::pair<int, int>> seeds;

@@ -18,16 +18,9 @@ target_link_libraries(pcl_spinrec_app_test_support PUBLIC nlohmann_json::nlohman
 pcl_spinrec_set_warnings(pcl_spinrec_app_test_support)
 
 # Fast: the app's own pieces plus every bad-input path, on inputs generated at run time.
-pcl_spinrec_add_test(
-  test_recognize_cli
-  SOURCES test_recognize_cli.cpp ${recognize_dir}/recognize/params_json.cpp
-          ${recognize_dir}/recognize/picture.cpp ${recognize_dir}/recognize/progress.cpp
-          ${recognize_dir}/recognize/staged_files.cpp
-  LABELS apps)
+pcl_spinrec_add_test(test_recognize_cli SOURCES test_recognize_cli.cpp LABELS apps)
 # A real run (PCL milk scene at d = 1 cm; about 5-8 s in Release on 2 busy cores, so slow): schema, library poses, picture.
-pcl_spinrec_add_test(
-  test_recognize_result SOURCES test_recognize_result.cpp ${recognize_dir}/recognize/params_json.cpp
-  LABELS slow)
+pcl_spinrec_add_test(test_recognize_result SOURCES test_recognize_result.cpp LABELS slow)
 # The built-in demo end to end, with the planar filter: it runs, reports against its ground truth
 # and writes the regions picture of §4.5 next to the other outputs (exit 0: instances found).
 add_test(NAME recognize_demo_planar_filter
@@ -36,18 +29,12 @@ add_test(NAME recognize_demo_planar_filter
 set_tests_properties(recognize_demo_planar_filter
                      PROPERTIES PASS_REGULAR_EXPRESSION "ground truth: [1-9] found.*planar_regions.ply"
                                 LABELS "apps,slow")
-# The README's demo as scripts/demo.sh runs it: every instance it reports lies within tolerance of
-# a ground-truth carton (no false one), and it finds at least the two it finds today.
-add_test(NAME recognize_demo COMMAND ${recognize} --demo --quiet)
-set_tests_properties(recognize_demo PROPERTIES PASS_REGULAR_EXPRESSION
-                                               "ground truth: [2-4] found, [0-2] missed, 0 false"
-                                               LABELS "apps,slow")
 # Issue 10: hostile options, the memory budget, SIGINT and determinism (the demo and the milk
-# pair, three runs each: slow).
+# pair, three runs each: slow). The first demo run is the README's demo command and is checked
+# against its ground truth (DemoResultIsIdenticalAcrossRunsAndThreadCounts).
 pcl_spinrec_add_test(test_recognize_hardening SOURCES test_recognize_hardening.cpp
                      LABELS "apps,slow")
 foreach(t test_recognize_cli test_recognize_result test_recognize_hardening)
-  target_include_directories(${t} PRIVATE ${recognize_dir})
-  target_link_libraries(${t} PRIVATE pcl_spinrec_app_test_support)
+  target_link_libraries(${t} PRIVATE pcl_spinrec_recognize_parts pcl_spinrec_app_test_support)
   add_dependencies(${t} pcl_spinrec_recognize)
 endforeach()

@@ -12,10 +12,12 @@
 #include <array>
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <thread>
 
 #include "app_runner.h"
+#include "pcl_spinrec/core/pipeline.h"
 #include "support/test_data.h"
 
 extern char** environ;
@@ -204,30 +206,45 @@ std::string comparable(const fs::path& result_json) {
   return j.dump(1);
 }
 
-void expectDeterministic(const std::vector<std::string>& args, const fs::path& dir) {
+/// Three runs of the app: the first with the default seed and thread count (as a user runs it),
+/// then that seed given explicitly with 2 threads and with 1 thread. Their result.json (minus
+/// timings) and PLY files must be byte-identical. `first_report` (a regular expression), when
+/// given, must match the first run's output.
+void expectDeterministic(const std::vector<std::string>& args, const fs::path& dir,
+                         const std::string& first_report = {}) {
+  const std::string seed = std::to_string(PipelineParams{}.seed);
+  const std::vector<std::vector<std::string>> variants = {
+      {}, {"--threads", "2", "--seed", seed}, {"--threads", "1", "--seed", seed}};
   std::vector<std::string> runs;
   std::vector<std::string> plys;
-  int k = 0;
-  for (const char* threads : {"2", "2", "1"}) {
-    const fs::path out = dir / ("run" + std::to_string(k++));
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    const fs::path out = dir / ("run" + std::to_string(k));
     std::vector<std::string> a = args;
-    a.insert(a.end(), {"--threads", threads, "--seed", "3", "--quiet", "--out", out.string()});
+    a.insert(a.end(), variants[k].begin(), variants[k].end());
+    a.insert(a.end(), {"--quiet", "--out", out.string()});
     const test::AppRun run = test::runRecognizeApp(a, dir);
     ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << run.err;
+    if (k == 0 && !first_report.empty())
+      EXPECT_TRUE(std::regex_search(run.out + run.err, std::regex(first_report)))
+          << "expected /" << first_report << "/ in\n"
+          << run.out << run.err;
     runs.push_back(comparable(out / "result.json"));
     plys.push_back(test::readFile(out / "model_in_scene.ply") +
                    test::readFile(out / "scene_labeled.ply"));
   }
   std::printf("  %zu bytes of result.json compared, %zu bytes of PLY\n", runs[0].size(),
               plys[0].size());
-  EXPECT_EQ(runs[0], runs[1]) << "two runs with 2 threads differ";
-  EXPECT_EQ(runs[0], runs[2]) << "1 and 2 threads differ";
+  EXPECT_EQ(runs[0], runs[1]) << "the default thread count and 2 threads differ";
+  EXPECT_EQ(runs[0], runs[2]) << "the default thread count and 1 thread differ";
   EXPECT_EQ(plys[0], plys[1]);
   EXPECT_EQ(plys[0], plys[2]);
 }
 
+// Also the README's demo command (scripts/demo.sh runs `--demo`): every instance it reports lies
+// within tolerance of a ground-truth carton (no false one), and it finds at least the two it finds
+// today.
 TEST_F(RecognizeHardening, DemoResultIsIdenticalAcrossRunsAndThreadCounts) {
-  expectDeterministic({"--demo"}, dir_);
+  expectDeterministic({"--demo"}, dir_, "ground truth: [2-4] found, [0-2] missed, 0 false");
 }
 
 TEST_F(RecognizeHardening, MilkResultIsIdenticalAcrossRunsAndThreadCounts) {

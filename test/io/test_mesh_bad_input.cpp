@@ -266,6 +266,23 @@ TEST(MeshBadInput, PcdBodyStartingWithAHeaderKeywordIsRefused) {
   expectLoadError(path, "starts like a header line");
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_cloud_load/pcd_repeated_fields): a header with
+// FIELDS (of different lengths) on two lines got past our check, and PCL's reader, which lets the
+// later line override, threw std::length_error out of loadPointCloud (terminate). Each keyword
+// may appear once; an exception from PCL's reader becomes an error message.
+TEST(MeshBadInput, PcdHeaderRepeatingAKeywordIsRefused) {
+  std::string pcd =
+      "# .PCD v0.7\nFIELDS x y z normal_x\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+      "COUNT 1 1 1\nWIDTH 4\nHEIGHT 3\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 12\nDATA binary\n";
+  pcd.append(12 * 12, '\0');
+  const std::string path = writeTemp("repeated_fields.pcd", pcd);
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  EXPECT_FALSE(loadPointCloud(path, cloud, nullptr, &error));
+  EXPECT_NE(error.find("repeats 'FIELDS'"), std::string::npos) << error;
+  expectLoadError(path, "repeats 'FIELDS'");
+}
+
 // Fuzz regression (test/fuzz/regressions/fuzz_cloud_load/tiny_normal): a normal with components
 // near 1e-22 was normalised in float, where their squares are denormal, and came out percents
 // away from unit length. Normalised in double now.

@@ -108,6 +108,35 @@ TEST(Grouping, FindsTheTruePoseAndDropsOutliers) {
   EXPECT_LT((a - b).norm(), 1e-5f);
 }
 
+// GroupingParams::num_threads (set from --threads): the groups, their order and poses are the
+// same with 1 and 2 threads, and an out-of-range count is refused by name.
+TEST(Grouping, SameGroupsWithOneAndTwoThreads) {
+  std::mt19937 rng(7);
+  const OrientedPoints model = bumpySamples(0.1f);
+  const OrientedPoints scene = transformed(model, randomPose(rng, 1.f));
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(model.size()) - 1);
+  std::vector<SimilarityCorrespondence> correspondences;
+  for (int k = 0; k < 150; ++k) {
+    const int m = pick(rng);
+    correspondences.push_back({m, k % 2 == 0 ? pick(rng) : m, 1.f});
+  }
+  GroupingParams params;
+  params.resolution = 0.01f;
+  params.num_threads = 1;
+  const GroupingResult one = groupCorrespondences(correspondences, model, scene, params);
+  params.num_threads = 2;
+  const GroupingResult two = groupCorrespondences(correspondences, model, scene, params);
+  ASSERT_FALSE(one.groups.empty()) << one.reason;
+  ASSERT_EQ(one.groups.size(), two.groups.size());
+  for (std::size_t g = 0; g < one.groups.size(); ++g) {
+    EXPECT_EQ(one.groups[g].members, two.groups[g].members) << "group " << g;
+    EXPECT_TRUE(one.groups[g].T_scene_model == two.groups[g].T_scene_model) << "group " << g;
+  }
+  params.num_threads = -1;
+  EXPECT_NE(groupCorrespondences(correspondences, model, scene, params).reason.find("num_threads"),
+            std::string::npos);
+}
+
 TEST(Grouping, TooFewCorrespondencesGiveAReason) {
   const OrientedPoints model = bumpySamples(0.1f);
   GroupingParams params;

@@ -35,6 +35,7 @@ struct GroupingParams {
   float min_consistent_fraction = 0.01f;
   int min_group_size = 3;    ///< groups need at least this many correspondences (>= 3)
   int max_group_size = 200;  ///< growing stops here (the pose is determined long before)
+  int num_threads = 0;       ///< 0 = OpenMP default; the groups do not depend on it
 
   bool validate(std::string* why = nullptr) const;
 };
