@@ -52,13 +52,14 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DPCL_SPINREC_DATA_DIR="$data_dir" >"$build.configure.log" 2>&1 ||
     { cat "$build.configure.log" >&2; exit 1; }
 fi
-cmake --build "$build" -j "$jobs" --target "${tests[@]}"
-built=$(( $(date +%s) - start ))
-
+# Set before building: gtest_discover_tests runs each binary at build time.
 export OMP_NUM_THREADS=2
 export OMP_TOOL_LIBRARIES=$archer
 # ignore_noninstrumented_modules: libomp itself is not instrumented (Archer asks for it).
-export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1}
+export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$here/test/tsan_suppressions.txt}
+cmake --build "$build" -j "$jobs" --target "${tests[@]}"
+built=$(( $(date +%s) - start ))
+
 failed=0
 for t in "${tests[@]}"; do
   bin=$(find "$build/test" -type f -name "$t" -perm -u+x | head -n 1)

@@ -77,6 +77,11 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
     if (lines.lineNumber() > 64) break;
     if (!looksLikeText(line)) return fail(why, "binary data in the PCD header (not a PCD file?)");
     splitTokens(line, tok);
+    // PCL's reader stops at a line of only blanks (spaces, tabs, a CR): silently 0 points after
+    // it, and a SEGV when it is the first line (found by fuzz_cloud_load). An empty line is fine.
+    if (tok.empty() && !line.empty())
+      return fail(why, "PCD header line " + std::to_string(lines.lineNumber()) +
+                           " holds only blanks, which PCL's PCD reader cannot parse");
     if (tok.empty() || tok[0][0] == '#') continue;
     const std::string where = "PCD header line " + std::to_string(lines.lineNumber());
     const std::string_view key = tok[0];

@@ -283,6 +283,30 @@ TEST(MeshBadInput, PcdHeaderRepeatingAKeywordIsRefused) {
   expectLoadError(path, "repeats 'FIELDS'");
 }
 
+// Fuzz regression (test/fuzz/regressions/fuzz_cloud_load/pcd_blank_first_line): PCL's reader
+// stops parsing the header at a line of only blanks; as the first line it then crashed (SEGV in
+// PCDReader::read), elsewhere it loaded 0 points without a word. Such a header is refused.
+TEST(MeshBadInput, PcdHeaderLineOfOnlyBlanksIsRefused) {
+  const std::string rest =
+      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4\nHEIGHT 3\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 12\nDATA binary\n" +
+      std::string(12 * 12, '\0');
+  for (const std::string& pcd : {"  \n" + rest, "\t\n" + rest, "# .PCD v0.7\n \t \n" + rest}) {
+    const std::string path = writeTemp("blank_line.pcd", pcd);
+    pcl::PointCloud<pcl::PointNormal> cloud;
+    std::string error;
+    EXPECT_FALSE(loadPointCloud(path, cloud, nullptr, &error));
+    EXPECT_NE(error.find("holds only blanks"), std::string::npos) << error;
+    expectLoadError(path, "holds only blanks");
+  }
+  // An empty line stays fine (PCL's reader skips it).
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  const std::string path = writeTemp("empty_line.pcd", "\n" + rest);
+  EXPECT_TRUE(loadPointCloud(path, cloud, nullptr, &error)) << error;
+  EXPECT_EQ(cloud.size(), 12u);
+}
+
 // Fuzz regression (test/fuzz/regressions/fuzz_cloud_load/tiny_normal): a normal with components
 // near 1e-22 was normalised in float, where their squares are denormal, and came out percents
 // away from unit length. Normalised in double now.
