@@ -224,10 +224,11 @@ void expectDeterministic(const std::vector<std::string>& args, const fs::path& d
     a.insert(a.end(), {"--quiet", "--out", out.string()});
     const test::AppRun run = test::runRecognizeApp(a, dir);
     ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << run.err;
-    if (k == 0 && !first_report.empty())
+    if (k == 0 && !first_report.empty()) {
       EXPECT_TRUE(std::regex_search(run.out + run.err, std::regex(first_report)))
           << "expected /" << first_report << "/ in\n"
           << run.out << run.err;
+    }
     runs.push_back(comparable(out / "result.json"));
     plys.push_back(test::readFile(out / "model_in_scene.ply") +
                    test::readFile(out / "scene_labeled.ply"));
