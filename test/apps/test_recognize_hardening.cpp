@@ -11,8 +11,8 @@
 
 #include <array>
 #include <chrono>
+#include <cstdio>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -206,12 +206,28 @@ std::string comparable(const fs::path& result_json) {
   return j.dump(1);
 }
 
+/// The demo's ground-truth line "ground truth: F found, M missed, X false" holds at least two
+/// found and no false instance (what the README's demo command reports today).
+void expectDemoReport(const std::string& output) {
+  const std::string key = "ground truth: ";
+  const std::size_t at = output.find(key);
+  ASSERT_NE(at, std::string::npos) << "no ground-truth line in\n" << output;
+  int found = -1, missed = -1, false_ = -1;
+  ASSERT_EQ(std::sscanf(output.c_str() + at + key.size(), "%d found, %d missed, %d false", &found,
+                        &missed, &false_),
+            3)
+      << output.substr(at, 120);
+  EXPECT_GE(found, 2) << output.substr(at, 120);
+  EXPECT_EQ(found + missed, 4) << output.substr(at, 120);
+  EXPECT_EQ(false_, 0) << output.substr(at, 120);
+}
+
 /// Three runs of the app: the first with the default seed and thread count (as a user runs it),
 /// then that seed given explicitly with 2 threads and with 1 thread. Their result.json (minus
-/// timings) and PLY files must be byte-identical. `first_report` (a regular expression), when
-/// given, must match the first run's output.
+/// timings) and PLY files must be byte-identical. With `demo_report`, the first run's
+/// ground-truth line is checked too (expectDemoReport).
 void expectDeterministic(const std::vector<std::string>& args, const fs::path& dir,
-                         const std::string& first_report = {}) {
+                         bool demo_report = false) {
   const std::string seed = std::to_string(PipelineParams{}.seed);
   const std::vector<std::vector<std::string>> variants = {
       {}, {"--threads", "2", "--seed", seed}, {"--threads", "1", "--seed", seed}};
@@ -224,11 +240,7 @@ void expectDeterministic(const std::vector<std::string>& args, const fs::path& d
     a.insert(a.end(), {"--quiet", "--out", out.string()});
     const test::AppRun run = test::runRecognizeApp(a, dir);
     ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << run.err;
-    if (k == 0 && !first_report.empty()) {
-      EXPECT_TRUE(std::regex_search(run.out + run.err, std::regex(first_report)))
-          << "expected /" << first_report << "/ in\n"
-          << run.out << run.err;
-    }
+    if (k == 0 && demo_report) expectDemoReport(run.out + run.err);
     runs.push_back(comparable(out / "result.json"));
     plys.push_back(test::readFile(out / "model_in_scene.ply") +
                    test::readFile(out / "scene_labeled.ply"));
@@ -245,7 +257,7 @@ void expectDeterministic(const std::vector<std::string>& args, const fs::path& d
 // within tolerance of a ground-truth carton (no false one), and it finds at least the two it finds
 // today.
 TEST_F(RecognizeHardening, DemoResultIsIdenticalAcrossRunsAndThreadCounts) {
-  expectDeterministic({"--demo"}, dir_, "ground truth: [2-4] found, [0-2] missed, 0 false");
+  expectDeterministic({"--demo"}, dir_, /*demo_report=*/true);
 }
 
 TEST_F(RecognizeHardening, MilkResultIsIdenticalAcrossRunsAndThreadCounts) {
