@@ -22,8 +22,7 @@ std::vector<std::string> AppRun::errLines() const {
   return lines;
 }
 
-AppRun runRecognizeApp(const std::vector<std::string>& args, const fs::path& scratch) {
-  AppRun run;
+pid_t spawnRecognizeApp(const std::vector<std::string>& args, const fs::path& scratch) {
   const std::string app = PCL_SPINREC_RECOGNIZE_APP;
   const fs::path out_path = scratch / "app.stdout", err_path = scratch / "app.stderr";
   std::vector<std::string> storage{app};
@@ -37,19 +36,25 @@ AppRun runRecognizeApp(const std::vector<std::string>& args, const fs::path& scr
                                    0644);
   posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                    0644);
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, app.c_str(), &actions, nullptr, argv.data(), environ);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, app.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) {
-    run.err = "cannot start " + app;
+  return pid;
+}
+
+AppRun runRecognizeApp(const std::vector<std::string>& args, const fs::path& scratch) {
+  AppRun run;
+  const pid_t pid = spawnRecognizeApp(args, scratch);
+  if (pid < 0) {
+    run.err = std::string("cannot start ") + PCL_SPINREC_RECOGNIZE_APP;
     return run;
   }
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
   }
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = readFile(out_path);
-  run.err = readFile(err_path);
+  run.out = readFile(scratch / "app.stdout");
+  run.err = readFile(scratch / "app.stderr");
   return run;
 }
 

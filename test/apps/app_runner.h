@@ -3,6 +3,8 @@
 /// Runs pcl_spinrec_recognize (path from CMake) as a child process, without a shell, and
 /// collects its exit code, stdout and stderr; and small file helpers for the CLI tests.
 
+#include <sys/types.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,7 +18,11 @@ struct AppRun {
   std::vector<std::string> errLines() const;
 };
 
-/// Runs the app with `args`; stdout and stderr go to files in `scratch` (not a terminal).
+/// Starts the app with `args` without waiting for it (-1 when it cannot be started); stdout and
+/// stderr go to `scratch`/app.stdout and app.stderr (not a terminal).
+pid_t spawnRecognizeApp(const std::vector<std::string>& args, const std::filesystem::path& scratch);
+
+/// Runs the app with `args` to its end (spawnRecognizeApp(), then waits) and collects its output.
 AppRun runRecognizeApp(const std::vector<std::string>& args, const std::filesystem::path& scratch);
 
 /// A fresh empty folder under the system temporary directory, named after the running test.

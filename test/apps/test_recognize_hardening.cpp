@@ -2,10 +2,8 @@
 // 2 naming the option; a run beyond the memory budget is refused before it allocates; SIGINT
 // stops a run within a second and leaves no file in --out; result.json (minus timings) is
 // byte-identical between runs and between 1 and 2 threads.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,8 +17,6 @@
 #include "app_runner.h"
 #include "pcl_spinrec/core/pipeline.h"
 #include "support/test_data.h"
-
-extern char** environ;
 
 namespace pcl_spinrec {
 namespace {
@@ -120,32 +116,12 @@ TEST_F(RecognizeHardening, TinyIntervalOnTenMetreSceneIsRefusedBeforeAllocating)
   EXPECT_NE(fits.exit_code, 2) << fits.err;
 }
 
-/// Starts the app without waiting; stdout and stderr go to files in `scratch`.
-pid_t spawnApp(const std::vector<std::string>& args, const fs::path& scratch) {
-  const std::string app = PCL_SPINREC_RECOGNIZE_APP;
-  std::vector<std::string> storage{app};
-  storage.insert(storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  const std::string out = (scratch / "app.stdout").string(),
-                    err = (scratch / "app.stderr").string();
-  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, app.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid = -1;
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
 TEST_F(RecognizeHardening, SigintStopsTheDemoWithinASecondAndWritesNothing) {
   // Interrupted in each stage: the scan simulation, resampling, the spin images, the matching
   // (the app prints "stage ..." on stderr when a stage starts), a short while into it.
   for (const std::string stage : {"simulating scan", "resampling", "spin images", "matching"}) {
     const fs::path out = dir_ / ("out_" + stage.substr(0, 4));
-    const pid_t pid = spawnApp({"--demo", "--out", out.string()}, dir_);
+    const pid_t pid = test::spawnRecognizeApp({"--demo", "--out", out.string()}, dir_);
     ASSERT_GT(pid, 0);
     int status = 0;
     bool ended = false, reached = false;
