@@ -31,15 +31,7 @@ fi
 build=${PCL_SPINREC_FUZZ_BUILD:-$here/build-fuzz}
 jobs=${PCL_SPINREC_JOBS:-$(nproc)}
 
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  # OSS-Fuzz's choice: -O1 with line tables (stack traces with lines, a fraction of -g's time).
-  flags="-O1 -gline-tables-only -DNDEBUG"
-  # Warnings are not errors here: the -Werror gate is the GCC build's, clang's warning set differs.
-  env -u CI CC=clang CXX=clang++ cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" \
-    -DPCL_SPINREC_BUILD_FUZZERS=ON -DPCL_SPINREC_BUILD_TESTS=OFF -DPCL_SPINREC_BUILD_APPS=OFF \
-    >"$build.configure.log" 2>&1 || { cat "$build.configure.log" >&2; exit 1; }
-fi
+"$here/scripts/fuzz_configure.sh" "$build"
 cmake --build "$build" -j "$jobs" --target "$target" pcl_spinrec_fuzz_seeds >&2
 
 corpus=$build/corpus/$target

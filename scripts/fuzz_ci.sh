@@ -14,14 +14,7 @@ start=$(date +%s)
 step() { echo "=== [fuzz_ci.sh $(( $(date +%s) - start ))s] $*" >&2; }
 
 step "configure + build ($build)"
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  # OSS-Fuzz's choice: -O1 with line tables (stack traces with lines, a fraction of -g's time).
-  flags="-O1 -gline-tables-only -DNDEBUG"
-  env -u CI CC=clang CXX=clang++ cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" \
-    -DPCL_SPINREC_BUILD_FUZZERS=ON -DPCL_SPINREC_BUILD_TESTS=OFF -DPCL_SPINREC_BUILD_APPS=OFF \
-    >"$build.configure.log" 2>&1 || { cat "$build.configure.log" >&2; exit 1; }
-fi
+"$here/scripts/fuzz_configure.sh" "$build"
 cmake --build "$build" -j "$jobs" --target "${targets[@]}" pcl_spinrec_fuzz_seeds
 built=$(( $(date +%s) - start ))
 
