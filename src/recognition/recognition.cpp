@@ -213,7 +213,6 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     verified[h] = verifier.verify(groups.groups[h].T_scene_model, seeds);
   }
   result.hypotheses_verified = hypotheses;
-  result.seconds_verification = secondsSince(t0);
   if (isCancelled(params.cancel)) {
     result.reason = cancelledReason();
     result.cancelled = true;
@@ -225,16 +224,19 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   const std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>> turns =
       nearSymmetricTurns(model, params.symmetry_extent_tolerance);
   auto bestTurn = [&](VerificationResult& current) {
-    // Alternatives are refined by the verifier (least squares on their pairs) and compared
-    // by the pairs that fit tightly (within d / 2): at the 2 d match threshold a carton
-    // turned by a quarter turn still covers its visible faces.
-    const float tight2 = 0.25f * params.sampling_interval * params.sampling_interval;
+    // Alternatives are refined by the verifier (least squares on their pairs) and compared by
+    // the pairs that fit tightly along the scene normal (point-to-plane distance below d / 3):
+    // at the 2 d match threshold a carton turned by a quarter turn still covers its visible
+    // faces, and point to point, the sampling's tangential offsets (up to d / 2) hide the
+    // turned box's faces standing 1-2 d off (simulated case 1: the right turns have 3-5% more
+    // such pairs; counted point to point, the wrong turn of one carton had the most).
+    const float tight = params.sampling_interval / 3.f;
     auto tightPairs = [&](const VerificationResult& v) {
       const Eigen::Matrix3f R = v.T_scene_model.topLeftCorner<3, 3>();
       const Eigen::Vector3f t = v.T_scene_model.topRightCorner<3, 1>();
       std::size_t n = 0;
       for (const auto& [i, j] : v.pairs)
-        n += (R * model.points[i] + t - scene.points[j]).squaredNorm() < tight2;
+        n += std::abs(scene.normals[j].dot(R * model.points[i] + t - scene.points[j])) < tight;
       return n;
     };
     const Eigen::Matrix4f T = current.T_scene_model;
@@ -255,6 +257,16 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
       }
     }
     if (best > params.symmetry_min_gain * static_cast<double>(base)) current = std::move(best_alt);
+  };
+
+  // Line-of-sight test of a candidate instance (RecognitionParams::line_of_sight_test).
+  auto seenConsistently = [&](const VerificationResult& candidate) {
+    if (!params.line_of_sight_test || !verification.has_viewpoint) return true;
+    const int allowed = static_cast<int>(verification.max_free_space_violations *
+                                         static_cast<float>(candidate.pairs.size()));
+    const LineOfSight sight =
+        verifier.lineOfSight(candidate.T_scene_model, candidate.pairs, allowed);
+    return sight.violations() <= allowed;
   };
 
   // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
@@ -285,6 +297,12 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
       if (smaller > 0 && shared > params.merge_shared_fraction * smaller) duplicate = true;
     }
     if (duplicate) continue;
+    // A pose the scanner would have seen through is no instance, nor is any turn of it (those
+    // cover the same space but for a few d): tested before turning, and again after.
+    if (!seenConsistently(v)) {
+      ++result.rejected_line_of_sight;
+      continue;
+    }
     if (turns.size() > 1) {
       VerificationResult turned = verified[h];
       bestTurn(turned);
@@ -297,6 +315,10 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
                        rotationDifferenceDeg(other.T_scene_model, turned.T_scene_model) <
                            params.merge_rotation_deg);
         if (same) continue;
+        if (!seenConsistently(turned)) {
+          ++result.rejected_line_of_sight;
+          continue;
+        }
         verified[h] = std::move(turned);
         inliers.clear();
         for (const auto& pair : verified[h].pairs) inliers.insert(pair.second);
@@ -315,6 +337,8 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
         static_cast<int>(result.instances.size()) >= params.max_instances)
       break;
   }
+  // Verification's time includes the selection (turns and line-of-sight tests).
+  result.seconds_verification = secondsSince(t0);
   if (isCancelled(params.cancel)) {
     result.instances.clear();
     result.reason = cancelledReason();

@@ -8,6 +8,37 @@
 
 namespace pcl_spinrec {
 
+namespace {
+
+constexpr float kCoarseCells = 8.f;  // coarse cell edge, in d
+
+std::int64_t coarseKey(const Eigen::Vector3f& p, float cell) {
+  // 21 bits per axis, as PointGrid (the pipeline bounds the extent / d to 2^20).
+  const auto c = [&](float v) {
+    return static_cast<std::int64_t>(std::floor(v / cell)) & ((std::int64_t(1) << 21) - 1);
+  };
+  return (c(p.x()) << 42) | (c(p.y()) << 21) | c(p.z());
+}
+
+// Parameter range [t0, t1] of the ray o + t u inside the box [lo, hi] (t0 > t1: it misses).
+void clipToBox(const Eigen::Vector3f& o, const Eigen::Vector3f& u, const Eigen::Vector3f& lo,
+               const Eigen::Vector3f& hi, float* t0, float* t1) {
+  *t0 = -std::numeric_limits<float>::infinity();
+  *t1 = std::numeric_limits<float>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(u[a]) < 1e-12f) {
+      if (o[a] < lo[a] || o[a] > hi[a]) *t0 = std::numeric_limits<float>::infinity();
+      continue;
+    }
+    float ta = (lo[a] - o[a]) / u[a], tb = (hi[a] - o[a]) / u[a];
+    if (ta > tb) std::swap(ta, tb);
+    *t0 = std::max(*t0, ta);
+    *t1 = std::min(*t1, tb);
+  }
+}
+
+}  // namespace
+
 bool VerificationParams::validate(std::string* why) const {
   auto fail = [&](const std::string& text) {
     if (why) *why = text;
@@ -48,7 +79,78 @@ Verifier::Verifier(const OrientedPoints& model, const OrientedPoints& scene,
     model_graph_.addNode(neighbors);
   }
   scene_grid_ = PointGrid(scene.points, threshold_);
-  if (params.has_viewpoint) scene_grid_fine_ = PointGrid(scene.points, d);
+  if (params.has_viewpoint) {
+    scene_grid_fine_ = PointGrid(scene.points, d);
+    const float cell = kCoarseCells * d, pad = 0.75f * d;
+    bool first = true;
+    for (const auto& p : scene.points) {
+      if (!p.allFinite()) continue;
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3f q(p.x() + (corner & 1 ? pad : -pad),
+                                p.y() + (corner & 2 ? pad : -pad),
+                                p.z() + (corner & 4 ? pad : -pad));
+        occupied_coarse_.insert(coarseKey(q, cell));
+      }
+      scene_lo_ = first ? p : Eigen::Vector3f(scene_lo_.cwiseMin(p));
+      scene_hi_ = first ? p : Eigen::Vector3f(scene_hi_.cwiseMax(p));
+      first = false;
+    }
+    scene_lo_.array() -= d;
+    scene_hi_.array() += d;
+  }
+}
+
+LineOfSight Verifier::lineOfSight(const Eigen::Matrix4f& T,
+                                  const std::vector<std::pair<int, int>>& pairs,
+                                  int stop_after) const {
+  LineOfSight out;
+  if (!params_.has_viewpoint || model_.size() == 0) return out;
+  const float d = params_.resolution, cell = kCoarseCells * d;
+  std::vector<char> valid(model_.size(), 0);
+  for (const auto& pair : pairs) valid[pair.first] = 1;
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  // Scan surface within 0.75 d of a point o + s u, s stepping by d over [s0, s1].
+  // Rays are marched at most kMaxSteps d (a scene thousands of d across ends them earlier).
+  constexpr int kMaxSteps = 4096;
+  auto hit = [&](const Eigen::Vector3f& o, const Eigen::Vector3f& u, float s0, float s1) {
+    if (!(s1 >= s0)) return false;
+    const int steps = static_cast<int>(std::min((s1 - s0) / d, float(kMaxSteps)));
+    for (int k = 0; k <= steps; ++k) {
+      const Eigen::Vector3f q = o + (s0 + k * d) * u;
+      if (!occupied_coarse_.count(coarseKey(q, cell))) continue;
+      if (scene_grid_fine_.nearestWithin(q, 0.75f * d) >= 0) return true;
+    }
+    return false;
+  };
+  for (std::size_t i = 0; i < model_.size(); ++i) {
+    if (stop_after >= 0 && out.violations() > stop_after) break;
+    const Eigen::Vector3f p = R * model_.points[i] + t;
+    const Eigen::Vector3f n = R * model_.normals[i];
+    Eigen::Vector3f ray = p - params_.viewpoint;
+    const float range = ray.norm();
+    if (!(range > 0.f) || !std::isfinite(range)) continue;
+    ray /= range;
+    if (-n.dot(ray) < 0.3f) continue;  // grazing samples are legitimately missing from scans
+    ++out.facing;
+    if (valid[i]) {
+      ++out.matched;
+      continue;
+    }
+    float t0, t1;
+    clipToBox(p, ray, scene_lo_, scene_hi_, &t0, &t1);
+    if (hit(p, ray, 2.f * d, t1)) {
+      ++out.surface_behind;
+      continue;
+    }
+    // In front: from 2 d before p back toward the scanner, inside the box.
+    const float front_end = std::min(range - d, -t0);
+    if (hit(p, -ray, 2.f * d, front_end))
+      ++out.occluded;
+    else
+      ++out.unseen;
+  }
+  return out;
 }
 
 int Verifier::countFreeSpaceViolations(const Eigen::Matrix4f& T,

@@ -282,6 +282,66 @@ TEST(Verification, AcceptsTheTruePoseAndRejectsAWrongOne) {
 namespace pcl_spinrec {
 namespace {
 
+// Samples of the square [-h, h]^2 in the plane x = x0, spacing d, normals toward -x.
+OrientedPoints squareFacingMinusX(float x0, float h, float d) {
+  OrientedPoints out;
+  for (float y = -h; y <= h + 1e-6f; y += d)
+    for (float z = -h; z <= h + 1e-6f; z += d) {
+      out.points.emplace_back(x0, y, z);
+      out.normals.emplace_back(-1.f, 0.f, 0.f);
+    }
+  return out;
+}
+
+// The whole-ray test of a candidate instance: a scanner at the origin, a 1 m wall at x = 2 and
+// a 0.2 m square model facing the scanner, placed on, in front of, behind and beside the wall.
+TEST(Verification, LineOfSightTellsSeenThroughFromHidden) {
+  const float d = 0.02f;
+  const OrientedPoints wall = squareFacingMinusX(2.f, 0.5f, d);
+  const OrientedPoints model = squareFacingMinusX(0.f, 0.1f, d);
+  VerificationParams params;
+  params.resolution = d;
+  params.has_viewpoint = true;
+  const Verifier verifier(model, wall, params);
+  auto at = [](float x, float y) {
+    Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+    T.topRightCorner<3, 1>() = Eigen::Vector3f(x, y, 0.f);
+    return T;
+  };
+  const int n = static_cast<int>(model.size());
+
+  const LineOfSight on = verifier.lineOfSight(at(2.f, 0.f), verifier.matchAll(at(2.f, 0.f)));
+  EXPECT_EQ(on.facing, n);
+  EXPECT_EQ(on.matched, n);
+  EXPECT_EQ(on.violations(), 0);
+
+  // Half a metre in front of the wall: the scanner saw the wall through it.
+  const LineOfSight front = verifier.lineOfSight(at(1.5f, 0.f), verifier.matchAll(at(1.5f, 0.f)));
+  EXPECT_EQ(front.matched, 0);
+  EXPECT_EQ(front.surface_behind, n);
+  EXPECT_EQ(front.violations(), n);
+
+  // Behind the wall: hidden, no evidence against it.
+  const LineOfSight behind = verifier.lineOfSight(at(2.5f, 0.f), verifier.matchAll(at(2.5f, 0.f)));
+  EXPECT_EQ(behind.occluded, n);
+  EXPECT_EQ(behind.violations(), 0);
+
+  // Beside the wall, where the scanner saw nothing at all.
+  const LineOfSight open = verifier.lineOfSight(at(2.f, 1.f), verifier.matchAll(at(2.f, 1.f)));
+  EXPECT_EQ(open.unseen, n);
+  EXPECT_EQ(open.violations(), n);
+
+  // Stopping early: the counts stop just past the limit.
+  const LineOfSight stopped =
+      verifier.lineOfSight(at(1.5f, 0.f), verifier.matchAll(at(1.5f, 0.f)), 10);
+  EXPECT_EQ(stopped.violations(), 11);
+
+  // Without the scanner position there is nothing to test.
+  params.has_viewpoint = false;
+  const Verifier blind(model, wall, params);
+  EXPECT_EQ(blind.lineOfSight(at(1.5f, 0.f), {}).facing, 0);
+}
+
 TEST(UnitWarnings, NameTheLikelyUnitMixUp) {
   const Eigen::Vector3f metre_scene(10.f, 8.f, 3.f), mm_model(500.f, 130.f, 150.f);
   EXPECT_TRUE(unitWarnings(Eigen::Vector3f(0.5f, 0.13f, 0.15f), metre_scene, 0.01f).empty());

@@ -104,11 +104,10 @@ TEST(RecognizerSim, NoInstanceWhereTheObjectIsNot) {
   EXPECT_FALSE(r.reason.empty());
 }
 
-// Not met yet (issue 6 stays open): 2 of the 4 cartons are found (1.9 mm / 1.0 deg and 3.9 mm /
-// 0.7 deg, symmetry-aware), none falsely; the other two true poses verify (valid fraction 0.31
-// to 0.47) but no correspondence group reaches them. Disabled so that CI runs; run with
-// --gtest_also_run_disabled_tests. The level reached is pinned by the test after this one.
-TEST(RecognizerSim, DISABLED_FindsTheCartonsInCase1) {
+// Issue 6: at least 3 of the 4 cartons within 5 mm and 2 degrees (symmetry-aware), none falsely
+// (paper: 2 of 4). The fourth, carton_1, gets no correct correspondence group: its spin images
+// are matched to the other cartons' faces.
+TEST(RecognizerSim, FindsThreeOfTheFourCartonsInCase1WithoutFalsePoses) {
   SimulationOptions options;
   options.resolution_factor = 0.7;
   SimulatedScene scene;
@@ -119,21 +118,6 @@ TEST(RecognizerSim, DISABLED_FindsTheCartonsInCase1) {
   const Matched m = matchTargets(r, scene, "carton", 0.005, 2.0);
   std::printf("case1: %d of 4 cartons, %d false\n", m.found, m.false_positives);
   EXPECT_GE(m.found, 3);
-  EXPECT_EQ(m.false_positives, 0);
-}
-
-// The level reached on case 1 (paper: 2 of 4), so that it cannot silently regress.
-TEST(RecognizerSim, FindsTwoCartonsInCase1WithoutFalsePoses) {
-  SimulationOptions options;
-  options.resolution_factor = 0.7;
-  SimulatedScene scene;
-  std::string why;
-  ASSERT_TRUE(simulatePreset("case1", options, scene, &why)) << why;
-  const RecognizerResult r = recognizeIn(scene, scene.models.at("carton"));
-  ASSERT_TRUE(r.ok) << r.reason;
-  const Matched m = matchTargets(r, scene, "carton", 0.005, 2.0);
-  std::printf("case1: %d of 4 cartons, %d false\n", m.found, m.false_positives);
-  EXPECT_GE(m.found, 2);
   EXPECT_EQ(m.false_positives, 0);
 }
 

@@ -20,10 +20,13 @@ struct CorrespondenceParams {
   /// Scene images drawn (seeded) to estimate, per model image, the quartiles of its
   /// full-resolution similarities to the scene and its coarse candidate threshold.
   int distribution_sample = 2048;
-  float outlier_iqr_factor = 3.f;    ///< Fig. 2: outliers are C > Q3 + factor·(Q3 − Q1)
-  float relative_similarity = 0.5f;  ///< keep C >= this × the largest C (J&H's ½)
-  /// Keep at most this many correspondences, best first (0 = all). Grouping is quadratic.
-  int max_correspondences = 2000;
+  float outlier_iqr_factor = 3.f;  ///< Fig. 2: outliers are C > Q3 + factor·(Q3 − Q1)
+  /// Keep C >= this × the largest C. J&H's ½ keeps the best-matching instance's
+  /// correspondences only: on simulated case 1 two of the four cartons were left with none.
+  float relative_similarity = 0.3f;
+  /// Keep at most this many correspondences, best first (0 = all). Grouping is quadratic
+  /// (4000: 128 MB of pair matrices).
+  int max_correspondences = 4000;
   std::uint64_t seed = 1;  ///< seed of the distribution sample
 
   bool validate(std::string* why = nullptr) const;

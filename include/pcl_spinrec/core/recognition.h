@@ -21,7 +21,10 @@ struct RecognitionParams {
   CorrespondenceParams correspondences;
   GroupingParams grouping;          ///< `resolution` is set from sampling_interval
   VerificationParams verification;  ///< `resolution` is set from sampling_interval
-  int max_hypotheses = 200;         ///< groups verified, largest first
+  /// Groups verified, largest first. On simulated case 1 the groups of some cartons rank
+  /// 500-950 among about 1000 (the right carton at the wrong place makes most of the larger
+  /// ones), so by default all groups up to 2000 are verified.
+  int max_hypotheses = 2000;
   /// Two verified instances are the same when their poses differ by less than
   /// merge_translation (input units; 0 = 4 d) and merge_rotation_deg, or when they share more
   /// than merge_shared_fraction of the smaller one's scene inliers.
@@ -29,16 +32,23 @@ struct RecognitionParams {
   float merge_rotation_deg = 10.f;
   float merge_shared_fraction = 0.5f;
   int max_instances = 0;  ///< 0 = all
+  /// Before a hypothesis becomes an instance (it passed verification and is no duplicate of a
+  /// kept one), its whole lines of sight are checked (Verifier::lineOfSight(), needs the
+  /// scanner position in `verification`): it is rejected when the samples the scanner would have
+  /// seen through (surface behind them, or nothing on the ray) exceed
+  /// verification.max_free_space_violations × its valid pairs. On simulated case 1 this rejects
+  /// a carton standing in the open above the crate, matched through two of its faces.
+  bool line_of_sight_test = true;
   /// Near-symmetric models (a carton of 150 x 130 mm cross-section, a box, a cylinder): the
   /// local shape that spin images see cannot tell a pose from the same pose turned by a quarter
   /// or half turn that maps the model's bounding box (nearly) onto itself. For each accepted
   /// hypothesis, the turns of the 24 axis-aligned rotations about the model's bounding-box
   /// centre whose turned box extents agree within `symmetry_extent_tolerance` × the longest
   /// extent are also verified (with the verifier's least-squares refinement), and the turn with
-  /// the most pairs fitting within d / 2 replaces the hypothesis when it has more than
-  /// `symmetry_min_gain` × as many as the hypothesis itself. 0 = off.
+  /// the most pairs fitting within d / 3 along the scene normal replaces the hypothesis when it
+  /// has more than `symmetry_min_gain` × as many as the hypothesis itself. 0 = off.
   float symmetry_extent_tolerance = 0.3f;
-  float symmetry_min_gain = 1.05f;
+  float symmetry_min_gain = 1.02f;
   /// Memory budget of the stages (bytes; 0 = half of the physical memory, resource_guard.h):
   /// the correspondences and the grouping's pair matrices are refused when they would exceed it.
   std::uint64_t max_memory_bytes = 0;
@@ -63,6 +73,7 @@ struct RecognitionResult {
   std::size_t groups = 0;
   std::size_t hypotheses_verified = 0;
   std::size_t hypotheses_accepted = 0;
+  std::size_t rejected_line_of_sight = 0;  ///< see RecognitionParams::line_of_sight_test
   float lambda = 0.f;
   double comparison_flops = 0.0;
   std::size_t fine_pairs = 0, coarse_pairs = 0;

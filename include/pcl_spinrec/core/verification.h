@@ -4,7 +4,9 @@
 /// std + Eigen only.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -58,6 +60,20 @@ struct VerificationResult {
   int free_space_violations = -1;  ///< see max_free_space_violations (-1: not tested)
 };
 
+/// What the scan shows on the lines of sight from the scanner to the model samples that face it
+/// under a pose (Verifier::lineOfSight()). A sample the scan does not match is either hidden
+/// behind something the scanner hit first (no evidence either way) or a contradiction: the
+/// scanner hit a surface behind it, or nothing at all on its line of sight within the scene's
+/// bounds, so it looked through where the object would be.
+struct LineOfSight {
+  int facing = 0;          ///< model samples facing the scanner (normal within 73° of the ray)
+  int matched = 0;         ///< of those, valid ones (in the given pairs)
+  int surface_behind = 0;  ///< unmatched, with scan surface behind them on the ray
+  int occluded = 0;        ///< unmatched, with scan surface in front of them (hidden)
+  int unseen = 0;          ///< unmatched, no scan surface on the whole ray within the scene
+  int violations() const { return surface_behind + unseen; }
+};
+
 /// Spreads validity over model and scene samples for one pose hypothesis. Built once per
 /// model/scene pair (it indexes both); verify() is const and thread-safe.
 class Verifier {
@@ -76,6 +92,14 @@ class Verifier {
   /// threshold), without spreading: the pairs found. Used to compare alternative poses.
   std::vector<std::pair<int, int>> matchAll(const Eigen::Matrix4f& T_scene_model) const;
 
+  /// Line-of-sight test of a pose over the whole ray, from the scanner to the end of the scene's
+  /// bounding box (needs params.has_viewpoint; all zero without it). Slower than verify()'s own
+  /// free-space test (which looks only free_space_depth × d behind each sample): meant for the
+  /// few hypotheses that are about to become instances. With `stop_after` >= 0 it returns as
+  /// soon as violations() exceeds it (the counts are then partial).
+  LineOfSight lineOfSight(const Eigen::Matrix4f& T_scene_model,
+                          const std::vector<std::pair<int, int>>& pairs, int stop_after = -1) const;
+
   const VerificationParams& params() const { return params_; }
 
  private:
@@ -92,6 +116,10 @@ class Verifier {
   NeighborGraph model_graph_;
   PointGrid scene_grid_;
   PointGrid scene_grid_fine_;  // cell d, for the free-space test
+  // Line-of-sight marching: cells of kCoarseCells x d holding a scene sample within 0.75 d, so
+  // that empty space is skipped with one lookup; the scene's bounding box ends the rays.
+  std::unordered_set<std::int64_t> occupied_coarse_;
+  Eigen::Vector3f scene_lo_ = Eigen::Vector3f::Zero(), scene_hi_ = Eigen::Vector3f::Zero();
 };
 
 }  // namespace pcl_spinrec
