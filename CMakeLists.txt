@@ -18,6 +18,10 @@ option(PCL_SPINREC_BUILD_BENCHMARKS "Build the benchmarks in bench/" OFF)
 option(PCL_SPINREC_BUILD_APPS "Build the command-line apps" ON)
 option(PCL_SPINREC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(PCL_SPINREC_BUILD_FUZZERS "Build the libFuzzer targets in test/fuzz (clang only)" OFF)
+# The sanitizer job of scripts/test.sh turns this off: it then builds neither the tests labelled
+# slow (whole-pipeline runs on real and simulated scenes, which the Release job runs) nor the
+# compile-only proofs and the examples, whose code paths the other tests already take.
+option(PCL_SPINREC_FULL_SUITE "Build the slow tests, the compile-only tests and the examples" ON)
 option(PCL_SPINREC_MARCH_NATIVE
        "Opt-in -march=native (breaks Eigen alignment against the distro PCL; see DESIGN)" OFF)
 set(PCL_SPINREC_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"
@@ -103,7 +107,9 @@ endif()
 if(PCL_SPINREC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
-  add_subdirectory(examples)
+  if(PCL_SPINREC_FULL_SUITE)
+    add_subdirectory(examples)
+  endif()
 endif()
 
 if(PCL_SPINREC_BUILD_BENCHMARKS)

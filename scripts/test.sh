@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): installs what is missing, then
 #   1. Release build of everything (library, apps, tests, benchmarks) and ctest,
-#   2. the whole test suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build,
+#   2. the test suite but its slow whole-pipeline tests again in an AddressSanitizer +
+#      UndefinedBehaviorSanitizer build,
 #   3. ThreadSanitizer on the multi-threaded core tests (scripts/tsan.sh, clang + libomp/Archer),
 #   4. the fuzz regression pass: every committed crash input replayed, then each libFuzzer
 #      target fuzzed for a short fixed time on its seed corpus (scripts/fuzz_ci.sh),
@@ -31,7 +32,11 @@ export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 
 step "ASan+UBSan build (build-asan/)"
 # -O1 -g1 (line tables for the reports' stack traces): half the compile time of -O2 -g.
+# PCL_SPINREC_FULL_SUITE=OFF: without the tests labelled slow (whole-pipeline runs on real and
+# simulated scenes, 80% of this job's test time when it ran them: 20 minutes of CI together),
+# the compile-only proofs and the examples. The Release job above runs all of them.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_SPINREC_SANITIZE=ON \
+  -DPCL_SPINREC_FULL_SUITE=OFF \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DPCL_SPINREC_BUILD_TESTS=ON -DPCL_SPINREC_BUILD_BENCHMARKS=OFF -DPCL_SPINREC_DATA_DIR="$data_dir"
 cmake --build build-asan -j "$jobs"

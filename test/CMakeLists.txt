@@ -24,6 +24,10 @@ target_link_libraries(pcl_spinrec_test_support PUBLIC pcl_spinrec_core GTest::gt
 # CORE_ONLY tests link only the PCL-free core (they prove the core needs no PCL).
 function(pcl_spinrec_add_test name)
   cmake_parse_arguments(arg "CORE_ONLY" "" "SOURCES;LABELS" ${ARGN})
+  string(JOIN "," labels ${arg_LABELS})
+  if(NOT PCL_SPINREC_FULL_SUITE AND labels MATCHES "slow")
+    return()
+  endif()
   add_executable(${name} ${arg_SOURCES})
   if(arg_CORE_ONLY)
     target_link_libraries(${name} PRIVATE pcl_spinrec_core)
@@ -35,7 +39,6 @@ function(pcl_spinrec_add_test name)
   # gtest_discover_tests keeps only the first element of a list-valued property, so the labels
   # become one label joined by commas; ctest -L / -LE take regular expressions, so
   # `-LE slow` still excludes "integration,slow".
-  string(JOIN "," labels ${arg_LABELS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
 endfunction()
 

@@ -23,18 +23,23 @@ pcl_spinrec_add_test(test_recognize_cli SOURCES test_recognize_cli.cpp LABELS ap
 pcl_spinrec_add_test(test_recognize_result SOURCES test_recognize_result.cpp LABELS slow)
 # The built-in demo end to end, with the planar filter: it runs, reports against its ground truth
 # and writes the regions picture of §4.5 next to the other outputs (exit 0: instances found).
+if(PCL_SPINREC_FULL_SUITE)
 add_test(NAME recognize_demo_planar_filter
          COMMAND ${recognize} --demo --planar-filter --quiet --out
                  ${CMAKE_CURRENT_BINARY_DIR}/demo_planar_out)
 set_tests_properties(recognize_demo_planar_filter
                      PROPERTIES PASS_REGULAR_EXPRESSION "ground truth: [1-9] found.*planar_regions.ply"
                                 LABELS "apps,slow")
+endif()
 # Issue 10: hostile options, the memory budget, SIGINT and determinism (the demo and the milk
 # pair, three runs each: slow). The first demo run is the README's demo command and is checked
 # against its ground truth (DemoResultIsIdenticalAcrossRunsAndThreadCounts).
 pcl_spinrec_add_test(test_recognize_hardening SOURCES test_recognize_hardening.cpp
                      LABELS "apps,slow")
 foreach(t test_recognize_cli test_recognize_result test_recognize_hardening)
+  if(NOT TARGET ${t})  # slow ones, without PCL_SPINREC_FULL_SUITE
+    continue()
+  endif()
   target_link_libraries(${t} PRIVATE pcl_spinrec_recognize_parts pcl_spinrec_app_test_support)
   add_dependencies(${t} pcl_spinrec_recognize)
 endforeach()
