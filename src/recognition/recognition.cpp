@@ -200,19 +200,41 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   verification.resolution = params.sampling_interval;
   const Verifier verifier(model, scene, verification);
   const int hypotheses = std::min<int>(params.max_hypotheses, groups.groups.size());
+  // Groups whose poses agree within d and 3 degrees are one hypothesis: the largest is verified,
+  // with the seeds of all of them (on simulated case 1 a carton's pose came from up to a hundred
+  // groups).
+  std::vector<std::vector<std::pair<int, int>>> seeds(hypotheses);
+  std::vector<int> representatives;
+  for (int h = 0; h < hypotheses; ++h) {
+    const Eigen::Matrix4f& T = groups.groups[h].T_scene_model;
+    int same = -1;
+    for (int r : representatives) {
+      const Eigen::Matrix4f& Tr = groups.groups[r].T_scene_model;
+      if (translationDifference(T, Tr) < params.sampling_interval &&
+          rotationDifferenceDeg(T, Tr) < 3.0) {
+        same = r;
+        break;
+      }
+    }
+    if (same < 0) {
+      representatives.push_back(h);
+      same = h;
+    }
+    for (int m : groups.groups[h].members)
+      seeds[same].emplace_back(correspondences[m].model, correspondences[m].scene);
+  }
   std::vector<VerificationResult> verified(hypotheses);
   const int threads = params.correspondences.similarity.num_threads > 0
                           ? params.correspondences.similarity.num_threads
                           : omp_get_max_threads();
+  const int distinct = static_cast<int>(representatives.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int h = 0; h < hypotheses; ++h) {
+  for (int k = 0; k < distinct; ++k) {
     if (isCancelled(params.cancel)) continue;
-    std::vector<std::pair<int, int>> seeds;
-    for (int m : groups.groups[h].members)
-      seeds.emplace_back(correspondences[m].model, correspondences[m].scene);
-    verified[h] = verifier.verify(groups.groups[h].T_scene_model, seeds);
+    const int h = representatives[k];
+    verified[h] = verifier.verify(groups.groups[h].T_scene_model, seeds[h]);
   }
-  result.hypotheses_verified = hypotheses;
+  result.hypotheses_verified = representatives.size();
   if (isCancelled(params.cancel)) {
     result.reason = cancelledReason();
     result.cancelled = true;
