@@ -3,11 +3,12 @@
 #   1. Release build of everything (library, apps, tests, benchmarks) and ctest,
 #   2. the test suite but its slow whole-pipeline tests again in an AddressSanitizer +
 #      UndefinedBehaviorSanitizer build,
+#      with the fuzz targets' committed crash inputs and seed corpus replayed in it (ctest
+#      FuzzReplay.*, test/fuzz/replay_main.cpp; fuzzing itself is scripts/fuzz.sh and
+#      scripts/fuzz_ci.sh, in a clang build: 6 minutes of CI for 10 s per target, dropped),
 #   3. ThreadSanitizer on the multi-threaded core tests (scripts/tsan.sh, clang + libomp/Archer),
-#   4. the fuzz regression pass: every committed crash input replayed, then each libFuzzer
-#      target fuzzed for a short fixed time on its seed corpus (scripts/fuzz_ci.sh),
-#   5. a clang-format check of the whole tree,
-#   6. an outside CMake project built against the installed package (find_package).
+#   4. a clang-format check of the whole tree,
+#   5. an outside CMake project built against the installed package (find_package).
 # Exits non-zero on the first failure.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -48,10 +49,6 @@ step "ctest (ASan+UBSan)"
 
 step "ThreadSanitizer (build-tsan/, scripts/tsan.sh)"
 PCL_SPINREC_TSAN_BUILD="$here/build-tsan" PCL_SPINREC_DATA_DIR="$data_dir" "$here/scripts/tsan.sh"
-
-step "fuzz regression pass (build-fuzz/, scripts/fuzz_ci.sh)"
-PCL_SPINREC_FUZZ_BUILD="$here/build-fuzz" PCL_SPINREC_FUZZ_SECONDS=${PCL_SPINREC_FUZZ_SECONDS:-10} \
-  "$here/scripts/fuzz_ci.sh"
 
 step "clang-format check"
 mapfile -t sources < <(git ls-files '*.h' '*.hpp' '*.cpp' '*.cc')

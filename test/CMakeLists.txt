@@ -54,3 +54,47 @@ add_subdirectory(hardening)
 if(PCL_SPINREC_BUILD_APPS)
   add_subdirectory(apps)
 endif()
+
+# The fuzz targets' committed crash inputs and seed corpus, replayed without libFuzzer
+# (test/fuzz/replay_main.cpp): on by default in the sanitizer build, where scripts/test.sh runs
+# them (ctest FuzzReplay.*); fuzzing itself is scripts/fuzz.sh, in a clang build.
+option(PCL_SPINREC_FUZZ_REPLAY "Build and register the fuzz-input replay tests"
+       ${PCL_SPINREC_SANITIZE})
+if(PCL_SPINREC_FUZZ_REPLAY AND NOT PCL_SPINREC_BUILD_FUZZERS)
+  # The targets read their bytes through LLVM's header-only FuzzedDataProvider (Debian
+  # libclang-rt-14-dev, scripts/install_deps.sh). It sits among clang's own compiler headers,
+  # which must not shadow GCC's: the one file is copied into the build tree.
+  file(GLOB provider_candidates
+       /usr/lib/llvm-*/lib/clang/*/include/fuzzer/FuzzedDataProvider.h)
+  list(SORT provider_candidates)
+  list(POP_BACK provider_candidates provider)
+  if(NOT provider)
+    message(FATAL_ERROR "PCL_SPINREC_FUZZ_REPLAY needs fuzzer/FuzzedDataProvider.h (Debian "
+                        "package libclang-rt-14-dev; scripts/install_deps.sh installs it), or "
+                        "configure with -DPCL_SPINREC_FUZZ_REPLAY=OFF")
+  endif()
+  configure_file(${provider} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include/fuzzer/FuzzedDataProvider.h
+                 COPYONLY)
+  set(fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+  set(seed_dir ${CMAKE_CURRENT_BINARY_DIR}/fuzz_seeds)
+  add_executable(pcl_spinrec_fuzz_replay_seeds ${fuzz_dir}/make_seeds.cpp)
+  target_link_libraries(pcl_spinrec_fuzz_replay_seeds PRIVATE pcl_spinrec)
+  pcl_spinrec_set_warnings(pcl_spinrec_fuzz_replay_seeds)
+  add_test(NAME FuzzReplay.WriteSeeds COMMAND pcl_spinrec_fuzz_replay_seeds ${seed_dir})
+  set_tests_properties(FuzzReplay.WriteSeeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS fuzz)
+  foreach(target fuzz_mesh_load fuzz_cloud_load fuzz_scene_json fuzz_resample fuzz_spin_image
+                 fuzz_recognizer)
+    add_executable(${target}_replay ${fuzz_dir}/${target}.cpp ${fuzz_dir}/replay_main.cpp)
+    target_include_directories(${target}_replay PRIVATE ${fuzz_dir})
+    target_include_directories(${target}_replay SYSTEM PRIVATE
+                               ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include)
+    target_link_libraries(${target}_replay PRIVATE pcl_spinrec)
+    pcl_spinrec_set_warnings(${target}_replay)
+    set(inputs ${seed_dir}/${target})
+    if(EXISTS ${fuzz_dir}/regressions/${target})
+      list(APPEND inputs ${fuzz_dir}/regressions/${target})
+    endif()
+    add_test(NAME FuzzReplay.${target} COMMAND ${target}_replay ${inputs})
+    set_tests_properties(FuzzReplay.${target} PROPERTIES FIXTURES_REQUIRED fuzz_seeds LABELS fuzz)
+  endforeach()
+endif()
