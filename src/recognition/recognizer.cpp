@@ -412,9 +412,22 @@ RecognizerResult Recognizer::recognize() const {
           local.points.push_back(scene.points[j]);
           local.normals.push_back(scene.normals[j]);
         }
+      // From the model samples verification matched (the visible part) only: the hidden ones
+      // (a carton's bottom on the floor, its back faces) were pulled onto whatever surface lies
+      // near them and tilted the pose (the demo's cartons came out 0.9-1.0 degrees off with all
+      // samples, 0.1-0.4 before ICP).
+      std::vector<char> matched(model.size(), 0);
+      OrientedPoints visible;
+      for (const auto& [i, j] : ri.inlier_pairs) {
+        if (i < 0 || static_cast<std::size_t>(i) >= model.size() || matched[i]) continue;
+        matched[i] = 1;
+        visible.points.push_back(model.points[i]);
+        visible.normals.push_back(model.normals[i]);
+      }
       bool converged = false;
-      const Eigen::Matrix4f refined = refinePoseICP(model, local, ri.T_scene_model, icp_distance,
-                                                    params_.icp_max_iterations, &converged);
+      const Eigen::Matrix4f refined =
+          refinePoseICP(visible.size() >= 10 ? visible : model, local, ri.T_scene_model,
+                        icp_distance, params_.icp_max_iterations, &converged);
       RecognizerInstance trial = inst;
       evaluate(refined, trial);
       // Keep the refinement unless it lost support (ICP slid off the object).
