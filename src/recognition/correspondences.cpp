@@ -80,6 +80,8 @@ bool CorrespondenceParams::validate(std::string* why) const {
   if (!(relative_similarity >= 0.f && relative_similarity <= 1.f))
     return fail("relative_similarity must be in [0, 1]");
   if (max_correspondences < 0) return fail("max_correspondences must be >= 0 (0 = no cap)");
+  if (!(rank_balanced_share >= 0.f && rank_balanced_share <= 1.f))
+    return fail("rank_balanced_share must be in [0, 1]");
   return true;
 }
 
@@ -201,16 +203,43 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
   }
   // (A negative best would make "half of it" a stricter bound than the best itself.)
   const float keep_above = best > 0.f ? params.relative_similarity * best : best;
-  for (const auto& list : per_model)
+  // Rank of each correspondence within its model image's list (0 = that image's best match).
+  std::vector<std::pair<int, SimilarityCorrespondence>> ranked;
+  for (auto& list : per_model) {
+    std::stable_sort(list.begin(), list.end(),
+                     [](const SimilarityCorrespondence& a, const SimilarityCorrespondence& b) {
+                       return a.similarity > b.similarity;
+                     });
+    int rank = 0;
     for (const auto& c : list)
-      if (c.similarity >= keep_above) result.correspondences.push_back(c);
+      if (c.similarity >= keep_above) ranked.emplace_back(rank++, c);
+  }
+  // Strongest overall first; when capped, the share `rank_balanced_share` of the cap is
+  // refilled by rank (every model image's best match before any second best).
+  auto stronger = [](const auto& a, const auto& b) {
+    return a.second.similarity > b.second.similarity;
+  };
+  std::stable_sort(ranked.begin(), ranked.end(), stronger);
+  const std::size_t cap = params.max_correspondences > 0
+                              ? static_cast<std::size_t>(params.max_correspondences)
+                              : ranked.size();
+  if (ranked.size() > cap) {
+    const auto by_rank_count = static_cast<std::size_t>(
+        std::lround(static_cast<double>(params.rank_balanced_share) * static_cast<double>(cap)));
+    const std::size_t by_strength = cap - std::min(cap, by_rank_count);
+    std::stable_sort(ranked.begin() + static_cast<std::ptrdiff_t>(by_strength), ranked.end(),
+                     [](const auto& a, const auto& b) {
+                       if (a.first != b.first) return a.first < b.first;
+                       return a.second.similarity > b.second.similarity;
+                     });
+    ranked.resize(cap);
+  }
+  result.correspondences.reserve(ranked.size());
+  for (const auto& r : ranked) result.correspondences.push_back(r.second);
   std::stable_sort(result.correspondences.begin(), result.correspondences.end(),
                    [](const SimilarityCorrespondence& a, const SimilarityCorrespondence& b) {
                      return a.similarity > b.similarity;
                    });
-  if (params.max_correspondences > 0 &&
-      result.correspondences.size() > static_cast<std::size_t>(params.max_correspondences))
-    result.correspondences.resize(params.max_correspondences);
   return result;
 }
 

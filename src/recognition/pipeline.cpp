@@ -258,6 +258,24 @@ SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_itera
   return out;
 }
 
+SurfaceSamples sampleModelMesh(const TriangleMesh& model, float d, const PipelineParams& params,
+                               std::string* error, std::size_t* enclosed) {
+  // Enclosed samples go before the normals are averaged over the samples (their normals would
+  // cancel those of the outer face they are pressed against).
+  const float averaging_radius = params.normal_averaging_radius_factor * d;
+  const bool on_samples = averaging_radius > 0.f && params.normal_averaging_iterations > 0;
+  SurfaceSamples samples = sampleMesh(model, d, on_samples ? 0 : params.normal_averaging_iterations,
+                                      params.num_threads, error);
+  const std::size_t removed = params.drop_enclosed_model_samples
+                                  ? removeEnclosedSamples(model, samples, d, params.num_threads)
+                                  : 0;
+  if (enclosed) *enclosed = removed;
+  if (on_samples)
+    averageSampleNormals(samples, averaging_radius, params.normal_averaging_iterations,
+                         params.num_threads);
+  return samples;
+}
+
 SurfaceSamples sampleCloud(const std::vector<Eigen::Vector3f>& points,
                            const std::vector<Eigen::Vector3f>& normals, float d,
                            std::uint64_t seed) {
@@ -662,9 +680,8 @@ PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& sc
     model_work.computeVertexNormals();
     model_work.orientOutward();
   }
-  SurfaceSamples model_samples =
-      sampleMesh(model_work, d, params.normal_averaging_iterations, params.num_threads, &why,
-                 params.normal_averaging_radius_factor * d);
+  std::size_t enclosed = 0;
+  SurfaceSamples model_samples = sampleModelMesh(model_work, d, params, &why, &enclosed);
   if (progress) progress("resampling", 0.3);
   SurfaceSamples scene_samples =
       sampleMesh(scene, d, params.normal_averaging_iterations, params.num_threads, &why,
@@ -698,6 +715,7 @@ PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& sc
     result.planar_filter_note = planar_note;
   }
   result.timings.insert(result.timings.begin(), StageTime{"resampling", resample_seconds});
+  result.model_samples_enclosed = enclosed;
   result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
   return result;
 }

@@ -58,6 +58,8 @@ bool RecognitionParams::validate(std::string* why) const {
     return fail("merge_shared_fraction must be in [0, 1], got " +
                 std::to_string(merge_shared_fraction));
   if (max_instances < 0) return fail("max_instances must be >= 0 (0 = all)");
+  if (!(min_relative_score >= 0.f && min_relative_score <= 1.f))
+    return fail("min_relative_score must be in [0, 1]");
   return true;
 }
 
@@ -261,17 +263,25 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
         n += std::abs(scene.normals[j].dot(R * model.points[i] + t - scene.points[j])) < tight;
       return n;
     };
+    // Every turn, the identity included, is refined the same way before the counts are
+    // compared: the hypothesis itself comes from its group's seeds only, and against turns
+    // refined from all their matches it lost (simulated case 2: the jig's right pose, from its
+    // group, had 752 tight pairs; the half turn, refined, 1095; the right pose refined, 1369).
     const Eigen::Matrix4f T = current.T_scene_model;
-    const std::size_t base = tightPairs(current);
+    auto refined = [&](const Eigen::Matrix4f& start) {
+      VerificationResult alt = verifier.verify(start, verifier.matchAll(start));
+      for (int round = 1; round < 4 && alt.pairs.size() >= 3; ++round)
+        alt = verifier.verify(alt.T_scene_model, verifier.matchAll(alt.T_scene_model));
+      return alt;
+    };
+    const VerificationResult own = refined(T);
+    const std::size_t base = std::max(tightPairs(current), own.accepted ? tightPairs(own) : 0);
     std::size_t best = base;
     VerificationResult best_alt;
     for (std::size_t k = 1; k < turns.size(); ++k) {
-      const Eigen::Matrix4f Tk = T * turns[k];
       // A turned pose starts up to a box-size difference off: a few rounds of the verifier's
       // refinement, each from all the pairs the previous pose matches.
-      VerificationResult alt = verifier.verify(Tk, verifier.matchAll(Tk));
-      for (int round = 1; round < 4 && alt.pairs.size() >= 3; ++round)
-        alt = verifier.verify(alt.T_scene_model, verifier.matchAll(alt.T_scene_model));
+      VerificationResult alt = refined(T * turns[k]);
       const std::size_t n = alt.accepted ? tightPairs(alt) : 0;
       if (n > best) {
         best = n;
@@ -359,6 +369,17 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
         static_cast<int>(result.instances.size()) >= params.max_instances)
       break;
   }
+  // Instances far weaker than the best one (RecognitionParams::min_relative_score).
+  float best_score = 0.f;
+  for (const auto& instance : result.instances) best_score = std::max(best_score, instance.score);
+  const std::size_t before = result.instances.size();
+  result.instances.erase(std::remove_if(result.instances.begin(), result.instances.end(),
+                                        [&](const RecognizedInstance& instance) {
+                                          return instance.score <
+                                                 params.min_relative_score * best_score;
+                                        }),
+                         result.instances.end());
+  result.rejected_relative_score = before - result.instances.size();
   // Verification's time includes the selection (turns and line-of-sight tests).
   result.seconds_verification = secondsSince(t0);
   if (isCancelled(params.cancel)) {

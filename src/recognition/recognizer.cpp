@@ -57,7 +57,9 @@ double expectedSamples(const SurfaceInput& surface, float d, std::string* detail
 }
 
 SurfaceSamples sampleSurface(const SurfaceInput& surface, float d, const PipelineParams& p,
-                             std::string* error) {
+                             std::string* error, bool is_model = false,
+                             std::size_t* enclosed = nullptr) {
+  if (surface.isMesh() && is_model) return sampleModelMesh(surface.mesh, d, p, error, enclosed);
   if (surface.isMesh())
     return sampleMesh(surface.mesh, d, p.normal_averaging_iterations, p.num_threads, error,
                       p.normal_averaging_radius_factor * d);
@@ -294,7 +296,8 @@ RecognizerResult Recognizer::recognize() const {
 
   if (progress_) progress_("resampling", 0.0);
   std::string model_error, scene_error;
-  SurfaceSamples model_samples = sampleSurface(model_, d, pp, &model_error);
+  std::size_t enclosed = 0;
+  SurfaceSamples model_samples = sampleSurface(model_, d, pp, &model_error, true, &enclosed);
   if (progress_) progress_("resampling", 0.3);
   SurfaceSamples scene_samples = sampleSurface(scene_, d, pp, &scene_error);
   if (progress_) progress_("resampling", 1.0);
@@ -335,6 +338,7 @@ RecognizerResult Recognizer::recognize() const {
   }
   result.pipeline = recognizeSamples(std::move(model_samples), std::move(scene_samples), d, pp,
                                      progress_, planar ? &candidates : nullptr);
+  result.pipeline.model_samples_enclosed = enclosed;
   result.pipeline.planar_removed_fraction = planar_fraction;
   result.pipeline.planar_filter_note = planar_note;
   result.timings.push_back({"resampling", resample_seconds});

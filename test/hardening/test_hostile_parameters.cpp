@@ -491,6 +491,12 @@ TEST(HostileParameters, RecognizerParamsNonFinite) {
        [](RecognizerParams& p) -> float& {
          return p.pipeline.recognition.correspondences.relative_similarity;
        }},
+      {"rank_balanced_share",
+       [](RecognizerParams& p) -> float& {
+         return p.pipeline.recognition.correspondences.rank_balanced_share;
+       }},
+      {"min_relative_score",
+       [](RecognizerParams& p) -> float& { return p.pipeline.recognition.min_relative_score; }},
       {"consistency_threshold",
        [](RecognizerParams& p) -> float& {
          return p.pipeline.recognition.grouping.consistency_threshold;

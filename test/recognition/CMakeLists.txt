@@ -12,5 +12,6 @@ if(TARGET test_recognizer_chef)  # the PCL tutorial peer it compares with, share
   target_include_directories(test_recognizer_chef PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 endif()
 pcl_spinrec_add_test(test_symmetry SOURCES test_symmetry.cpp LABELS core)
+pcl_spinrec_add_test(test_enclosed_samples SOURCES test_enclosed_samples.cpp LABELS core)
 pcl_spinrec_add_test(test_planar_recognition SOURCES test_planar_recognition.cpp LABELS integration)
 pcl_spinrec_add_test(test_planar_case3_recognition SOURCES test_planar_case3_recognition.cpp LABELS integration slow)

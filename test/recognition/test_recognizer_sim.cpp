@@ -71,12 +71,12 @@ RecognizerResult recognizeIn(const SimulatedScene& scene, const TriangleMesh& mo
   return r;
 }
 
-// Not met yet (issue 6 stays open). With the planar filter (40% of the scene removed) and
-// min_normal_spread 0.15, no hypothesis verifies: the true pose would (valid fraction 0.32, no
-// free-space violation) but the spin images of true pairs rank at a median 15% among all scene
-// images (the CAD jig's images are dominated by faces the scan never sees), so no group reaches
-// it. Disabled so that CI runs; run with --gtest_also_run_disabled_tests.
-TEST(RecognizerSim, DISABLED_FindsTheJigInCase2) {
+// Issue 6: the jig within 2 mm and 1 degree, and nothing else. Three defaults made it: model
+// samples inside another part of the five-part jig are dropped (1443 of 4868; they spoiled the
+// normals and images around them), a quarter of the correspondence cap goes by rank within each
+// model image (the strongest matches are the jig's flat bottom on the table), and the
+// near-symmetric half turn is compared with the pose refined the same way.
+TEST(RecognizerSim, FindsTheJigInCase2) {
   SimulationOptions options;
   options.resolution_factor = 0.7;
   SimulatedScene scene;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "pcl_spinrec/core/correspondences.h"
 #include "pcl_spinrec/core/similarity.h"
@@ -146,6 +147,9 @@ TEST_P(PlantedMatches, AreFoundAndOnlyThey) {
   CorrespondenceParams params;
   params.distribution_sample = 500;
   params.max_correspondences = 0;
+  // J&H's filter chain: quartile outliers, then half of the best (off by default); without the
+  // second, a few chance outliers of random images come through too.
+  params.relative_similarity = 0.5f;
   const ImageMatrix model_coarse = blockSums(model, 16), scene_coarse = blockSums(scene, 16);
   const CorrespondenceResult found =
       coarse_to_fine ? findCorrespondences(model, scene, &model_coarse, &scene_coarse, params)
@@ -167,6 +171,45 @@ TEST_P(PlantedMatches, AreFoundAndOnlyThey) {
 }
 
 INSTANTIATE_TEST_SUITE_P(FullAndCoarseToFine, PlantedMatches, ::testing::Bool());
+
+// The cap by rank: model images 0-19 each have five close copies in the scene, 20-39 one noisy
+// copy each. A cap of 60 filled by strength takes only copies of 0-19; with half of it by rank,
+// every model image's best match is kept.
+TEST(CorrespondenceCap, ByRankKeepsEveryModelImagesBestMatch) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> small(0.f, 0.02f), large(0.f, 0.6f);
+  const int num_model = 40, num_scene = 2000;
+  const ImageMatrix model = randomImages(num_model, 256, 0.35f, rng);
+  ImageMatrix scene = randomImages(num_scene, 256, 0.35f, rng);
+  auto plant = [&](int m, int row, std::normal_distribution<float>& noise) {
+    for (int k = 0; k < 256; ++k)
+      scene(row, k) = model(m, k) > 0.f ? std::max(0.01f, model(m, k) + noise(rng)) : 0.f;
+  };
+  for (int m = 0; m < 20; ++m)
+    for (int c = 0; c < 5; ++c) plant(m, 100 + 10 * m + c, small);
+  for (int m = 20; m < 40; ++m) plant(m, 1000 + 10 * m, large);
+  auto modelsWithTheirCopy = [&](float share) {
+    CorrespondenceParams params;
+    params.distribution_sample = 500;
+    params.max_correspondences = 60;
+    params.rank_balanced_share = share;
+    const CorrespondenceResult r = findCorrespondences(model, scene, nullptr, nullptr, params);
+    EXPECT_EQ(r.correspondences.size(), 60u);
+    std::set<int> models;
+    for (const auto& c : r.correspondences) {
+      const bool copy = c.model < 20
+                            ? (c.scene >= 100 + 10 * c.model && c.scene < 105 + 10 * c.model)
+                            : c.scene == 1000 + 10 * c.model;
+      if (copy) models.insert(c.model);
+    }
+    for (std::size_t i = 1; i < r.correspondences.size(); ++i)
+      EXPECT_GE(r.correspondences[i - 1].similarity, r.correspondences[i].similarity);
+    return models.size();
+  };
+  EXPECT_LE(modelsWithTheirCopy(0.f), 20u);
+  EXPECT_EQ(modelsWithTheirCopy(0.5f), 40u);
+  EXPECT_EQ(modelsWithTheirCopy(1.f), 40u);
+}
 
 TEST(Correspondences, BadInputGivesAReasonNotACrash) {
   CorrespondenceParams params;

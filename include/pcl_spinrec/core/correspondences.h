@@ -21,12 +21,22 @@ struct CorrespondenceParams {
   /// full-resolution similarities to the scene and its coarse candidate threshold.
   int distribution_sample = 2048;
   float outlier_iqr_factor = 3.f;  ///< Fig. 2: outliers are C > Q3 + factor·(Q3 − Q1)
-  /// Keep C >= this × the largest C. J&H's ½ keeps the best-matching instance's
-  /// correspondences only: on simulated case 1 two of the four cartons were left with none.
-  float relative_similarity = 0.3f;
-  /// Keep at most this many correspondences, best first (0 = all). Grouping is quadratic
-  /// (4000: 128 MB of pair matrices).
+  /// Keep C >= this × the largest C over all correspondences (J&H's filter, with ½; 0 = off).
+  /// Off by default: the largest C belongs to whatever the scene has most of, not to the object.
+  /// On simulated case 2 the jig's flat bottom matches the machine table with C ≈ 12 and the
+  /// jig's true pairs reach C ≈ 3.5, so any fraction above 0.15 removes all of them; on case 1,
+  /// J&H's ½ left two of the four cartons with no correspondence.
+  float relative_similarity = 0.f;
+  /// Keep at most this many correspondences (0 = all). Grouping is quadratic (4000: 128 MB of
+  /// pair matrices).
   int max_correspondences = 4000;
+  /// How the cap chooses: the strongest overall fill 1 − share of it, then the rest is taken
+  /// by rank within each model image's outliers (every model image's best scene match before
+  /// any second best, strongest first within a rank). The strongest alone fill the cap with the
+  /// few model images that match the scene's large structures: on simulated case 2, 0 of 4000
+  /// correspondences lay on the jig; by rank alone, 137, but case 1 got two false poses
+  /// (0.25: the jig found, and case 1's three cartons with no false pose).
+  float rank_balanced_share = 0.25f;
   std::uint64_t seed = 1;  ///< seed of the distribution sample
 
   bool validate(std::string* why = nullptr) const;
@@ -52,9 +62,10 @@ struct CorrespondenceResult {
 
 /// For each model image, the scene images whose similarity is an extreme outlier of that model
 /// image's similarity histogram (Fig. 2), then the ones within `relative_similarity` of the best
-/// overall. With coarse matrices given (same rows as the fine ones; e.g. the level-2 Haar
-/// approximations), only the best `candidate_fraction` of scene images by coarse similarity are
-/// compared at full resolution (§4.4). Deterministic for a seed, whatever the thread count.
+/// overall, at most `max_correspondences` of them (chosen as `rank_balanced_share` says). With
+/// coarse matrices given (same rows as the fine ones; e.g. the level-2 Haar approximations), only
+/// the best `candidate_fraction` of scene images by coarse similarity are compared at full
+/// resolution (§4.4). Deterministic for a seed, whatever the thread count.
 CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
                                          const ImageMatrix& scene_fine,
                                          const ImageMatrix* model_coarse,

@@ -50,6 +50,15 @@ struct PipelineParams {
   /// (on simulated case 1 it gave more consistent groups than 120 or 180).
   float support_angle_deg = 100.f;
   int min_support_points = 8;  ///< fewer points in the support: no image for that sample
+  /// A model mesh made of several closed parts (a CAD assembly exported as touching or
+  /// interpenetrating solids) has faces inside the object: the face a part stands on, the
+  /// plate face under it, a pin's shank in its hole. No scan sees them, yet their samples would
+  /// add to every spin image around them and, at half a d from an outer face of opposite
+  /// normal, spoil the averaged normals. With this on, model samples inside another closed part
+  /// (tested d/4 outside their own surface) are dropped before the normals are averaged. On the
+  /// simulated jig (five parts) that is 1443 of 4868 samples; without it no pair of the jig's
+  /// correct correspondences ranks high enough to be kept. No effect on one-part models.
+  bool drop_enclosed_model_samples = true;
   /// A spin image whose weight lies almost entirely (more than this fraction) in the three rows
   /// around beta = 0 describes a flat support: every point of a plane has that same image, so it
   /// only makes ambiguous matches (J&H; what §4.5's planar filter removes at the scene level).
@@ -94,13 +103,15 @@ struct StageTime {
 using ProgressCallback = std::function<void(const std::string& stage, double fraction)>;
 
 struct PipelineResult {
-  bool ok = false;                    ///< false: bad parameters or input (see `reason`)
-  RecognitionResult recognition;      ///< instances (poses before any ICP), counts, reason
-  SurfaceSamples model_samples;       ///< in model coordinates
-  SurfaceSamples scene_samples;       ///< in scene coordinates
-  float sampling_interval = 0.f;      ///< d actually used
-  std::size_t model_images = 0;       ///< valid model spin images
-  std::size_t scene_images = 0;       ///< valid scene spin images
+  bool ok = false;                ///< false: bad parameters or input (see `reason`)
+  RecognitionResult recognition;  ///< instances (poses before any ICP), counts, reason
+  SurfaceSamples model_samples;   ///< in model coordinates
+  SurfaceSamples scene_samples;   ///< in scene coordinates
+  float sampling_interval = 0.f;  ///< d actually used
+  std::size_t model_images = 0;   ///< valid model spin images
+  std::size_t scene_images = 0;   ///< valid scene spin images
+  std::size_t model_samples_enclosed =
+      0;                              ///< dropped (PipelineParams::drop_enclosed_model_samples)
   std::vector<StageTime> timings;     ///< in execution order
   std::vector<std::string> warnings;  ///< e.g. inconsistent units
   /// Planar filter (PipelineParams::planar_filter): fraction of the scene samples it removed
@@ -149,6 +160,17 @@ SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_itera
                           int num_threads, std::string* error = nullptr,
                           float averaging_radius = 0.f);
 
+/// The model's samples as the chain takes them: sampleMesh() at d, then (when
+/// params.drop_enclosed_model_samples) removeEnclosedSamples(), then the averaging of
+/// params.normal_averaging_*. `enclosed` (optional) receives how many were removed.
+SurfaceSamples sampleModelMesh(const TriangleMesh& model, float d, const PipelineParams& params,
+                               std::string* error = nullptr, std::size_t* enclosed = nullptr);
+/// Removes the samples that lie inside a closed connected component of `mesh` other than their
+/// own (the point d/4 along the sample's normal is tested, by the parity of three axis rays).
+/// Needs `samples.triangles` (the triangle of `mesh` each sample lies in). Returns how many were
+/// removed; meshes of one component are left alone.
+std::size_t removeEnclosedSamples(const TriangleMesh& mesh, SurfaceSamples& samples, float d,
+                                  int num_threads = 0);
 /// `iterations` passes of normal averaging over the samples: each normal becomes the normalised
 /// sum of the normals of the samples within `radius` (itself included). Normals whose sum
 /// vanishes are kept.
