@@ -58,6 +58,8 @@ bool RecognitionParams::validate(std::string* why) const {
     return fail("merge_shared_fraction must be in [0, 1], got " +
                 std::to_string(merge_shared_fraction));
   if (max_instances < 0) return fail("max_instances must be >= 0 (0 = all)");
+  if (!(line_of_sight_max_see_through >= 0.f && line_of_sight_max_see_through <= 1.f))
+    return fail("line_of_sight_max_see_through must be in [0, 1]");
   if (!(min_relative_score >= 0.f && min_relative_score <= 1.f))
     return fail("min_relative_score must be in [0, 1]");
   return true;
@@ -298,7 +300,9 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
                                          static_cast<float>(candidate.pairs.size()));
     const LineOfSight sight =
         verifier.lineOfSight(candidate.T_scene_model, candidate.pairs, allowed);
-    return sight.violations() <= allowed;
+    return sight.violations() <= allowed &&
+           sight.surface_behind <= static_cast<int>(params.line_of_sight_max_see_through *
+                                                    static_cast<float>(candidate.pairs.size()));
   };
 
   // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.

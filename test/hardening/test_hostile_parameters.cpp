@@ -497,6 +497,10 @@ TEST(HostileParameters, RecognizerParamsNonFinite) {
        }},
       {"min_relative_score",
        [](RecognizerParams& p) -> float& { return p.pipeline.recognition.min_relative_score; }},
+      {"line_of_sight_max_see_through",
+       [](RecognizerParams& p) -> float& {
+         return p.pipeline.recognition.line_of_sight_max_see_through;
+       }},
       {"consistency_threshold",
        [](RecognizerParams& p) -> float& {
          return p.pipeline.recognition.grouping.consistency_threshold;

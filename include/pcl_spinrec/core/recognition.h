@@ -43,6 +43,13 @@ struct RecognitionParams {
   /// verification.max_free_space_violations × its valid pairs. On simulated case 1 this rejects
   /// a carton standing in the open above the crate, matched through two of its faces.
   bool line_of_sight_test = true;
+  /// The line-of-sight test's stricter bound on see-through alone (a scanned surface farther
+  /// along the ray of an unmatched sample: the beam passed where the model's surface would be):
+  /// more than this × the valid pairs rejects the candidate. Rays that end in nothing are not
+  /// counted here: behind any real object lies its own shadow. On simulated case 1 the right
+  /// cartons have at most 1.1%, a carton laid into the top of the crate 2.2-2.9%; the jig of
+  /// case 2, at most 0.7%.
+  float line_of_sight_max_see_through = 0.015f;
   /// Near-symmetric models (a carton of 150 x 130 mm cross-section, a box, a cylinder): the
   /// local shape that spin images see cannot tell a pose from the same pose turned by a quarter
   /// or half turn that maps the model's bounding box (nearly) onto itself. For each accepted
