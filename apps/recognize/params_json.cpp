@@ -57,7 +57,6 @@ std::vector<Field> fieldsOf(RecognizerParams& p) {
       {"recognition.merge_rotation_deg", &rp.merge_rotation_deg},
       {"recognition.merge_shared_fraction", &rp.merge_shared_fraction},
       {"recognition.max_instances", &rp.max_instances},
-      {"recognition.min_relative_score", &rp.min_relative_score},
       {"recognition.symmetry_extent_tolerance", &rp.symmetry_extent_tolerance},
       {"recognition.symmetry_min_gain", &rp.symmetry_min_gain},
       {"recognition.line_of_sight_test", &rp.line_of_sight_test},

@@ -17,18 +17,13 @@ namespace {
 /// projected bounding boxes; counts the crossings of an axis-parallel ray.
 class AxisRayCounter {
  public:
-  AxisRayCounter(const TriangleMesh& mesh, const std::vector<int>& triangles, int axis)
-      : mesh_(&mesh), u_((axis + 1) % 3), v_((axis + 2) % 3), w_(axis) {
-    lo_ = Eigen::Vector2f::Constant(std::numeric_limits<float>::max());
-    Eigen::Vector2f hi = -lo_;
-    for (int t : triangles)
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3f& p = mesh.vertices()[mesh.triangles()[t][k]];
-        lo_ = lo_.cwiseMin(Eigen::Vector2f(p[u_], p[v_]));
-        hi = hi.cwiseMax(Eigen::Vector2f(p[u_], p[v_]));
-      }
+  /// `lo`, `hi`: the part's bounding box.
+  AxisRayCounter(const TriangleMesh& mesh, const std::vector<int>& triangles, int axis,
+                 const Eigen::Vector3f& lo, const Eigen::Vector3f& hi)
+      : mesh_(&mesh), u_((axis + 1) % 3), v_((axis + 2) % 3), w_(axis), lo_(lo[u_], lo[v_]) {
     // About as many cells as triangles, at most 256 a side.
-    const Eigen::Vector2f extent = (hi - lo_).cwiseMax(1e-12f);
+    const Eigen::Vector2f extent =
+        (Eigen::Vector2f(hi[u_], hi[v_]) - lo_).cwiseMax(Eigen::Vector2f::Constant(1e-12f));
     const float cells = std::clamp(std::sqrt(float(triangles.size())), 1.f, 256.f);
     cell_ = std::max(extent.x(), extent.y()) / cells;
     nu_ = std::max(1, int(std::ceil(extent.x() / cell_)));
@@ -47,11 +42,9 @@ class AxisRayCounter {
     }
   }
 
-  /// Triangles crossed by the ray from q towards +axis.
+  /// Triangles crossed by the ray from q (inside the part's box) towards +axis.
   int crossings(const Eigen::Vector3f& q) const {
     const float qu = q[u_], qv = q[v_];
-    if (qu < lo_.x() || qv < lo_.y() || qu > lo_.x() + nu_ * cell_ || qv > lo_.y() + nv_ * cell_)
-      return 0;
     int count = 0;
     for (int t : buckets_[std::size_t(cellV(qv)) * nu_ + cellU(qu)]) {
       const Eigen::Vector3i& f = mesh_->triangles()[t];
@@ -123,7 +116,8 @@ std::size_t removeEnclosedSamples(const TriangleMesh& mesh, SurfaceSamples& samp
         part.lo = part.lo.cwiseMin(mesh.vertices()[mesh.triangles()[t][k]]);
         part.hi = part.hi.cwiseMax(mesh.vertices()[mesh.triangles()[t][k]]);
       }
-    for (int axis = 0; axis < 3; ++axis) part.rays.emplace_back(mesh, triangles_of[c], axis);
+    for (int axis = 0; axis < 3; ++axis)
+      part.rays.emplace_back(mesh, triangles_of[c], axis, part.lo, part.hi);
     parts.push_back(std::move(part));
   }
   if (parts.empty()) return 0;

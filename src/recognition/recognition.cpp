@@ -60,8 +60,6 @@ bool RecognitionParams::validate(std::string* why) const {
   if (max_instances < 0) return fail("max_instances must be >= 0 (0 = all)");
   if (!(line_of_sight_max_see_through >= 0.f && line_of_sight_max_see_through <= 1.f))
     return fail("line_of_sight_max_see_through must be in [0, 1]");
-  if (!(min_relative_score >= 0.f && min_relative_score <= 1.f))
-    return fail("min_relative_score must be in [0, 1]");
   return true;
 }
 
@@ -373,17 +371,6 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
         static_cast<int>(result.instances.size()) >= params.max_instances)
       break;
   }
-  // Instances far weaker than the best one (RecognitionParams::min_relative_score).
-  float best_score = 0.f;
-  for (const auto& instance : result.instances) best_score = std::max(best_score, instance.score);
-  const std::size_t before = result.instances.size();
-  result.instances.erase(std::remove_if(result.instances.begin(), result.instances.end(),
-                                        [&](const RecognizedInstance& instance) {
-                                          return instance.score <
-                                                 params.min_relative_score * best_score;
-                                        }),
-                         result.instances.end());
-  result.rejected_relative_score = before - result.instances.size();
   // Verification's time includes the selection (turns and line-of-sight tests).
   result.seconds_verification = secondsSince(t0);
   if (isCancelled(params.cancel)) {

@@ -495,8 +495,6 @@ TEST(HostileParameters, RecognizerParamsNonFinite) {
        [](RecognizerParams& p) -> float& {
          return p.pipeline.recognition.correspondences.rank_balanced_share;
        }},
-      {"min_relative_score",
-       [](RecognizerParams& p) -> float& { return p.pipeline.recognition.min_relative_score; }},
       {"line_of_sight_max_see_through",
        [](RecognizerParams& p) -> float& {
          return p.pipeline.recognition.line_of_sight_max_see_through;

@@ -72,7 +72,7 @@ RecognizerResult recognizeIn(const SimulatedScene& scene, const TriangleMesh& mo
 }
 
 // Issue 6: the jig within 2 mm and 1 degree, and nothing else. Three defaults made it: model
-// samples inside another part of the five-part jig are dropped (1443 of 4868; they spoiled the
+// samples inside another part of the five-part jig are dropped (1422 of 4868; they spoiled the
 // normals and images around them), a quarter of the correspondence cap goes by rank within each
 // model image (the strongest matches are the jig's flat bottom on the table), and the
 // near-symmetric half turn is compared with the pose refined the same way.

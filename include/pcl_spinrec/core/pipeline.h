@@ -56,7 +56,7 @@ struct PipelineParams {
   /// add to every spin image around them and, at half a d from an outer face of opposite
   /// normal, spoil the averaged normals. With this on, model samples inside another closed part
   /// (tested d/4 outside their own surface) are dropped before the normals are averaged. On the
-  /// simulated jig (five parts) that is 1443 of 4868 samples; without it no pair of the jig's
+  /// simulated jig (five parts) that is 1422 of 4868 samples; without it no pair of the jig's
   /// correct correspondences ranks high enough to be kept. No effect on one-part models.
   bool drop_enclosed_model_samples = true;
   /// A spin image whose weight lies almost entirely (more than this fraction) in the three rows

@@ -32,10 +32,6 @@ struct RecognitionParams {
   float merge_rotation_deg = 10.f;
   float merge_shared_fraction = 0.5f;
   int max_instances = 0;  ///< 0 = all
-  /// An instance whose score (verified fraction of the model) is below this × the best
-  /// instance's is dropped: on simulated case 2 the jig scores 0.32 and the jig laid onto the
-  /// clutter boxes 0.14; the cartons of case 1 score 0.44-0.50. 0 = keep all.
-  float min_relative_score = 0.5f;
   /// Before a hypothesis becomes an instance (it passed verification and is no duplicate of a
   /// kept one), its whole lines of sight are checked (Verifier::lineOfSight(), needs the
   /// scanner position in `verification`): it is rejected when the samples the scanner would have
@@ -84,8 +80,7 @@ struct RecognitionResult {
   std::size_t groups = 0;
   std::size_t hypotheses_verified = 0;
   std::size_t hypotheses_accepted = 0;
-  std::size_t rejected_line_of_sight = 0;   ///< see RecognitionParams::line_of_sight_test
-  std::size_t rejected_relative_score = 0;  ///< see RecognitionParams::min_relative_score
+  std::size_t rejected_line_of_sight = 0;  ///< see RecognitionParams::line_of_sight_test
   float lambda = 0.f;
   double comparison_flops = 0.0;
   std::size_t fine_pairs = 0, coarse_pairs = 0;
