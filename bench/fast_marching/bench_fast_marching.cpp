@@ -10,6 +10,8 @@
 //
 // Run:  /usr/bin/time -v bench_fast_marching            (peak memory: "Maximum resident set")
 //       bench_fast_marching --benchmark_filter=FastMarching --columns=1100 --rows=800 (smaller)
+// The output count grows with the scene's area over d², not with the rays: a coarser scan
+// needs a coarser d as well (--interval=D, metres), or the resampler upsamples it.
 #include <benchmark/benchmark.h>
 #include <pcl/filters/uniform_sampling.h>
 #include <pcl/filters/voxel_grid.h>
@@ -19,6 +21,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -33,9 +36,9 @@
 
 namespace {
 
-constexpr float kInterval = 0.004f;  // d, metres (paper's case 3)
-int g_columns = 2300;                // azimuth samples over 90°
-int g_rows = 1700;                   // elevation samples over 75°
+float g_interval = 0.004f;  // d, metres (paper's case 3); --interval=D
+int g_columns = 2300;       // azimuth samples over 90°; --columns=N
+int g_rows = 1700;          // elevation samples over 75°; --rows=N
 
 // Nearest hit of the ray o + s·dir (s > 0) with the scene, metres; nullopt on a miss.
 std::optional<float> castRay(const Eigen::Vector3d& dir) {
@@ -146,7 +149,7 @@ void addSpacingCounters(benchmark::State& state, const pcl::PointCloud<PointT>& 
   }
   const double mean = sum / static_cast<double>(n);
   const double var = std::max(0.0, sum2 / static_cast<double>(n) - mean * mean);
-  state.counters["nn_mean_over_d"] = mean / kInterval;
+  state.counters["nn_mean_over_d"] = mean / g_interval;
   state.counters["nn_cv"] = std::sqrt(var) / mean;
 }
 
@@ -162,7 +165,7 @@ void BM_FastMarchingResampler(benchmark::State& state) {
   for (auto _ : state) {
     pcl_spinrec::FastMarchingResampler<pcl::PointNormal> resampler;
     resampler.setInputMesh(scan.mesh);
-    resampler.setSamplingInterval(kInterval);
+    resampler.setSamplingInterval(g_interval);
     resampler.filter(out);
     benchmark::DoNotOptimize(out.data());
   }
@@ -179,7 +182,7 @@ void gridFilterInSlabs(const pcl::PointCloud<pcl::PointXYZ>& in, Filter& filter,
                        pcl::PointCloud<pcl::PointXYZ>& out) {
   std::map<long, pcl::PointCloud<pcl::PointXYZ>::Ptr> slabs;
   for (const auto& p : in) {
-    const long cell = static_cast<long>(std::floor(p.x / kInterval));
+    const long cell = static_cast<long>(std::floor(p.x / g_interval));
     const long slab = cell >= 0 ? cell / 256 : (cell - 255) / 256;
     auto& cloud = slabs[slab];
     if (!cloud) cloud.reset(new pcl::PointCloud<pcl::PointXYZ>);
@@ -199,7 +202,7 @@ void BM_PclUniformSampling(benchmark::State& state) {
   pcl::PointCloud<pcl::PointXYZ> out;
   for (auto _ : state) {
     pcl::UniformSampling<pcl::PointXYZ> filter;
-    filter.setRadiusSearch(kInterval);
+    filter.setRadiusSearch(g_interval);
     gridFilterInSlabs(*scan.vertices, filter, out);
     benchmark::DoNotOptimize(out.data());
   }
@@ -212,7 +215,7 @@ void BM_PclVoxelGrid(benchmark::State& state) {
   pcl::PointCloud<pcl::PointXYZ> out;
   for (auto _ : state) {
     pcl::VoxelGrid<pcl::PointXYZ> filter;
-    filter.setLeafSize(kInterval, kInterval, kInterval);
+    filter.setLeafSize(g_interval, g_interval, g_interval);
     gridFilterInSlabs(*scan.vertices, filter, out);
     benchmark::DoNotOptimize(out.data());
   }
@@ -231,8 +234,13 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--columns=", 10) == 0) g_columns = std::atoi(argv[i] + 10);
     if (std::strncmp(argv[i], "--rows=", 7) == 0) g_rows = std::atoi(argv[i] + 7);
+    if (std::strncmp(argv[i], "--interval=", 11) == 0)
+      g_interval = std::strtof(argv[i] + 11, nullptr);
   }
-  if (g_columns < 2 || g_rows < 2) return 2;
+  if (g_columns < 2 || g_rows < 2 || !(g_interval > 0.f)) {
+    std::fprintf(stderr, "bench_fast_marching: --columns and --rows need >= 2, --interval > 0\n");
+    return 2;
+  }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

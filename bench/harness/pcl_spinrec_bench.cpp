@@ -847,14 +847,16 @@ int runComponents(const Options& o, json& report, std::string& md) {
     std::string dir, name, filter;
     std::vector<std::string> args;
   };
-  // Smoke: the smallest inputs of each (the fast-marching scan at 200 x 150 rays).
+  // Smoke: the smallest inputs of each (the fast-marching scan at 400 x 300 rays, with d scaled
+  // like the ray spacing, 2300 / 400 x 4 mm: the output count goes with area / d²).
   const std::vector<Bin> bins = {
       {"spin_image",
        "bench_spin_image",
        full ? "." : "Estimation/keypoints:10000|Pcl153/keypoints:10000/threads:2",
        {}},
       {"fast_marching", "bench_fast_marching", ".",
-       full ? std::vector<std::string>{} : std::vector<std::string>{"--columns=200", "--rows=150"}},
+       full ? std::vector<std::string>{}
+            : std::vector<std::string>{"--columns=400", "--rows=300", "--interval=0.023"}},
       {"recognition",
        "bench_recognition",
        full ? "EigenSgemm|SimilarityAllPairs|Correspondences" : "EigenSgemm|SimilarityAllPairs",
