@@ -137,9 +137,20 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
   const ImageMatrix fine_sample = similarityMatrix(model_fine, selectRows(scene_fine, sample), sim);
   result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * bins;
   std::vector<float> outlier_threshold(num_model), coarse_threshold(num_model, kNoSimilarity);
+  // The coarse images have 4^L times fewer bins than the full ones, and their overlaps N are
+  // that much smaller, so the variance term λ/(N − 3) takes a λ of their own: J&H's rule (half
+  // the median overlap of the model's images) applied to the coarse images, or a given λ scaled
+  // by the bin ratio. With the full images' λ, that term outweighed atanh(R)² on every coarse
+  // pair, and the candidates were the scene images of largest overlap rather than the most
+  // alike: a carton of simulated case 1 seen end-on (small overlaps) lost every true pair.
+  SimilarityParams coarse_sim = sim;
   ImageMatrix coarse_sample;
   if (coarse_to_fine) {
-    coarse_sample = similarityMatrix(*model_coarse, selectRows(*scene_coarse, sample), sim);
+    coarse_sim.lambda = params.auto_lambda ? defaultLambda(*model_coarse, params.seed)
+                                           : sim.lambda * static_cast<float>(model_coarse->cols()) /
+                                                 static_cast<float>(bins);
+    result.coarse_lambda = coarse_sim.lambda;
+    coarse_sample = similarityMatrix(*model_coarse, selectRows(*scene_coarse, sample), coarse_sim);
     result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * model_coarse->cols();
   }
   for (int i = 0; i < num_model; ++i) {
@@ -160,7 +171,7 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
   if (coarse_to_fine) {
     const PreparedImages model_prepared(model_fine), scene_prepared(scene_fine);
     result.flops += forEachSimilarityTile(
-        *model_coarse, *scene_coarse, sim, [&](int m0, int s0, const ImageMatrix& tile) {
+        *model_coarse, *scene_coarse, coarse_sim, [&](int m0, int s0, const ImageMatrix& tile) {
           for (int i = 0; i < tile.rows(); ++i) {
             const int m = m0 + i;
             for (int j = 0; j < tile.cols(); ++j) {

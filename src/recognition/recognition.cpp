@@ -152,6 +152,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     return result;
   }
   result.lambda = found.lambda;
+  result.coarse_lambda = found.coarse_lambda;
   result.comparison_flops = found.flops;
   result.fine_pairs = found.fine_pairs;
   result.coarse_pairs = found.coarse_pairs;

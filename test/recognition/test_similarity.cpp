@@ -172,6 +172,50 @@ TEST_P(PlantedMatches, AreFoundAndOnlyThey) {
 
 INSTANTIATE_TEST_SUITE_P(FullAndCoarseToFine, PlantedMatches, ::testing::Bool());
 
+// Coarse to fine with partial views: the scene copy of each model image keeps only its first
+// quarter of columns (a surface seen in part: 64 of 256 bins, 16 of 64 coarse ones), with noise
+// (R ≈ 0.97, atanh(R)² ≈ 4.4), among scene images with data everywhere and no likeness. The
+// coarse comparison must rank the copies by likeness, not by overlap: with the full images' λ
+// (128) on the coarse images, λ/(N − 3) is 9.8 for a copy and 2.1 for any other image, and no
+// copy reaches the candidates; with the coarse images' own λ (32), 2.5 and 0.5.
+TEST(CoarseToFine, PartialViewsSurviveTheCandidateCut) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> value(0.1f, 5.f);
+  std::normal_distribution<float> noise(0.f, 0.35f);
+  const int num_model = 30, num_scene = 2000, width = 16;
+  ImageMatrix model(num_model, width * width), scene(num_scene, width * width);
+  for (int i = 0; i < num_model; ++i)
+    for (int k = 0; k < width * width; ++k) model(i, k) = value(rng);
+  for (int j = 0; j < num_scene; ++j)
+    for (int k = 0; k < width * width; ++k) scene(j, k) = value(rng);
+  auto copyOf = [](int m) { return 40 + 7 * m; };
+  for (int m = 0; m < num_model; ++m)
+    for (int k = 0; k < width * width; ++k)
+      scene(copyOf(m), k) = k % width < width / 4 ? std::max(0.01f, model(m, k) + noise(rng)) : 0.f;
+  const ImageMatrix model_coarse = blockSums(model, width), scene_coarse = blockSums(scene, width);
+
+  CorrespondenceParams params;
+  params.distribution_sample = 500;
+  params.max_correspondences = 0;
+  const CorrespondenceResult found =
+      findCorrespondences(model, scene, &model_coarse, &scene_coarse, params);
+  EXPECT_FLOAT_EQ(found.lambda, 128.f);        // every model image has data in all 256 bins
+  EXPECT_FLOAT_EQ(found.coarse_lambda, 32.f);  // and in all 64 coarse ones
+  std::set<int> with_copy;
+  for (const auto& c : found.correspondences)
+    if (c.scene == copyOf(c.model)) with_copy.insert(c.model);
+  EXPECT_EQ(with_copy.size(), static_cast<std::size_t>(num_model));
+  EXPECT_LT(found.fine_pairs, std::size_t(0.3 * num_model * num_scene));
+
+  // A given λ is scaled by the bin ratio for the coarse images.
+  params.auto_lambda = false;
+  params.similarity.lambda = 40.f;
+  const CorrespondenceResult given =
+      findCorrespondences(model, scene, &model_coarse, &scene_coarse, params);
+  EXPECT_FLOAT_EQ(given.lambda, 40.f);
+  EXPECT_FLOAT_EQ(given.coarse_lambda, 10.f);
+}
+
 // The cap by rank: model images 0-19 each have five close copies in the scene, 20-39 one noisy
 // copy each. A cap of 60 filled by strength takes only copies of 0-19; with half of it by rank,
 // every model image's best match is kept.

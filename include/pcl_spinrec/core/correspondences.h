@@ -53,11 +53,12 @@ struct SimilarityCorrespondence {
 struct CorrespondenceResult {
   std::vector<SimilarityCorrespondence> correspondences;  ///< sorted by similarity, best first
   float lambda = 0.f;                                     ///< λ actually used
-  std::size_t coarse_pairs = 0;                           ///< pairs compared with coarse images
-  std::size_t fine_pairs = 0;                             ///< pairs compared at full resolution
-  std::size_t outliers = 0;  ///< pairs above their model image's quartile threshold
-  double flops = 0.0;        ///< floating-point operations in the matrix products
-  std::string reason;        ///< why nothing came out, when nothing did
+  float coarse_lambda = 0.f;     ///< λ of the coarse comparison (0 without one)
+  std::size_t coarse_pairs = 0;  ///< pairs compared with coarse images
+  std::size_t fine_pairs = 0;    ///< pairs compared at full resolution
+  std::size_t outliers = 0;      ///< pairs above their model image's quartile threshold
+  double flops = 0.0;            ///< floating-point operations in the matrix products
+  std::string reason;            ///< why nothing came out, when nothing did
 };
 
 /// For each model image, the scene images whose similarity is an extreme outlier of that model

@@ -81,7 +81,8 @@ struct RecognitionResult {
   std::size_t hypotheses_verified = 0;
   std::size_t hypotheses_accepted = 0;
   std::size_t rejected_line_of_sight = 0;  ///< see RecognitionParams::line_of_sight_test
-  float lambda = 0.f;
+  float lambda = 0.f;                      ///< λ of the full-resolution comparison
+  float coarse_lambda = 0.f;               ///< λ of the coarse one (0 without it)
   double comparison_flops = 0.0;
   std::size_t fine_pairs = 0, coarse_pairs = 0;
   std::string reason;                 ///< why there is no instance, when there is none
