@@ -309,7 +309,7 @@ int main(int argc, char** argv) {
     progress.line("demo: simulating paper case 1 (four cartons on the floor, clutter) ...");
     SimulationOptions options;
     options.seed = params.pipeline.seed;
-    options.resolution_factor = 0.7;
+    options.resolution_factor = 1.0;  // the paper's case 1 at full size (187k scan vertices)
     options.num_threads = num_threads;
     SimulatedScene simulated;
     if (!simulatePreset("case1", options, simulated, &why,

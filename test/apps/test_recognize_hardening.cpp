@@ -182,8 +182,8 @@ std::string comparable(const fs::path& result_json) {
   return j.dump(1);
 }
 
-/// The demo's ground-truth line "ground truth: F found, M missed, X false" holds at least three
-/// found and no false instance (what the README's demo command reports today: 3, 1, 0).
+/// The demo's ground-truth line "ground truth: F found, M missed, X false" holds all four cartons
+/// found and no false instance (what the README's demo command reports today: 4, 0, 0).
 void expectDemoReport(const std::string& output) {
   const std::string key = "ground truth: ";
   const std::size_t at = output.find(key);
@@ -193,7 +193,7 @@ void expectDemoReport(const std::string& output) {
                         &missed, &false_),
             3)
       << output.substr(at, 120);
-  EXPECT_GE(found, 3) << output.substr(at, 120);
+  EXPECT_EQ(found, 4) << output.substr(at, 120);
   EXPECT_EQ(found + missed, 4) << output.substr(at, 120);
   EXPECT_EQ(false_, 0) << output.substr(at, 120);
 }
