@@ -14,7 +14,7 @@ rel=$(realpath --relative-to="$(dirname "$doc")" "$res")
   echo "$(date -u +%Y-%m-%d) from commit $(git -C "$root" rev-parse --short HEAD)."
   echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores,"
   echo "$(awk '/MemTotal/ {printf "%.0f GiB", $2/1048576}' /proc/meminfo) RAM, $(. /etc/os-release; echo "$PRETTY_NAME"),"
-  echo "shared with other jobs while it ran (suites under \`nice -n 15\`), so times are upper bounds."
+  echo "(the headline below says how loaded it was; on a shared machine times are upper bounds)."
   echo "Each measurement ran in its own child process: time = median of the runs, peak memory ="
   echo "the child's maximum RSS (inputs included; the \`inputs\` rows give that baseline alone)."
   echo "A row that did not fit the suite's 10-minute budget or its per-measurement limit says so."
