@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): installs what is missing, then
-#   1. Release build of everything (library, apps, tests, benchmarks) and ctest,
+#   1. Release build of everything (library, apps, tests, benchmarks), ctest, and every
+#      benchmark suite at smoke size (scripts/bench_smoke.sh),
 #   2. the test suite but its slow whole-pipeline tests again in an AddressSanitizer +
 #      UndefinedBehaviorSanitizer build,
 #      with the fuzz targets' committed crash inputs and seed corpus replayed in it (ctest
@@ -30,6 +31,11 @@ step "ctest (Release)"
 # OpenMP threads from spinning on the cores another test is using.
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 (cd build && ctest --output-on-failure -j "$jobs" --timeout 600)
+
+step "benchmark suites at smoke size (scripts/bench_smoke.sh build)"
+# Every suite of issue 9 on its smallest inputs, into a temporary folder: proves the harness,
+# the peers and the Google Benchmark binaries still run (times here mean nothing).
+"$here/scripts/bench_smoke.sh" "$here/build"
 
 step "ASan+UBSan build (build-asan/)"
 # -O1 -g1 (line tables for the reports' stack traces): half the compile time of -O2 -g.
