@@ -47,14 +47,14 @@ if [ "$suite" = paper_table2 ] && [ -s paper_table2_distance.dat ]; then
   gnuplot <<GP
 $term
 set output "paper_table2_correspondences.png"
-set title "Correspondences vs distance (ours: support of the matched instance, 0 = not recognized)"
+set title "Correct correspondences to the device vs distance"
 set xlabel "distance (m)"
 set ylabel "correspondences"
 set key top right
 plot "paper_table2_distance.dat" using 1:2 with linespoints title "paper, before sampling", \
      "" using 1:3 with linespoints title "paper, after sampling", \
-     "" using 1:4 with linespoints lw 2 title "ours, without sampling", \
-     "" using 1:5 with linespoints lw 2 title "ours, with sampling"
+     "" using 1:4 with linespoints lw 2 title "ours, without sampling (correct)", \
+     "" using 1:5 with linespoints lw 2 title "ours, with sampling (correct)"
 GP
 fi
 ls "${suite}"_*.png 2>/dev/null | sed 's/^/bench_plots: wrote /' >&2 || true

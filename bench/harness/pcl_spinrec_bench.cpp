@@ -264,6 +264,11 @@ bool realCases(const json& task, std::vector<Case>& cases, std::string* why) {
 struct Found {
   std::vector<Eigen::Matrix4f> poses;  ///< best first
   std::vector<int> support;
+  /// Per target of the case (core method only; empty otherwise): correspondences whose scene
+  /// sample lies on that target (within 2 d of its model samples posed by the ground truth),
+  /// and those of them whose model sample the ground truth maps within 2 d of the scene sample
+  /// (up to the model's symmetries): the counts of paper Table 2.
+  std::vector<int> on_target, correct;
   double seconds = 0.0;
   json stages = json::object(), counts = json::object(), params = json::object();
   std::string reason;
@@ -362,6 +367,44 @@ RecognizerParams oursParams(const MethodSpec& m) {
   return p;
 }
 
+/// Found::on_target and Found::correct from the chain's correspondences (not timed).
+void countTargetCorrespondences(const Case& c, const PipelineResult& r, float d, Found& f) {
+  const auto& ms = r.model_samples.points;
+  const auto& ss = r.scene_samples.points;
+  const float radius = 2.f * d;
+  const Poses symmetries = c.symmetries.empty() ? Poses{Eigen::Matrix4f::Identity()} : c.symmetries;
+  for (const Truth& t : c.truth) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr posed(new pcl::PointCloud<pcl::PointXYZ>);
+    posed->reserve(ms.size());
+    for (const auto& p : ms) {
+      const Eigen::Vector3f q = t.T.topLeftCorner<3, 3>() * p + t.T.topRightCorner<3, 1>();
+      posed->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
+    }
+    int on = 0, correct = 0;
+    if (!posed->empty()) {
+      pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+      tree.setInputCloud(posed);
+      pcl::Indices k(1);
+      std::vector<float> d2(1);
+      for (const auto& m : r.recognition.matches) {
+        const Eigen::Vector3f& s = ss[static_cast<std::size_t>(m.scene)];
+        if (tree.nearestKSearch(pcl::PointXYZ(s.x(), s.y(), s.z()), 1, k, d2) != 1 ||
+            d2[0] > radius * radius)
+          continue;
+        ++on;
+        const Eigen::Vector4f mp = ms[static_cast<std::size_t>(m.model)].homogeneous();
+        for (const auto& sym : symmetries)
+          if (((t.T * sym * mp).head<3>() - s).norm() <= radius) {
+            ++correct;
+            break;
+          }
+      }
+    }
+    f.on_target.push_back(on);
+    f.correct.push_back(correct);
+  }
+}
+
 Found runMethod(const MethodSpec& m, const Case& c) {
   Found f;
   if (m.method == "ours") {
@@ -423,7 +466,9 @@ Found runMethod(const MethodSpec& m, const Case& c) {
     const double t_sample = since(t0);
     const std::size_t n_scene = ss.size(), n_model = ms.size();
     const PipelineResult r = recognizeSamples(std::move(ms), std::move(ss), d, p);
-    f.seconds = since(t0);
+    const double t_chain = since(t0);
+    countTargetCorrespondences(c, r, d, f);
+    f.seconds = t_chain;
     f.stages["samples"] = t_sample;
     for (const auto& s : r.timings) f.stages[s.stage] = s.seconds;
     for (const auto& i : r.recognition.instances) {
@@ -588,6 +633,10 @@ json evaluate(const Case& c, const Found& f) {
                    {"support", k >= 0 ? f.support[k] : 0},
                    {"translation_error", dt},
                    {"rotation_error_deg", dr}});
+    if (g < f.on_target.size()) {
+      per.back()["correspondences_on_target"] = f.on_target[g];
+      per.back()["correspondences_correct"] = f.correct[g];
+    }
   }
   e["found"] = found;
   e["missed"] = static_cast<int>(c.truth.size()) - found;
@@ -1029,30 +1078,35 @@ void writeSuiteExtras(const Options& o, const json& rows, std::string& md) {
         dst[tj["truth"].get<std::string>()] = tj;
     }
     md +=
-        "\n## Next to the paper (Table 2)\n\nSupport = correspondences in the group of the "
-        "instance matched to that device (after grouping and consistency filtering; the "
-        "paper's counts are correspondences to the object).\n\n| distance | paper before "
-        "sampling | paper after | ours without sampling: recognized (support) | ours with "
-        "sampling: recognized (support) |\n|---|---:|---:|---|---|\n";
+        "\n## Next to the paper (Table 2)\n\nOurs: recognized or not, then the correspondences "
+        "of the whole scene (the capped list grouping starts from) whose scene point lies on "
+        "that device (within 2 d of its model samples posed by the ground truth) / of those, the "
+        "correct ones (the ground truth maps their model point within 2 d of the scene point). "
+        "The paper counts correspondences to the object.\n\n| distance | paper before "
+        "sampling | paper after | ours without sampling: recognized, on device / correct | ours "
+        "with sampling: recognized, on device / correct |\n|---|---:|---:|---|---|\n";
     std::ofstream dd(fs::path(o.out) / "paper_table2_distance.dat");
-    dd << "distance paper_before paper_after ours_without ours_with found_without found_with\n";
+    dd << "distance paper_before paper_after ours_without ours_with found_without found_with "
+          "on_without on_with\n";
     for (int k = 0; k < 6; ++k) {
       const std::string name = "device_" + std::to_string(k + 2) + "m";
-      auto cell = [&](std::map<std::string, json>& m, int* support, int* found) {
-        *support = 0;
-        *found = 0;
+      auto cell = [&](std::map<std::string, json>& m, int* correct, int* on, int* found) {
+        *correct = *on = *found = 0;
         if (!m.count(name)) return std::string("not run");
         const json& tj = m[name];
         *found = tj["found"].get<bool>();
-        *support = *found ? tj["support"].get<int>() : 0;
-        return std::string(*found ? "yes (" + std::to_string(*support) + ")" : "no");
+        *on = tj.value("correspondences_on_target", 0);
+        *correct = tj.value("correspondences_correct", 0);
+        return std::string(*found ? "yes" : "no") + ", " + std::to_string(*on) + " / " +
+               std::to_string(*correct);
       };
-      int s_wo = 0, s_w = 0, f_wo = 0, f_w = 0;
-      const std::string c_wo = cell(without, &s_wo, &f_wo), c_w = cell(with, &s_w, &f_w);
+      int c_wo = 0, c_w = 0, o_wo = 0, o_w = 0, f_wo = 0, f_w = 0;
+      const std::string t_wo = cell(without, &c_wo, &o_wo, &f_wo),
+                        t_w = cell(with, &c_w, &o_w, &f_w);
       md += "| " + std::to_string(k + 2) + " m | " + std::to_string(before[k]) + " | " +
-            std::to_string(after[k]) + " | " + c_wo + " | " + c_w + " |\n";
-      dd << k + 2 << ' ' << before[k] << ' ' << after[k] << ' ' << s_wo << ' ' << s_w << ' ' << f_wo
-         << ' ' << f_w << '\n';
+            std::to_string(after[k]) + " | " + t_wo + " | " + t_w + " |\n";
+      dd << k + 2 << ' ' << before[k] << ' ' << after[k] << ' ' << c_wo << ' ' << c_w << ' ' << f_wo
+         << ' ' << f_w << ' ' << o_wo << ' ' << o_w << '\n';
     }
     md += "\nPaper: recognized up to 6 m with sampling, up to 4 m without.\n";
   }

@@ -162,6 +162,7 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
     c.scene = input.scene_image_points[c.scene];
   }
   result.correspondences = correspondences.size();
+  result.matches = correspondences;
   result.seconds_correspondences = secondsSince(t0);
   if (correspondences.empty()) {
     result.reason = found.reason.empty() ? "no correspondences" : found.reason;

@@ -77,6 +77,9 @@ struct RecognizedInstance {
 struct RecognitionResult {
   std::vector<RecognizedInstance> instances;  ///< sorted by score, best first
   std::size_t correspondences = 0;
+  /// Those correspondences (model / scene sample indices, C of the images), strongest first:
+  /// what grouping started from, for evaluation (e.g. how many lie on a known object).
+  std::vector<SimilarityCorrespondence> matches;
   std::size_t groups = 0;
   std::size_t hypotheses_verified = 0;
   std::size_t hypotheses_accepted = 0;
