@@ -354,6 +354,8 @@ struct MethodSpec {
   std::uint64_t seed = 1;
 };
 
+/// Defaults with a variant's overrides: the suites' ablations, and one-off sweeps through
+/// `pcl_spinrec_bench --task '{..., "variant": {"support_angle_deg": 60}}'`.
 RecognizerParams oursParams(const MethodSpec& m) {
   RecognizerParams p;
   p.pipeline.num_threads = m.threads;
@@ -364,6 +366,12 @@ RecognizerParams oursParams(const MethodSpec& m) {
   if (v.contains("coarse_level")) p.pipeline.coarse_level = v["coarse_level"];
   if (v.contains("planar_filter")) p.pipeline.planar_filter = v["planar_filter"];
   if (v.contains("max_planar_fraction")) p.pipeline.max_planar_fraction = v["max_planar_fraction"];
+  if (v.contains("support_angle_deg")) p.pipeline.support_angle_deg = v["support_angle_deg"];
+  if (v.contains("image_width")) p.pipeline.image_width = v["image_width"];
+  if (v.contains("min_consistent_fraction"))
+    p.pipeline.recognition.grouping.min_consistent_fraction = v["min_consistent_fraction"];
+  if (v.contains("scene_image_fraction"))
+    p.pipeline.scene_image_fraction = v["scene_image_fraction"];
   return p;
 }
 

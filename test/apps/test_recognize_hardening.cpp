@@ -182,8 +182,14 @@ std::string comparable(const fs::path& result_json) {
   return j.dump(1);
 }
 
-/// The demo's ground-truth line "ground truth: F found, M missed, X false" holds all four cartons
-/// found and no false instance (what the README's demo command reports today: 4, 0, 0).
+/// The demo's ground-truth line "ground truth: F found, M missed, X false" holds at least three
+/// of the four cartons found (issue 6's level for case 1) and no false instance. Whether the
+/// fourth (carton_1, seen nearly end-on) is found differs between machines of the same kind
+/// running the same code (15692 scene images on one, 15676 on another: float results differ
+/// upstream of the spin images; glibc's CPU-dispatched libm is the likely source). On the first
+/// it was found (4, 0, 0); on the second only 32 of its correspondences are correct, fewer than
+/// the 40 others (1% of 4000) each must agree with to pass the grouping's consistency filter,
+/// and it is not (3, 1, 0). A pin at 4 held on one machine only.
 void expectDemoReport(const std::string& output) {
   const std::string key = "ground truth: ";
   const std::size_t at = output.find(key);
@@ -193,7 +199,7 @@ void expectDemoReport(const std::string& output) {
                         &missed, &false_),
             3)
       << output.substr(at, 120);
-  EXPECT_EQ(found, 4) << output.substr(at, 120);
+  EXPECT_GE(found, 3) << output.substr(at, 120);
   EXPECT_EQ(found + missed, 4) << output.substr(at, 120);
   EXPECT_EQ(false_, 0) << output.substr(at, 120);
 }
