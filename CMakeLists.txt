@@ -99,6 +99,14 @@ install(FILES ${PROJECT_BINARY_DIR}/include/pcl_spinrec/version.h
 
 # Each stage adds its own sources to the two targets.
 add_subdirectory(src)
+# The flat pre-test's loop (src/spin_image/spin_image_accumulator.h, FlatWeight::addRun)
+# vectorises only when GCC may if-convert comparisons and call sqrt without errno; neither
+# option changes a result (IEEE operations stay exact; nothing there reads errno or traps on
+# FP exceptions). Set here, where the target is made: source properties are per directory.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/spin_image/spin_image.cpp PROPERTIES COMPILE_OPTIONS
+                              "-fno-math-errno;-fno-trapping-math")
+endif()
 
 if(PCL_SPINREC_BUILD_APPS)
   add_subdirectory(apps)

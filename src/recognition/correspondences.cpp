@@ -18,9 +18,10 @@ struct PreparedImages {
         masks((images.array() > 0.f).cast<float>().matrix()) {}
 };
 
-// C of one pair over the bins where both images have data.
-float fineSimilarity(const PreparedImages& model, int m, const PreparedImages& scene, int s,
-                     const SimilarityParams& params) {
+// The six overlap sums of one pair, as R (correlationFromSums(): −1 when not comparable), and
+// the overlap N.
+float fineCorrelation(const PreparedImages& model, int m, const PreparedImages& scene, int s,
+                      int min_overlap, float* sums) {
   const float* p = model.values.row(m).data();
   const float* p2 = model.squares.row(m).data();
   const float* mp = model.masks.row(m).data();
@@ -39,12 +40,13 @@ float fineSimilarity(const PreparedImages& model, int m, const PreparedImages& s
     sp2 += p2[b] * mq[b];
     sq2 += mp[b] * q2[b];
   }
-  if (n < static_cast<float>(params.min_overlap)) return kNoSimilarity;
-  const float var_p = n * sp2 - sp * sp, var_q = n * sq2 - sq * sq;
-  if (!(var_p > 0.f) || !(var_q > 0.f)) return kNoSimilarity;
-  const float r = std::clamp((n * spq - sp * sq) / std::sqrt(var_p * var_q), 0.f, 1.f - 1e-6f);
-  const float z = std::atanh(r);
-  return z * z - params.lambda / (n - 3.f);
+  sums[0] = n;
+  sums[1] = sp;
+  sums[2] = sq;
+  sums[3] = spq;
+  sums[4] = sp2;
+  sums[5] = sq2;
+  return correlationFromSums(n, sp, sq, spq, sp2, sq2, min_overlap);
 }
 
 float quantile(std::vector<float>& sorted_values, float q) {
@@ -165,21 +167,40 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
     }
   }
 
+  // The thresholds as bounds on R per overlap N (SimilarityBound): the comparison of all pairs
+  // evaluates no atanh; C is computed only for the pairs kept.
+  std::vector<SimilarityBound> fine_bound(num_model), coarse_bound(coarse_to_fine ? num_model : 0);
+  for (int m = 0; m < num_model; ++m) {
+    fine_bound[m] = SimilarityBound(outlier_threshold[m], true, sim.lambda, sim.min_overlap, bins);
+    if (coarse_to_fine)
+      coarse_bound[m] =
+          SimilarityBound(coarse_threshold[m], false, coarse_sim.lambda, coarse_sim.min_overlap,
+                          static_cast<int>(model_coarse->cols()));
+  }
+
   // One pass over all pairs; each model row is owned by one thread (see forEachSimilarityTile).
   std::vector<std::vector<SimilarityCorrespondence>> per_model(num_model);
   std::vector<std::size_t> fine_count(num_model, 0);
   if (coarse_to_fine) {
     const PreparedImages model_prepared(model_fine), scene_prepared(scene_fine);
-    result.flops += forEachSimilarityTile(
-        *model_coarse, *scene_coarse, coarse_sim, [&](int m0, int s0, const ImageMatrix& tile) {
+    result.flops += forEachOverlapSumsTile(
+        *model_coarse, *scene_coarse, coarse_sim, [&](int m0, int s0, const OverlapSums& tile) {
+          float f[6];
           for (int i = 0; i < tile.rows(); ++i) {
             const int m = m0 + i;
             for (int j = 0; j < tile.cols(); ++j) {
-              if (!(tile(i, j) >= coarse_threshold[m]) || tile(i, j) == kNoSimilarity) continue;
+              const float n = tile.n(i, j);
+              const float r =
+                  correlationFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
+                                      tile.sp2(i, j), tile.sq2(i, j), coarse_sim.min_overlap);
+              if (!coarse_bound[m].passes(n, r)) continue;
               const int s = s0 + j;
               ++fine_count[m];
-              const float c = fineSimilarity(model_prepared, m, scene_prepared, s, sim);
-              if (c > outlier_threshold[m]) per_model[m].push_back({m, s, c});
+              const float fine_r =
+                  fineCorrelation(model_prepared, m, scene_prepared, s, sim.min_overlap, f);
+              if (!fine_bound[m].passes(f[0], fine_r)) continue;
+              per_model[m].push_back(
+                  {m, s, similarityFromSums(f[0], f[1], f[2], f[3], f[4], f[5], sim)});
             }
           }
         });
@@ -188,16 +209,23 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
     for (std::size_t c : fine_count) candidates += c;
     result.flops += 12.0 * bins * double(candidates);  // six dot products per candidate
   } else {
-    result.flops += forEachSimilarityTile(model_fine, scene_fine, sim,
-                                          [&](int m0, int s0, const ImageMatrix& tile) {
-                                            for (int i = 0; i < tile.rows(); ++i) {
-                                              const int m = m0 + i;
-                                              fine_count[m] += tile.cols();
-                                              for (int j = 0; j < tile.cols(); ++j)
-                                                if (tile(i, j) > outlier_threshold[m])
-                                                  per_model[m].push_back({m, s0 + j, tile(i, j)});
-                                            }
-                                          });
+    result.flops += forEachOverlapSumsTile(
+        model_fine, scene_fine, sim, [&](int m0, int s0, const OverlapSums& tile) {
+          for (int i = 0; i < tile.rows(); ++i) {
+            const int m = m0 + i;
+            fine_count[m] += tile.cols();
+            for (int j = 0; j < tile.cols(); ++j) {
+              const float n = tile.n(i, j);
+              const float r = correlationFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
+                                                  tile.sp2(i, j), tile.sq2(i, j), sim.min_overlap);
+              if (!fine_bound[m].passes(n, r)) continue;
+              per_model[m].push_back(
+                  {m, s0 + j,
+                   similarityFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
+                                      tile.sp2(i, j), tile.sq2(i, j), sim)});
+            }
+          }
+        });
   }
   for (int m = 0; m < num_model; ++m) {
     result.fine_pairs += fine_count[m];

@@ -395,67 +395,139 @@ std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams&
   return indices;
 }
 
-bool comparisonImages(const float* descriptors, std::size_t count, int width, bool mrr,
-                      int coarse_level, float max_planar_fraction, ImageMatrix& fine,
-                      ImageMatrix& coarse, std::vector<int>& rows, std::string* error) {
-  auto fail = [&](const std::string& why) {
-    if (error) *error = why;
-    return false;
-  };
+namespace {
+
+// Checks of comparisonImages()' shape parameters; empty when usable.
+std::string comparisonShapeError(int width, int coarse_level, float max_planar_fraction) {
   if (!isPowerOfTwo(width))
-    return fail("image width must be a power of two, got " + std::to_string(width));
+    return "image width must be a power of two, got " + std::to_string(width);
   if (coarse_level < 0 || (coarse_level > 0 && (coarse_level >= 30 || (width >> coarse_level) < 2)))
-    return fail("coarse_level must leave at least a 2x2 image, got " +
-                std::to_string(coarse_level));
+    return "coarse_level must leave at least a 2x2 image, got " + std::to_string(coarse_level);
   if (!(max_planar_fraction > 0.f && max_planar_fraction <= 1.f))
-    return fail("max_planar_fraction must be in (0, 1], got " +
-                std::to_string(max_planar_fraction));
-  const int w = width;
+    return "max_planar_fraction must be in (0, 1], got " + std::to_string(max_planar_fraction);
+  return {};
+}
+
+// One stored descriptor to its comparison rows: the plain image into `fine` (width² values)
+// and, when coarse_level > 0, its level-coarse_level block means into `coarse`. `scratch`
+// holds width² floats. False when the descriptor is skipped (see comparisonImages()).
+bool comparisonImage(const float* d, int w, bool mrr, int coarse_level, float max_planar_fraction,
+                     float* fine, float* coarse, float* scratch) {
   const std::size_t bins = static_cast<std::size_t>(w) * w;
-  const int coarse_bins = coarse_level > 0 ? (w >> coarse_level) * (w >> coarse_level) : 0;
+  if (!std::all_of(d, d + bins, [](float v) { return std::isfinite(v); })) return false;
+  std::copy(d, d + bins, fine);
+  std::copy(d, d + bins, scratch);
+  if (mrr)
+    haarInverse2D(fine, w);
+  else
+    haarForward2D(scratch, w);
+  // The inverse transform leaves round-off where the image is empty; the similarity's overlap
+  // mask needs exact zeros there. Round-off is relative to the image's scale (raw weight sums
+  // reach the hundreds).
+  const float cut = 1e-5f * *std::max_element(fine, fine + bins);
   const int mid = w / 2;
-  std::vector<float> image(bins), transform(bins);
-  std::vector<float> kept_fine, kept_coarse;
-  rows.clear();
-  for (std::size_t i = 0; i < count; ++i) {
-    const float* d = descriptors + i * bins;
-    if (!std::all_of(d, d + bins, [](float v) { return std::isfinite(v); })) continue;
-    std::copy(d, d + bins, image.begin());
-    std::copy(d, d + bins, transform.begin());
-    if (mrr)
-      haarInverse2D(image.data(), w);
-    else
-      haarForward2D(transform.data(), w);
-    // The inverse transform leaves round-off where the image is empty; the similarity's overlap
-    // mask needs exact zeros there. Round-off is relative to the image's scale (raw weight sums
-    // reach the hundreds).
-    const float cut = 1e-5f * *std::max_element(image.begin(), image.end());
-    double total = 0.0, flat = 0.0;
-    for (std::size_t b = 0; b < bins; ++b) {
-      if (image[b] <= cut) image[b] = 0.f;
-      total += image[b];
-      const int row = static_cast<int>(b) / w;
-      if (row >= mid - 1 && row <= mid + 1) flat += image[b];
-    }
-    if (!(total > 0.0)) continue;
-    if (max_planar_fraction < 1.f && flat > max_planar_fraction * total) continue;
-    rows.push_back(static_cast<int>(i));
-    kept_fine.insert(kept_fine.end(), image.begin(), image.end());
-    if (coarse_bins > 0) {
-      std::vector<float> c(static_cast<std::size_t>(coarse_bins));
-      reconstructLevel(transform.data(), w, coarse_level, c.data());
-      const float coarse_cut = 1e-5f * *std::max_element(c.begin(), c.end());
-      for (float& v : c)
-        if (v <= coarse_cut) v = 0.f;
-      kept_coarse.insert(kept_coarse.end(), c.begin(), c.end());
+  double total = 0.0, flat = 0.0;
+  for (std::size_t b = 0; b < bins; ++b) {
+    if (fine[b] <= cut) fine[b] = 0.f;
+    total += fine[b];
+    const int row = static_cast<int>(b) / w;
+    if (row >= mid - 1 && row <= mid + 1) flat += fine[b];
+  }
+  if (!(total > 0.0)) return false;
+  if (max_planar_fraction < 1.f && flat > max_planar_fraction * total) return false;
+  if (coarse_level > 0) {
+    const int coarse_bins = (w >> coarse_level) * (w >> coarse_level);
+    reconstructLevel(scratch, w, coarse_level, coarse);
+    const float coarse_cut = 1e-5f * *std::max_element(coarse, coarse + coarse_bins);
+    for (int k = 0; k < coarse_bins; ++k)
+      if (coarse[k] <= coarse_cut) coarse[k] = 0.f;
+  }
+  return true;
+}
+
+// Buffers of appendComparisonImages(), reused from block to block (fresh ones would cost a
+// page fault per 4 KiB of every block).
+struct ComparisonScratch {
+  std::vector<float> fine, coarse;
+  std::vector<std::uint8_t> keep;
+};
+
+// Comparison rows of a block of descriptors, appended to `kept_fine` / `kept_coarse` with
+// their indices (`first` + position) to `rows`, in order. Parallel over the descriptors.
+void appendComparisonImages(const float* descriptors, std::size_t count, std::size_t first, int w,
+                            bool mrr, int coarse_level, float max_planar_fraction, int num_threads,
+                            std::vector<float>& kept_fine, std::vector<float>& kept_coarse,
+                            std::vector<int>& rows, ComparisonScratch& scratch_buffers) {
+  const std::size_t bins = static_cast<std::size_t>(w) * w;
+  const std::size_t coarse_bins =
+      coarse_level > 0 ? static_cast<std::size_t>(w >> coarse_level) * (w >> coarse_level) : 0;
+  std::vector<float>& fine = scratch_buffers.fine;
+  std::vector<float>& coarse = scratch_buffers.coarse;
+  std::vector<std::uint8_t>& keep = scratch_buffers.keep;
+  if (fine.size() < count * bins) fine.resize(count * bins);
+  if (coarse.size() < count * coarse_bins) coarse.resize(count * coarse_bins);
+  if (keep.size() < count) keep.resize(count);
+  const auto n = static_cast<std::int64_t>(count);
+#pragma omp parallel num_threads(num_threads > 0 ? num_threads : omp_get_max_threads())
+  {
+    std::vector<float> scratch(bins);
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      keep[k] =
+          comparisonImage(descriptors + k * bins, w, mrr, coarse_level, max_planar_fraction,
+                          fine.data() + k * bins, coarse.data() + k * coarse_bins, scratch.data())
+              ? 1
+              : 0;
     }
   }
-  const auto n = static_cast<Eigen::Index>(rows.size());
-  fine = Eigen::Map<const ImageMatrix>(kept_fine.data(), n, static_cast<Eigen::Index>(bins));
-  if (coarse_bins > 0)
-    coarse = Eigen::Map<const ImageMatrix>(kept_coarse.data(), n, coarse_bins);
+  for (std::size_t k = 0; k < count; ++k) {
+    if (!keep[k]) continue;
+    rows.push_back(static_cast<int>(first + k));
+    kept_fine.insert(kept_fine.end(), fine.begin() + static_cast<std::ptrdiff_t>(k * bins),
+                     fine.begin() + static_cast<std::ptrdiff_t>((k + 1) * bins));
+    kept_coarse.insert(kept_coarse.end(),
+                       coarse.begin() + static_cast<std::ptrdiff_t>(k * coarse_bins),
+                       coarse.begin() + static_cast<std::ptrdiff_t>((k + 1) * coarse_bins));
+  }
+}
+
+// The kept rows as matrices (coarse_level 0: one zero column).
+void toComparisonMatrices(const std::vector<float>& kept_fine,
+                          const std::vector<float>& kept_coarse, std::size_t kept, int w,
+                          int coarse_level, ImageMatrix& fine, ImageMatrix& coarse) {
+  const auto n = static_cast<Eigen::Index>(kept);
+  fine = Eigen::Map<const ImageMatrix>(kept_fine.data(), n, static_cast<Eigen::Index>(w) * w);
+  if (coarse_level > 0)
+    coarse = Eigen::Map<const ImageMatrix>(
+        kept_coarse.data(), n, static_cast<Eigen::Index>(w >> coarse_level) * (w >> coarse_level));
   else
     coarse = ImageMatrix::Zero(n, 1);
+}
+
+}  // namespace
+
+bool comparisonImages(const float* descriptors, std::size_t count, int width, bool mrr,
+                      int coarse_level, float max_planar_fraction, ImageMatrix& fine,
+                      ImageMatrix& coarse, std::vector<int>& rows, std::string* error,
+                      int num_threads) {
+  const std::string why = comparisonShapeError(width, coarse_level, max_planar_fraction);
+  if (!why.empty()) {
+    if (error) *error = why;
+    return false;
+  }
+  if (num_threads < 0 || num_threads > kMaxThreads) {
+    if (error)
+      *error = "num_threads must be in [0, " + std::to_string(kMaxThreads) + "], got " +
+               std::to_string(num_threads);
+    return false;
+  }
+  std::vector<float> kept_fine, kept_coarse;
+  rows.clear();
+  ComparisonScratch scratch;
+  appendComparisonImages(descriptors, count, 0, width, mrr, coarse_level, max_planar_fraction,
+                         num_threads, kept_fine, kept_coarse, rows, scratch);
+  toComparisonMatrices(kept_fine, kept_coarse, rows.size(), width, coarse_level, fine, coarse);
   return true;
 }
 
@@ -469,6 +541,12 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
   sp.support_angle_deg = params.support_angle_deg;
   sp.min_support_points = params.min_support_points;
   sp.store_mrr = true;
+  const std::string shape =
+      comparisonShapeError(params.image_width, params.coarse_level, params.max_planar_fraction);
+  if (!shape.empty()) {
+    if (error) *error = shape;
+    return false;
+  }
   std::vector<Eigen::Vector3f> kp, kn;
   kp.reserve(indices.size());
   kn.reserve(indices.size());
@@ -476,9 +554,27 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
     kp.push_back(samples.points[i]);
     kn.push_back(samples.normals[i]);
   }
+  // Streamed in blocks: a large scene's descriptors (2.6M x 256 floats on case 3) never exist
+  // at once; each block is reduced to the images kept for comparison (most scene images are
+  // flat and dropped) before the next is computed.
+  std::vector<float> kept_fine, kept_coarse;
+  kept.clear();
+  ComparisonScratch scratch;
   SpinImageBatchOptions options;
   options.num_threads = params.num_threads;
   options.cancel = params.cancel;
+  options.block_size = 1 << 15;
+  // Flat supports are skipped before their image is built (most scene samples of a large scan
+  // lie on floors and walls); comparisonImage() decides the ones near the fraction.
+  options.skip_flat_fraction = params.max_planar_fraction;
+  options.on_block = [&](std::size_t first, std::size_t count, const float* descriptors,
+                         const std::uint8_t*) {
+    // Invalid descriptors are NaN rows, which the comparison images skip.
+    appendComparisonImages(descriptors, count, first, params.image_width, true, params.coarse_level,
+                           params.max_planar_fraction, params.num_threads, kept_fine, kept_coarse,
+                           kept, scratch);
+    return true;
+  };
   SpinImageBatchResult r = computeSpinImages(samples.points, samples.normals, kp, kn, sp, options);
   if (!r.ok) {
     if (error)
@@ -488,14 +584,8 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
               : "bin_size = bin_size_factor x d = " + std::to_string(sp.bin_size) + ": " + r.error;
     return false;
   }
-  // Invalid descriptors become NaN so that comparisonImages() skips them.
-  const std::size_t bins = static_cast<std::size_t>(params.image_width) * params.image_width;
-  for (std::size_t i = 0; i < indices.size(); ++i)
-    if (!r.valid[i])
-      std::fill_n(r.descriptors.data() + i * bins, bins, std::numeric_limits<float>::quiet_NaN());
-  if (!comparisonImages(r.descriptors.data(), indices.size(), params.image_width, true,
-                        params.coarse_level, params.max_planar_fraction, fine, coarse, kept, error))
-    return false;
+  toComparisonMatrices(kept_fine, kept_coarse, kept.size(), params.image_width, params.coarse_level,
+                       fine, coarse);
   for (int& k : kept) k = indices[static_cast<std::size_t>(k)];
   return true;
 }

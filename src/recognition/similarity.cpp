@@ -10,24 +10,55 @@
 namespace pcl_spinrec {
 namespace {
 
-// C from the six overlap sums of one pair.
-inline float similarityFromSums(float n, float sp, float sq, float spq, float sp2, float sq2,
-                                const SimilarityParams& params) {
-  if (n < static_cast<float>(params.min_overlap)) return kNoSimilarity;
-  const float var_p = n * sp2 - sp * sp;
-  const float var_q = n * sq2 - sq * sq;
-  if (!(var_p > 0.f) || !(var_q > 0.f)) return kNoSimilarity;  // a constant image: no shape
-  float r = (n * spq - sp * sq) / std::sqrt(var_p * var_q);
-  r = std::clamp(r, 0.f, 1.f - 1e-6f);
-  const float z = std::atanh(r);
-  return z * z - params.lambda / (n - 3.f);
-}
-
 ImageMatrix maskOf(const ImageMatrix& images) {
   return (images.array() > 0.f).cast<float>().matrix();
 }
 
 }  // namespace
+
+float correlationFromSums(float n, float sp, float sq, float spq, float sp2, float sq2,
+                          int min_overlap) {
+  if (n < static_cast<float>(min_overlap)) return -1.f;
+  const float var_p = n * sp2 - sp * sp;
+  const float var_q = n * sq2 - sq * sq;
+  if (!(var_p > 0.f) || !(var_q > 0.f)) return -1.f;  // a constant image: no shape
+  const float r = (n * spq - sp * sq) / std::sqrt(var_p * var_q);
+  return std::clamp(r, 0.f, 1.f - 1e-6f);
+}
+
+float similarityFromSums(float n, float sp, float sq, float spq, float sp2, float sq2,
+                         const SimilarityParams& params) {
+  const float r = correlationFromSums(n, sp, sq, spq, sp2, sq2, params.min_overlap);
+  if (r < 0.f) return kNoSimilarity;
+  const float z = std::atanh(r);
+  return z * z - params.lambda / (n - 3.f);
+}
+
+SimilarityBound::SimilarityBound(float threshold, bool strict, float lambda, int min_overlap,
+                                 int max_overlap)
+    : min_r_(static_cast<std::size_t>(std::max(max_overlap, 0)) + 1, 2.f), strict_(strict) {
+  if (std::isnan(threshold)) return;  // nothing passes (2 is above every clamped R)
+  const double z_max = std::atanh(1.0 - 1e-6);
+  for (int n = std::max(min_overlap, 4); n <= max_overlap; ++n) {
+    float& bound = min_r_[static_cast<std::size_t>(n)];
+    // The variance term exactly as similarityFromSums() rounds it: many pairs share C at R = 0
+    // (−term, e.g. every anti-correlated pair of one overlap), and a quantile threshold can be
+    // that very value, so the test at R = 0 must decide as the float C would.
+    const float term = lambda / (static_cast<float>(n) - 3.f);
+    if (strict ? -term > threshold : -term >= threshold) {
+      bound = -1.f;  // C is increasing in R: every comparable pair (R >= 0) passes
+      continue;
+    }
+    // C (op) T  <=>  atanh(R)^2 (op) U with U = T + term >= 0 here.
+    const double u = static_cast<double>(threshold) + static_cast<double>(term);
+    if (!(u > 0.0))
+      bound = 0.f;  // (strict, C(0) == T): R > 0
+    else if (std::sqrt(u) > z_max)
+      bound = 2.f;  // out of reach of the clamped R
+    else
+      bound = static_cast<float>(std::tanh(std::sqrt(u)));
+  }
+}
 
 bool SimilarityParams::validate(std::string* why) const {
   auto fail = [&](const std::string& text) {
@@ -63,9 +94,9 @@ float pairSimilarity(const float* p, const float* q, int bins, const SimilarityP
                             params);
 }
 
-double forEachSimilarityTile(
+double forEachOverlapSumsTile(
     const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
-    const std::function<void(int model_begin, int scene_begin, const ImageMatrix& tile)>& visit) {
+    const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit) {
   if (!params.validate() || model.rows() == 0 || scene.rows() == 0 || model.cols() != scene.cols())
     return 0.0;
   const int bins = static_cast<int>(model.cols());
@@ -80,7 +111,7 @@ double forEachSimilarityTile(
   {
     // Per-thread buffers, reused across tiles.
     ImageMatrix left_mask_side, left_value_side, scene_mask, scene_sq, mask_products,
-        value_products, sq_products, tile;
+        value_products, sq_products;
 #pragma omp for schedule(dynamic, 1)
     for (int mtile = 0; mtile < num_model_tiles; ++mtile) {
       if (isCancelled(params.cancel)) continue;
@@ -107,17 +138,26 @@ double forEachSimilarityTile(
         value_products.noalias() = left_value_side * q.transpose();         // Σpq, Σq
         sq_products.noalias() = p_mask * scene_sq.transpose();              // Σq²
         flops += 2.0 * 6.0 * rows * cols * bins;
-        tile.resize(rows, cols);
-        for (int i = 0; i < rows; ++i)
-          for (int j = 0; j < cols; ++j)
-            tile(i, j) = similarityFromSums(mask_products(2 * rows + i, j), mask_products(i, j),
-                                            value_products(rows + i, j), value_products(i, j),
-                                            mask_products(rows + i, j), sq_products(i, j), params);
-        visit(m0, s0, tile);
+        visit(m0, s0, OverlapSums(mask_products, value_products, sq_products));
       }
     }
   }
   return flops;
+}
+
+double forEachSimilarityTile(
+    const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
+    const std::function<void(int model_begin, int scene_begin, const ImageMatrix& tile)>& visit) {
+  return forEachOverlapSumsTile(model, scene, params, [&](int m0, int s0, const OverlapSums& sums) {
+    // One buffer per thread, reused across tiles.
+    thread_local ImageMatrix tile;
+    tile.resize(sums.rows(), sums.cols());
+    for (int i = 0; i < sums.rows(); ++i)
+      for (int j = 0; j < sums.cols(); ++j)
+        tile(i, j) = similarityFromSums(sums.n(i, j), sums.sp(i, j), sums.sq(i, j), sums.spq(i, j),
+                                        sums.sp2(i, j), sums.sq2(i, j), params);
+    visit(m0, s0, tile);
+  });
 }
 
 ImageMatrix similarityMatrix(const ImageMatrix& model, const ImageMatrix& scene,

@@ -109,6 +109,11 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
     result.error = "keypoint_normals size differs from keypoints size";
     return result;
   }
+  if (!(options.skip_flat_fraction > 0.f && options.skip_flat_fraction <= 1.f)) {
+    result.error =
+        "skip_flat_fraction must be in (0, 1], got " + std::to_string(options.skip_flat_fraction);
+    return result;
+  }
   const double lattice_radius = params.supportRadius();
   double radius = lattice_radius;
   if (options.search_radius != 0) {
@@ -144,52 +149,129 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
 
   const int size = params.descriptorSize();
   result.descriptor_size = size;
-  result.descriptors.assign(keypoints.size() * static_cast<std::size_t>(size),
-                            std::numeric_limits<float>::quiet_NaN());
-  result.valid.assign(keypoints.size(), 0);
   // FLANN's radius test is `squared distance < r^2` in float; using the same keeps the support
   // counts (min_support_points, PCL's normalisation) identical to a pcl::KdTree search.
   const float radius_sq = static_cast<float>(radius * radius);
   const bool mrr = params.layout == SpinImageLayout::kJohnson && params.store_mrr;
   const std::vector<Eigen::Vector3f>& pts = grid.points();
-  const long num_keypoints = static_cast<long>(keypoints.size());
-
+  const std::size_t num_keypoints = keypoints.size();
+  const bool skip_flat =
+      params.layout == SpinImageLayout::kJohnson && options.skip_flat_fraction < 1.f;
+  // The margin covers the float image's rounding and the round-off cut of comparisonImages()
+  // (bins below 1e-5 of the largest are zeroed: at most bins x 1e-5 of the total weight).
+  const double flat_cut =
+      static_cast<double>(options.skip_flat_fraction) + 0.01 + 1e-5 * static_cast<double>(size);
+  // The pre-test reads the surface as coordinate arrays (it vectorises).
+  std::vector<float> soa[6];
+  if (skip_flat) {
+    for (auto& a : soa) a.resize(pts.size());
+    for (std::size_t k = 0; k < pts.size(); ++k)
+      for (int a = 0; a < 3; ++a) {
+        soa[a][k] = pts[k][a];
+        soa[3 + a][k] = normals[k][a];
+      }
+  }
+  const bool streamed = static_cast<bool>(options.on_block);
+  const std::size_t block =
+      streamed && options.block_size > 0
+          ? std::min(options.block_size, std::max<std::size_t>(1, num_keypoints))
+          : std::max<std::size_t>(1, num_keypoints);
+  std::vector<float> buffer;
+  std::vector<std::uint8_t> buffer_valid;
+  float* descriptors = nullptr;
+  std::uint8_t* valid = nullptr;
+  if (streamed) {
+    buffer.resize(block * static_cast<std::size_t>(size));
+    buffer_valid.resize(block);
+    descriptors = buffer.data();
+    valid = buffer_valid.data();
+  } else {
+    result.descriptors.resize(num_keypoints * static_cast<std::size_t>(size));
+    result.valid.assign(num_keypoints, 0);
+    descriptors = result.descriptors.data();
+    valid = result.valid.data();
+  }
 #ifdef _OPENMP
   const int threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+#endif
+  std::size_t num_invalid = 0;
+  std::vector<std::pair<std::uint64_t, long>> spatial;
+  for (std::size_t first = 0; first < num_keypoints; first += block) {
+    const long count = static_cast<long>(std::min(block, num_keypoints - first));
+    // Streamed blocks reuse the buffer from index 0; stored ones write in place.
+    const std::size_t offset = streamed ? 0 : first;
+    // The block's keypoints are visited in grid-cell order (each writes its own slot, so the
+    // output does not change): neighbouring keypoints share their support's cells, which then
+    // come from cache instead of memory.
+    spatial.resize(static_cast<std::size_t>(count));
+    for (long k = 0; k < count; ++k) {
+      std::int64_t c[3];
+      grid.cellOf(keypoints[first + static_cast<std::size_t>(k)], c);
+      // Cells are in [-2, 2^21 + 1] per axis: 22 bits each after the shift by 2.
+      const std::uint64_t cell = (static_cast<std::uint64_t>(c[0] + 2) << 44) |
+                                 (static_cast<std::uint64_t>(c[1] + 2) << 22) |
+                                 static_cast<std::uint64_t>(c[2] + 2);
+      spatial[static_cast<std::size_t>(k)] = {cell, k};
+    }
+    std::sort(spatial.begin(), spatial.end());
+#ifdef _OPENMP
 #pragma omp parallel num_threads(threads)
 #endif
-  {
-    detail::SpinImageAccumulator acc(params);
+    {
+      detail::SpinImageAccumulator acc(params);
+      detail::FlatWeight flat(params);
+      // One keypoint's image into `out`; false leaves `out` to be written NaN.
+      auto compute = [&](std::size_t i, float* out) {
+        if (isCancelled(options.cancel)) return false;  // the remaining chunks finish at once
+        const Eigen::Vector3f& p = keypoints[i];
+        if (!p.allFinite() || !acc.begin(p, keypoint_normals[i])) return false;
+        if (skip_flat && flat.begin(p, keypoint_normals[i])) {
+          // (The lattice lies within the support ball: no ball test needed for the weights.)
+          grid.forEachRunInBall(p, radius, [&](std::size_t run_first, std::size_t run_last) {
+            flat.addRun(soa[0].data() + run_first, soa[1].data() + run_first,
+                        soa[2].data() + run_first, soa[3].data() + run_first,
+                        soa[4].data() + run_first, soa[5].data() + run_first, run_last - run_first);
+          });
+          if (flat.total() > 0 && flat.flat() > flat_cut * flat.total()) return false;
+        }
+        std::size_t support = 0;
+        grid.forEachRunInBall(p, radius, [&](std::size_t run_first, std::size_t run_last) {
+          for (std::size_t j = run_first; j < run_last; ++j) {
+            if ((pts[j] - p).squaredNorm() >= radius_sq) continue;
+            ++support;
+            acc.add(pts[j], normals[j]);
+          }
+        });
+        if (support < static_cast<std::size_t>(params.min_support_points) || !acc.finish(out))
+          return false;
+        if (mrr) haarForward2D(out, params.image_width);
+        return true;
+      };
 #ifdef _OPENMP
 #pragma omp for schedule(dynamic, 32)
 #endif
-    for (long i = 0; i < num_keypoints; ++i) {
-      if (isCancelled(options.cancel)) continue;  // the remaining chunks finish at once
-      const Eigen::Vector3f& p = keypoints[i];
-      if (!p.allFinite() || !acc.begin(p, keypoint_normals[i])) continue;
-      std::size_t count = 0;
-      grid.forEachRunInBall(p, radius, [&](std::size_t first, std::size_t last) {
-        for (std::size_t k = first; k < last; ++k) {
-          if ((pts[k] - p).squaredNorm() >= radius_sq) continue;
-          ++count;
-          acc.add(pts[k], normals[k]);
-        }
-      });
-      float* out = result.descriptors.data() + static_cast<std::size_t>(i) * size;
-      if (count < static_cast<std::size_t>(params.min_support_points) || !acc.finish(out)) {
-        std::fill(out, out + size, std::numeric_limits<float>::quiet_NaN());
-        continue;
+      for (long position = 0; position < count; ++position) {
+        const long k = spatial[static_cast<std::size_t>(position)].second;
+        const std::size_t slot = offset + static_cast<std::size_t>(k);
+        float* out = descriptors + slot * size;
+        const bool ok = compute(first + static_cast<std::size_t>(k), out);
+        valid[slot] = ok ? 1 : 0;
+        if (!ok) std::fill(out, out + size, std::numeric_limits<float>::quiet_NaN());
       }
-      if (mrr) haarForward2D(out, params.image_width);
-      result.valid[i] = 1;
+    }
+    if (isCancelled(options.cancel)) break;
+    num_invalid += static_cast<std::size_t>(
+        std::count(valid + offset, valid + offset + count, std::uint8_t{0}));
+    if (streamed && !options.on_block(first, static_cast<std::size_t>(count), descriptors, valid)) {
+      result.error = "stopped by on_block";
+      return result;
     }
   }
   if (isCancelled(options.cancel)) {
     result.error = cancelledReason();
     return result;
   }
-  result.num_invalid = static_cast<std::size_t>(
-      std::count(result.valid.begin(), result.valid.end(), std::uint8_t{0}));
+  result.num_invalid = num_invalid;
   result.ok = true;
   return result;
 }

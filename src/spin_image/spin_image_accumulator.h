@@ -154,5 +154,100 @@ class SpinImageAccumulator {
   std::vector<double> image_;
 };
 
+/// The weights a Johnson image of (p, n) would have in all and in its three rows around
+/// beta = 0, without the image: the lattice and support-angle tests of
+/// SpinImageAccumulator::addJohnson() and the same bilinear weights (dropped where the node is
+/// missing), in float and without branches (the tests pass for about half of the points a ball
+/// query visits, at random: as branches they cost more than the arithmetic). Agrees with the
+/// image's sums to float rounding; for the batch's flat pre-test
+/// (SpinImageBatchOptions::skip_flat_fraction), which allows for that with a margin.
+class FlatWeight {
+ public:
+  explicit FlatWeight(const SpinImageParams& params)
+      : width_(static_cast<float>(params.image_width)),
+        mid_(params.image_width / 2),
+        last_(params.image_width - 1) {
+    const double kPi = 3.14159265358979323846;
+    // Off: a threshold below every cosine.
+    cos_threshold_ = params.support_angle_deg < 180
+                         ? static_cast<float>(std::cos(
+                               static_cast<double>(params.support_angle_deg) * kPi / 180.0))
+                         : -2.f;
+    const double bin = static_cast<double>(params.bin_size);
+    inv_bin_ = static_cast<float>(1.0 / bin);
+    half_extent_ = static_cast<float>(0.5 * bin * params.image_width);
+    extent_sq_ = static_cast<float>(bin * params.image_width * bin * params.image_width);
+  }
+
+  bool begin(const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
+    const float len = n.norm();
+    if (!std::isfinite(len) || !(len > 0)) return false;
+    p_ = p;
+    n_ = n / len;
+    total_ = flat_ = 0.0;
+    return true;
+  }
+
+  /// Adds `count` points given as coordinate arrays (x, y, z) with their unit normals
+  /// (nx, ny, nz): structure of arrays, so that the loop vectorises.
+  void addRun(const float* x, const float* y, const float* z, const float* nx, const float* ny,
+              const float* nz, std::size_t count) {
+    const float px = p_.x(), py = p_.y(), pz = p_.z();
+    const float ax = n_.x(), ay = n_.y(), az = n_.z();
+    const float mid = static_cast<float>(mid_), last = static_cast<float>(last_);
+    const float half = half_extent_, extent_sq = extent_sq_, inv_bin = inv_bin_, width = width_,
+                cos_threshold = cos_threshold_;
+    float total = 0.f, flat = 0.f;
+    const auto n = static_cast<std::ptrdiff_t>(count);
+#pragma omp simd reduction(+ : total, flat)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      // (Plain selects instead of std::min / std::max and short-circuit tests: no control
+      // flow in the loop, so that it vectorises.)
+      const float dx = x[k] - px, dy = y[k] - py, dz = z[k] - pz;
+      const float dist_sq = dx * dx + dy * dy + dz * dz;
+      const float beta = dx * ax + dy * ay + dz * az;
+      const float alpha_sq = dist_sq - beta * beta;
+      const float c = ax * nx[k] + ay * ny[k] + az * nz[k];
+      const int in = (beta >= -half) & (beta < half) & (alpha_sq < extent_sq) & (dist_sq > 0.f) &
+                     (c > cos_threshold);
+      // Column weight: 1, less the part that would go to the missing column W.
+      const float u = std::sqrt(alpha_sq > 0.f ? alpha_sq : 0.f) * inv_bin;
+      const float rest = width - u;
+      const float column = rest < 1.f ? rest : 1.f;
+      const float v0 = beta * inv_bin + 0.5f * width;
+      const float v1 = v0 > 0.f ? v0 : 0.f;
+      const float v = v1 < width ? v1 : width;
+      // Row r0 = floor(v) (v >= 0) gets 1 - fv, row r0 + 1 (when it exists) fv.
+      const float f0 = static_cast<float>(static_cast<int>(v));
+      const float r0 = f0 < last ? f0 : last;
+      const float fv = v - r0;
+      const float in_rows = r0 == last ? 1.f - fv : 1.f;
+      const float low = (r0 >= mid - 1.f) & (r0 <= mid + 1.f) ? 1.f - fv : 0.f;
+      const float high = (r0 >= mid - 2.f) & (r0 <= mid) ? fv : 0.f;
+      const float w = in ? column : 0.f;
+      total += w * in_rows;
+      flat += w * (low + high);
+    }
+    total_ += total;
+    flat_ += flat;
+  }
+
+  double total() const { return total_; }
+  double flat() const { return flat_; }
+
+ private:
+  float width_;
+  int mid_;
+  int last_;
+  float cos_threshold_ = -2.f;
+  float inv_bin_ = 0;
+  float half_extent_ = 0;
+  float extent_sq_ = 0;
+  Eigen::Vector3f p_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3f n_ = Eigen::Vector3f::UnitZ();
+  double total_ = 0;
+  double flat_ = 0;
+};
+
 }  // namespace detail
 }  // namespace pcl_spinrec

@@ -112,6 +112,71 @@ TEST(Similarity, ResultDoesNotDependOnThreadsAndBarelyOnTiles) {
     }
 }
 
+// The comparison stage tests C against thresholds through bounds on R per overlap N; the test
+// must agree with computing C, on both sides of the threshold, strict and not, for thresholds
+// where the variance term decides (C < 0) and where the correlation does.
+TEST(Similarity, BoundOnCorrelationAgreesWithTheSimilarityTest) {
+  std::mt19937 rng(17);
+  const ImageMatrix model = randomImages(40, 64, 0.5f, rng);
+  ImageMatrix scene = randomImages(300, 64, 0.4f, rng);
+  // Some close copies, so that thresholds near the top of the range are crossed too.
+  std::normal_distribution<float> noise(0.f, 0.3f);
+  for (int m = 0; m < 40; ++m)
+    for (int k = 0; k < 64; ++k)
+      scene(5 * m, k) = model(m, k) > 0.f ? std::max(0.01f, model(m, k) + noise(rng)) : 0.f;
+  SimilarityParams params;
+  params.lambda = 12.f;
+  int passed = 0, failed = 0, undecided = 0, ties = 0;
+  // The last two are C of every anti-correlated pair (R clamped to 0) of overlap 20 and 33:
+  // such ties are frequent, and must be decided exactly as C decides them.
+  for (float threshold : {-3.f, -0.4f, 0.f, 0.3f, 1.5f, 4.f, -(params.lambda / (20.f - 3.f)),
+                          -(params.lambda / (33.f - 3.f))})
+    for (bool strict : {false, true}) {
+      const SimilarityBound bound(threshold, strict, params.lambda, params.min_overlap, 64);
+      for (int i = 0; i < model.rows(); ++i)
+        for (int j = 0; j < scene.rows(); ++j) {
+          const float* p = model.row(i).data();
+          const float* q = scene.row(j).data();
+          float n = 0, sp = 0, sq = 0, spq = 0, sp2 = 0, sq2 = 0;
+          for (int k = 0; k < 64; ++k) {
+            if (!(p[k] > 0.f) || !(q[k] > 0.f)) continue;
+            n += 1;
+            sp += p[k];
+            sq += q[k];
+            spq += p[k] * q[k];
+            sp2 += p[k] * p[k];
+            sq2 += q[k] * q[k];
+          }
+          const float c = similarityFromSums(n, sp, sq, spq, sp2, sq2, params);
+          const bool expected = strict ? c > threshold : c >= threshold;
+          const float r = correlationFromSums(n, sp, sq, spq, sp2, sq2, params.min_overlap);
+          // Ties at R = 0 are exact and frequent; near the threshold otherwise (including a
+          // float C that rounds a tiny atanh(R)^2 away), rounding may go either way.
+          const bool tie_at_zero = c == threshold && r == 0.f;
+          ties += tie_at_zero;
+          if (c != kNoSimilarity && !tie_at_zero && std::abs(c - threshold) < 1e-4f) {
+            ++undecided;
+            continue;
+          }
+          EXPECT_EQ(bound.passes(n, r), expected)
+              << "threshold " << threshold << " strict " << strict << " C " << c << " N " << n;
+          (expected ? passed : failed) += 1;
+        }
+    }
+  EXPECT_GT(passed, 5000);
+  EXPECT_GT(failed, 5000);
+  EXPECT_LT(undecided, 50);
+  EXPECT_GT(ties, 20);
+  // A NaN threshold lets nothing through; neither does a pair that cannot be compared.
+  const SimilarityBound nan_bound(std::nanf(""), false, 1.f, 4, 64);
+  EXPECT_FALSE(nan_bound.passes(30.f, 0.9f));
+  const SimilarityBound open(-1e30f, false, 1.f, 4, 64);
+  EXPECT_TRUE(open.passes(30.f, 0.f));
+  EXPECT_FALSE(open.passes(30.f, -1.f));
+  EXPECT_FALSE(open.passes(2.f, 0.5f));   // below min_overlap
+  EXPECT_FALSE(open.passes(65.f, 0.5f));  // beyond the bins the bound was made for
+}
+
 TEST(Similarity, DefaultLambdaIsHalfTheMedianOverlap) {
   // Every image has data in exactly the first 40 bins: every overlap is 40.
   ImageMatrix model = ImageMatrix::Zero(30, 64);

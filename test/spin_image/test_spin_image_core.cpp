@@ -299,7 +299,109 @@ TEST(SpinImageCore, BatchMatchesBruteForceAndIsThreadIndependent) {
       for (int b = 0; b < size; ++b)
         EXPECT_NEAR(r1.descriptors[k * size + b], expected[b], 1e-6f * max_v) << k << "," << b;
     }
+    // Streamed in blocks of 5: the same descriptors and validity, handed over in order, and
+    // nothing stored in the result.
+    SpinImageBatchOptions streamed = two;
+    streamed.block_size = 5;
+    std::vector<float> joined;
+    std::vector<std::uint8_t> joined_valid;
+    std::size_t next = 0;
+    streamed.on_block = [&](std::size_t first, std::size_t count, const float* d,
+                            const std::uint8_t* v) {
+      EXPECT_EQ(first, next);
+      EXPECT_LE(count, 5u);
+      next = first + count;
+      joined.insert(joined.end(), d, d + count * size);
+      joined_valid.insert(joined_valid.end(), v, v + count);
+      return true;
+    };
+    const SpinImageBatchResult rs =
+        computeSpinImages(s.points, s.normals, keys, key_normals, params, streamed);
+    ASSERT_TRUE(rs.ok) << rs.error;
+    EXPECT_TRUE(rs.descriptors.empty());
+    EXPECT_EQ(rs.num_invalid, r1.num_invalid);
+    EXPECT_EQ(next, keys.size());
+    EXPECT_EQ(joined_valid, r1.valid);
+    ASSERT_EQ(joined.size(), r1.descriptors.size());
+    EXPECT_EQ(0, std::memcmp(joined.data(), r1.descriptors.data(), joined.size() * sizeof(float)));
+    // A consumer that stops the batch gets a result that says so.
+    int calls = 0;
+    streamed.on_block = [&](std::size_t, std::size_t, const float*, const std::uint8_t*) {
+      return ++calls < 2;
+    };
+    const SpinImageBatchResult stopped =
+        computeSpinImages(s.points, s.normals, keys, key_normals, params, streamed);
+    EXPECT_FALSE(stopped.ok);
+    EXPECT_EQ(stopped.error, "stopped by on_block");
+    EXPECT_EQ(calls, 2);
   }
+}
+
+// The flat pre-test: on a plane with a bumpy strip, the keypoints far from the strip have flat
+// images and are skipped before their image is built; every other keypoint's image is the same
+// as without the pre-test, and no image that is not flat is lost.
+TEST(SpinImageCore, FlatPreTestSkipsOnlyFlatSupports) {
+  OrientedPoints s;
+  const int n = 80;
+  const float h = 0.01f;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const float x = (i - n / 2) * h, y = (j - n / 2) * h;
+      const bool bumpy = x > 0.1f;
+      const float a = 0.04f;
+      s.points.emplace_back(x, y, bumpy ? a * std::sin(20 * x) * std::cos(15 * y) : 0.f);
+      const float fx = bumpy ? 20 * a * std::cos(20 * x) * std::cos(15 * y) : 0.f;
+      const float fy = bumpy ? -15 * a * std::sin(20 * x) * std::sin(15 * y) : 0.f;
+      s.normals.push_back(Eigen::Vector3f(-fx, -fy, 1).normalized());
+    }
+  std::vector<Eigen::Vector3f> keys, key_normals;
+  for (std::size_t i = 0; i < s.points.size(); i += 7) {
+    keys.push_back(s.points[i]);
+    key_normals.push_back(s.normals[i]);
+  }
+  SpinImageParams params = johnson(16, 0.01f, 100);
+  params.store_mrr = false;
+  const float fraction = 0.95f;
+  SpinImageBatchOptions plain, skipping;
+  skipping.skip_flat_fraction = fraction;
+  const SpinImageBatchResult all =
+      computeSpinImages(s.points, s.normals, keys, key_normals, params, plain);
+  const SpinImageBatchResult kept =
+      computeSpinImages(s.points, s.normals, keys, key_normals, params, skipping);
+  ASSERT_TRUE(all.ok) << all.error;
+  ASSERT_TRUE(kept.ok) << kept.error;
+  const int size = params.descriptorSize();
+  int skipped = 0, flat_kept = 0, shaped = 0;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const float* image = all.descriptors.data() + k * size;
+    if (!all.valid[k]) {
+      EXPECT_FALSE(kept.valid[k]) << k;
+      continue;
+    }
+    double total = 0, flat = 0;
+    for (int b = 0; b < size; ++b) {
+      total += image[b];
+      if (b / 16 >= 7 && b / 16 <= 9) flat += image[b];
+    }
+    const bool is_flat = flat > fraction * total;
+    if (!kept.valid[k]) {
+      EXPECT_TRUE(is_flat) << "keypoint " << k << " skipped with flat fraction " << flat / total;
+      ++skipped;
+      continue;
+    }
+    (is_flat ? flat_kept : shaped) += 1;
+    EXPECT_EQ(0, std::memcmp(image, kept.descriptors.data() + k * size, size * sizeof(float))) << k;
+  }
+  EXPECT_GT(skipped, 200);
+  EXPECT_GT(shaped, 100);
+  EXPECT_EQ(kept.num_invalid, all.num_invalid + static_cast<std::size_t>(skipped));
+  (void)flat_kept;  // flat within the margin: computed, left to the caller's test
+  SpinImageBatchOptions bad;
+  bad.skip_flat_fraction = 0.f;
+  const SpinImageBatchResult refused =
+      computeSpinImages(s.points, s.normals, keys, key_normals, params, bad);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.error.find("skip_flat_fraction"), std::string::npos);
 }
 
 TEST(SpinImageCore, BatchFindsEverySupportPointInVolumesAndWalls) {

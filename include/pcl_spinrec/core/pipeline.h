@@ -212,9 +212,11 @@ std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams&
 /// non-finite value, without any weight, or flat (more than `max_planar_fraction` of the weight
 /// in the three middle rows: a point in a plane, see PipelineParams) are skipped. False with
 /// `error` when width is not a power of two or coarse_level leaves less than a 2×2 image.
+/// `num_threads` (0 = all cores) OpenMP threads; the result does not depend on it.
 bool comparisonImages(const float* descriptors, std::size_t count, int width, bool mrr,
                       int coarse_level, float max_planar_fraction, ImageMatrix& fine,
-                      ImageMatrix& coarse, std::vector<int>& rows, std::string* error = nullptr);
+                      ImageMatrix& coarse, std::vector<int>& rows, std::string* error = nullptr,
+                      int num_threads = 0);
 
 /// Recognition from samples (both already at interval d): spin images, correspondences,
 /// grouping, verification, merging. `result` holds the samples given.

@@ -53,6 +53,66 @@ double forEachSimilarityTile(
     const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
     const std::function<void(int model_begin, int scene_begin, const ImageMatrix& tile)>& visit);
 
+/// The six overlap sums of one model tile × scene tile, as the products leave them: element
+/// (i, j) is model row i, scene column j of the tile.
+class OverlapSums {
+ public:
+  /// `mask_side` = [Σp; Σp²; N] (3·rows), `value_side` = [Σpq; Σq] (2·rows), `sq_side` = Σq².
+  OverlapSums(const ImageMatrix& mask_side, const ImageMatrix& value_side,
+              const ImageMatrix& sq_side)
+      : mask_(mask_side), value_(value_side), sq_(sq_side), rows_(sq_side.rows()) {}
+  int rows() const { return static_cast<int>(rows_); }
+  int cols() const { return static_cast<int>(sq_.cols()); }
+  float n(int i, int j) const { return mask_(2 * rows_ + i, j); }
+  float sp(int i, int j) const { return mask_(i, j); }
+  float sp2(int i, int j) const { return mask_(rows_ + i, j); }
+  float spq(int i, int j) const { return value_(i, j); }
+  float sq(int i, int j) const { return value_(rows_ + i, j); }
+  float sq2(int i, int j) const { return sq_(i, j); }
+
+ private:
+  const ImageMatrix& mask_;
+  const ImageMatrix& value_;
+  const ImageMatrix& sq_;
+  Eigen::Index rows_;
+};
+
+/// C from the six overlap sums of one pair (kNoSimilarity when the pair cannot be compared).
+float similarityFromSums(float n, float sp, float sq, float spq, float sp2, float sq2,
+                         const SimilarityParams& params);
+
+/// R from the six overlap sums, clamped to [0, 1 − 1e-6] as C takes it; −1 when the pair cannot
+/// be compared (N < min_overlap, or a constant image).
+float correlationFromSums(float n, float sp, float sq, float spq, float sp2, float sq2,
+                          int min_overlap);
+
+/// The test C ≥ threshold (C > threshold when `strict`) as a bound on R per overlap N: C is
+/// atanh(R)² − λ/(N − 3), increasing in R at fixed N, so the atanh is evaluated once per N here
+/// instead of once per pair. Pairs that cannot be compared (R = −1) never pass; neither does
+/// anything when the threshold is NaN.
+class SimilarityBound {
+ public:
+  SimilarityBound() = default;
+  SimilarityBound(float threshold, bool strict, float lambda, int min_overlap, int max_overlap);
+  /// `r` from correlationFromSums() for a pair of overlap `n` (0 <= n <= max_overlap).
+  bool passes(float n, float r) const {
+    if (!(r >= 0.f) || !(n >= 0.f) || !(n < static_cast<float>(min_r_.size()))) return false;
+    const float bound = min_r_[static_cast<std::size_t>(n)];
+    return strict_ ? r > bound : r >= bound;
+  }
+
+ private:
+  std::vector<float> min_r_;
+  bool strict_ = false;
+};
+
+/// forEachSimilarityTile() without C: visits the sums of each tile (same order, same threads),
+/// for callers that test C against thresholds (SimilarityBound) and need C only for the few
+/// pairs that pass. Returns the floating-point operations of the products.
+double forEachOverlapSumsTile(
+    const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
+    const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit);
+
 /// The whole model × scene similarity matrix (for tests and small inputs).
 ImageMatrix similarityMatrix(const ImageMatrix& model, const ImageMatrix& scene,
                              const SimilarityParams& params);

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,25 @@ struct SpinImageBatchOptions {
   double search_radius = 0;  ///< input units; 0 = params.supportRadius(); smaller is an error
   /// When set (resource_guard.h), the remaining keypoints are skipped and the result is !ok.
   const CancelFlag* cancel = nullptr;
+  /// Streaming, for scenes whose descriptors would not fit in memory at once: when set, the
+  /// keypoints are processed in consecutive blocks of `block_size` (0 = all at once) and each
+  /// block's descriptors (count x descriptor_size, NaN rows where valid[i] is 0) are handed to
+  /// `on_block` from the calling thread, in keypoint order, instead of being stored in the
+  /// result (whose `descriptors` and `valid` then stay empty). The buffers are reused after
+  /// the call returns. Returning false stops the batch: the result is !ok with error
+  /// "stopped by on_block".
+  std::size_t block_size = 0;
+  std::function<bool(std::size_t first, std::size_t count, const float* descriptors,
+                     const std::uint8_t* valid)>
+      on_block;
+  /// Flat supports (Johnson layout; 1 = off): a keypoint whose image would have more than
+  /// this fraction of its weight in the three rows around beta = 0 (every point of a plane has
+  /// that image) gets no image (valid 0, NaN row). A first pass over its support sums the two
+  /// weights without building the image; only supports flat by a margin (0.01 + 1e-5 x the
+  /// descriptor size) are skipped, so the images near the fraction are computed and left to
+  /// the caller's own test (comparisonImages() applies max_planar_fraction to the finished
+  /// images). Must be in (0, 1].
+  float skip_flat_fraction = 1.f;
 };
 
 /// Descriptors of many keypoints.
@@ -96,7 +116,8 @@ struct SpinImageBatchResult {
   int descriptor_size = 0;          ///< values per keypoint
   std::vector<float> descriptors;   ///< keypoints x descriptor_size; NaN rows where !valid
   std::vector<std::uint8_t> valid;  ///< 1 when the keypoint's descriptor was computed
-  std::size_t num_invalid = 0;      ///< number of NaN rows
+  ///< (both empty when streamed: SpinImageBatchOptions::on_block)
+  std::size_t num_invalid = 0;  ///< number of NaN rows
 };
 
 /// Spin images (MRR when params.store_mrr and Johnson layout) of the oriented keypoints
