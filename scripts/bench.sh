@@ -2,9 +2,10 @@
 # Runs benchmark suites of issue 9 and writes bench/results/<suite>.{json,md} (+ PNG plots when
 # gnuplot is installed). Usage: scripts/bench.sh SUITE|all [--size smoke|full] [--build DIR]
 #   [--out DIR] [--runs N] [--threads T] [--timeout S] [--budget S] [--peer-timeout S]
-# Suites: paper_table1 paper_table2 ablation real components. Full size: each suite is capped
-# at --budget seconds (default 590) and each measurement at --timeout (default 300); what does
-# not fit is reported as a time-out or "not run", never shrunk. Builds the targets it needs in
+# Suites: paper_table1 paper_table2 ablation real real_bunny real_bunny_6_10 components (the
+# bunny scans 1-5 and 6-10). Full size: each suite is capped at --budget seconds (default 590)
+# and each measurement at --timeout (default 300, the peers' too); what does not fit is
+# reported as a time-out or "not run", never shrunk. Builds the targets it needs in
 # the build folder (default: build, configured like CI).
 set -euo pipefail
 start=$(date +%s)
@@ -27,7 +28,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 case $size in smoke|full) ;; *) echo "bench.sh: --size must be smoke or full, got '$size'" >&2; exit 2 ;; esac
-all=(real paper_table1 paper_table2 ablation components)
+all=(real real_bunny real_bunny_6_10 paper_table1 paper_table2 ablation components)
 if [ "$suite" = all ]; then suites=("${all[@]}"); else suites=("$suite"); fi
 for s in "${suites[@]}"; do
   case " ${all[*]} " in *" $s "*) ;; *) echo "bench.sh: unknown suite '$s' (${all[*]} or all)" >&2; exit 2 ;; esac

@@ -20,11 +20,12 @@ rel=$(realpath --relative-to="$(dirname "$doc")" "$res")
   echo "A row that did not fit the suite's 10-minute budget or its per-measurement limit says so."
   echo
   if [ -f "$root/docs/results_summary.md" ]; then cat "$root/docs/results_summary.md"; echo; fi
-  for s in paper_table1 paper_table2 ablation real components; do
+  for s in paper_table1 paper_table2 ablation real real_bunny real_bunny_6_10 components; do
     [ -f "$res/$s.md" ] || { echo "## $s"; echo; echo "Not run."; echo; continue; }
     sed 's/^# Suite/## Suite/; s/^## \(Next\|All\)/### \1/' "$res/$s.md"
     echo
-    for png in "$res/${s}"_*.png; do
+    # (Not ${s}_*.png: real_*.png would take the real_bunny suites' plots too.)
+    for png in "$res/${s}"_{stages,time,correspondences}.png; do
       [ -f "$png" ] && echo "![${s}]($rel/$(basename "$png"))" && echo
     done
   done

@@ -1,6 +1,6 @@
 // pcl_spinrec_bench: the evaluation harness of issue 9. Runs a named suite (paper_table1,
-// paper_table2, ablation, real, components) at a size (smoke or full) and writes
-// <out>/<suite>.json, <out>/<suite>.md and gnuplot data files <out>/<suite>_*.dat.
+// paper_table2, ablation, real, real_bunny, real_bunny_6_10, components) at a size (smoke or full)
+// and writes <out>/<suite>.json, <out>/<suite>.md and gnuplot data files <out>/<suite>_*.dat.
 //
 // Every measurement (one data set x one method) runs in a child process (this program again,
 // with --task): the parent reads the child's JSON from a pipe, takes its peak memory from
@@ -213,8 +213,12 @@ bool realCases(const json& task, std::vector<Case>& cases, std::string* why) {
     if (!loadSurface(dataPath("stanford_bunny_scans/reconstruction/bun_zipper.ply"), model, why,
                      threads))
       return false;
+    // "first" (0-based) and "limit": a range of the scans, in the ground-truth file's order.
+    const int first = task.value("first", 0);
     const int limit = task.value("limit", 0);
+    int index = -1;
     for (const auto& [name, T_model_scan] : truth) {
+      if (++index < first) continue;
       if (limit > 0 && static_cast<int>(cases.size()) >= limit) break;
       Case c;
       c.name = "bunny/" + name;
@@ -872,20 +876,25 @@ std::vector<Job> suiteJobs(const Options& o) {
     t["variant"] = {{"resample", false}};
     jobs.push_back({"core_without_resampling", t, "core_with_resampling"});
   } else if (o.suite == "real") {
+    // The PCL milk pair, chef in the UWA scan, the YCB-Video frame; the 10 bunny scans are the
+    // real_bunny suites (with PCL's FPFH at 13 s a scan, all four methods on all ten scans
+    // would take 11 minutes, over the 10 a suite may take).
     std::vector<std::pair<std::string, json>> sets = {{"milk/", {{"dataset", "milk"}}}};
     if (full) {
       sets.push_back({"chef/", {{"dataset", "chef"}}});
-      sets.push_back({"bunny/", {{"dataset", "bunny"}}});
       sets.push_back({"ycb/", {{"dataset", "ycb"}}});
     }
-    // The small data sets with their peers first, then the large ones (10 bunny scans, 4 YCB
-    // objects), so that a budget cut takes the peers of the large ones last.
-    for (std::size_t k = 0; k < sets.size() && k < 2; ++k) {
-      addOurs(jobs, sets[k].first, sets[k].second);
-      addPeers(jobs, sets[k].first, sets[k].second);
+    for (const auto& [prefix, t] : sets) {
+      addOurs(jobs, prefix, t);
+      addPeers(jobs, prefix, t);
     }
-    for (std::size_t k = 2; k < sets.size(); ++k) addOurs(jobs, sets[k].first, sets[k].second);
-    for (std::size_t k = 2; k < sets.size(); ++k) addPeers(jobs, sets[k].first, sets[k].second);
+  } else if (o.suite == "real_bunny" || o.suite == "real_bunny_6_10") {
+    // The Stanford bunny scans 1-5 (real_bunny) and 6-10 (real_bunny_6_10) of
+    // gt_model_T_scan.txt; smoke: the first scan of each half.
+    const bool second = o.suite == "real_bunny_6_10";
+    const json t = {{"dataset", "bunny"}, {"first", second ? 5 : 0}, {"limit", full ? 5 : 1}};
+    addOurs(jobs, "bunny/", t);
+    addPeers(jobs, "bunny/", t);
   }
   return jobs;
 }
@@ -1157,7 +1166,8 @@ int runSuite(const Options& o, const std::string& self) {
     const std::vector<Job> jobs = suiteJobs(o);
     if (jobs.empty()) {
       std::cerr << "pcl_spinrec_bench: unknown suite '" << o.suite
-                << "' (paper_table1, paper_table2, ablation, real, components)\n";
+                << "' (paper_table1, paper_table2, ablation, real, real_bunny, real_bunny_6_10, "
+                   "components)\n";
       return 2;
     }
     json rows = json::array();
@@ -1359,7 +1369,8 @@ int main(int argc, char** argv) {
   if (o.runs <= 0) o.runs = o.size == "full" ? 3 : 1;  // smoke checks that it runs, not speed
   if (o.timeout <= 0) o.timeout = o.size == "full" ? 300 : 60;
   if (o.budget <= 0) o.budget = o.size == "full" ? 590 : 120;
-  if (o.peer_timeout <= 0) o.peer_timeout = o.size == "full" ? 150 : 60;
+  // A peer's job may take as long as ours (PCL's FPFH on five bunny scans: 3 x 5 x 13 s).
+  if (o.peer_timeout <= 0) o.peer_timeout = o.size == "full" ? 300 : 60;
   if (o.threads <= 0) {
     std::cerr << "pcl_spinrec_bench: --threads must be >= 1\n";
     return 2;
