@@ -20,6 +20,8 @@ set style data histograms
 set style histogram clustered gap 1
 set style fill solid 0.8 border -1
 set logscale y
+# Bars start at the bottom of the range: below the fastest row, so that none is hidden.
+set yrange [0.05:*]
 set ylabel "seconds"
 set xtics rotate by -30
 set key top left
@@ -57,4 +59,5 @@ plot "paper_table2_distance.dat" using 1:2 with linespoints title "paper, before
      "" using 1:5 with linespoints lw 2 title "ours, with sampling (correct)"
 GP
 fi
-ls "${suite}"_*.png 2>/dev/null | sed 's/^/bench_plots: wrote /' >&2 || true
+# (Not ${suite}_*.png: real_*.png would list the real_bunny suites' plots too.)
+ls "${suite}"_{time,stages,correspondences}.png 2>/dev/null | sed 's/^/bench_plots: wrote /' >&2 || true
