@@ -224,8 +224,11 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
       auto compute = [&](std::size_t i, float* out) {
         if (isCancelled(options.cancel)) return false;  // the remaining chunks finish at once
         const Eigen::Vector3f& p = keypoints[i];
-        if (!p.allFinite() || !acc.begin(p, keypoint_normals[i])) return false;
-        if (skip_flat && flat.begin(p, keypoint_normals[i])) {
+        if (!p.allFinite()) return false;
+        // The flat pre-test runs first: most scene keypoints of a large scan stop here, before
+        // their image is zeroed. (Both begin() calls refuse the same normals.)
+        if (skip_flat) {
+          if (!flat.begin(p, keypoint_normals[i])) return false;
           // (The lattice lies within the support ball: no ball test needed for the weights.)
           grid.forEachRunInBall(p, radius, [&](std::size_t run_first, std::size_t run_last) {
             flat.addRun(soa[0].data() + run_first, soa[1].data() + run_first,
@@ -234,6 +237,7 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
           });
           if (flat.total() > 0 && flat.flat() > flat_cut * flat.total()) return false;
         }
+        if (!acc.begin(p, keypoint_normals[i])) return false;
         std::size_t support = 0;
         grid.forEachRunInBall(p, radius, [&](std::size_t run_first, std::size_t run_last) {
           for (std::size_t j = run_first; j < run_last; ++j) {
