@@ -370,6 +370,7 @@ int main(int argc, char** argv) {
   progress.finish();
   if (r.cancelled || app::interruptFlag()) return interrupted();
   for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
+  if (r.model_reconstructed) std::cerr << "note: " << r.model_note << "\n";
   if (!r.ok)
     return inputError(r.reason + (r.reason.find("memory budget") != std::string::npos
                                       ? " (the budget is --max-memory)"

@@ -374,6 +374,9 @@ RecognizerParams oursParams(const MethodSpec& m) {
   if (v.contains("image_width")) p.pipeline.image_width = v["image_width"];
   if (v.contains("min_consistent_fraction"))
     p.pipeline.recognition.grouping.min_consistent_fraction = v["min_consistent_fraction"];
+  if (v.contains("sampling_interval")) p.pipeline.sampling_interval = v["sampling_interval"];
+  if (v.contains("min_valid_fraction"))
+    p.pipeline.recognition.verification.min_valid_fraction = v["min_valid_fraction"];
   if (v.contains("scene_image_fraction"))
     p.pipeline.scene_image_fraction = v["scene_image_fraction"];
   return p;

@@ -5,7 +5,10 @@
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/registration/icp.h>
 #include <pcl/search/kdtree.h>
+#include <pcl/surface/poisson.h>
 
+#include <fcntl.h>
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,6 +16,7 @@
 #include <limits>
 
 #include "pcl_spinrec/core/point_grid.h"
+#include "pcl_spinrec/mesh/mesh_conversions.h"
 #include "pcl_spinrec/mesh/mesh_io.h"
 #include "pcl_spinrec/mesh/organized_mesh.h"
 
@@ -71,6 +75,137 @@ SurfaceSamples sampleSurface(const SurfaceInput& surface, float d, const Pipelin
     normals.push_back(q.getNormalVector3fMap());
   }
   return sampleCloud(points, normals, d, p.seed);
+}
+
+/// Standard output goes to /dev/null while this lives (POSIX file descriptors).
+class SilencedStdout {
+ public:
+  SilencedStdout() {
+    std::fflush(stdout);
+    saved_ = ::dup(STDOUT_FILENO);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, STDOUT_FILENO);
+    if (null >= 0) ::close(null);
+  }
+  ~SilencedStdout() {
+    std::fflush(stdout);
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDOUT_FILENO);
+      ::close(saved_);
+    }
+  }
+  SilencedStdout(const SilencedStdout&) = delete;
+  SilencedStdout& operator=(const SilencedStdout&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+/// The median, over the Poisson-disk samples of `cloud` at d, of the other samples within 2 d:
+/// 5 to 7 where the cloud covers its surface at d, fewer where it leaves gaps.
+int medianSampleNeighbors(const pcl::PointCloud<pcl::PointNormal>& cloud, float d,
+                          std::uint64_t seed) {
+  std::vector<Eigen::Vector3f> points, normals;
+  points.reserve(cloud.size());
+  normals.reserve(cloud.size());
+  for (const auto& q : cloud) {
+    points.push_back(q.getVector3fMap());
+    normals.push_back(q.getNormalVector3fMap());
+  }
+  const SurfaceSamples samples = sampleCloud(points, normals, d, seed);
+  if (samples.size() < 2) return 0;
+  const PointGrid grid(samples.points, 2.f * d);
+  std::vector<int> counts, found;
+  counts.reserve(samples.size());
+  for (const auto& p : samples.points) {
+    grid.radiusSearch(p, 2.f * d, found);
+    counts.push_back(static_cast<int>(found.size()) - 1);  // (the sample itself is found)
+  }
+  const auto middle = counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2);
+  std::nth_element(counts.begin(), middle, counts.end());
+  return *middle;
+}
+
+/// The surface of a closed object given as a sparse cloud with outward normals: pcl::Poisson with
+/// octree cells of about d, triangles oriented outward, triangles whose centroid lies farther
+/// than 3 d from every input point cut off (the reconstruction closes what the cloud leaves
+/// open). False with `why` when no triangle results.
+bool reconstructModelSurface(const pcl::PointCloud<pcl::PointNormal>& cloud, float d,
+                             TriangleMesh& mesh, std::string* note, std::string* why) {
+  pcl::PointCloud<pcl::PointNormal>::Ptr input(new pcl::PointCloud<pcl::PointNormal>);
+  std::vector<Eigen::Vector3f> positions;
+  for (const auto& q : cloud) {
+    if (!q.getVector3fMap().allFinite() || !q.getNormalVector3fMap().allFinite() ||
+        !(q.getNormalVector3fMap().squaredNorm() > 0.f))
+      continue;
+    input->push_back(q);
+    positions.push_back(q.getVector3fMap());
+  }
+  // (Fewer points than a handful of octree nodes need leave nothing to reconstruct.)
+  if (input->size() < 16) {
+    *why = "fewer than 16 points with a finite, non-zero normal";
+    return false;
+  }
+  // PCL's octree spans 1.1 (its default scale) x the largest extent: cells of about d need depth
+  // log2(1.1 extent / d). Depth 4 (16 cells) is the coarsest that still shapes an object, 10
+  // (1024 cells a side) the finest whose solve stays within seconds.
+  const float cells = 1.1f * boundingExtent(positions).maxCoeff() / d;
+  if (!(cells >= 1.f) || !std::isfinite(cells)) {
+    *why = "the points span less than d";
+    return false;
+  }
+  const int depth = std::min(10, std::max(4, static_cast<int>(std::ceil(std::log2(cells)))));
+  pcl::Poisson<pcl::PointNormal> poisson;
+  poisson.setDepth(depth);
+  poisson.setThreads(1);  // the result must not depend on the thread count
+  poisson.setInputCloud(input);
+  pcl::PolygonMesh polygons;
+  {
+    // PCL's Poisson (its poisson4 code) prints diagnostics such as "Vertex pair not in list"
+    // with printf; the library writes nothing to standard output, so it is sent to /dev/null
+    // while the reconstruction runs (process-wide: another thread's stdout output in that time
+    // would be lost too).
+    const SilencedStdout silenced;
+    poisson.reconstruct(polygons);
+  }
+  TriangleMesh closed = fromPolygonMesh(polygons);
+  if (closed.empty()) {
+    *why = "pcl::Poisson (depth " + std::to_string(depth) + ") gave no triangle";
+    return false;
+  }
+  closed.orientOutward();
+  const PointGrid grid(positions, 3.f * d);
+  const std::vector<Eigen::Vector3f>& v = closed.vertices();
+  std::vector<int> remap(v.size(), -1);
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  std::size_t cut = 0;
+  for (const Eigen::Vector3i& t : closed.triangles()) {
+    const Eigen::Vector3f centroid = (v[t[0]] + v[t[1]] + v[t[2]]) / 3.f;
+    if (grid.nearestWithin(centroid, 3.f * d) < 0) {
+      ++cut;
+      continue;
+    }
+    Eigen::Vector3i u;
+    for (int k = 0; k < 3; ++k) {
+      if (remap[t[k]] < 0) {
+        remap[t[k]] = static_cast<int>(vertices.size());
+        vertices.push_back(v[t[k]]);
+      }
+      u[k] = remap[t[k]];
+    }
+    triangles.push_back(u);
+  }
+  if (triangles.empty()) {
+    *why = "every triangle of the reconstruction lies farther than 3 d from the points";
+    return false;
+  }
+  mesh = TriangleMesh(std::move(vertices), std::move(triangles));
+  mesh.computeVertexNormals();
+  *note = "surface reconstructed by pcl::Poisson (depth " + std::to_string(depth) +
+          "): " + std::to_string(mesh.numTriangles()) + " triangles, " + std::to_string(cut) +
+          " farther than 3 d from the points cut off";
+  return true;
 }
 
 }  // namespace
@@ -217,6 +352,9 @@ bool RecognizerParams::validate(std::string* why) const {
   if (!(inlier_distance >= 0.f) || !std::isfinite(inlier_distance))
     return fail("inlier_distance must be finite and >= 0 (0 = d)");
   if (normal_k < 3) return fail("normal_k must be >= 3");
+  if (sparse_model_min_neighbors < 0 || sparse_model_min_neighbors > 100)
+    return fail("sparse_model_min_neighbors must be in [0, 100] (0 = never reconstruct), got " +
+                std::to_string(sparse_model_min_neighbors));
   return true;
 }
 
@@ -278,9 +416,32 @@ RecognizerResult Recognizer::recognize() const {
     PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", reason.c_str());
     return result;
   };
+  // A model cloud with gaps wider than d gets a surface
+  // (RecognizerParams::sparse_model_min_neighbors).
+  SurfaceInput rebuilt;
+  const SurfaceInput* model_surface = &model_;
+  if (!model_.isMesh() && params_.sparse_model_min_neighbors > 0) {
+    const int neighbors = medianSampleNeighbors(*model_.cloud, d, pp.seed);
+    if (neighbors < params_.sparse_model_min_neighbors) {
+      std::string note, failure;
+      const std::string found = "the model cloud is sparse at d = " + std::to_string(d) +
+                                " (its median sample has " + std::to_string(neighbors) +
+                                " others within 2 d)";
+      if (reconstructModelSurface(*model_.cloud, d, rebuilt.mesh, &note, &failure)) {
+        rebuilt.description = model_.description;
+        model_surface = &rebuilt;
+        result.model_reconstructed = true;
+        result.model_note = found + ": " + note;
+      } else {
+        result.model_note = found + "; its points are used as they are: " + failure;
+        result.warnings.push_back(result.model_note);
+        PCL_WARN("[pcl_spinrec::Recognizer] %s\n", result.model_note.c_str());
+      }
+    }
+  }
   // Memory budget, before anything proportional to the samples is allocated.
   std::string detail;
-  const double model_expected = expectedSamples(model_, d, &detail);
+  const double model_expected = expectedSamples(*model_surface, d, &detail);
   const double scene_expected = expectedSamples(scene_, d, &detail);
   if (!checkPipelineMemory(model_expected, scene_expected, pp, detail, &why)) return refuse(why);
   // The sample grids index cells by 21 bits per axis (point_grid.h).
@@ -297,7 +458,8 @@ RecognizerResult Recognizer::recognize() const {
   if (progress_) progress_("resampling", 0.0);
   std::string model_error, scene_error;
   std::size_t enclosed = 0;
-  SurfaceSamples model_samples = sampleSurface(model_, d, pp, &model_error, true, &enclosed);
+  SurfaceSamples model_samples =
+      sampleSurface(*model_surface, d, pp, &model_error, true, &enclosed);
   if (progress_) progress_("resampling", 0.3);
   SurfaceSamples scene_samples = sampleSurface(scene_, d, pp, &scene_error);
   if (progress_) progress_("resampling", 1.0);
@@ -322,9 +484,9 @@ RecognizerResult Recognizer::recognize() const {
   const bool planar = pp.planar_filter;
   if (planar) {
     const auto tp = Clock::now();
-    if (scene_.isMesh() && model_.isMesh()) {
+    if (scene_.isMesh() && model_surface->isMesh()) {
       candidates =
-          planarFilterCandidates(scene_.mesh, scene_samples, model_.mesh, &planar_fraction,
+          planarFilterCandidates(scene_.mesh, scene_samples, model_surface->mesh, &planar_fraction,
                                  &planar_note, pp.num_threads, pp.planar_averaging_iterations);
     } else {
       planar_note =

@@ -68,6 +68,16 @@ struct RecognizerParams {
   /// distance (input units; 0 = d).
   float inlier_distance = 0.f;
   int normal_k = 16;  ///< neighbours for normals of unorganized clouds without normals
+  /// A model given as an unorganized cloud sparser than d leaves gaps in its samples, and its
+  /// spin images then miss surface that a scan of the object shows (each YCB-Video model has
+  /// 2621 points, clustered: at d its Poisson-disk samples are a quarter of what the object's
+  /// area holds). When the median sample has fewer than this many other samples within 2 d (a
+  /// uniform sampling of a surface at d has 5 to 7: milk.pcd 6-7, chef.pcd 5, the YCB models 3),
+  /// the model's surface is reconstructed (pcl::Poisson, octree cells about d, oriented
+  /// outward, parts farther than 3 d from every point cut off) and sampled by fast marching as a
+  /// mesh model is. Needs normals that face outward consistently (a complete object model).
+  /// 0 = never: the cloud's points are sampled as they are.
+  int sparse_model_min_neighbors = 4;
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -90,7 +100,11 @@ struct RecognizerResult {
   PipelineResult pipeline;                    ///< samples, counts, timings of the core stages
   std::vector<StageTime> timings;             ///< all stages including ICP
   std::vector<std::string> warnings;
-  std::string reason;      ///< why there is no instance (or why !ok)
+  std::string reason;  ///< why there is no instance (or why !ok)
+  /// The model cloud was too sparse for d and its surface was reconstructed
+  /// (RecognizerParams::sparse_model_min_neighbors); `model_note` says how.
+  bool model_reconstructed = false;
+  std::string model_note;  ///< how the model surface was prepared, when it was not used as given
   bool cancelled = false;  ///< stopped by params.pipeline.cancel (ok is false)
 };
 

@@ -1,0 +1,113 @@
+// The YCB-Video frame 000002 (issue 6 quality target: >= 3 of the 4 objects within 1 cm). The
+// models are 2621-point clouds sparser than d, so their surfaces are reconstructed
+// (RecognizerParams::sparse_model_min_neighbors). This test pins the count reached.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "pcl_spinrec/recognition/recognizer.h"
+#include "support/test_data.h"
+
+namespace pcl_spinrec {
+namespace {
+
+const char* const kDir = "ycb_video_rgbd_frame000002/";
+
+// The 640x480 depth grid rebuilt from the PLY's u, v pixel indices (float xyz, uchar label,
+// ushort u, v per vertex; see the data set's README).
+bool loadScene(pcl::PointCloud<pcl::PointNormal>& grid) {
+  std::ifstream in(test::dataPath(std::string(kDir) + "scene_000002_cloud.ply"), std::ios::binary);
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line) && line != "end_header")
+    if (line.rfind("element vertex ", 0) == 0) n = std::stoul(line.substr(15));
+  pcl::PointNormal nan;
+  nan.x = nan.y = nan.z = std::numeric_limits<float>::quiet_NaN();
+  grid = pcl::PointCloud<pcl::PointNormal>(640, 480, nan);
+  char rec[17];
+  for (std::size_t i = 0; i < n && in.read(rec, sizeof rec); ++i) {
+    std::uint16_t u = 0, v = 0;
+    std::memcpy(&u, rec + 13, 2);
+    std::memcpy(&v, rec + 15, 2);
+    if (u >= 640 || v >= 480) return false;
+    std::memcpy(&grid.at(u, v).x, rec, 12);
+  }
+  grid.is_dense = false;
+  return n > 0 && static_cast<bool>(in);
+}
+
+TEST(RecognizerYcb, FindsThePitcherInTheClutteredFrame) {
+  PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
+  pcl::PointCloud<pcl::PointNormal> grid;
+  ASSERT_TRUE(loadScene(grid));
+  SurfaceInput scene;
+  std::string error;
+  ASSERT_TRUE(surfaceFromCloud(grid, false, scene, &error)) << error;
+  std::ifstream gt(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"));
+  ASSERT_TRUE(gt.good());
+  std::string line;
+  int objects = 0, found = 0, false_instances = 0;
+  while (std::getline(gt, line)) {
+    std::istringstream row(line);
+    int cls = 0;
+    std::string name;
+    if (line.empty() || line[0] == '#' || !(row >> cls >> name)) continue;
+    Eigen::Matrix4f truth = Eigen::Matrix4f::Identity();
+    for (int k = 0; k < 12; ++k) row >> truth(k / 4, k % 4);
+    if (!row) continue;
+    ++objects;
+    // The model: surface points, normals by PCA turned outward (away from the centroid).
+    pcl::PointCloud<pcl::PointNormal> cloud;
+    std::ifstream in(test::dataPath(std::string(kDir) + "models/" + name + "/points.xyz"));
+    pcl::PointNormal p;
+    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+    while (in >> p.x >> p.y >> p.z) {
+      cloud.push_back(p);
+      centroid += p.getVector3fMap();
+    }
+    ASSERT_FALSE(cloud.empty()) << name;
+    centroid /= static_cast<float>(cloud.size());
+    cloud.sensor_origin_ = Eigen::Vector4f(centroid.x(), centroid.y(), centroid.z(), 1.f);
+    SurfaceInput model;
+    ASSERT_TRUE(surfaceFromCloud(cloud, false, model, &error)) << error;
+    for (auto& q : *model.cloud) q.getNormalVector3fMap() *= -1.f;
+    model.viewpoint.reset();
+
+    RecognizerParams params;
+    params.pipeline.num_threads = 2;
+    Recognizer recognizer(params);
+    recognizer.setModel(model);
+    recognizer.setScene(scene);
+    const RecognizerResult r = recognizer.recognize();
+    ASSERT_TRUE(r.ok) << name << ": " << r.reason;
+    EXPECT_TRUE(r.model_reconstructed) << name << ": " << r.model_note;
+    // Found: an instance whose model centroid lies within 1 cm of the true one (the can's
+    // symmetry leaves its turn about the axis free; the centroid error ignores it).
+    const Eigen::Vector3f at = (truth * centroid.homogeneous()).head<3>();
+    bool hit = false;
+    for (const auto& inst : r.instances) {
+      const float e = ((inst.T_scene_model * centroid.homogeneous()).head<3>() - at).norm();
+      if (e <= 0.01f && !hit) {
+        hit = true;
+      } else {
+        ++false_instances;
+      }
+      std::printf("%s: instance %.1f mm from the truth, score %.3f\n", name.c_str(), 1000.f * e,
+                  inst.score);
+    }
+    found += hit;
+    std::printf("%s: %s (%zu instances) %s\n", name.c_str(), hit ? "found" : "missed",
+                r.instances.size(), r.reason.c_str());
+  }
+  std::printf("YCB frame 000002: %d of %d found, %d other instances\n", found, objects,
+              false_instances);
+  EXPECT_EQ(objects, 4);
+  EXPECT_GE(found, 1);  // reached: the pitcher (target 3 of 4)
+}
+
+}  // namespace
+}  // namespace pcl_spinrec

@@ -1,0 +1,105 @@
+// A model given as a cloud sparser than the sampling interval d (RecognizerParams::
+// sparse_model_min_neighbors): its surface is reconstructed before sampling, and the object is
+// found; a cloud that covers its surface at d is sampled as it is.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/recognition/recognizer.h"
+#include "pcl_spinrec/simulation/procedural_models.h"
+
+namespace pcl_spinrec {
+namespace {
+
+// The jig's surface as a cloud of uniform samples at `spacing`, outward normals.
+SurfaceInput jigCloud(const TriangleMesh& jig, float spacing) {
+  std::string why;
+  const SurfaceSamples s = sampleMesh(jig, spacing, 0, 1, &why);
+  EXPECT_FALSE(s.points.empty()) << why;
+  SurfaceInput out;
+  out.cloud.reset(new pcl::PointCloud<pcl::PointNormal>);
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    pcl::PointNormal p;
+    p.getVector3fMap() = s.points[i];
+    p.getNormalVector3fMap() = s.normals[i];
+    out.cloud->push_back(p);
+  }
+  return out;
+}
+
+Eigen::Matrix4f somePose() {
+  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+  T.topLeftCorner<3, 3>() =
+      (Eigen::AngleAxisf(0.7f, Eigen::Vector3f(0.2f, 1.f, 0.4f).normalized())).toRotationMatrix();
+  T.topRightCorner<3, 1>() = Eigen::Vector3f(0.3f, -0.1f, 1.2f);
+  return T;
+}
+
+RecognizerResult recognizeJig(const SurfaceInput& model, float d, int min_neighbors,
+                              const Eigen::Matrix4f& T, const TriangleMesh& jig) {
+  TriangleMesh scene_mesh = jig;
+  for (auto& v : scene_mesh.mutableVertices())
+    v = T.topLeftCorner<3, 3>() * v + T.topRightCorner<3, 1>();
+  SurfaceInput scene;
+  scene.mesh = TriangleMesh(scene_mesh.vertices(), scene_mesh.triangles());
+  RecognizerParams params;
+  params.pipeline.sampling_interval = d;
+  params.pipeline.num_threads = 2;
+  params.sparse_model_min_neighbors = min_neighbors;
+  Recognizer recognizer(params);
+  recognizer.setModel(model);
+  recognizer.setScene(scene);
+  return recognizer.recognize();
+}
+
+TEST(SparseModelCloud, IsReconstructedAndFound) {
+  const TriangleMesh jig = makeJig();
+  const float d = boundingExtent(jig.vertices()).norm() / 40.f;
+  const Eigen::Matrix4f T = somePose();
+  // Samples 2.2 d apart: no sample has another within 2 d.
+  const RecognizerResult r = recognizeJig(jigCloud(jig, 2.2f * d), d, 4, T, jig);
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_TRUE(r.model_reconstructed) << r.model_note;
+  EXPECT_NE(r.model_note.find("pcl::Poisson"), std::string::npos) << r.model_note;
+  // The reconstructed surface is sampled at d: about as many samples as the mesh gives.
+  const std::size_t from_mesh = sampleMesh(jig, d, 0, 1).points.size();
+  EXPECT_GT(r.pipeline.model_samples.size(), from_mesh / 2);
+  ASSERT_FALSE(r.instances.empty()) << r.reason;
+  const auto& inst = r.instances.front();
+  std::printf("sparse jig cloud: %s; %zu model samples (mesh at d: %zu); %.2f mm, %.2f deg\n",
+              r.model_note.c_str(), r.pipeline.model_samples.size(), from_mesh,
+              1000.0 * translationDifference(inst.T_scene_model, T),
+              rotationDifferenceDeg(inst.T_scene_model, T));
+  EXPECT_LE(translationDifference(inst.T_scene_model, T), d);
+  EXPECT_LE(rotationDifferenceDeg(inst.T_scene_model, T), 2.0);
+
+  // 0 turns the reconstruction off: the cloud's own points are sampled.
+  const RecognizerResult off = recognizeJig(jigCloud(jig, 2.2f * d), d, 0, T, jig);
+  ASSERT_TRUE(off.ok) << off.reason;
+  EXPECT_FALSE(off.model_reconstructed);
+  EXPECT_TRUE(off.model_note.empty()) << off.model_note;
+}
+
+TEST(SparseModelCloud, DenseCloudIsSampledAsGiven) {
+  const TriangleMesh jig = makeJig();
+  const float d = boundingExtent(jig.vertices()).norm() / 40.f;
+  const Eigen::Matrix4f T = somePose();
+  const RecognizerResult r = recognizeJig(jigCloud(jig, 0.5f * d), d, 4, T, jig);
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_FALSE(r.model_reconstructed) << r.model_note;
+  ASSERT_FALSE(r.instances.empty()) << r.reason;
+  EXPECT_LE(translationDifference(r.instances.front().T_scene_model, T), d);
+}
+
+TEST(SparseModelCloud, ThresholdOutOfRangeIsRefused) {
+  RecognizerParams params;
+  params.sparse_model_min_neighbors = -1;
+  std::string why;
+  EXPECT_FALSE(params.validate(&why));
+  EXPECT_NE(why.find("sparse_model_min_neighbors"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace pcl_spinrec
