@@ -375,6 +375,10 @@ RecognizerParams oursParams(const MethodSpec& m) {
   if (v.contains("min_consistent_fraction"))
     p.pipeline.recognition.grouping.min_consistent_fraction = v["min_consistent_fraction"];
   if (v.contains("sampling_interval")) p.pipeline.sampling_interval = v["sampling_interval"];
+  if (v.contains("max_correspondences"))
+    p.pipeline.recognition.correspondences.max_correspondences = v["max_correspondences"];
+  if (v.contains("sparse_model_min_neighbors"))
+    p.sparse_model_min_neighbors = v["sparse_model_min_neighbors"];
   if (v.contains("min_valid_fraction"))
     p.pipeline.recognition.verification.min_valid_fraction = v["min_valid_fraction"];
   if (v.contains("scene_image_fraction"))
@@ -442,7 +446,9 @@ Found runMethod(const MethodSpec& m, const Case& c) {
                 {"scene_images", r.pipeline.scene_images},
                 {"correspondences", r.pipeline.recognition.correspondences},
                 {"groups", r.pipeline.recognition.groups},
-                {"comparison_gflop", r.pipeline.recognition.comparison_flops * 1e-9}};
+                {"comparison_gflop", r.pipeline.recognition.comparison_flops * 1e-9},
+                {"model_reconstructed", r.model_reconstructed},
+                {"extra_model_averaging", r.extra_model_averaging}};
     f.params = {{"defaults", "RecognizerParams{} (pcl_spinrec " PCL_SPINREC_VERSION_STRING ")"},
                 {"variant", m.variant},
                 {"threads", m.threads}};

@@ -101,6 +101,29 @@ class SilencedStdout {
   int saved_ = -1;
 };
 
+/// Normal roughness of samples at interval d: the median angle (degrees) between a sample's
+/// normal and the mean normal of the other samples within 1.5 d (the nearest neighbours of a
+/// uniform sampling), over at most 20000 evenly spaced samples; -1 without any neighbour.
+double normalRoughnessDeg(const OrientedPoints& samples, float d) {
+  const PointGrid grid(samples.points, 1.5f * d);
+  const std::size_t stride = std::max<std::size_t>(1, samples.size() / 20000);
+  std::vector<double> angles;
+  std::vector<int> found;
+  for (std::size_t i = 0; i < samples.size(); i += stride) {
+    grid.radiusSearch(samples.points[i], 1.5f * d, found);
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    for (int j : found)
+      if (static_cast<std::size_t>(j) != i) sum += samples.normals[static_cast<std::size_t>(j)];
+    if (!(sum.norm() > 0.f)) continue;
+    const float c = std::min(1.f, std::abs(sum.normalized().dot(samples.normals[i])));
+    angles.push_back(std::acos(static_cast<double>(c)) * 180.0 / 3.14159265358979323846);
+  }
+  if (angles.empty()) return -1.0;
+  const auto middle = angles.begin() + static_cast<std::ptrdiff_t>(angles.size() / 2);
+  std::nth_element(angles.begin(), middle, angles.end());
+  return *middle;
+}
+
 /// The median, over the Poisson-disk samples of `cloud` at d, of the other samples within 2 d:
 /// 5 to 7 where the cloud covers its surface at d, fewer where it leaves gaps.
 int medianSampleNeighbors(const pcl::PointCloud<pcl::PointNormal>& cloud, float d,
@@ -352,6 +375,12 @@ bool RecognizerParams::validate(std::string* why) const {
   if (!(inlier_distance >= 0.f) || !std::isfinite(inlier_distance))
     return fail("inlier_distance must be finite and >= 0 (0 = d)");
   if (normal_k < 3) return fail("normal_k must be >= 3");
+  if (max_extra_model_averaging < 0 || max_extra_model_averaging > 20)
+    return fail("max_extra_model_averaging must be in [0, 20] (0 = off), got " +
+                std::to_string(max_extra_model_averaging));
+  if (!(model_roughness_ratio >= 0.f && model_roughness_ratio <= 1.f))
+    return fail("model_roughness_ratio must be in [0, 1], got " +
+                std::to_string(model_roughness_ratio));
   if (sparse_model_min_neighbors < 0 || sparse_model_min_neighbors > 100)
     return fail("sparse_model_min_neighbors must be in [0, 100] (0 = never reconstruct), got " +
                 std::to_string(sparse_model_min_neighbors));
@@ -476,6 +505,29 @@ RecognizerResult Recognizer::recognize() const {
     result.pipeline.sampling_interval = d;
     result.timings.push_back({"resampling", resample_seconds});
     return result;
+  }
+  // §4.2's aim, normals alike at the same place on model and scan: a model much smoother than
+  // the scan is averaged further (RecognizerParams::max_extra_model_averaging).
+  if (params_.max_extra_model_averaging > 0 && pp.normal_averaging_iterations > 0) {
+    const double scene_roughness = normalRoughnessDeg(scene_samples, d);
+    double model_roughness = normalRoughnessDeg(model_samples, d);
+    const double before = model_roughness;
+    result.model_roughness_deg = before;
+    result.scene_roughness_deg = scene_roughness;
+    while (result.extra_model_averaging < params_.max_extra_model_averaging &&
+           model_roughness < params_.model_roughness_ratio * scene_roughness) {
+      averageSampleNormals(model_samples, pp.normal_averaging_radius_factor * d, 1, pp.num_threads);
+      ++result.extra_model_averaging;
+      model_roughness = normalRoughnessDeg(model_samples, d);
+    }
+    if (result.extra_model_averaging > 0) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "model normals averaged %d more time(s): normal roughness %.2f deg (now "
+                    "%.2f) against the scan's %.2f deg",
+                    result.extra_model_averaging, before, model_roughness, scene_roughness);
+      result.model_note += (result.model_note.empty() ? "" : "; ") + std::string(buf);
+    }
   }
   // §4.5 planar filter (meshes only): which scene samples may get a spin image.
   std::vector<int> candidates;

@@ -1,6 +1,8 @@
 // The YCB-Video frame 000002 (issue 6 quality target: >= 3 of the 4 objects within 1 cm). The
 // models are 2621-point clouds sparser than d, so their surfaces are reconstructed
-// (RecognizerParams::sparse_model_min_neighbors). This test pins the count reached.
+// (RecognizerParams::sparse_model_min_neighbors), and the reconstructions are much smoother
+// than the depth frame, so their normals get extra averaging
+// (RecognizerParams::max_extra_model_averaging). This test pins the count reached.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -9,6 +11,7 @@
 #include <limits>
 #include <sstream>
 
+#include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
 
@@ -40,7 +43,7 @@ bool loadScene(pcl::PointCloud<pcl::PointNormal>& grid) {
   return n > 0 && static_cast<bool>(in);
 }
 
-TEST(RecognizerYcb, FindsThePitcherInTheClutteredFrame) {
+TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
   PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
   pcl::PointCloud<pcl::PointNormal> grid;
   ASSERT_TRUE(loadScene(grid));
@@ -96,7 +99,9 @@ TEST(RecognizerYcb, FindsThePitcherInTheClutteredFrame) {
       } else {
         ++false_instances;
       }
-      std::printf("%s: instance %.1f mm from the truth, score %.3f\n", name.c_str(), 1000.f * e,
+      // (Reported, not tested: the centroid error is the target's measure.)
+      std::printf("%s: instance %.1f mm from the truth, turned %.1f deg from it, score %.3f\n",
+                  name.c_str(), 1000.f * e, rotationDifferenceDeg(inst.T_scene_model, truth),
                   inst.score);
     }
     found += hit;
@@ -106,7 +111,8 @@ TEST(RecognizerYcb, FindsThePitcherInTheClutteredFrame) {
   std::printf("YCB frame 000002: %d of %d found, %d other instances\n", found, objects,
               false_instances);
   EXPECT_EQ(objects, 4);
-  EXPECT_GE(found, 1);  // reached: the pitcher (target 3 of 4)
+  EXPECT_GE(found, 3);  // reached: 3 of 4, the chef can missed (target 3 of 4)
+  EXPECT_EQ(false_instances, 0);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
@@ -37,11 +38,17 @@ Eigen::Matrix4f somePose() {
   return T;
 }
 
+// The jig posed by T as the scene, its vertices moved by up to `noise` along each axis (seeded).
 RecognizerResult recognizeJig(const SurfaceInput& model, float d, int min_neighbors,
-                              const Eigen::Matrix4f& T, const TriangleMesh& jig) {
+                              const Eigen::Matrix4f& T, const TriangleMesh& jig,
+                              float noise = 0.f) {
   TriangleMesh scene_mesh = jig;
-  for (auto& v : scene_mesh.mutableVertices())
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-noise, noise);
+  for (auto& v : scene_mesh.mutableVertices()) {
     v = T.topLeftCorner<3, 3>() * v + T.topRightCorner<3, 1>();
+    if (noise > 0.f) v += Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng));
+  }
   SurfaceInput scene;
   scene.mesh = TriangleMesh(scene_mesh.vertices(), scene_mesh.triangles());
   RecognizerParams params;
@@ -93,12 +100,68 @@ TEST(SparseModelCloud, DenseCloudIsSampledAsGiven) {
   EXPECT_LE(translationDifference(r.instances.front().T_scene_model, T), d);
 }
 
+// RecognizerParams::max_extra_model_averaging: passes are added exactly while the model is
+// smoother than model_roughness_ratio x the scan, and a noisy scan is the rougher.
+TEST(ModelNormalAveraging, ExtraPassesFollowTheRoughnessRatio) {
+  const TriangleMesh jig = makeJig();
+  const float d = boundingExtent(jig.vertices()).norm() / 40.f;
+  const Eigen::Matrix4f T = somePose();
+  SurfaceInput model;
+  model.mesh = jig;
+  const RecognizerResult clean = recognizeJig(model, d, 4, T, jig);
+  ASSERT_TRUE(clean.ok) << clean.reason;
+  const RecognizerResult noisy = recognizeJig(model, d, 4, T, jig, 0.5f * d);
+  ASSERT_TRUE(noisy.ok) << noisy.reason;
+  std::printf("roughness: model %.2f deg, clean scan %.2f deg, noisy scan %.2f deg; %s\n",
+              clean.model_roughness_deg, clean.scene_roughness_deg, noisy.scene_roughness_deg,
+              noisy.model_note.c_str());
+  EXPECT_GT(noisy.scene_roughness_deg, 1.2 * clean.scene_roughness_deg);
+  const float ratio = RecognizerParams().model_roughness_ratio;
+  for (const RecognizerResult* r : {&clean, &noisy}) {
+    ASSERT_GE(r->model_roughness_deg, 0.0);
+    EXPECT_EQ(r->extra_model_averaging > 0,
+              r->model_roughness_deg < ratio * r->scene_roughness_deg);
+  }
+  // With the ratio at 1 the noisy scan (rougher than the model) triggers passes.
+  ASSERT_LT(noisy.model_roughness_deg, noisy.scene_roughness_deg);
+  RecognizerParams params;
+  params.pipeline.sampling_interval = d;
+  params.pipeline.num_threads = 2;
+  params.model_roughness_ratio = 1.f;
+  TriangleMesh scene_mesh = jig;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-0.5f * d, 0.5f * d);
+  for (auto& v : scene_mesh.mutableVertices())
+    v = T.topLeftCorner<3, 3>() * v + T.topRightCorner<3, 1>() +
+        Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng));
+  SurfaceInput scene;
+  scene.mesh = TriangleMesh(scene_mesh.vertices(), scene_mesh.triangles());
+  Recognizer recognizer(params);
+  recognizer.setModel(model);
+  recognizer.setScene(scene);
+  const RecognizerResult r = recognizer.recognize();
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_GT(r.extra_model_averaging, 0);
+  EXPECT_LE(r.extra_model_averaging, params.max_extra_model_averaging);
+  EXPECT_NE(r.model_note.find("more time"), std::string::npos) << r.model_note;
+  ASSERT_FALSE(r.instances.empty()) << r.reason;
+  EXPECT_LE(translationDifference(r.instances.front().T_scene_model, T), d);
+}
+
 TEST(SparseModelCloud, ThresholdOutOfRangeIsRefused) {
   RecognizerParams params;
   params.sparse_model_min_neighbors = -1;
   std::string why;
   EXPECT_FALSE(params.validate(&why));
   EXPECT_NE(why.find("sparse_model_min_neighbors"), std::string::npos) << why;
+  params = RecognizerParams();
+  params.max_extra_model_averaging = -1;
+  EXPECT_FALSE(params.validate(&why));
+  EXPECT_NE(why.find("max_extra_model_averaging"), std::string::npos) << why;
+  params = RecognizerParams();
+  params.model_roughness_ratio = 2.f;
+  EXPECT_FALSE(params.validate(&why));
+  EXPECT_NE(why.find("model_roughness_ratio"), std::string::npos) << why;
 }
 
 }  // namespace

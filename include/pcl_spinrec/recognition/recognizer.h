@@ -78,6 +78,16 @@ struct RecognizerParams {
   /// mesh model is. Needs normals that face outward consistently (a complete object model).
   /// 0 = never: the cloud's points are sampled as they are.
   int sparse_model_min_neighbors = 4;
+  /// §4.2 averages normals so that they are alike at the same place on the model and on the
+  /// scan. A scan much rougher than the model (noisier, or with its edges rounded by the
+  /// sensor, as a structured-light depth frame has) gets extra averaging of the model samples'
+  /// normals: one more pass at a time while the model's normal roughness (median angle between
+  /// a sample's normal and its neighbours' mean) is below `model_roughness_ratio` × the scan's,
+  /// at most `max_extra_model_averaging` passes (0 = off). Measured (model / scan, degrees):
+  /// YCB frame 0.6-1.1 / 3.3-4.3 (2 passes: 1 -> 3 of 4 objects found), bunny 3.0 / 5.6, milk
+  /// 5.3 / 2.5, chef 8.8 / 7.5, simulated case 1 0.9 / 0.9, case 2 3.1 / 1.4 (none).
+  int max_extra_model_averaging = 2;
+  float model_roughness_ratio = 0.5f;
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -105,6 +115,10 @@ struct RecognizerResult {
   /// (RecognizerParams::sparse_model_min_neighbors); `model_note` says how.
   bool model_reconstructed = false;
   std::string model_note;  ///< how the model surface was prepared, when it was not used as given
+  int extra_model_averaging = 0;  ///< RecognizerParams::max_extra_model_averaging passes done
+  /// Normal roughness (degrees) of the model samples before those passes and of the scene
+  /// samples (-1: not measured, the extra averaging being off).
+  double model_roughness_deg = -1.0, scene_roughness_deg = -1.0;
   bool cancelled = false;  ///< stopped by params.pipeline.cancel (ok is false)
 };
 
