@@ -99,10 +99,19 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
       } else {
         ++false_instances;
       }
-      // (Reported, not tested: the centroid error is the target's measure.)
-      std::printf("%s: instance %.1f mm from the truth, turned %.1f deg from it, score %.3f\n",
-                  name.c_str(), 1000.f * e, rotationDifferenceDeg(inst.T_scene_model, truth),
-                  inst.score);
+      // Reported, not tested: ADD, the YCB-Video measure (mean distance of the model's points
+      // between the two poses), which sees a wrong orientation that the centroid error does not.
+      double add = 0.0;
+      for (const auto& q : cloud) {
+        const Eigen::Vector4f h(q.x, q.y, q.z, 1.f);
+        add += ((inst.T_scene_model * h) - (truth * h)).head<3>().norm();
+      }
+      add /= static_cast<double>(cloud.size());
+      std::printf(
+          "%s: instance %.1f mm from the truth (centroid), turned %.1f deg, ADD %.1f mm, "
+          "score %.3f\n",
+          name.c_str(), 1000.f * e, rotationDifferenceDeg(inst.T_scene_model, truth), 1000.0 * add,
+          inst.score);
     }
     found += hit;
     std::printf("%s: %s (%zu instances) %s\n", name.c_str(), hit ? "found" : "missed",

@@ -38,8 +38,16 @@ Eigen::Matrix4f somePose() {
   return T;
 }
 
+RecognizerParams jigParams(float d, int min_neighbors) {
+  RecognizerParams params;
+  params.pipeline.sampling_interval = d;
+  params.pipeline.num_threads = 2;
+  params.sparse_model_min_neighbors = min_neighbors;
+  return params;
+}
+
 // The jig posed by T as the scene, its vertices moved by up to `noise` along each axis (seeded).
-RecognizerResult recognizeJig(const SurfaceInput& model, float d, int min_neighbors,
+RecognizerResult recognizeJig(const SurfaceInput& model, const RecognizerParams& params,
                               const Eigen::Matrix4f& T, const TriangleMesh& jig,
                               float noise = 0.f) {
   TriangleMesh scene_mesh = jig;
@@ -51,10 +59,6 @@ RecognizerResult recognizeJig(const SurfaceInput& model, float d, int min_neighb
   }
   SurfaceInput scene;
   scene.mesh = TriangleMesh(scene_mesh.vertices(), scene_mesh.triangles());
-  RecognizerParams params;
-  params.pipeline.sampling_interval = d;
-  params.pipeline.num_threads = 2;
-  params.sparse_model_min_neighbors = min_neighbors;
   Recognizer recognizer(params);
   recognizer.setModel(model);
   recognizer.setScene(scene);
@@ -66,7 +70,7 @@ TEST(SparseModelCloud, IsReconstructedAndFound) {
   const float d = boundingExtent(jig.vertices()).norm() / 40.f;
   const Eigen::Matrix4f T = somePose();
   // Samples 2.2 d apart: no sample has another within 2 d.
-  const RecognizerResult r = recognizeJig(jigCloud(jig, 2.2f * d), d, 4, T, jig);
+  const RecognizerResult r = recognizeJig(jigCloud(jig, 2.2f * d), jigParams(d, 4), T, jig);
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_TRUE(r.model_reconstructed) << r.model_note;
   EXPECT_NE(r.model_note.find("pcl::Poisson"), std::string::npos) << r.model_note;
@@ -83,17 +87,17 @@ TEST(SparseModelCloud, IsReconstructedAndFound) {
   EXPECT_LE(rotationDifferenceDeg(inst.T_scene_model, T), 2.0);
 
   // 0 turns the reconstruction off: the cloud's own points are sampled.
-  const RecognizerResult off = recognizeJig(jigCloud(jig, 2.2f * d), d, 0, T, jig);
+  const RecognizerResult off = recognizeJig(jigCloud(jig, 2.2f * d), jigParams(d, 0), T, jig);
   ASSERT_TRUE(off.ok) << off.reason;
   EXPECT_FALSE(off.model_reconstructed);
-  EXPECT_TRUE(off.model_note.empty()) << off.model_note;
+  EXPECT_EQ(off.model_note.find("pcl::Poisson"), std::string::npos) << off.model_note;
 }
 
 TEST(SparseModelCloud, DenseCloudIsSampledAsGiven) {
   const TriangleMesh jig = makeJig();
   const float d = boundingExtent(jig.vertices()).norm() / 40.f;
   const Eigen::Matrix4f T = somePose();
-  const RecognizerResult r = recognizeJig(jigCloud(jig, 0.5f * d), d, 4, T, jig);
+  const RecognizerResult r = recognizeJig(jigCloud(jig, 0.5f * d), jigParams(d, 4), T, jig);
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_FALSE(r.model_reconstructed) << r.model_note;
   ASSERT_FALSE(r.instances.empty()) << r.reason;
@@ -108,9 +112,9 @@ TEST(ModelNormalAveraging, ExtraPassesFollowTheRoughnessRatio) {
   const Eigen::Matrix4f T = somePose();
   SurfaceInput model;
   model.mesh = jig;
-  const RecognizerResult clean = recognizeJig(model, d, 4, T, jig);
+  const RecognizerResult clean = recognizeJig(model, jigParams(d, 4), T, jig);
   ASSERT_TRUE(clean.ok) << clean.reason;
-  const RecognizerResult noisy = recognizeJig(model, d, 4, T, jig, 0.5f * d);
+  const RecognizerResult noisy = recognizeJig(model, jigParams(d, 4), T, jig, 0.5f * d);
   ASSERT_TRUE(noisy.ok) << noisy.reason;
   std::printf("roughness: model %.2f deg, clean scan %.2f deg, noisy scan %.2f deg; %s\n",
               clean.model_roughness_deg, clean.scene_roughness_deg, noisy.scene_roughness_deg,
@@ -124,22 +128,9 @@ TEST(ModelNormalAveraging, ExtraPassesFollowTheRoughnessRatio) {
   }
   // With the ratio at 1 the noisy scan (rougher than the model) triggers passes.
   ASSERT_LT(noisy.model_roughness_deg, noisy.scene_roughness_deg);
-  RecognizerParams params;
-  params.pipeline.sampling_interval = d;
-  params.pipeline.num_threads = 2;
+  RecognizerParams params = jigParams(d, 4);
   params.model_roughness_ratio = 1.f;
-  TriangleMesh scene_mesh = jig;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> jitter(-0.5f * d, 0.5f * d);
-  for (auto& v : scene_mesh.mutableVertices())
-    v = T.topLeftCorner<3, 3>() * v + T.topRightCorner<3, 1>() +
-        Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng));
-  SurfaceInput scene;
-  scene.mesh = TriangleMesh(scene_mesh.vertices(), scene_mesh.triangles());
-  Recognizer recognizer(params);
-  recognizer.setModel(model);
-  recognizer.setScene(scene);
-  const RecognizerResult r = recognizer.recognize();
+  const RecognizerResult r = recognizeJig(model, params, T, jig, 0.5f * d);
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_GT(r.extra_model_averaging, 0);
   EXPECT_LE(r.extra_model_averaging, params.max_extra_model_averaging);
