@@ -508,13 +508,17 @@ RecognizerResult Recognizer::recognize() const {
   }
   // §4.2's aim, normals alike at the same place on model and scan: a model much smoother than
   // the scan is averaged further (RecognizerParams::max_extra_model_averaging).
+  double averaging_seconds = 0.0;
   if (params_.max_extra_model_averaging > 0 && pp.normal_averaging_iterations > 0) {
+    const auto ta = Clock::now();
     const double scene_roughness = normalRoughnessDeg(scene_samples, d);
     double model_roughness = normalRoughnessDeg(model_samples, d);
     const double before = model_roughness;
     result.model_roughness_deg = before;
     result.scene_roughness_deg = scene_roughness;
+    // (-1: a side without neighbours is not measured, and nothing is compared.)
     while (result.extra_model_averaging < params_.max_extra_model_averaging &&
+           model_roughness >= 0.0 &&
            model_roughness < params_.model_roughness_ratio * scene_roughness) {
       averageSampleNormals(model_samples, pp.normal_averaging_radius_factor * d, 1, pp.num_threads);
       ++result.extra_model_averaging;
@@ -528,6 +532,7 @@ RecognizerResult Recognizer::recognize() const {
                     result.extra_model_averaging, before, model_roughness, scene_roughness);
       result.model_note += (result.model_note.empty() ? "" : "; ") + std::string(buf);
     }
+    averaging_seconds = secondsSince(ta);
   }
   // §4.5 planar filter (meshes only): which scene samples may get a spin image.
   std::vector<int> candidates;
@@ -556,6 +561,8 @@ RecognizerResult Recognizer::recognize() const {
   result.pipeline.planar_removed_fraction = planar_fraction;
   result.pipeline.planar_filter_note = planar_note;
   result.timings.push_back({"resampling", resample_seconds});
+  // Measuring the roughness (a grid over all scene samples) and any extra passes.
+  if (averaging_seconds > 0.0) result.timings.push_back({"model averaging", averaging_seconds});
   if (planar) result.timings.push_back({"planar filter", planar_seconds});
   result.timings.insert(result.timings.end(), result.pipeline.timings.begin(),
                         result.pipeline.timings.end());
