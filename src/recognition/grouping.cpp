@@ -77,16 +77,15 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
   const float inf = std::numeric_limits<float>::infinity();
   const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
 
-  // D_gc (consistency) and W_gc (distance-weighted) for all pairs, symmetric.
+  // D_gc (consistency) and W_gc (distance-weighted) for all pairs, symmetric. Eigen matrices
+  // are column-major: every loop below walks down a column (the matrices are symmetric, so
+  // column a holds row a).
   Eigen::MatrixXf D(n, n), W(n, n);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
   for (int a = 0; a < n; ++a) {
     const auto& ca = correspondences[a];
-    for (int b = 0; b < n; ++b) {
-      if (a == b) {
-        D(a, b) = W(a, b) = 0.f;
-        continue;
-      }
+    D(a, a) = W(a, a) = 0.f;
+    for (int b = a + 1; b < n; ++b) {  // the lower triangle; mirrored below
       const auto& cb = correspondences[b];
       auto directed = [&](const SimilarityCorrespondence& c1, const SimilarityCorrespondence& c2,
                           float& d, float& w) {
@@ -105,10 +104,20 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
       float d1, w1, d2, w2;
       directed(ca, cb, d1, w1);
       directed(cb, ca, d2, w2);
-      D(a, b) = std::max(d1, d2);
-      W(a, b) = std::max(w1, w2);
+      D(b, a) = std::max(d1, d2);
+      W(b, a) = std::max(w1, w2);
     }
   }
+  // Upper triangle from the lower, in tiles (a plain row walk would stride through memory).
+  constexpr int kTile = 64;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int c0 = 0; c0 < n; c0 += kTile)
+    for (int r0 = 0; r0 <= c0; r0 += kTile)
+      for (int c = c0; c < std::min(n, c0 + kTile); ++c)
+        for (int r = r0; r < std::min(c, r0 + kTile); ++r) {
+          D(r, c) = D(c, r);
+          W(r, c) = W(c, r);
+        }
 
   // Drop correspondences consistent with too few others.
   const float tgc = params.consistency_threshold;
@@ -116,10 +125,12 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
                             static_cast<int>(std::ceil(params.min_consistent_fraction * (n - 1))));
   std::vector<int> kept;
   for (int a = 0; a < n; ++a) {
+    const float* column = D.col(a).data();
     int consistent = 0;
-    for (int b = 0; b < n; ++b) consistent += (b != a && D(a, b) < tgc);
+    for (int b = 0; b < n; ++b) consistent += (b != a && column[b] < tgc);
     if (consistent >= need) kept.push_back(a);
   }
+  D.resize(0, 0);  // freed before the kept pairs' copy below: the peak stays at two n x n
   result.kept_after_consistency = kept.size();
   if (static_cast<int>(kept.size()) < params.min_group_size) {
     result.reason = "geometric consistency left " + std::to_string(kept.size()) +
@@ -127,24 +138,37 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
     return result;
   }
 
-  // Seed a group from every kept correspondence (in similarity order); grow greedily.
+  // W_gc of the kept correspondences only, contiguous: growing a group reads a whole column
+  // per member added (k seeds x max_group_size columns of k).
   const int k = static_cast<int>(kept.size());
+  Eigen::MatrixXf Wk(k, k);
+  for (int c = 0; c < k; ++c)
+    for (int r = 0; r < k; ++r) Wk(r, c) = W(kept[r], kept[c]);
+  W.resize(0, 0);
+
+  // Seed a group from every kept correspondence (in similarity order); grow greedily by the
+  // candidate of smallest worst W_gc to the members (the first of equal ones), while it is
+  // below T_gc.
   std::vector<std::vector<int>> seeded(k);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (int s = 0; s < k; ++s) {
-    std::vector<float> worst(k);  // max W_gc to the current members
-    std::vector<char> in_group(k, 0);
-    for (int c = 0; c < k; ++c) worst[c] = W(kept[s], kept[c]);
-    in_group[s] = 1;
+    // max W_gc to the current members; +inf marks a member (never below any bound).
+    std::vector<float> worst(Wk.col(s).data(), Wk.col(s).data() + k);
+    worst[s] = inf;
     std::vector<int> members{kept[s]};
     while (static_cast<int>(members.size()) < params.max_group_size) {
       int best = -1;
+      float bound = tgc;
       for (int c = 0; c < k; ++c)
-        if (!in_group[c] && worst[c] < tgc && (best < 0 || worst[c] < worst[best])) best = c;
+        if (worst[c] < bound) {
+          bound = worst[c];
+          best = c;
+        }
       if (best < 0) break;
-      in_group[best] = 1;
       members.push_back(kept[best]);
-      for (int c = 0; c < k; ++c) worst[c] = std::max(worst[c], W(kept[best], kept[c]));
+      worst[best] = inf;
+      const float* column = Wk.col(best).data();
+      for (int c = 0; c < k; ++c) worst[c] = std::max(worst[c], column[c]);
     }
     std::sort(members.begin(), members.end());
     seeded[s] = std::move(members);

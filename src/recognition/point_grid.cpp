@@ -14,15 +14,30 @@ PointGrid::PointGrid(const std::vector<Eigen::Vector3f>& points, float cell_size
     if (points[i].allFinite()) keyed.emplace_back(key(cellOf(points[i])), i);
   std::sort(keyed.begin(), keyed.end());
   order_.resize(keyed.size());
-  cells_.reserve(keyed.size() / 2 + 1);
+  std::vector<std::pair<std::int64_t, std::pair<int, int>>> cells;
   for (std::size_t k = 0; k < keyed.size();) {
     std::size_t end = k;
     while (end < keyed.size() && keyed[end].first == keyed[k].first) {
       order_[end] = keyed[end].second;
       ++end;
     }
-    cells_.emplace(keyed[k].first, std::make_pair(static_cast<int>(k), static_cast<int>(end)));
+    cells.emplace_back(keyed[k].first, std::make_pair(static_cast<int>(k), static_cast<int>(end)));
     k = end;
+  }
+  cell_count_ = cells.size();
+  if (cells.empty()) return;
+  int bits = 1;
+  while ((std::size_t{1} << bits) < 2 * cells.size()) ++bits;
+  slot_shift_ = 64 - bits;
+  slot_mask_ = (std::uint64_t{1} << bits) - 1;
+  slot_keys_.assign(std::size_t{1} << bits, -1);
+  slot_cells_.assign(std::size_t{1} << bits, {0, 0});
+  for (const auto& [cell_key, range] : cells) {
+    std::uint64_t slot =
+        (static_cast<std::uint64_t>(cell_key) * 0x9E3779B97F4A7C15ull) >> slot_shift_;
+    while (slot_keys_[slot] != -1) slot = (slot + 1) & slot_mask_;
+    slot_keys_[slot] = cell_key;
+    slot_cells_[slot] = range;
   }
 }
 
@@ -38,7 +53,7 @@ Eigen::Vector3i PointGrid::cellOf(const Eigen::Vector3f& p) const {
 
 bool PointGrid::spansManyCells(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) const {
   const Eigen::Array3d span = (hi - lo).cast<double>().array() + 1.0;
-  return span.prod() > static_cast<double>(cells_.size()) + 27.0;
+  return span.prod() > static_cast<double>(cell_count_) + 27.0;
 }
 
 std::int64_t PointGrid::key(const Eigen::Vector3i& c) const {
@@ -64,9 +79,9 @@ void PointGrid::radiusSearch(const Eigen::Vector3f& query, float radius,
   for (int x = lo.x(); x <= hi.x(); ++x)
     for (int y = lo.y(); y <= hi.y(); ++y)
       for (int z = lo.z(); z <= hi.z(); ++z) {
-        const auto it = cells_.find(key(Eigen::Vector3i(x, y, z)));
-        if (it == cells_.end()) continue;
-        for (int k = it->second.first; k < it->second.second; ++k)
+        const std::pair<int, int>* cell = findCell(key(Eigen::Vector3i(x, y, z)));
+        if (!cell) continue;
+        for (int k = cell->first; k < cell->second; ++k)
           if (((*points_)[order_[k]] - query).squaredNorm() <= r2) out.push_back(order_[k]);
       }
   std::sort(out.begin(), out.end());
@@ -93,9 +108,9 @@ int PointGrid::nearestWithin(const Eigen::Vector3f& query, float radius, float* 
   for (int x = lo.x(); x <= hi.x(); ++x)
     for (int y = lo.y(); y <= hi.y(); ++y)
       for (int z = lo.z(); z <= hi.z(); ++z) {
-        const auto it = cells_.find(key(Eigen::Vector3i(x, y, z)));
-        if (it == cells_.end()) continue;
-        for (int k = it->second.first; k < it->second.second; ++k) {
+        const std::pair<int, int>* cell = findCell(key(Eigen::Vector3i(x, y, z)));
+        if (!cell) continue;
+        for (int k = cell->first; k < cell->second; ++k) {
           const float d2 = ((*points_)[order_[k]] - query).squaredNorm();
           // Ties go to the smaller index so the answer does not depend on cell order.
           if (d2 < best || (d2 == best && (best_index < 0 || order_[k] < best_index))) {

@@ -184,19 +184,17 @@ int Verifier::countFreeSpaceViolations(const Eigen::Matrix4f& T,
 }
 
 int Verifier::bestSceneMatch(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float* d) const {
-  thread_local std::vector<int> candidates;
-  scene_grid_.radiusSearch(p, threshold_, candidates);
   int best = -1;
   float best_d2 = threshold_ * threshold_;
-  for (int j : candidates) {
-    // Eq. (2): d(i, j)² = |p_i − p_j|² + v |n_i − n_j|².
-    const float d2 = (p - scene_.points[j]).squaredNorm() +
-                     normal_weight_ * (n - scene_.normals[j]).squaredNorm();
-    if (d2 < best_d2) {
+  scene_grid_.forEachWithin(p, threshold_, [&](int j, float position_d2) {
+    // Eq. (2): d(i, j)² = |p_i − p_j|² + v |n_i − n_j|²; equal distances go to the smaller
+    // index (the grid visits cells in no particular order).
+    const float d2 = position_d2 + normal_weight_ * (n - scene_.normals[j]).squaredNorm();
+    if (d2 < best_d2 || (d2 == best_d2 && best >= 0 && j < best)) {
       best_d2 = d2;
       best = j;
     }
-  }
+  });
   *d = std::sqrt(best_d2);
   return best;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -165,6 +166,14 @@ TEST(PointGrid, RadiusSearchMatchesBruteForce) {
       for (int i = 0; i < 3000; ++i)
         if ((points[i] - query).norm() <= radius) expected.push_back(i);
       EXPECT_EQ(found, expected);
+      // forEachWithin(): the same points, each once, with their squared distances.
+      std::vector<int> visited;
+      grid.forEachWithin(query, radius, [&](int i, float d2) {
+        visited.push_back(i);
+        EXPECT_EQ(d2, (points[i] - query).squaredNorm());
+      });
+      std::sort(visited.begin(), visited.end());
+      EXPECT_EQ(visited, found);
       float d;
       const int nearest = grid.nearestWithin(query, radius, &d);
       if (expected.empty()) {
