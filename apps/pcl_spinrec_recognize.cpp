@@ -497,6 +497,11 @@ int main(int argc, char** argv) {
     j["timings_s"] = timings;
     j["planar_filter"] = {{"removed_fraction", r.pipeline.planar_removed_fraction},
                           {"note", r.pipeline.planar_filter_note}};
+    j["model_preparation"] = {{"reconstructed", r.model_reconstructed},
+                              {"note", r.model_note},
+                              {"extra_averaging", r.extra_model_averaging},
+                              {"model_roughness_deg", r.model_roughness_deg},
+                              {"scene_roughness_deg", r.scene_roughness_deg}};
     j["warnings"] = r.warnings;
     j["reason"] = r.reason;
     j["ground_truth"] = evaluation;  // null without ground truth

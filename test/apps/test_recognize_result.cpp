@@ -103,6 +103,11 @@ TEST(RecognizeResult, MilkSceneMatchesSchemaLibraryAndPicture) {
     EXPECT_FLOAT_EQ(inst["score"].get<float>(), r.instances[k].score);
   }
   EXPECT_EQ(result["counts"]["scene_samples"], r.pipeline.scene_samples.size());
+  EXPECT_EQ(result["model_preparation"]["reconstructed"], r.model_reconstructed);
+  EXPECT_EQ(result["model_preparation"]["extra_averaging"], r.extra_model_averaging);
+  EXPECT_DOUBLE_EQ(result["model_preparation"]["model_roughness_deg"].get<double>(),
+                   r.model_roughness_deg);
+  EXPECT_GT(r.model_roughness_deg, 0.0);  // measured (milk.pcd: about 5 degrees)
   EXPECT_EQ(plyVertexCount(out / "scene_labeled.ply"),
             static_cast<long>(r.pipeline.scene_samples.size()));
   EXPECT_EQ(plyVertexCount(out / "model_in_scene.ply"),
