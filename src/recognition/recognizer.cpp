@@ -125,9 +125,10 @@ double normalRoughnessDeg(const OrientedPoints& samples, float d) {
 }
 
 /// The median, over the Poisson-disk samples of `cloud` at d, of the other samples within 2 d:
-/// 5 to 7 where the cloud covers its surface at d, fewer where it leaves gaps.
+/// 5 to 7 where the cloud covers its surface at d, fewer where it leaves gaps. The samples go to
+/// `samples_out` (sampleSurface() of the cloud gives the same).
 int medianSampleNeighbors(const pcl::PointCloud<pcl::PointNormal>& cloud, float d,
-                          std::uint64_t seed) {
+                          std::uint64_t seed, SurfaceSamples& samples_out) {
   std::vector<Eigen::Vector3f> points, normals;
   points.reserve(cloud.size());
   normals.reserve(cloud.size());
@@ -135,7 +136,8 @@ int medianSampleNeighbors(const pcl::PointCloud<pcl::PointNormal>& cloud, float 
     points.push_back(q.getVector3fMap());
     normals.push_back(q.getNormalVector3fMap());
   }
-  const SurfaceSamples samples = sampleCloud(points, normals, d, seed);
+  samples_out = sampleCloud(points, normals, d, seed);
+  const SurfaceSamples& samples = samples_out;
   if (samples.size() < 2) return 0;
   const PointGrid grid(samples.points, 2.f * d);
   std::vector<int> counts, found;
@@ -449,8 +451,11 @@ RecognizerResult Recognizer::recognize() const {
   // (RecognizerParams::sparse_model_min_neighbors).
   SurfaceInput rebuilt;
   const SurfaceInput* model_surface = &model_;
+  SurfaceSamples cloud_samples;  // the model cloud's samples, when taken for the test
+  bool have_cloud_samples = false;
   if (!model_.isMesh() && params_.sparse_model_min_neighbors > 0) {
-    const int neighbors = medianSampleNeighbors(*model_.cloud, d, pp.seed);
+    const int neighbors = medianSampleNeighbors(*model_.cloud, d, pp.seed, cloud_samples);
+    have_cloud_samples = true;
     if (neighbors < params_.sparse_model_min_neighbors) {
       std::string note, failure;
       const std::string found = "the model cloud is sparse at d = " + std::to_string(d) +
@@ -487,8 +492,11 @@ RecognizerResult Recognizer::recognize() const {
   if (progress_) progress_("resampling", 0.0);
   std::string model_error, scene_error;
   std::size_t enclosed = 0;
+  // (A cloud used as it is was sampled for the sparseness test already.)
   SurfaceSamples model_samples =
-      sampleSurface(*model_surface, d, pp, &model_error, true, &enclosed);
+      have_cloud_samples && model_surface == &model_
+          ? std::move(cloud_samples)
+          : sampleSurface(*model_surface, d, pp, &model_error, true, &enclosed);
   if (progress_) progress_("resampling", 0.3);
   SurfaceSamples scene_samples = sampleSurface(scene_, d, pp, &scene_error);
   if (progress_) progress_("resampling", 1.0);

@@ -97,9 +97,22 @@ TEST(SparseModelCloud, DenseCloudIsSampledAsGiven) {
   const TriangleMesh jig = makeJig();
   const float d = boundingExtent(jig.vertices()).norm() / 40.f;
   const Eigen::Matrix4f T = somePose();
-  const RecognizerResult r = recognizeJig(jigCloud(jig, 0.5f * d), jigParams(d, 4), T, jig);
+  const SurfaceInput model = jigCloud(jig, 0.5f * d);
+  const RecognizerParams params = jigParams(d, 4);
+  const RecognizerResult r = recognizeJig(model, params, T, jig);
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_FALSE(r.model_reconstructed) << r.model_note;
+  // The samples of the sparseness test are the model samples: the cloud's own Poisson-disk
+  // samples at d with the run's seed.
+  std::vector<Eigen::Vector3f> points, normals;
+  for (const auto& q : *model.cloud) {
+    points.push_back(q.getVector3fMap());
+    normals.push_back(q.getNormalVector3fMap());
+  }
+  const SurfaceSamples expected = sampleCloud(points, normals, d, params.pipeline.seed);
+  ASSERT_EQ(r.pipeline.model_samples.size(), expected.size());
+  EXPECT_EQ(r.pipeline.model_samples.points.front(), expected.points.front());
+  EXPECT_EQ(r.pipeline.model_samples.points.back(), expected.points.back());
   ASSERT_FALSE(r.instances.empty()) << r.reason;
   EXPECT_LE(translationDifference(r.instances.front().T_scene_model, T), d);
 }
