@@ -5,9 +5,11 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/core/resource_guard.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "pcl_spinrec/simulation/procedural_models.h"
 
@@ -47,9 +49,11 @@ RecognizerParams jigParams(float d, int min_neighbors) {
 }
 
 // The jig posed by T as the scene, its vertices moved by up to `noise` along each axis (seeded).
-RecognizerResult recognizeJig(const SurfaceInput& model, const RecognizerParams& params,
-                              const Eigen::Matrix4f& T, const TriangleMesh& jig,
-                              float noise = 0.f) {
+// `preparation_only`: cancelled at the first progress report after resampling, i.e. once the
+// model preparation (reconstruction, roughness, extra averaging) is done and recorded.
+RecognizerResult recognizeJig(const SurfaceInput& model, RecognizerParams params,
+                              const Eigen::Matrix4f& T, const TriangleMesh& jig, float noise = 0.f,
+                              bool preparation_only = false) {
   TriangleMesh scene_mesh = jig;
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> jitter(-noise, noise);
@@ -59,9 +63,15 @@ RecognizerResult recognizeJig(const SurfaceInput& model, const RecognizerParams&
   }
   SurfaceInput scene;
   scene.mesh = TriangleMesh(scene_mesh.vertices(), scene_mesh.triangles());
+  CancelFlag stop{false};
+  if (preparation_only) params.pipeline.cancel = &stop;
   Recognizer recognizer(params);
   recognizer.setModel(model);
   recognizer.setScene(scene);
+  if (preparation_only)
+    recognizer.setProgressCallback([&](const std::string& stage, double) {
+      if (stage != "resampling") stop = true;
+    });
   return recognizer.recognize();
 }
 
@@ -125,10 +135,11 @@ TEST(ModelNormalAveraging, ExtraPassesFollowTheRoughnessRatio) {
   const Eigen::Matrix4f T = somePose();
   SurfaceInput model;
   model.mesh = jig;
-  const RecognizerResult clean = recognizeJig(model, jigParams(d, 4), T, jig);
-  ASSERT_TRUE(clean.ok) << clean.reason;
-  const RecognizerResult noisy = recognizeJig(model, jigParams(d, 4), T, jig, 0.5f * d);
-  ASSERT_TRUE(noisy.ok) << noisy.reason;
+  // Two runs stopped after the model preparation (the passes are what they test), one whole.
+  const RecognizerResult clean = recognizeJig(model, jigParams(d, 4), T, jig, 0.f, true);
+  ASSERT_TRUE(clean.cancelled) << clean.reason;
+  const RecognizerResult noisy = recognizeJig(model, jigParams(d, 4), T, jig, 0.5f * d, true);
+  ASSERT_TRUE(noisy.cancelled) << noisy.reason;
   std::printf("roughness: model %.2f deg, clean scan %.2f deg, noisy scan %.2f deg; %s\n",
               clean.model_roughness_deg, clean.scene_roughness_deg, noisy.scene_roughness_deg,
               noisy.model_note.c_str());
