@@ -66,59 +66,20 @@ std::int64_t PointGrid::key(const Eigen::Vector3i& c) const {
 void PointGrid::radiusSearch(const Eigen::Vector3f& query, float radius,
                              std::vector<int>& out) const {
   out.clear();
-  if (!points_ || !query.allFinite() || !(radius >= 0.f)) return;
-  const Eigen::Vector3i lo = cellOf(query - Eigen::Vector3f::Constant(radius));
-  const Eigen::Vector3i hi = cellOf(query + Eigen::Vector3f::Constant(radius));
-  const float r2 = radius * radius;
-  if (spansManyCells(lo, hi)) {  // a radius far above the cell size: scan the points instead
-    for (int i : order_)
-      if (((*points_)[i] - query).squaredNorm() <= r2) out.push_back(i);
-    std::sort(out.begin(), out.end());
-    return;
-  }
-  for (int x = lo.x(); x <= hi.x(); ++x)
-    for (int y = lo.y(); y <= hi.y(); ++y)
-      for (int z = lo.z(); z <= hi.z(); ++z) {
-        const std::pair<int, int>* cell = findCell(key(Eigen::Vector3i(x, y, z)));
-        if (!cell) continue;
-        for (int k = cell->first; k < cell->second; ++k)
-          if (((*points_)[order_[k]] - query).squaredNorm() <= r2) out.push_back(order_[k]);
-      }
+  forEachWithin(query, radius, [&](int i, float) { out.push_back(i); });
   std::sort(out.begin(), out.end());
 }
 
 int PointGrid::nearestWithin(const Eigen::Vector3f& query, float radius, float* distance) const {
-  if (!points_ || !query.allFinite() || !(radius >= 0.f)) return -1;
-  const Eigen::Vector3i lo = cellOf(query - Eigen::Vector3f::Constant(radius));
-  const Eigen::Vector3i hi = cellOf(query + Eigen::Vector3f::Constant(radius));
   float best = radius * radius;
   int best_index = -1;
-  if (spansManyCells(lo, hi)) {
-    for (int i : order_) {
-      const float d2 = ((*points_)[i] - query).squaredNorm();
-      if (d2 < best || (d2 == best && (best_index < 0 || i < best_index))) {
-        best = d2;
-        best_index = i;
-      }
+  forEachWithin(query, radius, [&](int i, float d2) {
+    // Ties go to the smaller index so the answer does not depend on cell order.
+    if (d2 < best || (d2 == best && (best_index < 0 || i < best_index))) {
+      best = d2;
+      best_index = i;
     }
-    if (distance)
-      *distance = best_index >= 0 ? std::sqrt(best) : std::numeric_limits<float>::infinity();
-    return best_index;
-  }
-  for (int x = lo.x(); x <= hi.x(); ++x)
-    for (int y = lo.y(); y <= hi.y(); ++y)
-      for (int z = lo.z(); z <= hi.z(); ++z) {
-        const std::pair<int, int>* cell = findCell(key(Eigen::Vector3i(x, y, z)));
-        if (!cell) continue;
-        for (int k = cell->first; k < cell->second; ++k) {
-          const float d2 = ((*points_)[order_[k]] - query).squaredNorm();
-          // Ties go to the smaller index so the answer does not depend on cell order.
-          if (d2 < best || (d2 == best && (best_index < 0 || order_[k] < best_index))) {
-            best = d2;
-            best_index = order_[k];
-          }
-        }
-      }
+  });
   if (distance)
     *distance = best_index >= 0 ? std::sqrt(best) : std::numeric_limits<float>::infinity();
   return best_index;

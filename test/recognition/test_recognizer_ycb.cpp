@@ -5,11 +5,14 @@
 // (RecognizerParams::max_extra_model_averaging). This test pins the count reached.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/recognition/recognizer.h"
@@ -100,18 +103,29 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
         ++false_instances;
       }
       // Reported, not tested: ADD, the YCB-Video measure (mean distance of the model's points
-      // between the two poses), which sees a wrong orientation that the centroid error does not.
-      double add = 0.0;
+      // between the two poses), which sees a wrong orientation that the centroid error does not;
+      // ADD-S, its symmetric form: the distance to the nearest model point of the other pose.
+      std::vector<Eigen::Vector3f> posed, true_points;
       for (const auto& q : cloud) {
         const Eigen::Vector4f h(q.x, q.y, q.z, 1.f);
-        add += ((inst.T_scene_model * h) - (truth * h)).head<3>().norm();
+        posed.push_back((inst.T_scene_model * h).head<3>());
+        true_points.push_back((truth * h).head<3>());
+      }
+      double add = 0.0, adds = 0.0;
+      for (std::size_t i = 0; i < posed.size(); ++i) {
+        add += (posed[i] - true_points[i]).norm();
+        float nearest = std::numeric_limits<float>::infinity();
+        for (const auto& other : posed)
+          nearest = std::min(nearest, (other - true_points[i]).squaredNorm());
+        adds += std::sqrt(nearest);
       }
       add /= static_cast<double>(cloud.size());
+      adds /= static_cast<double>(cloud.size());
       std::printf(
           "%s: instance %.1f mm from the truth (centroid), turned %.1f deg, ADD %.1f mm, "
-          "score %.3f\n",
+          "ADD-S %.1f mm, score %.3f\n",
           name.c_str(), 1000.f * e, rotationDifferenceDeg(inst.T_scene_model, truth), 1000.0 * add,
-          inst.score);
+          1000.0 * adds, inst.score);
     }
     found += hit;
     std::printf("%s: %s (%zu instances) %s\n", name.c_str(), hit ? "found" : "missed",
