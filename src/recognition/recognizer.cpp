@@ -124,27 +124,17 @@ double normalRoughnessDeg(const OrientedPoints& samples, float d) {
   return *middle;
 }
 
-/// The median, over the Poisson-disk samples of `cloud` at d, of the other samples within 2 d:
-/// 5 to 7 where the cloud covers its surface at d, fewer where it leaves gaps. The samples go to
-/// `samples_out` (sampleSurface() of the cloud gives the same).
-int medianSampleNeighbors(const pcl::PointCloud<pcl::PointNormal>& cloud, float d,
-                          std::uint64_t seed, SurfaceSamples& samples_out) {
-  std::vector<Eigen::Vector3f> points, normals;
-  points.reserve(cloud.size());
-  normals.reserve(cloud.size());
-  for (const auto& q : cloud) {
-    points.push_back(q.getVector3fMap());
-    normals.push_back(q.getNormalVector3fMap());
-  }
-  samples_out = sampleCloud(points, normals, d, seed);
-  const SurfaceSamples& samples = samples_out;
+/// The median, over the Poisson-disk samples of a cloud at d, of the other samples within 2 d:
+/// 5 to 7 where the cloud covers its surface at d, fewer where it leaves gaps.
+int medianSampleNeighbors(const SurfaceSamples& samples, float d) {
   if (samples.size() < 2) return 0;
   const PointGrid grid(samples.points, 2.f * d);
-  std::vector<int> counts, found;
+  std::vector<int> counts;
   counts.reserve(samples.size());
   for (const auto& p : samples.points) {
-    grid.radiusSearch(p, 2.f * d, found);
-    counts.push_back(static_cast<int>(found.size()) - 1);  // (the sample itself is found)
+    int others = -1;  // (the sample itself is found)
+    grid.forEachWithin(p, 2.f * d, [&](int, float) { ++others; });
+    counts.push_back(others);
   }
   const auto middle = counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2);
   std::nth_element(counts.begin(), middle, counts.end());
@@ -451,11 +441,13 @@ RecognizerResult Recognizer::recognize() const {
   // (RecognizerParams::sparse_model_min_neighbors).
   SurfaceInput rebuilt;
   const SurfaceInput* model_surface = &model_;
+  std::string model_error, scene_error;
   SurfaceSamples cloud_samples;  // the model cloud's samples, when taken for the test
   bool have_cloud_samples = false;
   if (!model_.isMesh() && params_.sparse_model_min_neighbors > 0) {
-    const int neighbors = medianSampleNeighbors(*model_.cloud, d, pp.seed, cloud_samples);
+    cloud_samples = sampleSurface(model_, d, pp, &model_error, true);
     have_cloud_samples = true;
+    const int neighbors = medianSampleNeighbors(cloud_samples, d);
     if (neighbors < params_.sparse_model_min_neighbors) {
       std::string note, failure;
       const std::string found = "the model cloud is sparse at d = " + std::to_string(d) +
@@ -490,7 +482,6 @@ RecognizerResult Recognizer::recognize() const {
   }
 
   if (progress_) progress_("resampling", 0.0);
-  std::string model_error, scene_error;
   std::size_t enclosed = 0;
   // (A cloud used as it is was sampled for the sparseness test already.)
   SurfaceSamples model_samples =
