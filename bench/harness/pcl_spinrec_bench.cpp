@@ -377,6 +377,9 @@ RecognizerParams oursParams(const MethodSpec& m) {
   if (v.contains("sampling_interval")) p.pipeline.sampling_interval = v["sampling_interval"];
   if (v.contains("max_correspondences"))
     p.pipeline.recognition.correspondences.max_correspondences = v["max_correspondences"];
+  if (v.contains("rank_balanced_share"))
+    p.pipeline.recognition.correspondences.rank_balanced_share = v["rank_balanced_share"];
+  if (v.contains("merge_centroid_factor")) p.merge_centroid_factor = v["merge_centroid_factor"];
   if (v.contains("sparse_model_min_neighbors"))
     p.sparse_model_min_neighbors = v["sparse_model_min_neighbors"];
   if (v.contains("min_valid_fraction"))

@@ -366,6 +366,8 @@ bool RecognizerParams::validate(std::string* why) const {
     return fail("icp_max_distance must be finite and >= 0 (0 = 2 d)");
   if (!(inlier_distance >= 0.f) || !std::isfinite(inlier_distance))
     return fail("inlier_distance must be finite and >= 0 (0 = d)");
+  if (!(merge_centroid_factor >= 0.f) || !std::isfinite(merge_centroid_factor))
+    return fail("merge_centroid_factor must be finite and >= 0 (0 = off)");
   if (normal_k < 3) return fail("normal_k must be >= 3");
   if (max_extra_model_averaging < 0 || max_extra_model_averaging > 20)
     return fail("max_extra_model_averaging must be in [0, 20] (0 = off), got " +
@@ -583,9 +585,11 @@ RecognizerResult Recognizer::recognize() const {
   Eigen::Vector3f model_center = Eigen::Vector3f::Zero();
   for (const auto& p : model.points) model_center += p;
   model_center /= static_cast<float>(std::max<std::size_t>(model.size(), 1));
-  float model_radius = 0.f;
-  for (const auto& p : model.points)
+  float model_radius = 0.f, centroid_clearance = std::numeric_limits<float>::infinity();
+  for (const auto& p : model.points) {
     model_radius = std::max(model_radius, (p - model_center).norm());
+    centroid_clearance = std::min(centroid_clearance, (p - model_center).norm());
+  }
 
   auto evaluate = [&](const Eigen::Matrix4f& T, RecognizerInstance& inst) {
     const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
@@ -668,11 +672,29 @@ RecognizerResult Recognizer::recognize() const {
     result.cancelled = true;
     return refuse(cancelledReason());
   }
-  // ICP can bring two hypotheses onto the same instance: merge those that now share most inliers.
+  // ICP can bring two hypotheses onto the same instance (they now share most scene inliers),
+  // and one object can be found twice in two poses whose centroids are too close for two
+  // solid instances (RecognizerParams::merge_centroid_factor). Of such a pair the one with more
+  // inliers at its final pose stays: verification scored the poses before ICP, and a turned
+  // pose can score higher there than the right one that ICP has not yet tightened (the YCB
+  // frame's sugar box: 0.223 at 108 degrees off against 0.217; after ICP 20.8% of the model
+  // samples against 26.2%).
+  std::stable_sort(result.instances.begin(), result.instances.end(),
+                   [](const RecognizerInstance& a, const RecognizerInstance& b) {
+                     return a.inliers > b.inliers;
+                   });
+  const float exclusion = params_.merge_centroid_factor * centroid_clearance;
+  auto centroidOf = [&](const Eigen::Matrix4f& T) -> Eigen::Vector3f {
+    return T.topLeftCorner<3, 3>() * model_center + T.topRightCorner<3, 1>();
+  };
   std::vector<RecognizerInstance> merged;
   for (auto& inst : result.instances) {
     bool duplicate = false;
     for (const auto& kept : merged) {
+      if ((centroidOf(inst.T_scene_model) - centroidOf(kept.T_scene_model)).norm() < exclusion) {
+        duplicate = true;
+        break;
+      }
       std::vector<int> shared;
       std::set_intersection(inst.scene_inliers.begin(), inst.scene_inliers.end(),
                             kept.scene_inliers.begin(), kept.scene_inliers.end(),

@@ -539,6 +539,8 @@ TEST(HostileParameters, RecognizerParamsNonFinite) {
        }},
       {"icp_max_distance", [](RecognizerParams& p) -> float& { return p.icp_max_distance; }},
       {"inlier_distance", [](RecognizerParams& p) -> float& { return p.inlier_distance; }},
+      {"merge_centroid_factor",
+       [](RecognizerParams& p) -> float& { return p.merge_centroid_factor; }},
   };
   for (const auto& [name, get] : fields) {
     for (float v : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),

@@ -34,9 +34,16 @@ struct CorrespondenceParams {
   /// by rank within each model image's outliers (every model image's best scene match before
   /// any second best, strongest first within a rank). The strongest alone fill the cap with the
   /// few model images that match the scene's large structures: on simulated case 2, 0 of 4000
-  /// correspondences lay on the jig; by rank alone, 137, but case 1 got two false poses
-  /// (0.25: the jig found, and case 1's three cartons with no false pose).
-  float rank_balanced_share = 0.25f;
+  /// correspondences lay on the jig. By rank alone (1, the default), every model image gets its
+  /// best matches in before any gets a fourth: simulated case 1 then has all four cartons and
+  /// no false pose (0.25: three, the fourth carton had no consistent group), and the YCB frame's
+  /// sugar box has 18 correspondences within 2 d of their true partner instead of 3, the can
+  /// 14 instead of 2 (at 0.25 the box was found turned by 108 degrees and the can missed). More
+  /// wrong hypotheses verify too: the YCB pitcher and meat can each gained a false instance
+  /// (scores 0.19 and 0.29, against 0.37 and 0.39 of the true ones), simulated case 2 at 0.7 of
+  /// its resolution one (0.16 against 0.35). Before the line-of-sight test and the comparison of
+  /// near-symmetric turns, by rank alone gave case 1 two false poses.
+  float rank_balanced_share = 1.f;
   std::uint64_t seed = 1;  ///< seed of the distribution sample
 
   bool validate(std::string* why = nullptr) const;

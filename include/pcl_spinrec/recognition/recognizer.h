@@ -67,6 +67,14 @@ struct RecognizerParams {
   /// A model sample is an inlier of the final pose when a scene sample lies within this
   /// distance (input units; 0 = d).
   float inlier_distance = 0.f;
+  /// Two instances of a solid object cannot lie with their model centroids closer than the
+  /// distance from the centroid to the model's surface (its nearest model sample), so two
+  /// final poses that close are one instance found twice, e.g. a box and a turn of it that
+  /// covers part of the same faces; like two that share most scene inliers, they are merged
+  /// into the one with more inliers at its ICP-refined pose. This factor scales that distance
+  /// (0 = off: merged by shared inliers only). Objects whose centroid lies outside their
+  /// surface and that can nest (stacked bowls) would be merged too: set 0 for those.
+  float merge_centroid_factor = 1.f;
   int normal_k = 16;  ///< neighbours for normals of unorganized clouds without normals
   /// A model given as an unorganized cloud sparser than d leaves gaps in its samples, and its
   /// spin images then miss surface that a scan of the object shows (each YCB-Video model has
