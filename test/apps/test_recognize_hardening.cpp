@@ -189,7 +189,9 @@ std::string comparable(const fs::path& result_json) {
 /// upstream of the spin images; glibc's CPU-dispatched libm is the likely source). On the first
 /// it was found (4, 0, 0); on the second only 32 of its correspondences are correct, fewer than
 /// the 40 others (1% of 4000) each must agree with to pass the grouping's consistency filter,
-/// and it is not (3, 1, 0). A pin at 4 held on one machine only.
+/// and it is not (3, 1, 0). A pin at 4 held on one machine only. Since 4e616e4 (the whole
+/// correspondence cap by rank within each model image) the second finds all four as well (4, 0,
+/// 0); the pin stays at 3 until a run on the other kind of machine has shown the same.
 void expectDemoReport(const std::string& output) {
   const std::string key = "ground truth: ";
   const std::size_t at = output.find(key);
