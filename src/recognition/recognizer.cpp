@@ -683,7 +683,9 @@ RecognizerResult Recognizer::recognize() const {
                    [](const RecognizerInstance& a, const RecognizerInstance& b) {
                      return a.inliers > b.inliers;
                    });
-  const float exclusion = params_.merge_centroid_factor * centroid_clearance;
+  const float exclusion = params_.merge_centroid_factor > 0.f && std::isfinite(centroid_clearance)
+                              ? params_.merge_centroid_factor * centroid_clearance
+                              : 0.f;
   auto centroidOf = [&](const Eigen::Matrix4f& T) -> Eigen::Vector3f {
     return T.topLeftCorner<3, 3>() * model_center + T.topRightCorner<3, 1>();
   };
