@@ -63,10 +63,10 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
     int cls = 0;
     std::string name;
     if (line.empty() || line[0] == '#' || !(row >> cls >> name)) continue;
-    ++objects;
     Eigen::Matrix4f truth = Eigen::Matrix4f::Identity();
     for (int k = 0; k < 12; ++k) row >> truth(k / 4, k % 4);
-
+    if (!row) continue;
+    ++objects;
     // The model: surface points, normals by PCA turned outward (away from the centroid).
     pcl::PointCloud<pcl::PointNormal> cloud;
     std::ifstream in(test::dataPath(std::string(kDir) + "models/" + name + "/points.xyz"));
