@@ -12,6 +12,12 @@ function(pcl_spinrec_set_warnings target)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
     target_compile_options(${target} PRIVATE -Wno-array-bounds)
   endif()
+  # Clang reports every `#pragma omp simd` loop its vectoriser leaves alone as "loop not
+  # vectorized" (-Wpass-failed); at -O1 (the sanitizer build) the vectoriser is off, so every
+  # such loop warns. Whether a loop vectorises is the Release build's business, not a warning.
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    target_compile_options(${target} PRIVATE -Wno-pass-failed)
+  endif()
   if(DEFINED ENV{CI})
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -2,8 +2,8 @@
 # The test command (README, .ci/run): installs what is missing, then
 #   1. Release build of everything (library, apps, tests, benchmarks), ctest, and every
 #      benchmark suite at smoke size (scripts/bench_smoke.sh),
-#   2. the test suite but its slow whole-pipeline tests again in an AddressSanitizer +
-#      UndefinedBehaviorSanitizer build,
+#   2. the test suite but its slow whole-pipeline tests again in a clang AddressSanitizer +
+#      UndefinedBehaviorSanitizer build (warnings are errors there too),
 #      with the fuzz targets' committed crash inputs and seed corpus replayed in it (ctest
 #      FuzzReplay.*, test/fuzz/replay_main.cpp; fuzzing itself is scripts/fuzz.sh and
 #      scripts/fuzz_ci.sh, in a clang build: 6 minutes of CI for 10 s per target, dropped),
@@ -37,12 +37,16 @@ step "benchmark suites at smoke size (scripts/bench_smoke.sh build)"
 # the peers and the Google Benchmark binaries still run (times here mean nothing).
 "$here/scripts/bench_smoke.sh" "$here/build"
 
-step "ASan+UBSan build (build-asan/)"
+step "ASan+UBSan build (build-asan/, clang)"
+# clang: the second compiler's -Wall -Wextra -Wpedantic -Werror gate (CI sets -Werror), and its
+# sanitizer build compiles in 0.6x GCC's CPU time here (639 against 918 CPU-seconds; the tests
+# then run 1.25x longer: clang's -O1 does not vectorise). OpenMP: clang's libomp (Debian
+# libomp-14-dev), which also serves the distro PCL's libgomp calls through its GOMP interface.
 # -O1 -g1 (line tables for the reports' stack traces): half the compile time of -O2 -g.
 # PCL_SPINREC_FULL_SUITE=OFF: without the tests labelled slow (whole-pipeline runs on real and
 # simulated scenes, 80% of this job's test time when it ran them: 20 minutes of CI together),
 # the compile-only proofs and the examples. The Release job above runs all of them.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_SPINREC_SANITIZE=ON \
+CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_SPINREC_SANITIZE=ON \
   -DPCL_SPINREC_FULL_SUITE=OFF \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DPCL_SPINREC_BUILD_TESTS=ON -DPCL_SPINREC_BUILD_BENCHMARKS=OFF -DPCL_SPINREC_DATA_DIR="$data_dir"

@@ -222,8 +222,8 @@ class FlatWeight {
       const float r0 = f0 < last ? f0 : last;
       const float fv = v - r0;
       const float in_rows = r0 == last ? 1.f - fv : 1.f;
-      const float low = (r0 >= mid - 1.f) & (r0 <= mid + 1.f) ? 1.f - fv : 0.f;
-      const float high = (r0 >= mid - 2.f) & (r0 <= mid) ? fv : 0.f;
+      const float low = ((r0 >= mid - 1.f) & (r0 <= mid + 1.f)) ? 1.f - fv : 0.f;
+      const float high = ((r0 >= mid - 2.f) & (r0 <= mid)) ? fv : 0.f;
       const float w = in ? column : 0.f;
       total += w * in_rows;
       flat += w * (low + high);

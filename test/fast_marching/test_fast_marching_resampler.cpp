@@ -16,6 +16,7 @@
 #include "pcl_spinrec/mesh/mesh_conversions.h"
 #include "pcl_spinrec/mesh/mesh_io.h"
 #include "support/test_data.h"
+#include "support/typed_test_names.h"
 
 namespace pcl_spinrec {
 namespace {
@@ -57,7 +58,7 @@ template <typename PointT>
 class FastMarchingResamplerTyped : public ::testing::Test {};
 using InstantiatedTypes =
     ::testing::Types<pcl::PointNormal, pcl::PointXYZRGBNormal, pcl::PointXYZINormal, pcl::PointXYZ>;
-TYPED_TEST_SUITE(FastMarchingResamplerTyped, InstantiatedTypes);
+TYPED_TEST_SUITE(FastMarchingResamplerTyped, InstantiatedTypes, pcl_spinrec::test::TypeIndexNames);
 
 TYPED_TEST(FastMarchingResamplerTyped, MatchesTheCore) {
   const auto mesh = plate();

@@ -13,6 +13,7 @@
 #include "pcl_spinrec/filters/fast_marching_resampler.h"
 #include "pcl_spinrec/filters/planar_region_filter.h"
 #include "planar_test_meshes.h"
+#include "support/typed_test_names.h"
 
 namespace pcl_spinrec {
 namespace {
@@ -39,7 +40,7 @@ template <typename PointT>
 class PlanarRegionFilterTyped : public ::testing::Test {};
 using PointTypes =
     ::testing::Types<pcl::PointXYZ, pcl::PointNormal, pcl::PointXYZRGBNormal, pcl::PointXYZINormal>;
-TYPED_TEST_SUITE(PlanarRegionFilterTyped, PointTypes);
+TYPED_TEST_SUITE(PlanarRegionFilterTyped, PointTypes, pcl_spinrec::test::TypeIndexNames);
 
 TYPED_TEST(PlanarRegionFilterTyped, BoxOnFloorBeforeWallMatchesCore) {
   using PointT = TypeParam;

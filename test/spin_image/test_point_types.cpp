@@ -13,6 +13,7 @@
 #include <string>
 
 #include "pcl_spinrec/point_types.h"
+#include "support/typed_test_names.h"
 
 namespace pcl_spinrec {
 namespace {
@@ -20,7 +21,7 @@ namespace {
 template <typename T>
 class DescriptorType : public ::testing::Test {};
 using Types = ::testing::Types<SpinImageMRR256, SpinImageMRR64, SpinImage153>;
-TYPED_TEST_SUITE(DescriptorType, Types);
+TYPED_TEST_SUITE(DescriptorType, Types, pcl_spinrec::test::TypeIndexNames);
 
 template <typename T>
 pcl::PointCloud<T> randomDescriptors(std::size_t n, unsigned seed) {

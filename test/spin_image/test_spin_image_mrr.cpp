@@ -8,6 +8,7 @@
 
 #include "pcl_spinrec/core/haar.h"
 #include "pcl_spinrec/features/spin_image_mrr.h"
+#include "support/typed_test_names.h"
 #include "surfaces.h"
 
 namespace pcl_spinrec {
@@ -53,7 +54,7 @@ using Combos = ::testing::Types<Combo<pcl::PointXYZ, pcl::Normal, SpinImageMRR25
                                 Combo<pcl::PointXYZRGBNormal, pcl::PointNormal, SpinImageMRR256>,
                                 Combo<pcl::PointXYZRGBNormal, pcl::PointNormal, SpinImageMRR64>,
                                 Combo<pcl::PointXYZRGBNormal, pcl::PointNormal, SpinImage153>>;
-TYPED_TEST_SUITE(EveryInstantiation, Combos);
+TYPED_TEST_SUITE(EveryInstantiation, Combos, pcl_spinrec::test::TypeIndexNames);
 
 TYPED_TEST(EveryInstantiation, ComputesFiniteDescriptorsAndMatchesTheCore) {
   using In = typename TypeParam::PointIn;
