@@ -20,10 +20,25 @@ target_compile_definitions(pcl_spinrec_test_support
                            PUBLIC PCL_SPINREC_DATA_DIR="${PCL_SPINREC_DATA_DIR}")
 target_link_libraries(pcl_spinrec_test_support PUBLIC pcl_spinrec_core GTest::gtest)
 
-# pcl_spinrec_add_test(NAME SOURCES a.cpp b.cpp [CORE_ONLY] [LABELS l1 l2])
-# CORE_ONLY tests link only the PCL-free core (they prove the core needs no PCL).
+# One precompiled header (support/test_pch.h) for the tests that link the PCL adapters: parsed
+# once instead of in each of them. Its donor is an executable like the tests, so that it is
+# compiled with their flags (-fPIE, warnings, definitions); a compiler that finds the header
+# unusable says so (-Winvalid-pch, an error under CI's -Werror) instead of silently parsing.
+option(PCL_SPINREC_TEST_PCH "Precompile the headers most tests include" ON)
+if(PCL_SPINREC_TEST_PCH)
+  add_executable(pcl_spinrec_test_pch support/test_pch_anchor.cpp)
+  target_link_libraries(pcl_spinrec_test_pch PRIVATE pcl_spinrec pcl_spinrec_test_support
+                                                     GTest::gtest_main)
+  pcl_spinrec_set_warnings(pcl_spinrec_test_pch)
+  target_precompile_headers(pcl_spinrec_test_pch PRIVATE support/test_pch.h)
+endif()
+
+# pcl_spinrec_add_test(NAME SOURCES a.cpp b.cpp [CORE_ONLY] [NO_PCH] [LABELS l1 l2])
+# CORE_ONLY tests link only the PCL-free core (they prove the core needs no PCL). NO_PCH: a
+# test that defines macros before its first include (PCL_NO_PRECOMPILE) must not get the
+# precompiled header, which would be included before them.
 function(pcl_spinrec_add_test name)
-  cmake_parse_arguments(arg "CORE_ONLY" "" "SOURCES;LABELS" ${ARGN})
+  cmake_parse_arguments(arg "CORE_ONLY;NO_PCH" "" "SOURCES;LABELS" ${ARGN})
   string(JOIN "," labels ${arg_LABELS})
   if(NOT PCL_SPINREC_FULL_SUITE AND labels MATCHES "slow")
     return()
@@ -36,6 +51,9 @@ function(pcl_spinrec_add_test name)
   endif()
   target_link_libraries(${name} PRIVATE pcl_spinrec_test_support GTest::gtest_main)
   pcl_spinrec_set_warnings(${name})
+  if(PCL_SPINREC_TEST_PCH AND NOT arg_CORE_ONLY AND NOT arg_NO_PCH)
+    target_precompile_headers(${name} REUSE_FROM pcl_spinrec_test_pch)
+  endif()
   # gtest_discover_tests keeps only the first element of a list-valued property, so the labels
   # become one label joined by commas; ctest -L / -LE take regular expressions, so
   # `-LE slow` still excludes "integration,slow".
