@@ -500,9 +500,10 @@ RecognizerResult Recognizer::recognize() const {
   }
   result.ok = true;
   if (model_samples.size() < 3 || scene_samples.size() < 3) {
-    result.reason = model_samples.size() < 3
-                        ? "resampling the model gave fewer than 3 samples " + model_error
-                        : "resampling the scene gave fewer than 3 samples " + scene_error;
+    const bool model_short = model_samples.size() < 3;
+    const std::string& error = model_short ? model_error : scene_error;
+    result.reason = std::string("resampling the ") + (model_short ? "model" : "scene") +
+                    " gave fewer than 3 samples" + (error.empty() ? "" : " (" + error + ")");
     result.pipeline.sampling_interval = d;
     result.timings.push_back({"resampling", resample_seconds});
     return result;
