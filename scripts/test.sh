@@ -39,8 +39,9 @@ step "benchmark suites at smoke size (scripts/bench_smoke.sh build)"
 
 step "ASan+UBSan build (build-asan/, clang)"
 # clang: the second compiler's -Wall -Wextra -Wpedantic -Werror gate (CI sets -Werror), and its
-# sanitizer build compiles in 0.6x GCC's CPU time (639 against 918 CPU-seconds here; in a CI
-# rehearsal this build took 318 s against GCC's 545 s, its ctest 174 s against 211 s). OpenMP:
+# sanitizer build compiles faster (639 compile CPU-seconds, against 918 for GCC's as measured
+# in an earlier session; in a CI rehearsal this build took 318 s against GCC's 545 s, its ctest
+# 174 s against 211 s). OpenMP:
 # clang's libomp (Debian libomp-14-dev), which also serves the distro PCL's libgomp calls
 # through its GOMP interface.
 # -O1 -g1 (line tables for the reports' stack traces): half the compile time of -O2 -g.
