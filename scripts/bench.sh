@@ -2,8 +2,10 @@
 # Runs benchmark suites of issue 9 and writes bench/results/<suite>.{json,md} (+ PNG plots when
 # gnuplot is installed). Usage: scripts/bench.sh SUITE|all [--size smoke|full] [--build DIR]
 #   [--out DIR] [--runs N] [--threads T] [--timeout S] [--budget S] [--peer-timeout S]
-# Suites: paper_table1 paper_table2 ablation real real_bunny real_bunny_6_10 components (the
-# bunny scans 1-5 and 6-10). Full size: each suite is capped at --budget seconds (default 590)
+# Suites: paper_table1 paper_table2 ablation real real_bunny real_bunny_6_10 generalization
+# components (the bunny scans 1-5 and 6-10; generalization: 60 generated scenes, tuning and
+# evaluation split, include/pcl_spinrec/simulation/benchmark_scenes.h). Full size: each suite is
+# capped at --budget seconds (default 590; generalization 5400)
 # and each measurement at --timeout (default 300, the peers' too); what does not fit is
 # reported as a time-out or "not run", never shrunk. Builds the targets it needs in
 # the build folder (default: build, configured like CI).
@@ -11,7 +13,7 @@ set -euo pipefail
 start=$(date +%s)
 root=$(cd "$(dirname "$0")/.." && pwd)
 if [ $# -lt 1 ]; then
-  sed -n 2,9p "$0" >&2
+  sed -n 2,11p "$0" >&2
   exit 2
 fi
 suite=$1
@@ -28,7 +30,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 case $size in smoke|full) ;; *) echo "bench.sh: --size must be smoke or full, got '$size'" >&2; exit 2 ;; esac
-all=(real real_bunny real_bunny_6_10 paper_table1 paper_table2 ablation components)
+all=(real real_bunny real_bunny_6_10 paper_table1 paper_table2 ablation generalization components)
 if [ "$suite" = all ]; then suites=("${all[@]}"); else suites=("$suite"); fi
 for s in "${suites[@]}"; do
   case " ${all[*]} " in *" $s "*) ;; *) echo "bench.sh: unknown suite '$s' (${all[*]} or all)" >&2; exit 2 ;; esac

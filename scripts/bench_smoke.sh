@@ -11,7 +11,7 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 status=0
 "$root/scripts/bench.sh" all --size smoke --build "$build" --out "$out" || status=1
-for s in real real_bunny real_bunny_6_10 paper_table1 paper_table2 ablation components; do
+for s in real real_bunny real_bunny_6_10 paper_table1 paper_table2 ablation generalization components; do
   if [ ! -s "$out/$s.json" ] || [ ! -s "$out/$s.md" ]; then
     echo "bench_smoke: suite $s wrote no report" >&2
     status=1

@@ -33,6 +33,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -42,6 +43,7 @@
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/core/symmetry.h"
 #include "pcl_spinrec/recognition/recognizer.h"
+#include "pcl_spinrec/simulation/benchmark_scenes.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 #include "pcl_spinrec/version.h"
 #include "peers/pcl_peers.h"
@@ -82,6 +84,14 @@ struct Case {
   std::string metric = "pose";
   double max_t = 0.005, max_r = 2.0;
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  /// "adds" (generalization suite): found when ADD-S <= adds_fraction x diameter. `ignored`
+  /// instances (too little of them seen to count) neither count as missed nor make a matching
+  /// instance false (BOP's rule). `adds_points`: the model surface sampled for ADD-S.
+  std::vector<Truth> ignored;
+  std::vector<Eigen::Vector3f> adds_points;
+  double diameter = 0.0, adds_fraction = 0.1;
+  std::string object;          ///< pool name of the model (generalization suite)
+  json info = json::object();  ///< per-case facts for the report
 };
 
 bool fail(std::string* why, const std::string& m) {
@@ -115,6 +125,84 @@ bool simCases(const json& task, std::vector<Case>& cases, std::string* why) {
   c.max_t = 0.005;
   c.max_r = 2.0;
   cases.push_back(std::move(c));
+  return true;
+}
+
+/// The model surface every `spacing` for ADD-S, and its diameter (largest distance between
+/// two of those points).
+void addsPoints(Case& c, int threads) {
+  const float extent = boundingExtent(c.model.mesh.vertices()).norm();
+  std::string why;
+  const SurfaceSamples s = sampleMesh(c.model.mesh, extent / 60.f, 0, threads, &why);
+  c.adds_points = s.points.empty() ? c.model.mesh.vertices() : s.points;
+  double d2 = 0.0;
+  for (std::size_t i = 0; i < c.adds_points.size(); ++i)
+    for (std::size_t j = i + 1; j < c.adds_points.size(); ++j)
+      d2 = std::max(d2, static_cast<double>((c.adds_points[i] - c.adds_points[j]).squaredNorm()));
+  c.diameter = std::sqrt(d2);
+}
+
+/// A scene of the generalization benchmark (simulation/benchmark_scenes.h): one case per query
+/// model. A target instance counts when at least kMinVisibleFraction of the points it would
+/// get alone in the scene are seen (BOP's visible fraction) and it has kMinScanPoints points.
+constexpr double kMinVisibleFraction = 0.25;
+constexpr std::size_t kMinScanPoints = 300;
+
+bool generalizationCases(const json& task, std::vector<Case>& cases, std::string* why) {
+  const int seed = task.at("scene_seed");
+  BenchmarkScene bs;
+  if (!makeBenchmarkScene(seed, dataDir(), bs, why)) return false;
+  SimulationOptions options;
+  options.seed = static_cast<std::uint64_t>(seed);
+  options.resolution_factor = task.value("resolution_factor", 1.0);
+  options.num_threads = task.value("threads", 0);
+  SimulatedScene sim;
+  const auto t0 = Clock::now();
+  if (!simulateScene(bs.description, options, sim, why)) return false;
+  std::fprintf(stderr,
+               "  simulated benchmark scene %d (%s, %.1f m, %.1f mm, %s): %zu vertices in %.1f s\n",
+               seed, bs.split.c_str(), bs.distance, 1000.0 * bs.point_spacing,
+               bs.noise_profile.c_str(), sim.scan_mesh.numVertices(), since(t0));
+  for (const std::string& name : bs.queries) {
+    const auto it = std::find_if(benchmarkObjectPool().begin(), benchmarkObjectPool().end(),
+                                 [&](const BenchmarkObject& o) { return o.name == name; });
+    const std::string key = benchmarkModelKey(*it);
+    Case c;
+    c.name = "scene_" + std::to_string(seed) + "/" + name;
+    c.object = name;
+    c.metric = "adds";
+    if (sim.models.count(key))
+      c.model.mesh = sim.models.at(key);
+    else if (!buildBenchmarkObject(*it, dataDir(), c.model.mesh, why))
+      return false;
+    c.model.description = name;
+    c.scene.mesh = sim.scan_mesh;
+    c.scene.viewpoint = sim.sensor_origin;
+    json instances = json::array();
+    for (const auto& t : sim.truth) {
+      if (t.role != "target" || t.model != key) continue;
+      const bool counts =
+          t.visible_fraction >= kMinVisibleFraction && t.scan_points >= kMinScanPoints;
+      (counts ? c.truth : c.ignored).push_back({t.name, t.T_scene_model});
+      instances.push_back({{"name", t.name},
+                           {"counts", counts},
+                           {"visible_fraction", t.visible_fraction},
+                           {"scan_points", t.scan_points}});
+    }
+    const float spacing = boundingExtent(c.model.mesh.vertices()).norm() / 150.f;
+    c.symmetries = findModelSymmetries(c.model.mesh, spacing, spacing);
+    addsPoints(c, options.num_threads);
+    c.info = {{"split", bs.split},
+              {"scene_seed", seed},
+              {"object", name},
+              {"distance_m", bs.distance},
+              {"point_spacing_m", bs.point_spacing},
+              {"noise_profile", bs.noise_profile},
+              {"scene_vertices", sim.scan_mesh.numVertices()},
+              {"instances", instances},
+              {"diameter_m", c.diameter}};
+    cases.push_back(std::move(c));
+  }
   return true;
 }
 
@@ -268,6 +356,7 @@ bool realCases(const json& task, std::vector<Case>& cases, std::string* why) {
 struct Found {
   std::vector<Eigen::Matrix4f> poses;  ///< best first
   std::vector<int> support;
+  std::vector<double> scores;  ///< the method's own confidence per pose (ours: Eq. 2 score)
   /// Per target of the case (core method only; empty otherwise): correspondences whose scene
   /// sample lies on that target (within 2 d of its model samples posed by the ground truth),
   /// and those of them whose model sample the ground truth maps within 2 d of the scene sample
@@ -440,6 +529,7 @@ Found runMethod(const MethodSpec& m, const Case& c) {
     for (const auto& i : r.instances) {
       f.poses.push_back(i.T_scene_model);
       f.support.push_back(i.correspondences);
+      f.scores.push_back(i.score);
     }
     for (const auto& s : r.timings) f.stages[s.stage] = s.seconds;
     f.counts = {{"d", r.pipeline.sampling_interval},
@@ -565,6 +655,8 @@ Found runMethod(const MethodSpec& m, const Case& c) {
     }
     f.poses = poses;
     f.support = support;
+    // Their confidence: the correspondences (CG) or inliers (FPFH) behind the pose.
+    f.scores.assign(support.begin(), support.end());
     f.stages = pairsJson(pr.stages);
     f.counts = pairsJson(pr.counts);
     return f;
@@ -603,8 +695,43 @@ json evaluate(const Case& c, const Found& f) {
         f.poses.empty() ? 0.0 : fractionWithin(c.model, c.scene, f.poses.front(), 0.003f);
     return e;
   }
+  std::vector<pcl::KdTreeFLANN<pcl::PointXYZ>> trees;  // "adds": the model posed by each truth
+  std::vector<Truth> all_truth = c.truth;
+  all_truth.insert(all_truth.end(), c.ignored.begin(), c.ignored.end());
+  if (c.metric == "adds") {
+    trees.resize(all_truth.size());
+    for (std::size_t g = 0; g < all_truth.size(); ++g) {
+      pcl::PointCloud<pcl::PointXYZ>::Ptr posed(new pcl::PointCloud<pcl::PointXYZ>);
+      for (const auto& p : c.adds_points) {
+        const Eigen::Vector3f q =
+            all_truth[g].T.topLeftCorner<3, 3>() * p + all_truth[g].T.topRightCorner<3, 1>();
+        posed->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
+      }
+      trees[g].setInputCloud(posed);
+    }
+  }
+  // ADD-S (mean distance of the model posed by `est` to the nearest point of the model posed by
+  // truth g; Hodaň et al., BOP) and the symmetry-aware rotation error.
+  auto adds = [&](const Eigen::Matrix4f& est, std::size_t g, double* dt, double* dr) {
+    double sum = 0.0;
+    pcl::Indices k(1);
+    std::vector<float> d2(1);
+    for (const auto& p : c.adds_points) {
+      const Eigen::Vector3f q = est.topLeftCorner<3, 3>() * p + est.topRightCorner<3, 1>();
+      trees[g].nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, k, d2);
+      sum += std::sqrt(static_cast<double>(d2[0]));
+    }
+    *dt = c.adds_points.empty() ? 0.0 : sum / static_cast<double>(c.adds_points.size());
+    double t_err = 0.0;
+    symmetricPoseError(est, all_truth[g].T, c.symmetries, dr, &t_err);
+  };
+  auto within = [&](double dt, double dr) {
+    return c.metric == "adds" ? dt <= c.adds_fraction * c.diameter : dt <= c.max_t && dr <= c.max_r;
+  };
   auto error = [&](const Eigen::Matrix4f& est, const Truth& t, double* dt, double* dr) {
-    if (c.metric == "centroid") {
+    if (c.metric == "adds") {
+      adds(est, static_cast<std::size_t>(&t - all_truth.data()), dt, dr);
+    } else if (c.metric == "centroid") {
       const Eigen::Vector4f h(c.centroid.x(), c.centroid.y(), c.centroid.z(), 1.f);
       *dt = (est * h - t.T * h).norm();
       *dr = 0.0;
@@ -621,8 +748,8 @@ json evaluate(const Case& c, const Found& f) {
     for (std::size_t g = 0; g < c.truth.size(); ++g) {
       if (used[g]) continue;
       double dt = 0, dr = 0;
-      error(f.poses[k], c.truth[g], &dt, &dr);
-      if (dt <= c.max_t && dr <= c.max_r && (best < 0 || dt < best_t)) {
+      error(f.poses[k], all_truth[g], &dt, &dr);
+      if (within(dt, dr) && (best < 0 || dt < best_t)) {
         best = static_cast<int>(g);
         best_t = dt;
       }
@@ -633,17 +760,41 @@ json evaluate(const Case& c, const Found& f) {
       ++found;
     }
   }
+  // Each instance: true (matched a counted target), ignored (on a target too hidden to count),
+  // or false; with its score, for precision-recall.
+  int ignored = 0;
+  json detections = json::array();
+  for (std::size_t k = 0; k < f.poses.size(); ++k) {
+    std::string label = "false";
+    if (std::find(match_of_truth.begin(), match_of_truth.end(), static_cast<int>(k)) !=
+        match_of_truth.end()) {
+      label = "true";
+    } else {
+      for (std::size_t g = c.truth.size(); g < all_truth.size(); ++g) {
+        double dt = 0, dr = 0;
+        error(f.poses[k], all_truth[g], &dt, &dr);
+        if (within(dt, dr)) {
+          label = "ignored";
+          ++ignored;
+          break;
+        }
+      }
+    }
+    detections.push_back(
+        {{"score", k < f.scores.size() ? f.scores[k] : static_cast<double>(f.support[k])},
+         {"label", label}});
+  }
   json per = json::array();
   for (std::size_t g = 0; g < c.truth.size(); ++g) {
     // The matched instance, or else the nearest one (by translation), to show how far off.
     int k = match_of_truth[g];
     double dt = -1, dr = -1;
     if (k >= 0) {
-      error(f.poses[k], c.truth[g], &dt, &dr);
+      error(f.poses[k], all_truth[g], &dt, &dr);
     } else {
       for (std::size_t i = 0; i < f.poses.size(); ++i) {
         double t = 0, r = 0;
-        error(f.poses[i], c.truth[g], &t, &r);
+        error(f.poses[i], all_truth[g], &t, &r);
         if (dt < 0 || t < dt) {
           dt = t;
           dr = r;
@@ -657,6 +808,7 @@ json evaluate(const Case& c, const Found& f) {
                    {"support", k >= 0 ? f.support[k] : 0},
                    {"translation_error", dt},
                    {"rotation_error_deg", dr}});
+    if (c.metric == "adds" && dt >= 0.0) per.back()["adds_over_diameter"] = dt / c.diameter;
     if (g < f.on_target.size()) {
       per.back()["correspondences_on_target"] = f.on_target[g];
       per.back()["correspondences_correct"] = f.correct[g];
@@ -664,9 +816,16 @@ json evaluate(const Case& c, const Found& f) {
   }
   e["found"] = found;
   e["missed"] = static_cast<int>(c.truth.size()) - found;
-  e["false"] = static_cast<int>(f.poses.size()) - found;
+  e["false"] = static_cast<int>(f.poses.size()) - found - ignored;
+  e["ignored"] = ignored;
   e["targets"] = per;
-  e["tolerance"] = {{"metric", c.metric}, {"translation", c.max_t}, {"rotation_deg", c.max_r}};
+  e["detections"] = detections;
+  if (c.metric == "adds")
+    e["tolerance"] = {{"metric", "adds"},
+                      {"adds_fraction_of_diameter", c.adds_fraction},
+                      {"diameter", c.diameter}};
+  else
+    e["tolerance"] = {{"metric", c.metric}, {"translation", c.max_t}, {"rotation_deg", c.max_r}};
   return e;
 }
 
@@ -677,8 +836,10 @@ int runTask(const std::string& text) {
   std::vector<Case> cases;
   std::string why;
   const auto t0 = Clock::now();
-  const bool ok =
-      task.at("dataset") == "sim" ? simCases(task, cases, &why) : realCases(task, cases, &why);
+  const std::string dataset = task.at("dataset");
+  const bool ok = dataset == "sim"              ? simCases(task, cases, &why)
+                  : dataset == "generalization" ? generalizationCases(task, cases, &why)
+                                                : realCases(task, cases, &why);
   json out;
   out["input_seconds"] = since(t0);
   if (!ok) {
@@ -704,6 +865,7 @@ int runTask(const std::string& text) {
         json rj = {{"seconds", f.seconds}, {"stages", f.stages}};
         if (r == 0) {
           first = {{"evaluation", evaluate(c, f)},
+                   {"info", c.info},
                    {"counts", f.counts},
                    {"params", f.params},
                    {"reason", f.reason}};
@@ -900,6 +1062,24 @@ std::vector<Job> suiteJobs(const Options& o) {
       addOurs(jobs, prefix, t);
       addPeers(jobs, prefix, t);
     }
+  } else if (o.suite == "generalization") {
+    // simulation/benchmark_scenes.h: seeds 1-30 the tuning split, 31-60 the evaluation split;
+    // smoke: one scene of each at half the angular resolution. Ours on every scene first, then
+    // each peer on every scene (so that a budget cut takes peers' rows, not ours).
+    std::vector<int> seeds;
+    for (int k = 1; k <= 60; ++k)
+      if (full || k == 1 || k == 31) seeds.push_back(k);
+    std::vector<std::string> methods = {"ours"};
+    for (const char* p : kPeerNames) methods.push_back(p);
+    for (const auto& m : methods)
+      for (int k : seeds) {
+        const std::string prefix = "scene_" + std::to_string(k) + "/";
+        json t = {{"dataset", "generalization"},
+                  {"scene_seed", k},
+                  {"resolution_factor", full ? 1.0 : 0.5},
+                  {"method", m}};
+        jobs.push_back({prefix + m, t, m == "ours" ? "" : prefix + "ours"});
+      }
   } else if (o.suite == "real_bunny" || o.suite == "real_bunny_6_10") {
     // The Stanford bunny scans 1-5 (real_bunny) and 6-10 (real_bunny_6_10) of
     // gt_model_T_scan.txt; smoke: the first scan of each half.
@@ -1012,7 +1192,131 @@ std::string methodOf(const std::string& label) {
 
 /// gnuplot data: <suite>_time.dat (case x method median seconds, "?" = missing) and
 /// <suite>_stages.dat (our stages per case), plus the suite's own comparison tables in `md`.
+/// Average precision of detections (score, true?) against `positives` targets: the area under
+/// the precision-recall curve with precision made monotone (PASCAL VOC's all-points rule).
+/// Writes the curve's points into `curve` (recall, precision), best score first.
+double averagePrecision(std::vector<std::pair<double, bool>> detections, int positives,
+                        std::vector<std::pair<double, double>>* curve) {
+  std::stable_sort(detections.begin(), detections.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<double> recall, precision;
+  int tp = 0, fp = 0;
+  for (const auto& [score, is_true] : detections) {
+    (is_true ? tp : fp)++;
+    recall.push_back(positives > 0 ? static_cast<double>(tp) / positives : 0.0);
+    precision.push_back(static_cast<double>(tp) / (tp + fp));
+  }
+  if (curve) {
+    curve->clear();
+    for (std::size_t i = 0; i < recall.size(); ++i) curve->push_back({recall[i], precision[i]});
+  }
+  for (std::size_t i = precision.size(); i-- > 1;)
+    precision[i - 1] = std::max(precision[i - 1], precision[i]);
+  double ap = 0.0, last = 0.0;
+  for (std::size_t i = 0; i < recall.size(); ++i) {
+    ap += (recall[i] - last) * precision[i];
+    last = recall[i];
+  }
+  return ap;
+}
+
+/// The generalization suite's tables: per split and method (recall, false instances per scene,
+/// average precision, median time), per object, and the precision-recall curves
+/// (generalization_pr.dat, one gnuplot block per split x method).
+void writeGeneralization(const Options& o, const json& rows, std::string& md) {
+  struct Tally {
+    int targets = 0, found = 0, false_instances = 0, cases = 0;
+    std::set<int> scenes;
+    std::vector<std::pair<double, bool>> detections;
+    std::vector<double> seconds;
+  };
+  std::vector<std::string> methods;
+  std::map<std::string, std::map<std::string, Tally>> by_split, by_object;  // method -> key
+  std::map<std::string, std::string> split_of_object;
+  for (const auto& row : rows) {
+    const std::string m = methodOf(row["label"]);
+    if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
+    if (!row.contains("cases")) continue;
+    for (const auto& c : row["cases"]) {
+      const json& e = c["evaluation"];
+      const json& info = c["info"];
+      const std::string split = info["split"], object = info["object"];
+      split_of_object[object] = split;
+      for (Tally* t : {&by_split[m][split], &by_object[m][object]}) {
+        t->targets += e["found"].get<int>() + e["missed"].get<int>();
+        t->found += e["found"].get<int>();
+        t->false_instances += e["false"].get<int>();
+        t->cases += 1;
+        t->scenes.insert(info["scene_seed"].get<int>());
+        t->seconds.push_back(c["median_s"]);
+        for (const auto& d : e["detections"])
+          if (d["label"] != "ignored") t->detections.push_back({d["score"], d["label"] == "true"});
+      }
+    }
+  }
+  auto pct = [](int a, int b) {
+    return b > 0 ? fmt("%.1f", 100.0 * a / b) + "%" : std::string("-");
+  };
+  md +=
+      "\n## Generalization: recall and false instances per split\n\n"
+      "A target counts when >= 25% of the points it would get alone are seen and it has >= 300 "
+      "scan points; found: ADD-S <= 10% of the object's diameter (BOP). An instance on a target "
+      "that does not count is neither found nor false. False instances per scene: over the "
+      "scenes in which the method ran (every query model of the scene, one of them absent from "
+      "it). AP: area under the precision-recall curve over the method's own instance score "
+      "(ours: the verification score; PCL's CG: correspondences in the cluster; FPFH: inliers).\n\n"
+      "| split | method | scenes | targets | found | recall | false | false / scene | AP | median "
+      "s per model |\n"
+      "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::ofstream pr(fs::path(o.out) / "generalization_pr.dat");
+  for (const std::string split : {"tuning", "evaluation"})
+    for (const auto& m : methods) {
+      if (!by_split[m].count(split)) {
+        md += "| " + split + " | " + m + " | 0 | | | not run | | | | |\n";
+        continue;
+      }
+      const Tally& t = by_split[m][split];
+      std::vector<std::pair<double, double>> curve;
+      const double ap = averagePrecision(t.detections, t.targets, &curve);
+      const double scenes = static_cast<double>(t.scenes.size());
+      md += "| " + split + " | " + m + " | " + std::to_string(t.scenes.size()) + " | " +
+            std::to_string(t.targets) + " | " + std::to_string(t.found) + " | " +
+            pct(t.found, t.targets) + " | " + std::to_string(t.false_instances) + " | " +
+            fmt("%.2f", t.false_instances / scenes) + " | " + fmt("%.3f", ap) + " | " +
+            fmt("%.2f", median(t.seconds)) + " |\n";
+      pr << "# " << split << ' ' << m << "\nrecall precision\n0 1\n";
+      for (const auto& [r, p] : curve) pr << r << ' ' << p << '\n';
+      pr << "\n\n";
+    }
+  md +=
+      "\n## Generalization per object\n\nfound / targets (false instances) per method; the "
+      "false ones include those in scenes where the object is absent.\n\n| split | object |";
+  for (const auto& m : methods) md += " " + m + " |";
+  md += "\n|---|---|";
+  for (std::size_t k = 0; k < methods.size(); ++k) md += "---:|";
+  md += "\n";
+  for (const std::string split : {"tuning", "evaluation"})
+    for (const auto& [object, sp] : split_of_object) {
+      if (sp != split) continue;
+      md += "| " + split + " | " + object + " |";
+      for (const auto& m : methods) {
+        if (!by_object[m].count(object)) {
+          md += " - |";
+          continue;
+        }
+        const Tally& t = by_object[m][object];
+        md += " " + std::to_string(t.found) + " / " + std::to_string(t.targets) + " (" +
+              std::to_string(t.false_instances) + ") |";
+      }
+      md += "\n";
+    }
+}
+
 void writeSuiteExtras(const Options& o, const json& rows, std::string& md) {
+  if (o.suite == "generalization") {
+    writeGeneralization(o, rows, md);
+    return;
+  }
   std::vector<std::string> methods, case_names;
   std::map<std::string, std::map<std::string, double>> t;  // case -> method -> s
   std::map<std::string, json> stages;                      // case -> stages of ours/default
@@ -1179,7 +1483,7 @@ int runSuite(const Options& o, const std::string& self) {
     if (jobs.empty()) {
       std::cerr << "pcl_spinrec_bench: unknown suite '" << o.suite
                 << "' (paper_table1, paper_table2, ablation, real, real_bunny, real_bunny_6_10, "
-                   "components)\n";
+                   "generalization, components)\n";
       return 2;
     }
     json rows = json::array();
@@ -1378,9 +1682,11 @@ int main(int argc, char** argv) {
     std::cerr << "pcl_spinrec_bench: give --suite and --size smoke|full\n";
     return 2;
   }
-  if (o.runs <= 0) o.runs = o.size == "full" ? 3 : 1;  // smoke checks that it runs, not speed
+  // Smoke checks that it runs, not speed. The generalization suite's times are medians over its
+  // 60 scenes, one run each.
+  if (o.runs <= 0) o.runs = o.size == "full" && o.suite != "generalization" ? 3 : 1;
   if (o.timeout <= 0) o.timeout = o.size == "full" ? 300 : 60;
-  if (o.budget <= 0) o.budget = o.size == "full" ? 590 : 120;
+  if (o.budget <= 0) o.budget = o.size != "full" ? 120 : o.suite == "generalization" ? 5400 : 590;
   // A peer's job may take as long as ours (PCL's FPFH on five bunny scans: 3 x 5 x 13 s).
   if (o.peer_timeout <= 0) o.peer_timeout = o.size == "full" ? 300 : 60;
   if (o.threads <= 0) {

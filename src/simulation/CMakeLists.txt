@@ -31,6 +31,7 @@ const std::vector<EmbeddedScenePreset>& embeddedScenePresets() {
 " @ONLY)
 
 target_sources(pcl_spinrec PRIVATE
+  benchmark_scenes.cpp
   scanner_model.cpp
   mesh_builder.cpp
   procedural_models.cpp
