@@ -10,6 +10,24 @@ term='set terminal pngcairo size 1000,560 noenhanced font "sans,10"'
 if command -v gnuplot >/dev/null && ! gnuplot -e 'set terminal pngcairo' 2>/dev/null; then
   term='set terminal png size 1000,560 noenhanced'
 fi
+if [ "$suite" = generalization ]; then
+  for split in tuning evaluation; do
+    f="generalization_pr_${split}.dat"
+    [ -s "$f" ] || continue
+    blocks=$(grep -c '^recall ' "$f")
+    gnuplot <<GP
+$term
+set output "generalization_pr_${split}.png"
+set title "generalization, ${split} split: precision vs recall over each method's instance score"
+set xlabel "recall"
+set ylabel "precision"
+set xrange [0:1]
+set yrange [0:1.05]
+set key bottom left
+plot for [i=0:${blocks}-1] "$f" index i using 1:2 with steps lw 2 title columnheader(2)
+GP
+  done
+fi
 if [ -s "${suite}_time.dat" ] && [ "$suite" != components ]; then
   cols=$(head -1 "${suite}_time.dat" | wc -w)
   gnuplot <<GP

@@ -13,6 +13,7 @@ packages=(
   clang libclang-rt-14-dev   # libFuzzer + sanitizer runtimes (scripts/fuzz_ci.sh, scripts/tsan.sh)
   libomp-14-dev        # clang's OpenMP runtime with Archer, for ThreadSanitizer (scripts/tsan.sh)
   gnuplot-nox          # PNG charts of the benchmark tables (scripts/bench_plots.sh)
+  libopencv-contrib-dev  # OpenCV's point-pair-feature detector: a benchmark peer only (bench/peers)
 )
 
 missing=()

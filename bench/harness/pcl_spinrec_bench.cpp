@@ -46,6 +46,7 @@
 #include "pcl_spinrec/simulation/benchmark_scenes.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 #include "pcl_spinrec/version.h"
+#include "peers/opencv_ppf.h"
 #include "peers/pcl_peers.h"
 
 namespace fs = std::filesystem;
@@ -661,6 +662,30 @@ Found runMethod(const MethodSpec& m, const Case& c) {
     f.counts = pairsJson(pr.counts);
     return f;
   }
+  if (m.method == "ppf") {
+    // OpenCV's PPF: the model as the other peers get it, the scene's points with their normals
+    // (toward the scanner: a TLS mesh has them; a cloud's are PCA normals turned like ours).
+    if (!peers::ppfAvailable()) {
+      f.reason = "not built: no OpenCV surface_matching (libopencv-contrib-dev)";
+      return f;
+    }
+    const peers::Cloud::Ptr model = peerModel(c.model, c.scene.resolution(), m.threads);
+    const peers::Cloud::Ptr scene = positionsCloud(c.scene, true);
+    const peers::PeerResult pr = peers::ppfMatch(model, scene, m.threads);
+    f.seconds = pr.seconds;
+    for (const auto& i : pr.instances) {
+      f.poses.push_back(i.T_scene_model);
+      f.support.push_back(i.support);
+      f.scores.push_back(i.support);  // votes
+    }
+    f.params = pairsJson(pr.parameters);
+    f.params["model_points"] = model->size();
+    f.params["scene_points"] = scene->size();
+    f.params["threads"] = m.threads;
+    f.stages = pairsJson(pr.stages);
+    f.counts = pairsJson(pr.counts);
+    return f;
+  }
   f.reason = "unknown method " + m.method;
   return f;
 }
@@ -980,6 +1005,10 @@ struct Options {
   int runs = 0, threads = 2;
   double timeout = 0, budget = 0;
   double peer_timeout = 0;  ///< limit of a peer's measurement (they can take very long)
+  /// generalization suite: its methods (default ours and PCL's three; "ppf" = OpenCV's PPF) and
+  /// scene seeds (default 1-60; smoke 1 and 31).
+  std::vector<std::string> methods;
+  std::vector<int> seeds;
 };
 
 json simTask(const std::string& preset, const std::string& model, double factor) {
@@ -1066,11 +1095,15 @@ std::vector<Job> suiteJobs(const Options& o) {
     // simulation/benchmark_scenes.h: seeds 1-30 the tuning split, 31-60 the evaluation split;
     // smoke: one scene of each at half the angular resolution. Ours on every scene first, then
     // each peer on every scene (so that a budget cut takes peers' rows, not ours).
-    std::vector<int> seeds;
-    for (int k = 1; k <= 60; ++k)
-      if (full || k == 1 || k == 31) seeds.push_back(k);
-    std::vector<std::string> methods = {"ours"};
-    for (const char* p : kPeerNames) methods.push_back(p);
+    std::vector<int> seeds = o.seeds;
+    if (seeds.empty())
+      for (int k = 1; k <= 60; ++k)
+        if (full || k == 1 || k == 31) seeds.push_back(k);
+    std::vector<std::string> methods = o.methods;
+    if (methods.empty()) {
+      methods.push_back("ours");
+      for (const char* p : kPeerNames) methods.push_back(p);
+    }
     for (const auto& m : methods)
       for (int k : seeds) {
         const std::string prefix = "scene_" + std::to_string(k) + "/";
@@ -1222,7 +1255,7 @@ double averagePrecision(std::vector<std::pair<double, bool>> detections, int pos
 
 /// The generalization suite's tables: per split and method (recall, false instances per scene,
 /// average precision, median time), per object, and the precision-recall curves
-/// (generalization_pr.dat, one gnuplot block per split x method).
+/// (generalization_pr_<split>.dat, one gnuplot block per method).
 void writeGeneralization(const Options& o, const json& rows, std::string& md) {
   struct Tally {
     int targets = 0, found = 0, false_instances = 0, cases = 0;
@@ -1268,8 +1301,9 @@ void writeGeneralization(const Options& o, const json& rows, std::string& md) {
       "| split | method | scenes | targets | found | recall | false | false / scene | AP | median "
       "s per model |\n"
       "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::ofstream pr(fs::path(o.out) / "generalization_pr.dat");
-  for (const std::string split : {"tuning", "evaluation"})
+  for (const std::string split : {"tuning", "evaluation"}) {
+    // One gnuplot block per method: a header line ("recall" and the method), then the curve.
+    std::ofstream pr(fs::path(o.out) / ("generalization_pr_" + split + ".dat"));
     for (const auto& m : methods) {
       if (!by_split[m].count(split)) {
         md += "| " + split + " | " + m + " | 0 | | | not run | | | | |\n";
@@ -1284,10 +1318,11 @@ void writeGeneralization(const Options& o, const json& rows, std::string& md) {
             pct(t.found, t.targets) + " | " + std::to_string(t.false_instances) + " | " +
             fmt("%.2f", t.false_instances / scenes) + " | " + fmt("%.3f", ap) + " | " +
             fmt("%.2f", median(t.seconds)) + " |\n";
-      pr << "# " << split << ' ' << m << "\nrecall precision\n0 1\n";
+      pr << "recall " << m << '\n';
       for (const auto& [r, p] : curve) pr << r << ' ' << p << '\n';
       pr << "\n\n";
     }
+  }
   md +=
       "\n## Generalization per object\n\nfound / targets (false instances) per method; the "
       "false ones include those in scenes where the object is absent.\n\n| split | object |";
@@ -1501,8 +1536,8 @@ int runSuite(const Options& o, const std::string& self) {
         std::fprintf(stderr, "%s: skipped (suite budget)\n", job.label.c_str());
         continue;
       }
-      const bool peer = job.task.value("method", std::string()).rfind("cg_", 0) == 0 ||
-                        job.task.value("method", std::string()) == "fpfh";
+      const std::string method = job.task.value("method", std::string());
+      const bool peer = method.rfind("cg_", 0) == 0 || method == "fpfh" || method == "ppf";
       const double limit = std::min(peer ? o.peer_timeout : o.timeout, left);
       std::fprintf(stderr, "%s (limit %.0f s)\n", job.label.c_str(), limit);
       const ChildResult r = runChild({self, "--task", task.dump()}, limit);
@@ -1668,13 +1703,37 @@ int main(int argc, char** argv) {
       o.timeout = std::stod(value());
     else if (a == "--budget")
       o.budget = std::stod(value());
+    else if (a == "--peer-timeout")
+      o.peer_timeout = std::stod(value());
     else if (a == "--gbench-dir")
       o.gbench_dir = value();
-    else {
+    else if (a == "--methods" || a == "--seeds") {
+      std::stringstream list(value());
+      std::string item;
+      while (std::getline(list, item, ',')) {
+        if (a == "--methods") {
+          const std::vector<std::string> known = {"ours", "cg_hough", "cg_gc", "fpfh", "ppf"};
+          if (std::find(known.begin(), known.end(), item) == known.end()) {
+            std::cerr << "pcl_spinrec_bench: --methods: unknown method '" << item
+                      << "' (ours, cg_hough, cg_gc, fpfh, ppf)\n";
+            return 2;
+          }
+          o.methods.push_back(item);
+        } else {
+          const int seed = std::atoi(item.c_str());
+          if (benchmarkSplitOfSeed(seed).empty()) {
+            std::cerr << "pcl_spinrec_bench: --seeds: '" << item
+                      << "' is not a benchmark scene seed (1-60)\n";
+            return 2;
+          }
+          o.seeds.push_back(seed);
+        }
+      }
+    } else {
       std::cerr << "pcl_spinrec_bench: unknown option '" << a
                 << "'\nusage: pcl_spinrec_bench --suite S [--size smoke|full] [--out DIR] "
                    "[--runs N] [--threads T] [--timeout S] [--budget S] [--peer-timeout S] "
-                   "[--gbench-dir DIR]\n";
+                   "[--gbench-dir DIR] [--methods M,M,...] [--seeds K,K,...]\n";
       return 2;
     }
   }

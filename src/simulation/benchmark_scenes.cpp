@@ -119,19 +119,32 @@ SceneObjectSpec objectSpec(const BenchmarkObject& o, float scale, const std::str
   return s;
 }
 
-/// File units to metres that make the longest bounding-box side BenchmarkObject::size.
-bool objectScale(const BenchmarkObject& o, const std::string& data_dir, float* scale,
-                 std::string* why) {
+/// The object's mesh and its scale (file units to metres that make the longest bounding-box
+/// side BenchmarkObject::size). The file is read once at scale 1 and scaled here exactly as
+/// loadModelFile() scales, so the simulator's own load of the file at that scale gives the same
+/// vertices.
+bool loadScaled(const BenchmarkObject& o, const std::string& data_dir, TriangleMesh& out,
+                float* scale, std::string* why) {
   *scale = 1.f;
-  if (o.model != "file" || o.size <= 0.f) return true;
+  if (o.model != "file") {
+    if (!makeProceduralModel(o.model, {}, out, why)) return false;
+    if (!out.hasNormals()) out.computeVertexNormals();
+    return true;
+  }
   TriangleMesh raw;
   if (!loadModelFile((std::filesystem::path(data_dir) / o.file).string(), 1.f, raw, why))
     return false;
-  Eigen::Vector3f lo, hi;
-  rotatedBounds(raw, Eigen::Matrix3f::Identity(), lo, hi);
-  const float longest = (hi - lo).maxCoeff();
-  if (!(longest > 0.f)) return fail(why, o.file + ": the mesh has no extent");
-  *scale = o.size / longest;
+  if (o.size > 0.f) {
+    Eigen::Vector3f lo, hi;
+    rotatedBounds(raw, Eigen::Matrix3f::Identity(), lo, hi);
+    const float longest = (hi - lo).maxCoeff();
+    if (!(longest > 0.f)) return fail(why, o.file + ": the mesh has no extent");
+    *scale = o.size / longest;
+  }
+  std::vector<Eigen::Vector3f> vertices = raw.vertices();
+  for (auto& v : vertices) v *= *scale;
+  out = TriangleMesh(std::move(vertices), raw.triangles());
+  out.setNormals(raw.normals());
   return true;
 }
 
@@ -177,14 +190,8 @@ std::string benchmarkModelKey(const BenchmarkObject& object) {
 
 bool buildBenchmarkObject(const BenchmarkObject& object, const std::string& data_dir,
                           TriangleMesh& out, std::string* why) {
-  if (object.model != "file") {
-    if (!makeProceduralModel(object.model, {}, out, why)) return false;
-    if (!out.hasNormals()) out.computeVertexNormals();
-    return true;
-  }
   float scale = 1.f;
-  return objectScale(object, data_dir, &scale, why) &&
-         loadModelFile((std::filesystem::path(data_dir) / object.file).string(), scale, out, why);
+  return loadScaled(object, data_dir, out, &scale, why);
 }
 
 bool makeBenchmarkScene(int seed, const std::string& data_dir, BenchmarkScene& out,
@@ -261,8 +268,7 @@ bool makeBenchmarkScene(int seed, const std::string& data_dir, BenchmarkScene& o
     if (!meshes.count(&o)) {
       float scale = 1.f;
       TriangleMesh mesh;
-      if (!objectScale(o, data_dir, &scale, why) || !buildBenchmarkObject(o, data_dir, mesh, why))
-        return -1;
+      if (!loadScaled(o, data_dir, mesh, &scale, why)) return -1;
       scales[&o] = scale;
       meshes.emplace(&o, std::move(mesh));
     }

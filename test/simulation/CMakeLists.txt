@@ -2,6 +2,7 @@
 pcl_spinrec_add_test(test_sim_procedural_models SOURCES test_procedural_models.cpp LABELS adapter)
 pcl_spinrec_add_test(test_sim_scan_simulator SOURCES test_scan_simulator.cpp LABELS adapter)
 pcl_spinrec_add_test(test_sim_simulated_scene SOURCES test_simulated_scene.cpp LABELS integration)
+pcl_spinrec_add_test(test_sim_benchmark_scenes SOURCES test_benchmark_scenes.cpp LABELS integration)
 
 # The command-line tool end to end: a small case 2 scan writes the four outputs; bad input fails
 # with a message naming the problem.
