@@ -4,16 +4,19 @@
 //   pcl_spinrec_simulate_scan --preset case1 --out /tmp/case1
 //   pcl_spinrec_simulate_scan --scene my_scene.json --out out --seed 3 --resolution-factor 0.5
 //   pcl_spinrec_simulate_scan --preset room --add-model part.off --model-scale 0.2 --count 3 ...
+//   pcl_spinrec_simulate_scan --benchmark-scene 31 --data-dir ../shared/data --out scene31
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "pcl_spinrec/simulation/benchmark_scenes.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 #include "pcl_spinrec/version.h"
 
@@ -62,7 +65,8 @@ class Progress {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string preset, scene_file, out_dir, region_text;
+  std::string preset, scene_file, out_dir, region_text, data_dir;
+  int benchmark_seed = 0;
   std::vector<std::string> add_models;
   SimulationOptions options;
   float model_scale = 1.f;
@@ -75,6 +79,11 @@ int main(int argc, char** argv) {
     ("list-presets", "print the compiled-in presets and exit")
     ("preset", po::value(&preset), "compiled-in scene: case1, case2, case3, distance_sweep, room")
     ("scene", po::value(&scene_file), "scene JSON file (format: scenes/README.md)")
+    ("benchmark-scene", po::value(&benchmark_seed),
+     "scene K (1-60) of the generalization benchmark (1-30 tuning split, 31-60 evaluation; "
+     "noise seed K unless --seed is given); its object files are read from --data-dir")
+    ("data-dir", po::value(&data_dir),
+     "the shared data folder for --benchmark-scene (default: $PCL_SPINREC_DATA_DIR)")
     ("out", po::value(&out_dir), "output folder (created)")
     ("seed", po::value(&options.seed)->default_value(1), "noise and placement seed")
     ("resolution-factor", po::value(&options.resolution_factor)->default_value(1.0),
@@ -107,9 +116,20 @@ int main(int argc, char** argv) {
     for (const auto& name : presetNames()) std::cout << name << "\n";
     return 0;
   }
-  if (preset.empty() == scene_file.empty()) {
-    std::cerr << "error: give exactly one of --preset NAME or --scene FILE\n";
+  if (static_cast<int>(!preset.empty()) + static_cast<int>(!scene_file.empty()) +
+          static_cast<int>(vm.count("benchmark-scene") > 0) !=
+      1) {
+    std::cerr << "error: give exactly one of --preset NAME, --scene FILE or --benchmark-scene K\n";
     return 2;
+  }
+  if (vm.count("benchmark-scene") && data_dir.empty()) {
+    const char* env = std::getenv("PCL_SPINREC_DATA_DIR");
+    if (!env || !*env) {
+      std::cerr << "error: --benchmark-scene needs --data-dir DIR (the folder with cgal_meshes/, "
+                   "pcl/, ...) or PCL_SPINREC_DATA_DIR\n";
+      return 2;
+    }
+    data_dir = env;
   }
   if (out_dir.empty()) {
     std::cerr << "error: --out DIR is required\n";
@@ -118,8 +138,16 @@ int main(int argc, char** argv) {
 
   SceneDescription scene;
   std::string why;
-  const bool loaded =
-      preset.empty() ? loadSceneFile(scene_file, scene, &why) : loadPreset(preset, scene, &why);
+  bool loaded = false;
+  if (vm.count("benchmark-scene")) {
+    BenchmarkScene benchmark;
+    loaded = makeBenchmarkScene(benchmark_seed, data_dir, benchmark, &why);
+    scene = benchmark.description;
+    if (vm["seed"].defaulted()) options.seed = static_cast<std::uint64_t>(benchmark_seed);
+  } else {
+    loaded =
+        preset.empty() ? loadSceneFile(scene_file, scene, &why) : loadPreset(preset, scene, &why);
+  }
   if (!loaded) {
     std::cerr << "error: " << why << "\n";
     return 1;

@@ -20,12 +20,18 @@ rel=$(realpath --relative-to="$(dirname "$doc")" "$res")
   echo "A row that did not fit the suite's 10-minute budget or its per-measurement limit says so."
   echo
   if [ -f "$root/docs/results_summary.md" ]; then cat "$root/docs/results_summary.md"; echo; fi
-  for s in paper_table1 paper_table2 ablation real real_bunny real_bunny_6_10 components; do
+  for s in generalization paper_table1 paper_table2 ablation real real_bunny real_bunny_6_10 components; do
     [ -f "$res/$s.md" ] || { echo "## $s"; echo; echo "Not run."; echo; continue; }
-    sed 's/^# Suite/## Suite/; s/^## \(Next\|All\)/### \1/' "$res/$s.md"
+    if [ "$s" = generalization ]; then
+      # Its all-rows table has a line per scene, model and method: left in the suite's own file.
+      sed '/^## All rows/,$d; s/^## /### /; s/^# Suite/## Suite/' "$res/$s.md"
+      echo "Every scene, model and method: [\`$s.md\`]($rel/$s.md)."
+    else
+      sed 's/^# Suite/## Suite/; s/^## \(Next\|All\)/### \1/' "$res/$s.md"
+    fi
     echo
     # (Not ${s}_*.png: real_*.png would take the real_bunny suites' plots too.)
-    for png in "$res/${s}"_{stages,time,correspondences}.png; do
+    for png in "$res/${s}"_{stages,time,correspondences,pr_tuning,pr_evaluation}.png; do
       [ -f "$png" ] && echo "![${s}]($rel/$(basename "$png"))" && echo
     done
   done

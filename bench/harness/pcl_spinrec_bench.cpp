@@ -1009,6 +1009,7 @@ struct Options {
   /// scene seeds (default 1-60; smoke 1 and 31).
   std::vector<std::string> methods;
   std::vector<int> seeds;
+  std::string from_json;  ///< rewrite the reports of this earlier run's JSON, run nothing
 };
 
 json simTask(const std::string& preset, const std::string& model, double factor) {
@@ -1523,7 +1524,22 @@ int runSuite(const Options& o, const std::string& self) {
     }
     json rows = json::array();
     std::map<std::string, std::map<std::string, double>> time_of;  // label -> case -> median
-    for (const auto& job : jobs) {
+    if (!o.from_json.empty()) {
+      // Only the reports again, from an earlier run's JSON (its rows, machine and version).
+      std::ifstream in(o.from_json);
+      json old;
+      try {
+        in >> old;
+        rows = old.at("rows");
+      } catch (const std::exception& e) {
+        std::cerr << "pcl_spinrec_bench: --from-json " << o.from_json << ": " << e.what() << "\n";
+        return 2;
+      }
+      for (const char* k : {"version", "cpu", "threads", "runs", "suite_seconds"})
+        if (old.contains(k)) report[k] = old[k];
+      report["rewritten_from"] = o.from_json;
+    }
+    for (const auto& job : o.from_json.empty() ? jobs : std::vector<Job>{}) {
       json task = job.task;
       task["runs"] = o.runs;
       task["threads"] = o.threads;
@@ -1652,14 +1668,17 @@ int runSuite(const Options& o, const std::string& self) {
       }
     }
     md +=
-        "\nErrors: translation (mm) / rotation (deg) of the instance matched to each target, "
+        "\nErrors: " +
+        std::string(o.suite == "generalization" ? "ADD-S (mm)" : "translation (mm)") +
+        " / rotation (deg) of the instance matched to each target, "
         "symmetry-aware; `~` marks a target not found, with the nearest instance's error; `none`: "
         "no instance at all. x baseline: median time over the baseline row's (ours, or the "
         "default variant) in this run. Parameters of every row: in " +
         o.suite + ".json (rows[].cases[].params).\n";
   }
-  report["suite_seconds"] = since(t_suite);
-  md += "\nSuite wall time: " + fmt("%.0f", since(t_suite)) + " s.\n";
+  if (o.from_json.empty()) report["suite_seconds"] = since(t_suite);
+  md +=
+      "\nSuite wall time: " + fmt("%.0f", report.value("suite_seconds", since(t_suite))) + " s.\n";
   const fs::path jp = fs::path(o.out) / (o.suite + ".json");
   const fs::path mp = fs::path(o.out) / (o.suite + ".md");
   std::ofstream(jp) << report.dump(1) << "\n";
@@ -1705,6 +1724,8 @@ int main(int argc, char** argv) {
       o.budget = std::stod(value());
     else if (a == "--peer-timeout")
       o.peer_timeout = std::stod(value());
+    else if (a == "--from-json")
+      o.from_json = value();
     else if (a == "--gbench-dir")
       o.gbench_dir = value();
     else if (a == "--methods" || a == "--seeds") {
@@ -1733,7 +1754,7 @@ int main(int argc, char** argv) {
       std::cerr << "pcl_spinrec_bench: unknown option '" << a
                 << "'\nusage: pcl_spinrec_bench --suite S [--size smoke|full] [--out DIR] "
                    "[--runs N] [--threads T] [--timeout S] [--budget S] [--peer-timeout S] "
-                   "[--gbench-dir DIR] [--methods M,M,...] [--seeds K,K,...]\n";
+                   "[--gbench-dir DIR] [--methods M,M,...] [--seeds K,K,...] [--from-json FILE]\n";
       return 2;
     }
   }
