@@ -620,6 +620,10 @@ Found runMethod(const MethodSpec& m, const Case& c) {
       const double r_chef = tutorialResolution("pcl/chef.pcd");
       if (r_chef > 0.0) pp.leaf = 0.005 * r_model / r_chef;
       pp.seed = static_cast<unsigned>(m.seed);
+      // Variants (a sweep on the generalization suite's tuning split): the leaf as a factor of
+      // the scaled tutorial's, the inlier fraction a pose needs.
+      pp.leaf *= m.variant.value("leaf_factor", 1.0);
+      pp.inlier_fraction = m.variant.value("inlier_fraction", pp.inlier_fraction);
       pr = peers::prerejective(model, scene, vp, m.threads, pp, oriented);
       f.params = pairsJson(pr.parameters);
       f.params["leaf_rule"] = "0.005 m x model resolution / chef.pcd resolution";
@@ -627,6 +631,14 @@ Found runMethod(const MethodSpec& m, const Case& c) {
     } else {
       peers::CgParams cp;
       cp.tutorial_resolution = tutorialResolution("pcl/milk.pcd");
+      // Variants (a sweep on the generalization suite's tuning split): the scene keypoint
+      // spacing and the grouping size as factors of the tutorial's, the SHOT match distance and
+      // the grouping threshold as values.
+      const json& v = m.variant;
+      cp.scene_ss *= v.value("scene_ss_factor", 1.0);
+      cp.cg_size *= v.value("cg_size_factor", 1.0);
+      cp.cg_thresh = v.value("cg_thresh", cp.cg_thresh);
+      cp.match_max_sq_dist = v.value("match_max_sq_dist", cp.match_max_sq_dist);
       pr = peers::correspondenceGrouping(model, scene, vp, r_model, m.method == "cg_hough",
                                          m.threads, cp, oriented);
       f.params = pairsJson(pr.parameters);
@@ -1009,7 +1021,8 @@ struct Options {
   /// scene seeds (default 1-60; smoke 1 and 31).
   std::vector<std::string> methods;
   std::vector<int> seeds;
-  std::string from_json;  ///< rewrite the reports of this earlier run's JSON, run nothing
+  std::string from_json;          ///< rewrite the reports of this earlier run's JSON, run nothing
+  json variant = json::object();  ///< generalization suite: parameter overrides for every job
 };
 
 json simTask(const std::string& preset, const std::string& model, double factor) {
@@ -1034,6 +1047,13 @@ void addPeers(std::vector<Job>& jobs, const std::string& prefix, const json& bas
     jobs.push_back({prefix + p, t, prefix + "ours"});
   }
 }
+
+/// The peers' parameters on the generalization suite, as chosen on its tuning split (scenes
+/// 1-30) by the sweep of docs/results.md (`--variant`): the variant with the highest average
+/// precision there. Lengths are factors of the tutorials' scaled ones (runMethod()). CG + Hough
+/// and FPFH + prerejective keep their tutorials' parameters: no variant tried did better.
+const std::map<std::string, json> kGeneralizationPeerVariants = {
+    {"cg_gc", {{"match_max_sq_dist", 0.5}, {"scene_ss_factor", 0.33}}}};
 
 std::vector<Job> suiteJobs(const Options& o) {
   const bool full = o.size == "full";
@@ -1112,6 +1132,11 @@ std::vector<Job> suiteJobs(const Options& o) {
                   {"scene_seed", k},
                   {"resolution_factor", full ? 1.0 : 0.5},
                   {"method", m}};
+        const auto tuned = kGeneralizationPeerVariants.find(m);
+        if (!o.variant.empty())
+          t["variant"] = o.variant;
+        else if (tuned != kGeneralizationPeerVariants.end())
+          t["variant"] = tuned->second;
         jobs.push_back({prefix + m, t, m == "ours" ? "" : prefix + "ours"});
       }
   } else if (o.suite == "real_bunny" || o.suite == "real_bunny_6_10") {
@@ -1726,7 +1751,14 @@ int main(int argc, char** argv) {
       o.peer_timeout = std::stod(value());
     else if (a == "--from-json")
       o.from_json = value();
-    else if (a == "--gbench-dir")
+    else if (a == "--variant") {
+      try {
+        o.variant = json::parse(value());
+      } catch (const std::exception& e) {
+        std::cerr << "pcl_spinrec_bench: --variant: not JSON (" << e.what() << ")\n";
+        return 2;
+      }
+    } else if (a == "--gbench-dir")
       o.gbench_dir = value();
     else if (a == "--methods" || a == "--seeds") {
       std::stringstream list(value());
@@ -1754,7 +1786,8 @@ int main(int argc, char** argv) {
       std::cerr << "pcl_spinrec_bench: unknown option '" << a
                 << "'\nusage: pcl_spinrec_bench --suite S [--size smoke|full] [--out DIR] "
                    "[--runs N] [--threads T] [--timeout S] [--budget S] [--peer-timeout S] "
-                   "[--gbench-dir DIR] [--methods M,M,...] [--seeds K,K,...] [--from-json FILE]\n";
+                   "[--gbench-dir DIR] [--methods M,M,...] [--seeds K,K,...] [--from-json FILE] "
+                   "[--variant JSON]\n";
       return 2;
     }
   }

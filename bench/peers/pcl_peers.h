@@ -108,6 +108,7 @@ struct CgParams {
   double cg_thresh = 5.0;
   int normal_k = 10;
   double tutorial_resolution = 0.0;  ///< cloudResolution(milk.pcd); 0 = no scaling
+  float match_max_sq_dist = 0.25f;   ///< SHOT matches kept below this squared distance
 };
 
 /// correspondence_grouping.cpp on `model` (normals given, outward) and `scene` (normals
@@ -127,7 +128,7 @@ inline PeerResult correspondenceGrouping(const Cloud::ConstPtr& model, const Clo
                     {"normal_k", cp.normal_k},       {"model_ss", cp.model_ss * r},
                     {"scene_ss", cp.scene_ss * r},   {"rf_rad", cp.rf_rad * r},
                     {"descr_rad", cp.descr_rad * r}, {"cg_size", cp.cg_size * r},
-                    {"cg_thresh", cp.cg_thresh},     {"match_max_sq_dist", 0.25}};
+                    {"cg_thresh", cp.cg_thresh},     {"match_max_sq_dist", cp.match_max_sq_dist}};
   auto t0 = Clock::now();
   Cloud::Ptr scene_n(new Cloud(*scene));
   pcl::NormalEstimationOMP<pcl::PointNormal, pcl::PointNormal> ne;
@@ -177,7 +178,7 @@ inline PeerResult correspondenceGrouping(const Cloud::ConstPtr& model, const Clo
     std::vector<float> d2(1);
     for (std::size_t i = 0; i < scene_d->size(); ++i) {
       if (!std::isfinite(scene_d->at(i).descriptor[0])) continue;
-      if (match.nearestKSearch(scene_d->at(i), 1, k, d2) == 1 && d2[0] < 0.25f)
+      if (match.nearestKSearch(scene_d->at(i), 1, k, d2) == 1 && d2[0] < cp.match_max_sq_dist)
         corrs->push_back(pcl::Correspondence(k[0], static_cast<int>(i), d2[0]));
     }
   }

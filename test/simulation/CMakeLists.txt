@@ -22,7 +22,9 @@ if(TARGET pcl_spinrec_simulate_scan)
                                                ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_nope)
   set_tests_properties(sim_app_unknown_preset PROPERTIES LABELS "integration"
                        PASS_REGULAR_EXPRESSION "unknown preset 'nope'")
-  # A generalization-benchmark scene (data folder from the CMake cache), and its refusals.
+  # A generalization-benchmark scene (data folder from the CMake cache), and its refusals; only
+  # with the data (the gtest cases skip without it, these would fail).
+  if(EXISTS ${PCL_SPINREC_DATA_DIR}/cgal_meshes/meshes/fandisk.off)
   add_test(NAME sim_app_benchmark_scene
            COMMAND pcl_spinrec_simulate_scan --benchmark-scene 31 --data-dir ${PCL_SPINREC_DATA_DIR}
                    --resolution-factor 0.3 -q --out ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_bench31)
@@ -33,6 +35,7 @@ if(TARGET pcl_spinrec_simulate_scan)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_bench61)
   set_tests_properties(sim_app_benchmark_scene_out_of_range PROPERTIES LABELS "integration"
                        PASS_REGULAR_EXPRESSION "seed 61 is outside 1-60")
+  endif()
   add_test(NAME sim_app_missing_model
            COMMAND pcl_spinrec_simulate_scan --preset room --add-model /nonexistent/part.off --out
                    ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_missing)
