@@ -2,7 +2,8 @@
 # Runs benchmark suites of issue 9 and writes bench/results/<suite>.{json,md} (+ PNG plots when
 # gnuplot is installed). Usage: scripts/bench.sh SUITE|all [--size smoke|full] [--build DIR]
 #   [--out DIR] [--runs N] [--threads T] [--timeout S] [--budget S] [--peer-timeout S]
-#   [--methods ours,cg_hough,cg_gc,fpfh,ppf] [--seeds 1,2,...] (generalization only) [--from-json F]
+#   [--methods ours,cg_hough,cg_gc,fpfh,ppf] [--seeds 1,2,...] [--variant JSON] (generalization
+#   only) [--from-json F]
 # Suites: paper_table1 paper_table2 ablation real real_bunny real_bunny_6_10 generalization
 # components (the bunny scans 1-5 and 6-10; generalization: 60 generated scenes, tuning and
 # evaluation split, include/pcl_spinrec/simulation/benchmark_scenes.h). Full size: each suite is
@@ -14,7 +15,7 @@ set -euo pipefail
 start=$(date +%s)
 root=$(cd "$(dirname "$0")/.." && pwd)
 if [ $# -lt 1 ]; then
-  sed -n 2,12p "$0" >&2
+  sed -n 2,13p "$0" >&2
   exit 2
 fi
 suite=$1
@@ -26,7 +27,7 @@ while [ $# -gt 0 ]; do
     --size) size=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
-    --runs|--threads|--timeout|--budget|--peer-timeout|--methods|--seeds|--from-json) extra+=("$1" "$2"); shift 2 ;;
+    --runs|--threads|--timeout|--budget|--peer-timeout|--methods|--seeds|--from-json|--variant) extra+=("$1" "$2"); shift 2 ;;
     *) echo "bench.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
