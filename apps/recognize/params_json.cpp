@@ -94,6 +94,7 @@ std::vector<Field> fieldsOf(RecognizerParams& p) {
       {"sparse_model_min_neighbors", &p.sparse_model_min_neighbors},
       {"max_extra_model_averaging", &p.max_extra_model_averaging},
       {"model_roughness_ratio", &p.model_roughness_ratio},
+      {"normal_k", &p.normal_k},
   };
 }
 

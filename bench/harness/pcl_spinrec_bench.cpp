@@ -563,8 +563,14 @@ Found runMethod(const MethodSpec& m, const Case& c) {
       return f;
     }
     const auto t0 = Clock::now();
-    const float d = defaultSamplingInterval(
-        c.scene.mesh.resolution(), boundingExtent(c.model.mesh.vertices()), p.interval_divisor);
+    const ResolvedParameters resolved = resolveParameters(
+        SurfaceRef{&c.model.mesh}, SurfaceRef{&c.scene.mesh}, c.model.mesh.vertices(),
+        c.scene.mesh.vertices(), c.scene.mesh.resolution(), p, contextOf(p));
+    if (!resolved.ok) {
+      f.reason = "not ok: " + resolved.reason;
+      return f;
+    }
+    const float d = resolved.d;
     TriangleMesh model = c.model.mesh;
     if (!model.hasNormals()) {
       model.computeVertexNormals();
@@ -906,6 +912,16 @@ int runTask(const std::string& text) {
                    {"counts", f.counts},
                    {"params", f.params},
                    {"reason", f.reason}};
+          // Every reported pose, row-major (the before/after comparisons of a refactoring:
+          // scripts/compare_poses.py).
+          json poses = json::array();
+          for (const auto& T : f.poses) {
+            json row = json::array();
+            for (int i = 0; i < 4; ++i)
+              for (int j = 0; j < 4; ++j) row.push_back(T(i, j));
+            poses.push_back(row);
+          }
+          first["poses"] = poses;
         } else {
           // Deterministic for a seed: later runs must find the same instances.
           rj["instances"] = f.poses.size();

@@ -2,7 +2,7 @@
 //
 // Input: simulatePreset("case3") at --resolution=F (SimulationOptions::resolution_factor,
 // default 0.5: a quarter of the paper's rays), scan-mesh normals averaged twice (§4.2, as the
-// pipeline does), resampled at the pipeline's default d (defaultSamplingInterval()); the model is
+// pipeline does), resampled at the pipeline's default d (resolveParameters()); the model is
 // the force-feedback device. Timed: the whole filter (scene regions + model S_m + sample
 // selection) and its parts. Counters: samples, fraction removed, regions and clusters, S_m and
 // how many of the device's own samples were removed (ground truth; must be 0).
@@ -28,6 +28,7 @@
 #include "pcl_spinrec/core/normal_averaging.h"
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/planar_regions.h"
+#include "pcl_spinrec/core/stages.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 
 namespace {
@@ -78,8 +79,11 @@ const Case3& case3() {
     NormalAveragingParams averaging;
     averaging.iterations = 2;
     out.scene.setNormals(averageNormals(out.scene, averaging).normals);
-    out.d = defaultSamplingInterval(out.scene.resolution(), boundingExtent(out.model.vertices()),
-                                    PipelineParams().interval_divisor);
+    const PipelineParams defaults;
+    out.d = resolveParameters(SurfaceRef{&out.model}, SurfaceRef{&out.scene}, out.model.vertices(),
+                              out.scene.vertices(), out.scene.resolution(), defaults,
+                              contextOf(defaults))
+                .d;
     out.samples = sampleMesh(out.scene, out.d, 0, 0, &why);
     out.prepare_seconds = secondsSince(start);
     out.on_device.resize(out.samples.size(), 0);

@@ -11,6 +11,7 @@
 #include "pcl_spinrec/core/correspondences.h"
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/similarity.h"
+#include "pcl_spinrec/recognition/recognizer.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 
 namespace pcl_spinrec {
@@ -106,13 +107,21 @@ void BM_Case1EndToEnd(benchmark::State& state) {
     }
     ready = true;
   }
-  PipelineParams params;
-  PipelineResult r;
+  SurfaceInput model, scan;
+  model.mesh = scene.models.at("carton");
+  scan.mesh = scene.scan_mesh;
+  RecognizerParams params;
+  params.icp = false;  // the core chain's stages only
+  RecognizerResult rr;
   for (auto _ : state) {
-    r = recognizeMeshes(scene.models.at("carton"), scene.scan_mesh, params);
-    benchmark::DoNotOptimize(r.recognition.instances.data());
+    Recognizer recognizer(params);  // (a new one each time: the model is prepared every time)
+    recognizer.setModel(model);
+    recognizer.setScene(scan);
+    rr = recognizer.recognize();
+    benchmark::DoNotOptimize(rr.instances.data());
   }
-  for (const auto& t : r.timings) state.counters[t.stage + " s"] = t.seconds;
+  const PipelineResult& r = rr.pipeline;
+  for (const auto& t : rr.timings) state.counters[t.stage + " s"] = t.seconds;
   state.counters["scene samples"] = static_cast<double>(r.scene_samples.size());
   state.counters["model samples"] = static_cast<double>(r.model_samples.size());
   state.counters["instances"] = static_cast<double>(r.recognition.instances.size());

@@ -1,4 +1,5 @@
 #include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/core/stages.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -620,18 +621,6 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
                                 const std::vector<int>* scene_image_candidates) {
   PipelineResult result;
   result.sampling_interval = d;
-  std::string why;
-  if (!params.validate(&why)) {
-    result.reason = "invalid parameters: " + why;
-    return result;
-  }
-  if (!(d > 0.f) || !std::isfinite(d)) {
-    result.reason = "sampling interval must be finite and > 0";
-    return result;
-  }
-  auto report = [&](const std::string& stage, double f) {
-    if (progress) progress(stage, f);
-  };
   auto stop = [&](const std::string& reason, bool cancelled) {
     result.ok = false;
     result.cancelled = cancelled;
@@ -640,173 +629,58 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
     result.scene_samples = std::move(scene);
     return std::move(result);
   };
-  if (isCancelled(params.cancel)) return stop(cancelledReason(), true);
-  if (!checkPipelineMemory(static_cast<double>(model.size()), static_cast<double>(scene.size()),
-                           params, "d = " + std::to_string(d), &why))
-    return stop(why, false);
-  {
-    // The sample grids index cells of size d by 21 bits per axis (point_grid.h).
-    const float extent =
-        std::max(boundingExtent(model.points).maxCoeff(), boundingExtent(scene.points).maxCoeff());
-    if (!(extent / d < float(1 << 20)))
-      return stop("sampling_interval d = " + std::to_string(d) + " is too small for samples " +
-                      std::to_string(extent) +
-                      " units across: the grids hold at most 2^20 cells of size d per axis",
-                  false);
-  }
+  if (!(d > 0.f) || !std::isfinite(d))
+    return stop("sampling interval must be finite and > 0", false);
+  // The stages of stages.h on samples given: d as given, the guards of resolveParameters().
+  PipelineParams p = params;
+  p.sampling_interval = d;
+  const ExecutionContext ctx = contextOf(params, progress);
+  const SurfaceRef model_ref{nullptr, &model.points, &model.normals};
+  const SurfaceRef scene_ref{nullptr, &scene.points, &scene.normals};
+  const ResolvedParameters resolved =
+      resolveParameters(model_ref, scene_ref, model.points, scene.points, 0.f, p, ctx);
+  if (!resolved.ok) return stop(resolved.reason, false);
+  if (ctx.cancelled()) return stop(cancelledReason(), true);
   result.ok = true;
-
-  // Spin images: all model samples, a seeded fraction of the scene samples.
-  auto t0 = Clock::now();
-  report("spin images", 0.0);
-  std::vector<int> model_indices(model.size());
-  for (std::size_t i = 0; i < model.size(); ++i) model_indices[i] = static_cast<int>(i);
-  std::vector<int> scene_indices;
+  ctx.report("spin images", 0.0);
+  const auto t0 = Clock::now();
+  PreparedModel prepared;
+  prepared.d = d;
+  prepared.levels.emplace_back();
+  prepared.levels[0].samples = std::move(model);
+  PreparedScene prepared_scene;
+  prepared_scene.d = d;
+  prepared_scene.samples = std::move(scene);
   if (scene_image_candidates) {
-    for (int k : sceneImageIndices(scene_image_candidates->size(), params))
-      scene_indices.push_back((*scene_image_candidates)[static_cast<std::size_t>(k)]);
-  } else {
-    scene_indices = sceneImageIndices(scene.size(), params);
+    prepared_scene.planar_filter_run = true;
+    prepared_scene.candidates = *scene_image_candidates;
   }
-  ImageMatrix model_fine, model_coarse, scene_fine, scene_coarse;
-  RecognitionInput input;
-  if (!computeSampleImages(model, model_indices, params, d, model_fine, model_coarse,
-                           input.model_image_points, &why) ||
-      !computeSampleImages(scene, scene_indices, params, d, scene_fine, scene_coarse,
-                           input.scene_image_points, &why)) {
-    if (isCancelled(params.cancel)) return stop(cancelledReason(), true);
+  std::string why;
+  const bool images = ensureModelLevel(prepared, 0, true, resolved.pipeline, ctx, &why) &&
+                      buildSceneImages(prepared_scene, resolved.pipeline, ctx, &why);
+  if (!images) {
+    model = std::move(prepared.levels[0].samples);
+    scene = std::move(prepared_scene.samples);
+    if (ctx.cancelled()) return stop(cancelledReason(), true);
     return stop("spin images: " + why, false);
   }
-  result.model_images = input.model_image_points.size();
-  result.scene_images = input.scene_image_points.size();
+  result.model_images = prepared.levels[0].image_points.size();
+  result.scene_images = prepared_scene.image_points.size();
   result.timings.push_back({"spin images", secondsSince(t0)});
-  report("spin images", 1.0);
-
-  // Correspondences, grouping, verification.
-  t0 = Clock::now();
-  report("matching", 0.0);
-  RecognitionParams rp = params.recognition;
-  rp.sampling_interval = d;
-  rp.correspondences.seed = params.seed;
-  rp.correspondences.similarity.num_threads = params.num_threads;
-  rp.max_memory_bytes = params.max_memory_bytes;
-  rp.cancel = params.cancel;
-  input.model = &model;
-  input.scene = &scene;
-  input.model_images = &model_fine;
-  input.scene_images = &scene_fine;
-  if (params.coarse_level > 0) {
-    input.model_coarse = &model_coarse;
-    input.scene_coarse = &scene_coarse;
-  }
-  if (result.model_images == 0) {
-    result.recognition.reason = "no model sample has a valid spin image";
-  } else if (result.scene_images == 0) {
-    result.recognition.reason = "no scene sample has a valid spin image";
-  } else {
-    result.recognition = recognizeInstances(input, rp);
-  }
+  ctx.report("spin images", 1.0);
+  ctx.report("matching", 0.0);
+  result.recognition = matchModel(prepared.levels[0], prepared_scene, resolved.pipeline, ctx);
   result.timings.push_back({"correspondences", result.recognition.seconds_correspondences});
   result.timings.push_back({"grouping", result.recognition.seconds_grouping});
   result.timings.push_back({"verification", result.recognition.seconds_verification});
-  (void)t0;
-  report("matching", 1.0);
+  ctx.report("matching", 1.0);
   result.reason = result.recognition.reason;
   if (result.recognition.cancelled || result.recognition.out_of_memory_budget) {
     result.ok = false;
     result.cancelled = result.recognition.cancelled;
   }
-  result.model_samples = std::move(model);
-  result.scene_samples = std::move(scene);
-  return result;
-}
-
-PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& scene,
-                               const PipelineParams& params, const ProgressCallback& progress) {
-  PipelineResult result;
-  std::string why;
-  if (!params.validate(&why)) {
-    result.reason = "invalid parameters: " + why;
-    return result;
-  }
-  if (model.empty() || scene.empty()) {
-    result.reason =
-        model.empty() ? "the model mesh has no triangles" : "the scene mesh has no triangles";
-    return result;
-  }
-  const Eigen::Vector3f model_extent = boundingExtent(model.vertices());
-  const Eigen::Vector3f scene_extent = boundingExtent(scene.vertices());
-  float d = params.sampling_interval;
-  if (d == 0.f)
-    d = defaultSamplingInterval(scene.resolution(), model_extent, params.interval_divisor);
-  const std::vector<std::string> warnings = unitWarnings(model_extent, scene_extent, d);
-  if (!(d > 0.f) || !std::isfinite(d)) {
-    result.reason = "could not derive a sampling interval (degenerate scene or model)";
-    return result;
-  }
-  if (!checkPipelineMemory(estimateMeshSamples(model.totalArea(), d),
-                           estimateMeshSamples(scene.totalArea(), d), params,
-                           "mesh areas / d^2 at d = " + std::to_string(d), &why)) {
-    result.reason = why;
-    return result;
-  }
-  const float extent = std::max(model_extent.maxCoeff(), scene_extent.maxCoeff());
-  if (!(extent / d < float(1 << 20))) {
-    result.reason = "sampling_interval d = " + std::to_string(d) + " is too small for surfaces " +
-                    std::to_string(extent) +
-                    " units across: the sample grids hold at most 2^20 cells of size d per axis";
-    return result;
-  }
-  if (isCancelled(params.cancel)) {
-    result.reason = cancelledReason();
-    result.cancelled = true;
-    return result;
-  }
-
-  auto t0 = Clock::now();
-  if (progress) progress("resampling", 0.0);
-  TriangleMesh model_work = model;
-  if (!model_work.hasNormals()) {
-    model_work.computeVertexNormals();
-    model_work.orientOutward();
-  }
-  std::size_t enclosed = 0;
-  SurfaceSamples model_samples = sampleModelMesh(model_work, d, params, &why, &enclosed);
-  if (progress) progress("resampling", 0.3);
-  SurfaceSamples scene_samples =
-      sampleMesh(scene, d, params.normal_averaging_iterations, params.num_threads, &why,
-                 params.normal_averaging_radius_factor * d);
-  const double resample_seconds = secondsSince(t0);
-  if (progress) progress("resampling", 1.0);
-  if (model_samples.size() < 3 || scene_samples.size() < 3) {
-    result.sampling_interval = d;
-    result.ok = true;
-    result.reason = model_samples.size() < 3 ? "resampling the model gave fewer than 3 samples"
-                                             : "resampling the scene gave fewer than 3 samples";
-    if (!why.empty()) result.reason += " (" + why + ")";
-    result.warnings = warnings;
-    return result;
-  }
-  double planar_fraction = 0.0, planar_seconds = 0.0;
-  std::string planar_note;
-  std::vector<int> candidates;
-  if (params.planar_filter) {
-    t0 = Clock::now();
-    candidates =
-        planarFilterCandidates(scene, scene_samples, model_work, &planar_fraction, &planar_note,
-                               params.num_threads, params.planar_averaging_iterations);
-    planar_seconds = secondsSince(t0);
-  }
-  result = recognizeSamples(std::move(model_samples), std::move(scene_samples), d, params, progress,
-                            params.planar_filter ? &candidates : nullptr);
-  if (params.planar_filter) {
-    result.timings.insert(result.timings.begin(), StageTime{"planar filter", planar_seconds});
-    result.planar_removed_fraction = planar_fraction;
-    result.planar_filter_note = planar_note;
-  }
-  result.timings.insert(result.timings.begin(), StageTime{"resampling", resample_seconds});
-  result.model_samples_enclosed = enclosed;
-  result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
+  result.model_samples = std::move(prepared.levels[0].samples);
+  result.scene_samples = std::move(prepared_scene.samples);
   return result;
 }
 

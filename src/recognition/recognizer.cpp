@@ -45,38 +45,6 @@ pcl::PointCloud<pcl::PointNormal>::Ptr toCloud(const OrientedPoints& s,
   return cloud;
 }
 
-/// Upper estimate of the samples `surface` gives at interval d: area / d^2 on a mesh, at most
-/// one per point on a cloud.
-double expectedSamples(const SurfaceInput& surface, float d, std::string* detail) {
-  char buf[160];
-  if (surface.isMesh()) {
-    const double area = surface.mesh.totalArea();
-    std::snprintf(buf, sizeof buf, "%.4g units^2 of mesh at sampling_interval d = %g", area, d);
-    *detail += (detail->empty() ? "" : "; ") + std::string(buf);
-    return estimateMeshSamples(area, d);
-  }
-  std::snprintf(buf, sizeof buf, "%zu cloud points", surface.cloud->size());
-  *detail += (detail->empty() ? "" : "; ") + std::string(buf);
-  return static_cast<double>(surface.cloud->size());
-}
-
-SurfaceSamples sampleSurface(const SurfaceInput& surface, float d, const PipelineParams& p,
-                             std::string* error, bool is_model = false,
-                             std::size_t* enclosed = nullptr) {
-  if (surface.isMesh() && is_model) return sampleModelMesh(surface.mesh, d, p, error, enclosed);
-  if (surface.isMesh())
-    return sampleMesh(surface.mesh, d, p.normal_averaging_iterations, p.num_threads, error,
-                      p.normal_averaging_radius_factor * d);
-  std::vector<Eigen::Vector3f> points, normals;
-  points.reserve(surface.cloud->size());
-  normals.reserve(surface.cloud->size());
-  for (const auto& q : *surface.cloud) {
-    points.push_back(q.getVector3fMap());
-    normals.push_back(q.getNormalVector3fMap());
-  }
-  return sampleCloud(points, normals, d, p.seed);
-}
-
 /// Standard output goes to /dev/null while this lives (POSIX file descriptors).
 class SilencedStdout {
  public:
@@ -101,60 +69,24 @@ class SilencedStdout {
   int saved_ = -1;
 };
 
-/// Normal roughness of samples at interval d: the median angle (degrees) between a sample's
-/// normal and the mean normal of the other samples within 1.5 d (the nearest neighbours of a
-/// uniform sampling), over at most 20000 evenly spaced samples; -1 without any neighbour.
-double normalRoughnessDeg(const OrientedPoints& samples, float d) {
-  const PointGrid grid(samples.points, 1.5f * d);
-  const std::size_t stride = std::max<std::size_t>(1, samples.size() / 20000);
-  std::vector<double> angles;
-  std::vector<int> found;
-  for (std::size_t i = 0; i < samples.size(); i += stride) {
-    grid.radiusSearch(samples.points[i], 1.5f * d, found);
-    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-    for (int j : found)
-      if (static_cast<std::size_t>(j) != i) sum += samples.normals[static_cast<std::size_t>(j)];
-    if (!(sum.norm() > 0.f)) continue;
-    const float c = std::min(1.f, std::abs(sum.normalized().dot(samples.normals[i])));
-    angles.push_back(std::acos(static_cast<double>(c)) * 180.0 / 3.14159265358979323846);
-  }
-  if (angles.empty()) return -1.0;
-  const auto middle = angles.begin() + static_cast<std::ptrdiff_t>(angles.size() / 2);
-  std::nth_element(angles.begin(), middle, angles.end());
-  return *middle;
-}
-
-/// The median, over the Poisson-disk samples of a cloud at d, of the other samples within 2 d:
-/// 5 to 7 where the cloud covers its surface at d, fewer where it leaves gaps.
-int medianSampleNeighbors(const SurfaceSamples& samples, float d) {
-  if (samples.size() < 2) return 0;
-  const PointGrid grid(samples.points, 2.f * d);
-  std::vector<int> counts;
-  counts.reserve(samples.size());
-  for (const auto& p : samples.points) {
-    int others = -1;  // (the sample itself is found)
-    grid.forEachWithin(p, 2.f * d, [&](int, float) { ++others; });
-    counts.push_back(others);
-  }
-  const auto middle = counts.begin() + static_cast<std::ptrdiff_t>(counts.size() / 2);
-  std::nth_element(counts.begin(), middle, counts.end());
-  return *middle;
-}
-
 /// The surface of a closed object given as a sparse cloud with outward normals: pcl::Poisson with
 /// octree cells of about d, triangles oriented outward, triangles whose centroid lies farther
 /// than 3 d from every input point cut off (the reconstruction closes what the cloud leaves
 /// open). False with `why` when no triangle results.
-bool reconstructModelSurface(const pcl::PointCloud<pcl::PointNormal>& cloud, float d,
+bool reconstructModelSurface(const std::vector<Eigen::Vector3f>& points,
+                             const std::vector<Eigen::Vector3f>& normals, float d,
                              TriangleMesh& mesh, std::string* note, std::string* why) {
   pcl::PointCloud<pcl::PointNormal>::Ptr input(new pcl::PointCloud<pcl::PointNormal>);
   std::vector<Eigen::Vector3f> positions;
-  for (const auto& q : cloud) {
-    if (!q.getVector3fMap().allFinite() || !q.getNormalVector3fMap().allFinite() ||
-        !(q.getNormalVector3fMap().squaredNorm() > 0.f))
+  for (std::size_t i = 0; i < points.size() && i < normals.size(); ++i) {
+    if (!points[i].allFinite() || !normals[i].allFinite() || !(normals[i].squaredNorm() > 0.f))
       continue;
+    pcl::PointNormal q;
+    q.getVector3fMap() = points[i];
+    q.getNormalVector3fMap() = normals[i];
+    q.curvature = 0.f;
     input->push_back(q);
-    positions.push_back(q.getVector3fMap());
+    positions.push_back(points[i]);
   }
   // (Fewer points than a handful of octree nodes need leave nothing to reconstruct.)
   if (input->size() < 16) {
@@ -320,7 +252,8 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
   return true;
 }
 
-bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error, int num_threads) {
+bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error, int num_threads,
+                 int normal_k) {
   std::string mesh_error;
   MeshLoadReport report;
   TriangleMesh mesh;
@@ -338,8 +271,8 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error,
     CloudLoadReport cloud_report;
     std::string cloud_error;
     if (loadPointCloud(path, cloud, &cloud_report, &cloud_error)) {
-      if (!surfaceFromCloud(cloud, cloud_report.has_normals, out, &cloud_error, 16, num_threads,
-                            cloud_report.format == "pcd")) {
+      if (!surfaceFromCloud(cloud, cloud_report.has_normals, out, &cloud_error, normal_k,
+                            num_threads, cloud_report.format == "pcd")) {
         if (error) *error = path + ": " + cloud_error;
         return false;
       }
@@ -400,324 +333,260 @@ Eigen::Matrix4f refinePoseICP(const OrientedPoints& model, const OrientedPoints&
   return icp.getFinalTransformation();
 }
 
-RecognizerResult Recognizer::recognize() const {
-  RecognizerResult result;
-  std::string why;
-  if (!params_.validate(&why)) {
-    result.reason = "invalid parameters: " + why;
-    PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", result.reason.c_str());
-    return result;
+namespace {
+
+/// A SurfaceInput as the core stages read it; a cloud's points and normals are copied into
+/// `points` / `normals`, which must outlive the view.
+SurfaceRef surfaceRef(const SurfaceInput& s, std::vector<Eigen::Vector3f>& points,
+                      std::vector<Eigen::Vector3f>& normals) {
+  SurfaceRef r;
+  if (s.isMesh()) {
+    r.mesh = &s.mesh;
+    return r;
   }
-  if (model_.empty() || scene_.empty()) {
-    result.reason = model_.empty() ? "no model surface (empty mesh and cloud)"
-                                   : "no scene surface (empty mesh and cloud)";
-    PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", result.reason.c_str());
-    return result;
+  points.clear();
+  normals.clear();
+  if (s.cloud) {
+    points.reserve(s.cloud->size());
+    normals.reserve(s.cloud->size());
+    for (const auto& q : *s.cloud) {
+      points.push_back(q.getVector3fMap());
+      normals.push_back(q.getNormalVector3fMap());
+    }
   }
+  r.points = &points;
+  r.normals = &normals;
+  return r;
+}
+
+/// §4.2's aim, normals alike at the same place on model and scan: the model level (number of
+/// extra averaging passes) whose roughness reaches model_roughness_ratio x the scan's, at most
+/// max_extra_model_averaging (RecognizerParams). Builds the levels it looks at.
+int chooseModelLevel(PreparedModel& model, const PreparedScene& scene, const RecognizerParams& p,
+                     const ExecutionContext& ctx, RecognizerResult& result) {
+  const double scene_roughness = scene.roughness_deg;
+  double roughness = modelRoughness(model, 0);
+  const double before = roughness;
+  result.model_roughness_deg = before;
+  result.scene_roughness_deg = scene_roughness;
+  int level = 0;
+  // (-1: a side without neighbours is not measured, and nothing is compared.)
+  while (level < p.max_extra_model_averaging && roughness >= 0.0 &&
+         roughness < p.model_roughness_ratio * scene_roughness) {
+    ++level;
+    std::string why;
+    if (!ensureModelLevel(model, level, false, p.pipeline, ctx, &why)) break;
+    roughness = modelRoughness(model, level);
+  }
+  if (level > 0) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "model normals averaged %d more time(s): normal roughness %.2f deg (now "
+                  "%.2f) against the scan's %.2f deg",
+                  level, before, roughness, scene_roughness);
+    result.model_note += (result.model_note.empty() ? "" : "; ") + std::string(buf);
+  }
+  return level;
+}
+
+}  // namespace
+
+bool Recognizer::modelFor(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+                          RecognizerResult& result, std::string* why) const {
+  ModelPreparationParams mp;
+  mp.sparse_model_min_neighbors = params_.sparse_model_min_neighbors;
+  mp.reconstruct = reconstructModelSurface;
+  auto record = modelParameterRecord(resolved.d, resolved.pipeline, mp);
+  if (prepared_ && prepared_record_ == record) {
+    result.model_reused = true;
+  } else {
+    prepared_ = std::make_shared<PreparedModel>();
+    prepared_record_.clear();
+    std::vector<Eigen::Vector3f> points, normals;
+    const SurfaceRef model = surfaceRef(model_, points, normals);
+    const bool ok = prepareModel(model, resolved.d, resolved.pipeline, mp, ctx, *prepared_, why);
+    result.model_preparation_seconds = prepared_->seconds_sampling;
+    if (!ok) {
+      std::shared_ptr<PreparedModel> failed = std::move(prepared_);
+      result.model_note = failed->note;
+      return false;
+    }
+    prepared_record_ = std::move(record);
+  }
+  result.model_reconstructed = prepared_->reconstructed;
+  result.model_note = prepared_->note;
+  for (const auto& w : prepared_->warnings) {
+    result.warnings.push_back(w);
+    PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
+  }
+  return true;
+}
+
+void Recognizer::setPreparedModel(std::shared_ptr<PreparedModel> model,
+                                  std::vector<std::pair<std::string, std::string>> record) {
+  prepared_ = std::move(model);
+  prepared_record_ = std::move(record);
+}
+
+std::vector<std::pair<std::string, std::string>> Recognizer::modelRecord(float d) const {
+  ModelPreparationParams mp;
+  mp.sparse_model_min_neighbors = params_.sparse_model_min_neighbors;
+  PipelineParams p = params_.pipeline;
+  return modelParameterRecord(d, p, mp);
+}
+
+ResolvedParameters Recognizer::resolve() const {
   PipelineParams pp = params_.pipeline;
   if (scene_.viewpoint && !pp.recognition.verification.has_viewpoint) {
     pp.recognition.verification.has_viewpoint = true;
     pp.recognition.verification.viewpoint = *scene_.viewpoint;
   }
-  const std::vector<Eigen::Vector3f> model_positions = model_.positions();
-  const std::vector<Eigen::Vector3f> scene_positions = scene_.positions();
-  const Eigen::Vector3f model_extent = boundingExtent(model_positions);
-  const Eigen::Vector3f scene_extent = boundingExtent(scene_positions);
-  auto t0 = Clock::now();
-  float d = pp.sampling_interval;
-  if (d == 0.f) d = defaultSamplingInterval(scene_.resolution(), model_extent, pp.interval_divisor);
-  if (!(d > 0.f) || !std::isfinite(d)) {
-    result.reason = "could not derive a sampling interval (degenerate scene or model)";
-    return result;
-  }
-  result.warnings = unitWarnings(model_extent, scene_extent, d);
-  for (const auto& w : result.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
-  auto refuse = [&](const std::string& reason) {
-    result.ok = false;
-    result.reason = reason;
-    result.pipeline.sampling_interval = d;
-    PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", reason.c_str());
-    return result;
-  };
-  // A model cloud with gaps wider than d gets a surface
-  // (RecognizerParams::sparse_model_min_neighbors).
-  SurfaceInput rebuilt;
-  const SurfaceInput* model_surface = &model_;
-  std::string model_error, scene_error;
-  SurfaceSamples cloud_samples;  // the model cloud's samples, when taken for the test
-  bool have_cloud_samples = false;
-  if (!model_.isMesh() && params_.sparse_model_min_neighbors > 0) {
-    cloud_samples = sampleSurface(model_, d, pp, &model_error, true);
-    have_cloud_samples = true;
-    const int neighbors = medianSampleNeighbors(cloud_samples, d);
-    if (neighbors < params_.sparse_model_min_neighbors) {
-      std::string note, failure;
-      const std::string found = "the model cloud is sparse at d = " + std::to_string(d) +
-                                " (its median sample has " + std::to_string(neighbors) +
-                                " others within 2 d)";
-      if (reconstructModelSurface(*model_.cloud, d, rebuilt.mesh, &note, &failure)) {
-        rebuilt.description = model_.description;
-        model_surface = &rebuilt;
-        result.model_reconstructed = true;
-        result.model_note = found + ": " + note;
-      } else {
-        result.model_note = found + "; its points are used as they are: " + failure;
-        result.warnings.push_back(result.model_note);
-        PCL_WARN("[pcl_spinrec::Recognizer] %s\n", result.model_note.c_str());
-      }
-    }
-  }
-  // Memory budget, before anything proportional to the samples is allocated.
-  std::string detail;
-  const double model_expected = expectedSamples(*model_surface, d, &detail);
-  const double scene_expected = expectedSamples(scene_, d, &detail);
-  if (!checkPipelineMemory(model_expected, scene_expected, pp, detail, &why)) return refuse(why);
-  // The sample grids index cells by 21 bits per axis (point_grid.h).
-  const float extent = std::max(model_extent.maxCoeff(), scene_extent.maxCoeff());
-  if (!(extent / d < float(1 << 20)))
-    return refuse("sampling_interval d = " + std::to_string(d) + " is too small for surfaces " +
-                  std::to_string(extent) +
-                  " units across: the sample grids hold at most 2^20 cells of size d per axis");
-  if (isCancelled(pp.cancel)) {
-    result.cancelled = true;
-    return refuse(cancelledReason());
-  }
+  std::vector<Eigen::Vector3f> scene_points, scene_normals, model_points, model_normals;
+  const SurfaceRef scene = surfaceRef(scene_, scene_points, scene_normals);
+  const SurfaceRef model = surfaceRef(model_, model_points, model_normals);
+  return resolveParameters(model, scene, model_.positions(), scene_.positions(),
+                           scene_.resolution(), pp, contextOf(params_.pipeline));
+}
 
-  if (progress_) progress_("resampling", 0.0);
-  std::size_t enclosed = 0;
-  // (A cloud used as it is was sampled for the sparseness test already.)
-  SurfaceSamples model_samples =
-      have_cloud_samples && model_surface == &model_
-          ? std::move(cloud_samples)
-          : sampleSurface(*model_surface, d, pp, &model_error, true, &enclosed);
-  if (progress_) progress_("resampling", 0.3);
-  SurfaceSamples scene_samples = sampleSurface(scene_, d, pp, &scene_error);
-  if (progress_) progress_("resampling", 1.0);
-  const double resample_seconds = secondsSince(t0);
-  if (isCancelled(pp.cancel)) {
-    result.cancelled = true;
-    return refuse(cancelledReason());
+RecognizerResult Recognizer::recognize() const {
+  RecognizerResult result;
+  auto refuse = [&](const std::string& reason, bool cancelled = false) {
+    return refuseWith(std::move(result), reason, cancelled);
+  };
+  std::string why;
+  if (!params_.validate(&why)) return refuse("invalid parameters: " + why);
+  if (model_.empty() || scene_.empty())
+    return refuse(model_.empty() ? "no model surface (empty mesh and cloud)"
+                                 : "no scene surface (empty mesh and cloud)");
+  const ExecutionContext ctx = contextOf(params_.pipeline, progress_);
+  std::vector<Eigen::Vector3f> scene_points, scene_normals;
+  const SurfaceRef scene = surfaceRef(scene_, scene_points, scene_normals);
+  const ResolvedParameters resolved = resolve();
+  result.pipeline.sampling_interval = resolved.d;
+  result.warnings = resolved.warnings;
+  for (const auto& w : result.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
+  if (!resolved.ok) return refuse(resolved.reason);
+  if (ctx.cancelled()) return refuse(cancelledReason(), true);
+  const float d = resolved.d;
+
+  ctx.report("resampling", 0.0);
+  const auto t0 = Clock::now();
+  if (!modelFor(resolved, ctx, result, &why)) {
+    if (ctx.cancelled()) return refuse(cancelledReason(), true);
+    result.ok = true;
+    result.reason = why;
+    result.timings.push_back({"resampling", secondsSince(t0)});
+    return result;
   }
+  PreparedModel& prepared = *prepared_;
+  ctx.report("resampling", 0.3);
+  PreparedScene prepared_scene;
+  const TriangleMesh* model_mesh = prepared.reconstructed ? &prepared.mesh
+                                   : model_.isMesh()      ? &model_.mesh
+                                                          : nullptr;
+  const bool scene_ok =
+      prepareSceneSamples(scene, model_mesh, d, resolved.pipeline, ctx, prepared_scene, &why);
+  ctx.report("resampling", 1.0);
+  const double resample_seconds =
+      result.model_preparation_seconds + prepared_scene.seconds_sampling;
+  if (ctx.cancelled()) return refuse(cancelledReason(), true);
   result.ok = true;
-  if (model_samples.size() < 3 || scene_samples.size() < 3) {
-    const bool model_short = model_samples.size() < 3;
-    const std::string& error = model_short ? model_error : scene_error;
-    result.reason = std::string("resampling the ") + (model_short ? "model" : "scene") +
-                    " gave fewer than 3 samples" + (error.empty() ? "" : " (" + error + ")");
-    result.pipeline.sampling_interval = d;
+  if (!scene_ok) {
+    result.reason = why;
     result.timings.push_back({"resampling", resample_seconds});
     return result;
   }
-  // §4.2's aim, normals alike at the same place on model and scan: a model much smoother than
-  // the scan is averaged further (RecognizerParams::max_extra_model_averaging).
+  return finish(resolved, ctx, prepared_scene, resample_seconds, result);
+}
+
+RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
+                                     const ExecutionContext& ctx, PreparedScene& scene,
+                                     double resample_seconds, RecognizerResult& result) const {
+  PreparedModel& prepared = *prepared_;
+  const PipelineParams& pp = resolved.pipeline;
+  const float d = resolved.d;
+  // Extra model averaging against the scan's roughness (measuring it is part of its time).
   double averaging_seconds = 0.0;
+  int level = 0;
   if (params_.max_extra_model_averaging > 0 && pp.normal_averaging_iterations > 0) {
     const auto ta = Clock::now();
-    const double scene_roughness = normalRoughnessDeg(scene_samples, d);
-    double model_roughness = normalRoughnessDeg(model_samples, d);
-    const double before = model_roughness;
-    result.model_roughness_deg = before;
-    result.scene_roughness_deg = scene_roughness;
-    // (-1: a side without neighbours is not measured, and nothing is compared.)
-    while (result.extra_model_averaging < params_.max_extra_model_averaging &&
-           model_roughness >= 0.0 &&
-           model_roughness < params_.model_roughness_ratio * scene_roughness) {
-      averageSampleNormals(model_samples, pp.normal_averaging_radius_factor * d, 1, pp.num_threads);
-      ++result.extra_model_averaging;
-      model_roughness = normalRoughnessDeg(model_samples, d);
-    }
-    if (result.extra_model_averaging > 0) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "model normals averaged %d more time(s): normal roughness %.2f deg (now "
-                    "%.2f) against the scan's %.2f deg",
-                    result.extra_model_averaging, before, model_roughness, scene_roughness);
-      result.model_note += (result.model_note.empty() ? "" : "; ") + std::string(buf);
-    }
+    scene.roughness_deg = normalRoughnessDeg(scene.samples, d);
+    level = chooseModelLevel(prepared, scene, params_, ctx, result);
+    result.extra_model_averaging = level;
     averaging_seconds = secondsSince(ta);
   }
-  // §4.5 planar filter (meshes only): which scene samples may get a spin image.
-  std::vector<int> candidates;
-  double planar_fraction = 0.0, planar_seconds = 0.0;
-  std::string planar_note;
-  const bool planar = pp.planar_filter;
-  if (planar) {
-    const auto tp = Clock::now();
-    if (scene_.isMesh() && model_surface->isMesh()) {
-      candidates =
-          planarFilterCandidates(scene_.mesh, scene_samples, model_surface->mesh, &planar_fraction,
-                                 &planar_note, pp.num_threads, pp.planar_averaging_iterations);
-    } else {
-      planar_note =
-          "the planar filter needs triangle meshes of the model and the scene; a point "
-          "cloud was given, so every scene sample was kept";
-      PCL_WARN("[pcl_spinrec::Recognizer] %s\n", planar_note.c_str());
-      candidates.resize(scene_samples.size());
-      for (std::size_t i = 0; i < candidates.size(); ++i) candidates[i] = static_cast<int>(i);
-    }
-    planar_seconds = secondsSince(tp);
-  }
-  result.pipeline = recognizeSamples(std::move(model_samples), std::move(scene_samples), d, pp,
-                                     progress_, planar ? &candidates : nullptr);
-  result.pipeline.model_samples_enclosed = enclosed;
-  result.pipeline.planar_removed_fraction = planar_fraction;
-  result.pipeline.planar_filter_note = planar_note;
+  for (const auto& w : scene.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
+  // Spin images: the model level's (once per prepared model), the scene's.
+  ctx.report("spin images", 0.0);
+  std::string why;
+  const auto ti = Clock::now();
+  const bool model_images_ok = ensureModelLevel(prepared, level, true, pp, ctx, &why);
+  result.model_preparation_seconds += secondsSince(ti);
+  const bool images_ok = model_images_ok && buildSceneImages(scene, pp, ctx, &why);
+  const double image_seconds = secondsSince(ti);
+  PipelineResult& pr = result.pipeline;
+  pr.sampling_interval = d;
+  pr.model_samples_enclosed = prepared.enclosed;
+  pr.planar_removed_fraction = scene.planar_removed_fraction;
+  pr.planar_filter_note = scene.planar_note;
   result.timings.push_back({"resampling", resample_seconds});
-  // Measuring the roughness (a grid over all scene samples) and any extra passes.
   if (averaging_seconds > 0.0) result.timings.push_back({"model averaging", averaging_seconds});
-  if (planar) result.timings.push_back({"planar filter", planar_seconds});
-  result.timings.insert(result.timings.end(), result.pipeline.timings.begin(),
-                        result.pipeline.timings.end());
-  result.ok = result.pipeline.ok;
-  result.reason = result.pipeline.reason;
-  result.cancelled = result.pipeline.cancelled;
+  if (scene.planar_filter_run) result.timings.push_back({"planar filter", scene.seconds_planar});
+  const PreparedModel::Level& model_level = prepared.levels[static_cast<std::size_t>(level)];
+  pr.model_samples = model_level.samples;
+  if (!images_ok) {
+    pr.scene_samples = std::move(scene.samples);
+    if (ctx.cancelled()) return result = refuseWith(std::move(result), cancelledReason(), true);
+    return result = refuseWith(std::move(result), "spin images: " + why, false);
+  }
+  pr.model_images = model_level.image_points.size();
+  pr.scene_images = scene.image_points.size();
+  pr.timings.push_back({"spin images", image_seconds});
+  ctx.report("spin images", 1.0);
+  // Correspondences, grouping, verification.
+  ctx.report("matching", 0.0);
+  pr.recognition = matchModel(model_level, scene, pp, ctx);
+  pr.timings.push_back({"correspondences", pr.recognition.seconds_correspondences});
+  pr.timings.push_back({"grouping", pr.recognition.seconds_grouping});
+  pr.timings.push_back({"verification", pr.recognition.seconds_verification});
+  ctx.report("matching", 1.0);
+  pr.reason = pr.recognition.reason;
+  pr.ok = !(pr.recognition.cancelled || pr.recognition.out_of_memory_budget);
+  pr.cancelled = pr.recognition.cancelled;
+  result.timings.insert(result.timings.end(), pr.timings.begin(), pr.timings.end());
+  pr.scene_samples = std::move(scene.samples);
+  result.ok = pr.ok;
+  result.reason = pr.reason;
+  result.cancelled = pr.cancelled;
   if (!result.ok) {
     PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", result.reason.c_str());
     return result;
   }
-
-  // ICP refinement and final inlier statistics.
-  t0 = Clock::now();
-  const OrientedPoints& model = result.pipeline.model_samples;
-  const OrientedPoints& scene = result.pipeline.scene_samples;
-  const float icp_distance = params_.icp_max_distance > 0.f ? params_.icp_max_distance : 2.f * d;
-  const float inlier_distance = params_.inlier_distance > 0.f ? params_.inlier_distance : d;
-  const PointGrid scene_grid(scene.points, inlier_distance);
-  Eigen::Vector3f model_center = Eigen::Vector3f::Zero();
-  for (const auto& p : model.points) model_center += p;
-  model_center /= static_cast<float>(std::max<std::size_t>(model.size(), 1));
-  float model_radius = 0.f, centroid_clearance = std::numeric_limits<float>::infinity();
-  for (const auto& p : model.points) {
-    model_radius = std::max(model_radius, (p - model_center).norm());
-    centroid_clearance = std::min(centroid_clearance, (p - model_center).norm());
-  }
-
-  auto evaluate = [&](const Eigen::Matrix4f& T, RecognizerInstance& inst) {
-    const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
-    const Eigen::Vector3f t = T.topRightCorner<3, 1>();
-    double sum2 = 0.0;
-    int count = 0;
-    inst.scene_inliers.clear();
-    for (const auto& p : model.points) {
-      float dist = 0.f;
-      const int j = scene_grid.nearestWithin(R * p + t, inlier_distance, &dist);
-      if (j < 0) continue;
-      sum2 += static_cast<double>(dist) * dist;
-      ++count;
-      inst.scene_inliers.push_back(j);
-    }
-    std::sort(inst.scene_inliers.begin(), inst.scene_inliers.end());
-    inst.scene_inliers.erase(std::unique(inst.scene_inliers.begin(), inst.scene_inliers.end()),
-                             inst.scene_inliers.end());
-    inst.inliers = count;
-    inst.inlier_fraction =
-        static_cast<float>(count) / static_cast<float>(std::max<std::size_t>(model.size(), 1));
-    inst.rms = count > 0 ? static_cast<float>(std::sqrt(sum2 / count)) : 0.f;
-  };
-
-  const auto& found = result.pipeline.recognition.instances;
-  for (std::size_t k = 0; k < found.size(); ++k) {
-    if (isCancelled(pp.cancel)) {
-      result.instances.clear();
-      result.cancelled = true;
-      return refuse(cancelledReason());
-    }
-    if (progress_) progress_("icp", static_cast<double>(k) / static_cast<double>(found.size()));
-    const RecognizedInstance& ri = found[k];
-    RecognizerInstance inst;
-    inst.T_before_icp = ri.T_scene_model;
-    inst.T_scene_model = ri.T_scene_model;
-    inst.score = ri.score;
-    inst.correspondences = static_cast<int>(ri.correspondences.size());
-    evaluate(inst.T_scene_model, inst);
-    if (params_.icp && params_.icp_max_iterations > 0) {
-      // ICP against the scene samples near the hypothesis only.
-      const Eigen::Vector3f c = ri.T_scene_model.topLeftCorner<3, 3>() * model_center +
-                                ri.T_scene_model.topRightCorner<3, 1>();
-      const float r = model_radius + 2.f * icp_distance;
-      OrientedPoints local;
-      for (std::size_t j = 0; j < scene.size(); ++j)
-        if ((scene.points[j] - c).squaredNorm() <= r * r) {
-          local.points.push_back(scene.points[j]);
-          local.normals.push_back(scene.normals[j]);
-        }
-      // From the model samples verification matched (the visible part) only: the hidden ones
-      // (a carton's bottom on the floor, its back faces) were pulled onto whatever surface lies
-      // near them and tilted the pose (the demo's cartons came out 0.9-1.0 degrees off with all
-      // samples, 0.1-0.4 before ICP).
-      std::vector<char> matched(model.size(), 0);
-      OrientedPoints visible;
-      for (const auto& [i, j] : ri.inlier_pairs) {
-        if (i < 0 || static_cast<std::size_t>(i) >= model.size() || matched[i]) continue;
-        matched[i] = 1;
-        visible.points.push_back(model.points[i]);
-        visible.normals.push_back(model.normals[i]);
-      }
-      bool converged = false;
-      const Eigen::Matrix4f refined =
-          refinePoseICP(visible.size() >= 10 ? visible : model, local, ri.T_scene_model,
-                        icp_distance, params_.icp_max_iterations, &converged);
-      RecognizerInstance trial = inst;
-      evaluate(refined, trial);
-      // Keep the refinement unless it lost support (ICP slid off the object).
-      if (converged && trial.inliers >= inst.inliers * 0.95) {
-        inst = trial;
-        inst.T_scene_model = refined;
-        inst.icp_converged = true;
-      }
-    }
-    result.instances.push_back(std::move(inst));
-  }
-  if (isCancelled(pp.cancel)) {
-    result.instances.clear();
-    result.cancelled = true;
-    return refuse(cancelledReason());
-  }
-  // ICP can bring two hypotheses onto the same instance (they now share most scene inliers),
-  // and one object can be found twice in two poses whose centroids are too close for two
-  // solid instances (RecognizerParams::merge_centroid_factor). Of such a pair the one with more
-  // inliers at its final pose stays: verification scored the poses before ICP, and a turned
-  // pose can score higher there than the right one that ICP has not yet tightened (the YCB
-  // frame's sugar box: 0.223 at 108 degrees off against 0.217; after ICP 20.8% of the model
-  // samples against 26.2%).
-  std::stable_sort(result.instances.begin(), result.instances.end(),
-                   [](const RecognizerInstance& a, const RecognizerInstance& b) {
-                     return a.inliers > b.inliers;
-                   });
-  const float exclusion = params_.merge_centroid_factor > 0.f && std::isfinite(centroid_clearance)
-                              ? params_.merge_centroid_factor * centroid_clearance
-                              : 0.f;
-  auto centroidOf = [&](const Eigen::Matrix4f& T) -> Eigen::Vector3f {
-    return T.topLeftCorner<3, 3>() * model_center + T.topRightCorner<3, 1>();
-  };
-  std::vector<RecognizerInstance> merged;
-  for (auto& inst : result.instances) {
-    bool duplicate = false;
-    for (const auto& kept : merged) {
-      if ((centroidOf(inst.T_scene_model) - centroidOf(kept.T_scene_model)).norm() < exclusion) {
-        duplicate = true;
-        break;
-      }
-      std::vector<int> shared;
-      std::set_intersection(inst.scene_inliers.begin(), inst.scene_inliers.end(),
-                            kept.scene_inliers.begin(), kept.scene_inliers.end(),
-                            std::back_inserter(shared));
-      const std::size_t smaller = std::min(inst.scene_inliers.size(), kept.scene_inliers.size());
-      if (smaller > 0 && shared.size() > 0.5 * static_cast<double>(smaller)) {
-        duplicate = true;
-        break;
-      }
-    }
-    if (!duplicate) merged.push_back(std::move(inst));
-  }
-  std::stable_sort(
-      merged.begin(), merged.end(),
-      [](const RecognizerInstance& a, const RecognizerInstance& b) { return a.score > b.score; });
-  result.instances = std::move(merged);
-  if (progress_) progress_("icp", 1.0);
-  result.timings.push_back({"icp", secondsSince(t0)});
+  // Refinement (ICP) and final inliers.
+  const auto tr = Clock::now();
+  RefineParams rp;
+  rp.refine = params_.icp;
+  rp.max_iterations = params_.icp_max_iterations;
+  rp.max_distance = params_.icp_max_distance > 0.f ? params_.icp_max_distance : 2.f * d;
+  rp.inlier_distance = params_.inlier_distance > 0.f ? params_.inlier_distance : d;
+  rp.merge_centroid_factor = params_.merge_centroid_factor;
+  bool cancelled = false;
+  result.instances = refineInstances(prepared, pr.model_samples, pr.scene_samples, pr.recognition,
+                                     rp, refinePoseICP, ctx, &cancelled);
+  if (cancelled) return result = refuseWith(std::move(result), cancelledReason(), true);
+  result.timings.push_back({"icp", secondsSince(tr)});
   if (result.instances.empty() && result.reason.empty())
     result.reason = "no hypothesis passed verification";
+  return result;
+}
+
+RecognizerResult Recognizer::refuseWith(RecognizerResult result, const std::string& reason,
+                                        bool cancelled) {
+  result.ok = false;
+  result.cancelled = cancelled;
+  result.instances.clear();
+  result.reason = reason;
+  PCL_ERROR("[pcl_spinrec::Recognizer] %s\n", reason.c_str());
   return result;
 }
 

@@ -36,7 +36,8 @@ endif()
 # against its ground truth (DemoResultIsIdenticalAcrossRunsAndThreadCounts).
 pcl_spinrec_add_test(test_recognize_hardening SOURCES test_recognize_hardening.cpp
                      LABELS "apps,slow")
-foreach(t test_recognize_cli test_recognize_result test_recognize_hardening)
+pcl_spinrec_add_test(test_recognize_scenes SOURCES test_recognize_scenes.cpp LABELS apps)
+foreach(t test_recognize_cli test_recognize_result test_recognize_hardening test_recognize_scenes)
   if(NOT TARGET ${t})  # slow ones, without PCL_SPINREC_FULL_SUITE
     continue()
   endif()

@@ -96,7 +96,7 @@ TEST(ParamsJson, UnknownKeysAreNamedWithTheirPath) {
       {R"({"sampling_intervall": 1})", "'sampling_intervall'"},
       {R"({"recognition": {"grouping": {"gama": 1}}})", "'recognition.grouping.gama'"},
       {R"({"icp": {"enabled": true, "iterations": 3}})", "'icp.iterations'"},
-      {R"({"normal_k": 16})", "'normal_k'"},
+      {R"({"normal_kk": 16})", "'normal_kk'"},
   };
   for (const auto& [doc, name] : cases) {
     RecognizerParams p;
@@ -105,6 +105,17 @@ TEST(ParamsJson, UnknownKeysAreNamedWithTheirPath) {
     EXPECT_NE(why.find("unknown key " + std::string(name)), std::string::npos) << why;
     EXPECT_EQ(why.find('\n'), std::string::npos) << why;
   }
+}
+
+// normal_k reaches loadSurface() (the app passes it on), so it is a key like the others.
+TEST(ParamsJson, NormalKIsAKey) {
+  RecognizerParams p;
+  std::string why;
+  ASSERT_TRUE(app::applyParamsJson(Json::parse(R"({"normal_k": 5})"), p, &why)) << why;
+  EXPECT_EQ(p.normal_k, 5);
+  ASSERT_TRUE(app::applyParamsJson(Json::parse(R"({"normal_k": 2})"), p, &why)) << why;
+  EXPECT_FALSE(p.validate(&why));  // (what the app checks before any work)
+  EXPECT_NE(why.find("normal_k"), std::string::npos) << why;
 }
 
 TEST(ParamsJson, WrongTypesAreNamed) {

@@ -12,6 +12,7 @@
 
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/resource_guard.h"
+#include "pcl_spinrec/core/stages.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/meshes.h"
 
@@ -79,10 +80,13 @@ TEST(ResourceGuards, TinyIntervalOnTenMetreSceneIsRefusedBeforeAllocating) {
   EXPECT_LT(grown, 64.0 * 1048576.0);
   EXPECT_TRUE(r.pipeline.scene_samples.size() == 0u);
 
-  // The core chain refuses the same way.
+  // The refusal comes from the core's one guard, resolveParameters().
   PipelineParams pp;
   pp.sampling_interval = 1e-9f;
-  const PipelineResult p = recognizeMeshes(in.model, in.scene, pp);
+  const SurfaceRef model_ref{&in.model};
+  const SurfaceRef scene_ref{&in.scene};
+  const ResolvedParameters p = resolveParameters(model_ref, scene_ref, in.model.vertices(),
+                                                 in.scene.vertices(), 0.f, pp, contextOf(pp));
   EXPECT_FALSE(p.ok);
   EXPECT_NE(p.reason.find("max_memory_bytes"), std::string::npos) << p.reason;
 }

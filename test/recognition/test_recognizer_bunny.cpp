@@ -42,16 +42,19 @@ TEST(RecognizerBunny, FindsTheModelInTheRealScans) {
   ASSERT_TRUE(loadSurface(test::dataPath("stanford_bunny_scans/reconstruction/bun_zipper.ply"),
                           model, &error))
       << error;
-  int within = 0;
+  int within = 0, reused = 0;
+  // One Recognizer: the model is prepared for the first scan and kept for the others (J&H build
+  // a model's images once).
+  Recognizer recognizer;
+  recognizer.setModel(model);
   for (const auto& [name, T_model_scan] : truth) {
     SurfaceInput scene;
     ASSERT_TRUE(loadSurface(test::dataPath("stanford_bunny_scans/data/" + name), scene, &error))
         << error;
-    Recognizer recognizer;
-    recognizer.setModel(model);
     recognizer.setScene(scene);
     const RecognizerResult r = recognizer.recognize();
     ASSERT_TRUE(r.ok) << name << ": " << r.reason;
+    reused += r.model_reused;
     const Eigen::Matrix4f expected = T_model_scan.inverse();  // model -> scan
     double dt = -1.0, dr = -1.0;
     if (!r.instances.empty()) {
@@ -65,6 +68,7 @@ TEST(RecognizerBunny, FindsTheModelInTheRealScans) {
                 r.instances.empty() ? (" (" + r.reason + ")").c_str() : "");
   }
   std::printf("bunny: %d of 10 within 3 mm and 2 deg (target 10)\n", within);
+  EXPECT_EQ(reused, 9);  // every scan after the first (all give the same d)
   // The level reached (see the issue-6 closing note); raise it when recognition improves.
   EXPECT_GE(within, kBunnyScansFound);
 }

@@ -218,8 +218,9 @@ bool comparisonImages(const float* descriptors, std::size_t count, int width, bo
                       ImageMatrix& coarse, std::vector<int>& rows, std::string* error = nullptr,
                       int num_threads = 0);
 
-/// Recognition from samples (both already at interval d): spin images, correspondences,
-/// grouping, verification, merging. `result` holds the samples given.
+/// Recognition from samples (both already at interval d): the stages of stages.h from the spin
+/// images on (the guards of resolveParameters(), spin images, matchModel(); no refinement).
+/// `result` holds the samples given.
 /// `scene_image_candidates` (optional, ascending sample indices): the scene samples that may get
 /// a spin image (e.g. those the planar filter kept); the seeded fraction is drawn from them.
 PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, float d,
@@ -234,10 +235,5 @@ std::vector<int> planarFilterCandidates(const TriangleMesh& scene_mesh,
                                         const TriangleMesh& model_mesh, double* removed_fraction,
                                         std::string* note, int num_threads = 0,
                                         int averaging_iterations = 5);
-
-/// The whole chain from meshes (normals are computed when absent: model outward, scene as given
-/// or as computed). d = 0 in params derives it (defaultSamplingInterval()).
-PipelineResult recognizeMeshes(const TriangleMesh& model, const TriangleMesh& scene,
-                               const PipelineParams& params, const ProgressCallback& progress = {});
 
 }  // namespace pcl_spinrec

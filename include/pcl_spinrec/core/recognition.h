@@ -109,8 +109,50 @@ struct RecognitionInput {
   std::vector<int> scene_image_points;
 };
 
+/// Correspondences -> hypotheses -> verification -> selection: the four stages below in order.
 RecognitionResult recognizeInstances(const RecognitionInput& input,
                                      const RecognitionParams& params);
+
+/// Stage 1 (§3.2, §4.4): correspondences between the model's and the scene's spin images, as
+/// sample indices (model, scene), strongest first. Fills `result`'s comparison statistics,
+/// `matches` and `seconds_correspondences`; empty with `result.reason` when there is none, when
+/// the comparison would exceed params.max_memory_bytes or when cancelled.
+std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const RecognitionInput& input,
+                                                                  const RecognitionParams& params,
+                                                                  RecognitionResult& result);
+
+/// Pose hypotheses: the geometric-consistency groups (largest first, at most max_hypotheses) and,
+/// of the groups whose poses agree within d and 3 degrees, the largest as their representative
+/// with the correspondences of all of them as its seeds.
+struct Hypotheses {
+  GroupingResult groups;
+  int count = 0;                                        ///< groups considered
+  std::vector<int> representatives;                     ///< groups verified, in order
+  std::vector<std::vector<std::pair<int, int>>> seeds;  ///< per group (representatives only)
+};
+
+/// Stage 2: groups the correspondences (§3.2) into Hypotheses. False with `result.reason` when
+/// no group results, the grouping would exceed params.max_memory_bytes, or when cancelled.
+bool hypothesize(const std::vector<SimilarityCorrespondence>& correspondences,
+                 const OrientedPoints& model, const OrientedPoints& scene,
+                 const RecognitionParams& params, Hypotheses& out, RecognitionResult& result);
+
+/// Stage 3: verification (Eq. 2) of every representative hypothesis, in parallel; one result per
+/// group (only the representatives' are filled).
+std::vector<VerificationResult> verifyHypotheses(const Hypotheses& hypotheses,
+                                                 const Verifier& verifier,
+                                                 const RecognitionParams& params,
+                                                 RecognitionResult& result);
+
+/// Stage 4: the accepted hypotheses, most pairs first, become instances unless they duplicate a
+/// kept one (pose within merge_translation / merge_rotation_deg, or more than
+/// merge_shared_fraction of its scene inliers shared), fail the line-of-sight test, or turn
+/// (near-symmetric models) into a kept one. Appends to result.instances.
+void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses& hypotheses,
+                     const std::vector<SimilarityCorrespondence>& correspondences,
+                     const Verifier& verifier, const OrientedPoints& model,
+                     const OrientedPoints& scene, const RecognitionParams& params,
+                     RecognitionResult& result);
 
 /// Rotation angle (degrees) and translation distance between two poses.
 double rotationDifferenceDeg(const Eigen::Matrix4f& a, const Eigen::Matrix4f& b);

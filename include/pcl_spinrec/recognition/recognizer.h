@@ -16,11 +16,13 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/core/stages.h"
 #include "pcl_spinrec/core/triangle_mesh.h"
 
 namespace pcl_spinrec {
@@ -55,8 +57,9 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
 
 /// Loads a surface from any file the mesh loader reads (PLY, OBJ, STL, OFF, VTK, PCD); point
 /// clouds without faces or grid become cloud surfaces (see surfaceFromCloud()).
+/// `normal_k`: neighbours for the normals of a cloud without normals (surfaceFromCloud()).
 bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error = nullptr,
-                 int num_threads = 0);
+                 int num_threads = 0, int normal_k = 16);
 
 struct RecognizerParams {
   PipelineParams pipeline;      ///< sampling, spin images, matching, grouping, verification
@@ -75,7 +78,9 @@ struct RecognizerParams {
   /// (0 = off: merged by shared inliers only). Objects whose centroid lies outside their
   /// surface and that can nest (stacked bowls) would be merged too: set 0 for those.
   float merge_centroid_factor = 1.f;
-  int normal_k = 16;  ///< neighbours for normals of unorganized clouds without normals
+  /// Neighbours for the normals of unorganized clouds without normals: what loadSurface() and
+  /// surfaceFromCloud() take (the app passes it on; the Recognizer gets surfaces with normals).
+  int normal_k = 16;
   /// A model given as an unorganized cloud sparser than d leaves gaps in its samples, and its
   /// spin images then miss surface that a scan of the object shows (each YCB-Video model has
   /// 2621 points, clustered: at d its Poisson-disk samples are a quarter of what the object's
@@ -100,17 +105,8 @@ struct RecognizerParams {
   bool validate(std::string* why = nullptr) const;
 };
 
-struct RecognizerInstance {
-  Eigen::Matrix4f T_scene_model = Eigen::Matrix4f::Identity();  ///< final pose (model -> scene)
-  Eigen::Matrix4f T_before_icp = Eigen::Matrix4f::Identity();   ///< pose from verification
-  float score = 0.f;            ///< verified fraction of the model samples (Eq. 2 spreading)
-  float inlier_fraction = 0.f;  ///< model samples within inlier_distance of the scene, final pose
-  int inliers = 0;              ///< that count
-  float rms = 0.f;              ///< RMS distance of those inliers (input units)
-  bool icp_converged = false;
-  int correspondences = 0;         ///< size of the correspondence group the hypothesis came from
-  std::vector<int> scene_inliers;  ///< scene samples matched by the inliers (sorted, unique)
-};
+/// A recognized instance with its refined pose (pcl_spinrec/core/stages.h).
+using RecognizerInstance = RefinedInstance;
 
 struct RecognizerResult {
   bool ok = false;                            ///< false: bad parameters or input (see reason)
@@ -128,10 +124,20 @@ struct RecognizerResult {
   /// samples (-1: not measured, the extra averaging being off).
   double model_roughness_deg = -1.0, scene_roughness_deg = -1.0;
   bool cancelled = false;  ///< stopped by params.pipeline.cancel (ok is false)
+  /// The prepared model of an earlier recognize() (or of setPreparedModel()) was used: no
+  /// model resampling, and only spin images of a level not built before.
+  bool model_reused = false;
+  /// Time spent on the model in this call: its resampling (0 when reused) and the spin images
+  /// of its level (0 when they were built before). Part of the "resampling" and "spin images"
+  /// timings.
+  double model_preparation_seconds = 0.0;
 };
 
-/// The chain of Fig. 3 with one parameter struct. Not thread-safe; recognize() uses
-/// params.pipeline.num_threads threads inside.
+/// The chain of Fig. 3 with one parameter struct: the stages of pcl_spinrec/core/stages.h with
+/// PCL's Poisson (sparse model clouds) and point-to-plane ICP. The model is prepared once and
+/// kept: a later recognize() with another scene (setScene()) reuses it when the resolved d and
+/// the model's parameters (modelParameterRecord()) are the same. Not thread-safe; recognize()
+/// uses params.pipeline.num_threads threads inside.
 class Recognizer {
  public:
   Recognizer() = default;
@@ -139,17 +145,45 @@ class Recognizer {
 
   void setParams(const RecognizerParams& params) { params_ = params; }
   const RecognizerParams& params() const { return params_; }
-  void setModel(SurfaceInput model) { model_ = std::move(model); }
+  void setModel(SurfaceInput model) {
+    model_ = std::move(model);
+    prepared_.reset();
+    prepared_record_.clear();
+  }
   void setScene(SurfaceInput scene) { scene_ = std::move(scene); }
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
   /// Runs everything. Never throws; bad input gives ok = false and a reason.
   RecognizerResult recognize() const;
 
+  /// resolveParameters() for the model and scene set: the d and guards recognize() will use.
+  ResolvedParameters resolve() const;
+
+  /// The model prepared by the last recognize() (null before), e.g. to save it
+  /// (savePreparedModel()) with modelRecord(preparedModel()->d).
+  std::shared_ptr<PreparedModel> preparedModel() const { return prepared_; }
+  /// Uses `model` (of the model set with setModel(), e.g. loaded with loadPreparedModel()) for
+  /// the scenes whose resolved d and parameters give `record`; others prepare the model anew.
+  void setPreparedModel(std::shared_ptr<PreparedModel> model,
+                        std::vector<std::pair<std::string, std::string>> record);
+  /// The parameter record of a model prepared at interval d with these parameters.
+  std::vector<std::pair<std::string, std::string>> modelRecord(float d) const;
+
  private:
+  bool modelFor(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+                RecognizerResult& result, std::string* why) const;
+  RecognizerResult& finish(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+                           PreparedScene& scene, double resample_seconds,
+                           RecognizerResult& result) const;
+  static RecognizerResult refuseWith(RecognizerResult result, const std::string& reason,
+                                     bool cancelled);
+
   RecognizerParams params_;
   SurfaceInput model_, scene_;
   ProgressCallback progress_;
+  /// The prepared model and the record it was prepared with (kept across recognize() calls).
+  mutable std::shared_ptr<PreparedModel> prepared_;
+  mutable std::vector<std::pair<std::string, std::string>> prepared_record_;
 };
 
 /// Point-to-plane ICP (pcl::IterativeClosestPointWithNormals) of `model` samples onto `scene`

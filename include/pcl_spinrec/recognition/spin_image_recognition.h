@@ -30,6 +30,7 @@
 
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/core/stages.h"
 #include "pcl_spinrec/point_types.h"
 
 namespace pcl_spinrec {
@@ -152,57 +153,41 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
                             : "the target (scene) has fewer than 3 points");
       return;
     }
-    float d = params_.sampling_interval;
-    if (d == 0.f)
-      d = defaultSamplingInterval(medianNeighborSpacing(scene.points), boundingExtent(model.points),
-                                  params_.interval_divisor);
-    used_interval_ = d;
-    if (!(d > 0.f) || !std::isfinite(d)) {
-      fail("the sampling interval must be finite and > 0, got " + std::to_string(d));
+    // d, the grid-extent and memory guards: the one place the chain resolves them.
+    const ExecutionContext ctx = contextOf(params_);
+    const SurfaceRef model_ref{nullptr, &model.points, &model.normals};
+    const SurfaceRef scene_ref{nullptr, &scene.points, &scene.normals};
+    const float scene_resolution =
+        params_.sampling_interval > 0.f ? 0.f : medianNeighborSpacing(scene.points);
+    const ResolvedParameters resolved = resolveParameters(
+        model_ref, scene_ref, model.points, scene.points, scene_resolution, params_, ctx);
+    used_interval_ = resolved.d;
+    if (!resolved.ok) {
+      fail(resolved.reason);
       return;
     }
-    const float extent =
-        std::max(boundingExtent(model.points).maxCoeff(), boundingExtent(scene.points).maxCoeff());
-    if (!(extent / d < float(1 << 20))) {
-      fail("sampling_interval d = " + std::to_string(d) + " is too small for clouds " +
-           std::to_string(extent) + " units across (at most 2^20 cells of size d per axis)");
-      return;
-    }
-    if (!checkPipelineMemory(double(model.size()), double(scene.size()), params_,
-                             "d = " + std::to_string(d), &why)) {
-      fail(why);
-      return;
-    }
+    const float d = resolved.d;
     std::vector<int> model_indices(model.size());
     for (std::size_t i = 0; i < model.size(); ++i) model_indices[i] = static_cast<int>(i);
     std::vector<int> scene_indices = sceneImageIndices(scene.size(), params_);
-    ImageMatrix mf, mc, sf, sc;
-    RecognitionInput input;
-    if (!images(model, source_features_, model_indices, d, mf, mc, input.model_image_points,
-                "source") ||
-        !images(scene, target_features_, scene_indices, d, sf, sc, input.scene_image_points,
-                "target"))
+    PreparedModel::Level model_level;
+    PreparedScene prepared_scene;
+    prepared_scene.d = d;
+    if (!images(model, source_features_, model_indices, d, model_level.fine, model_level.coarse,
+                model_level.image_points, "source") ||
+        !images(scene, target_features_, scene_indices, d, prepared_scene.fine,
+                prepared_scene.coarse, prepared_scene.image_points, "target"))
       return;
-    if (input.model_image_points.empty() || input.scene_image_points.empty()) {
-      reason_ = input.model_image_points.empty() ? "no model point has a usable spin image"
+    if (model_level.image_points.empty() || prepared_scene.image_points.empty()) {
+      reason_ = model_level.image_points.empty() ? "no model point has a usable spin image"
                                                  : "no scene point has a usable spin image";
       return;
     }
-    RecognitionParams rp = params_.recognition;
-    rp.sampling_interval = d;
-    rp.correspondences.seed = params_.seed;
-    rp.correspondences.similarity.num_threads = params_.num_threads;
-    rp.max_memory_bytes = params_.max_memory_bytes;
-    rp.cancel = params_.cancel;
-    input.model = &model;
-    input.scene = &scene;
-    input.model_images = &mf;
-    input.scene_images = &sf;
-    if (params_.coarse_level > 0) {
-      input.model_coarse = &mc;
-      input.scene_coarse = &sc;
-    }
-    result_ = recognizeInstances(input, rp);
+    model_level.samples.points = model.points;
+    model_level.samples.normals = model.normals;
+    prepared_scene.samples.points = scene.points;
+    prepared_scene.samples.normals = scene.normals;
+    result_ = matchModel(model_level, prepared_scene, resolved.pipeline, ctx);
     reason_ = result_.reason;
     for (const auto& r : result_.instances) {
       SpinImageInstance inst;

@@ -1,0 +1,37 @@
+// matchModel(): spin-image correspondences, grouping, verification (recognizeInstances()).
+#include "pcl_spinrec/core/stages.h"
+
+namespace pcl_spinrec {
+
+RecognitionResult matchModel(const PreparedModel::Level& level, const PreparedScene& scene,
+                             const PipelineParams& params, const ExecutionContext& ctx) {
+  RecognitionResult result;
+  if (level.image_points.empty()) {
+    result.reason = "no model sample has a valid spin image";
+    return result;
+  }
+  if (scene.image_points.empty()) {
+    result.reason = "no scene sample has a valid spin image";
+    return result;
+  }
+  RecognitionParams rp = params.recognition;
+  rp.sampling_interval = scene.d;
+  rp.correspondences.seed = ctx.seed;
+  rp.correspondences.similarity.num_threads = ctx.num_threads;
+  rp.max_memory_bytes = ctx.max_memory_bytes;
+  rp.cancel = ctx.cancel;
+  RecognitionInput input;
+  input.model = &level.samples;
+  input.scene = &scene.samples;
+  input.model_images = &level.fine;
+  input.scene_images = &scene.fine;
+  if (params.coarse_level > 0) {
+    input.model_coarse = &level.coarse;
+    input.scene_coarse = &scene.coarse;
+  }
+  input.model_image_points = level.image_points;
+  input.scene_image_points = scene.image_points;
+  return recognizeInstances(input, rp);
+}
+
+}  // namespace pcl_spinrec

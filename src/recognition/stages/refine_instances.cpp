@@ -1,0 +1,160 @@
+// refineInstances(): pose refinement (injected), final inliers, the merge refinement makes.
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+
+#include "pcl_spinrec/core/point_grid.h"
+#include "pcl_spinrec/core/stages.h"
+
+namespace pcl_spinrec {
+
+namespace {
+
+/// Inliers of `model` posed by T among the scene samples of `grid` within `distance`.
+void measureInliers(const OrientedPoints& model, const PointGrid& grid, float distance,
+                    const Eigen::Matrix4f& T, RefinedInstance& inst) {
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  double sum2 = 0.0;
+  int count = 0;
+  inst.scene_inliers.clear();
+  for (const auto& p : model.points) {
+    float dist = 0.f;
+    const int j = grid.nearestWithin(R * p + t, distance, &dist);
+    if (j < 0) continue;
+    sum2 += static_cast<double>(dist) * dist;
+    ++count;
+    inst.scene_inliers.push_back(j);
+  }
+  std::sort(inst.scene_inliers.begin(), inst.scene_inliers.end());
+  inst.scene_inliers.erase(std::unique(inst.scene_inliers.begin(), inst.scene_inliers.end()),
+                           inst.scene_inliers.end());
+  inst.inliers = count;
+  inst.inlier_fraction =
+      static_cast<float>(count) / static_cast<float>(std::max<std::size_t>(model.size(), 1));
+  inst.rms = count > 0 ? static_cast<float>(std::sqrt(sum2 / count)) : 0.f;
+}
+
+/// The model samples verification matched (the visible part of the instance).
+OrientedPoints matchedSamples(const OrientedPoints& model, const RecognizedInstance& ri) {
+  std::vector<char> matched(model.size(), 0);
+  OrientedPoints visible;
+  for (const auto& [i, j] : ri.inlier_pairs) {
+    if (i < 0 || static_cast<std::size_t>(i) >= model.size() || matched[i]) continue;
+    matched[i] = 1;
+    visible.points.push_back(model.points[i]);
+    visible.normals.push_back(model.normals[i]);
+  }
+  return visible;
+}
+
+/// Of instances that are one (centroids closer than `exclusion`, or more than `shared_fraction`
+/// of the smaller one's scene inliers shared), the one with more inliers stays; best score first.
+std::vector<RefinedInstance> mergeFinal(std::vector<RefinedInstance> instances,
+                                        const Eigen::Vector3f& center, float exclusion,
+                                        float shared_fraction) {
+  std::stable_sort(
+      instances.begin(), instances.end(),
+      [](const RefinedInstance& a, const RefinedInstance& b) { return a.inliers > b.inliers; });
+  auto centroidOf = [&](const Eigen::Matrix4f& T) -> Eigen::Vector3f {
+    return T.topLeftCorner<3, 3>() * center + T.topRightCorner<3, 1>();
+  };
+  std::vector<RefinedInstance> merged;
+  for (auto& inst : instances) {
+    bool duplicate = false;
+    for (const auto& kept : merged) {
+      if ((centroidOf(inst.T_scene_model) - centroidOf(kept.T_scene_model)).norm() < exclusion) {
+        duplicate = true;
+        break;
+      }
+      std::vector<int> shared;
+      std::set_intersection(inst.scene_inliers.begin(), inst.scene_inliers.end(),
+                            kept.scene_inliers.begin(), kept.scene_inliers.end(),
+                            std::back_inserter(shared));
+      const std::size_t smaller = std::min(inst.scene_inliers.size(), kept.scene_inliers.size());
+      if (smaller > 0 && shared.size() > shared_fraction * static_cast<double>(smaller)) {
+        duplicate = true;
+        break;
+      }
+    }
+    if (!duplicate) merged.push_back(std::move(inst));
+  }
+  std::stable_sort(
+      merged.begin(), merged.end(),
+      [](const RefinedInstance& a, const RefinedInstance& b) { return a.score > b.score; });
+  return merged;
+}
+
+}  // namespace
+
+std::vector<RefinedInstance> refineInstances(const PreparedModel& prepared,
+                                             const OrientedPoints& model,
+                                             const OrientedPoints& scene,
+                                             const RecognitionResult& found, const RefineParams& rp,
+                                             const PoseRefiner& refiner,
+                                             const ExecutionContext& ctx, bool* cancelled) {
+  if (cancelled) *cancelled = false;
+  std::vector<RefinedInstance> out;
+  const PointGrid scene_grid(scene.points, rp.inlier_distance);
+  const auto& instances = found.instances;
+  for (std::size_t k = 0; k < instances.size(); ++k) {
+    if (ctx.cancelled()) {
+      if (cancelled) *cancelled = true;
+      return {};
+    }
+    ctx.report("icp", static_cast<double>(k) / static_cast<double>(instances.size()));
+    const RecognizedInstance& ri = instances[k];
+    RefinedInstance inst;
+    inst.T_before_icp = ri.T_scene_model;
+    inst.T_scene_model = ri.T_scene_model;
+    inst.score = ri.score;
+    inst.correspondences = static_cast<int>(ri.correspondences.size());
+    measureInliers(model, scene_grid, rp.inlier_distance, inst.T_scene_model, inst);
+    if (rp.refine && rp.max_iterations > 0 && refiner) {
+      // Against the scene samples near the hypothesis only.
+      const Eigen::Vector3f c = ri.T_scene_model.topLeftCorner<3, 3>() * prepared.center +
+                                ri.T_scene_model.topRightCorner<3, 1>();
+      const float r = prepared.radius + 2.f * rp.max_distance;
+      OrientedPoints local;
+      for (std::size_t j = 0; j < scene.size(); ++j)
+        if ((scene.points[j] - c).squaredNorm() <= r * r) {
+          local.points.push_back(scene.points[j]);
+          local.normals.push_back(scene.normals[j]);
+        }
+      // From the visible part only: the hidden samples (a carton's bottom on the floor, its back
+      // faces) were pulled onto whatever surface lies near them and tilted the pose.
+      const OrientedPoints visible = matchedSamples(model, ri);
+      bool converged = false;
+      const Eigen::Matrix4f refined =
+          refiner(static_cast<int>(visible.size()) >= rp.min_visible_samples ? visible : model,
+                  local, ri.T_scene_model, rp.max_distance, rp.max_iterations, &converged);
+      RefinedInstance trial = inst;
+      measureInliers(model, scene_grid, rp.inlier_distance, refined, trial);
+      // Kept unless it lost support (refinement slid off the object).
+      if (converged && trial.inliers >= inst.inliers * rp.min_inlier_retention) {
+        inst = trial;
+        inst.T_scene_model = refined;
+        inst.icp_converged = true;
+      }
+    }
+    out.push_back(std::move(inst));
+  }
+  if (ctx.cancelled()) {
+    if (cancelled) *cancelled = true;
+    return {};
+  }
+  // Refinement can bring two hypotheses onto the same instance (they now share most scene
+  // inliers), and one object can be found twice in two poses whose centroids are too close for
+  // two solid instances. Of such a pair the one with more inliers at its final pose stays:
+  // verification scored the poses before refinement, and a turned pose can score higher there
+  // than the right one that refinement has not yet tightened.
+  const float exclusion =
+      rp.merge_centroid_factor > 0.f && std::isfinite(prepared.centroid_clearance)
+          ? rp.merge_centroid_factor * prepared.centroid_clearance
+          : 0.f;
+  out = mergeFinal(std::move(out), prepared.center, exclusion, rp.merge_shared_fraction);
+  ctx.report("icp", 1.0);
+  return out;
+}
+
+}  // namespace pcl_spinrec

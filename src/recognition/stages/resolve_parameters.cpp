@@ -1,0 +1,86 @@
+// resolveParameters(): the sampling interval d and the guards of a run, in one place.
+#include <cmath>
+#include <cstdio>
+
+#include "pcl_spinrec/core/stages.h"
+
+namespace pcl_spinrec {
+
+ExecutionContext contextOf(const PipelineParams& params, ProgressCallback progress) {
+  ExecutionContext ctx;
+  ctx.num_threads = params.num_threads;
+  ctx.seed = params.seed;
+  ctx.max_memory_bytes = params.max_memory_bytes;
+  ctx.cancel = params.cancel;
+  ctx.progress = std::move(progress);
+  return ctx;
+}
+
+namespace {
+
+/// Upper estimate of the samples a surface gives at interval d: area / d^2 on a mesh, at most
+/// one per point on a cloud; appends where the count comes from to `detail`.
+double expectedSamples(const SurfaceRef& surface, float d, std::string* detail) {
+  char buf[160];
+  if (surface.isMesh()) {
+    const double area = surface.mesh->totalArea();
+    std::snprintf(buf, sizeof buf, "%.4g units^2 of mesh at sampling_interval d = %g", area, d);
+    *detail += (detail->empty() ? "" : "; ") + std::string(buf);
+    return estimateMeshSamples(area, d);
+  }
+  std::snprintf(buf, sizeof buf, "%zu cloud points", surface.cloudSize());
+  *detail += (detail->empty() ? "" : "; ") + std::string(buf);
+  return static_cast<double>(surface.cloudSize());
+}
+
+}  // namespace
+
+ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& scene,
+                                     const std::vector<Eigen::Vector3f>& model_positions,
+                                     const std::vector<Eigen::Vector3f>& scene_positions,
+                                     float scene_resolution, const PipelineParams& params,
+                                     const ExecutionContext& ctx) {
+  ResolvedParameters r;
+  r.pipeline = params;
+  r.pipeline.num_threads = ctx.num_threads;
+  r.pipeline.seed = ctx.seed;
+  r.pipeline.max_memory_bytes = ctx.max_memory_bytes;
+  r.pipeline.cancel = ctx.cancel;
+  std::string why;
+  if (!params.validate(&why)) {
+    r.reason = "invalid parameters: " + why;
+    return r;
+  }
+  r.model_extent = boundingExtent(model_positions);
+  r.scene_extent = boundingExtent(scene_positions);
+  float d = params.sampling_interval;
+  if (d == 0.f)
+    d = defaultSamplingInterval(scene_resolution, r.model_extent, params.interval_divisor);
+  if (!(d > 0.f) || !std::isfinite(d)) {
+    r.reason = "could not derive a sampling interval (degenerate scene or model)";
+    return r;
+  }
+  r.d = d;
+  r.pipeline.recognition.sampling_interval = d;
+  r.warnings = unitWarnings(r.model_extent, r.scene_extent, d);
+  // Memory budget, before anything proportional to the samples is allocated.
+  std::string detail;
+  const double model_expected = expectedSamples(model, d, &detail);
+  const double scene_expected = expectedSamples(scene, d, &detail);
+  if (!checkPipelineMemory(model_expected, scene_expected, r.pipeline, detail, &why)) {
+    r.reason = why;
+    return r;
+  }
+  // The sample grids index cells by 21 bits per axis (point_grid.h).
+  const float extent = std::max(r.model_extent.maxCoeff(), r.scene_extent.maxCoeff());
+  if (!(extent / d < float(1 << 20))) {
+    r.reason = "sampling_interval d = " + std::to_string(d) + " is too small for surfaces " +
+               std::to_string(extent) +
+               " units across: the sample grids hold at most 2^20 cells of size d per axis";
+    return r;
+  }
+  r.ok = true;
+  return r;
+}
+
+}  // namespace pcl_spinrec

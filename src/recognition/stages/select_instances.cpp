@@ -1,0 +1,204 @@
+// selectInstances(): the accepted hypotheses, best first, checked along the scanner's lines of
+// sight, turned to the best near-symmetric pose and merged (stage 4 of recognizeInstances()).
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+#include <Eigen/LU>
+
+#include "pcl_spinrec/core/recognition.h"
+
+namespace pcl_spinrec {
+
+namespace {
+
+/// Near-symmetric turns are compared by their pairs within d / kTightPairDivisor of the scene
+/// surface along its normal (tighter than the sampling's tangential offsets of up to d / 2).
+constexpr float kTightPairDivisor = 3.f;
+/// Rounds of the verifier's least-squares refinement of each turned pose (each from all the
+/// pairs the previous pose matches).
+constexpr int kTurnRefinementRounds = 4;
+
+// The axis-aligned rotations (the cube's 24) about the bounding-box centre of the model samples
+// whose turned box extents agree with the box's within `tolerance` (relative); identity first.
+std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>> nearSymmetricTurns(
+    const OrientedPoints& model, float tolerance) {
+  std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>> out;
+  out.push_back(Eigen::Matrix4f::Identity());
+  if (!(tolerance > 0.f) || model.size() == 0) return out;
+  Eigen::Vector3f lo = model.points.front(), hi = lo;
+  for (const auto& p : model.points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3f extent = hi - lo, centre = 0.5f * (lo + hi);
+  if (!(extent.minCoeff() >= 0.f) || !(extent.maxCoeff() > 0.f)) return out;
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const auto& perm : perms)
+    for (int signs = 0; signs < 8; ++signs) {
+      Eigen::Matrix3f R = Eigen::Matrix3f::Zero();
+      for (int r = 0; r < 3; ++r) R(r, perm[r]) = (signs >> r) & 1 ? -1.f : 1.f;
+      if (R.determinant() < 0.f || R.isIdentity()) continue;
+      const Eigen::Vector3f turned = (R * extent).cwiseAbs();
+      if (((turned - extent).cwiseAbs().array() > tolerance * extent.maxCoeff()).any()) continue;
+      Eigen::Matrix4f S = Eigen::Matrix4f::Identity();
+      S.topLeftCorner<3, 3>() = R;
+      S.topRightCorner<3, 1>() = centre - R * centre;
+      out.push_back(S);
+    }
+  return out;
+}
+
+/// Turns the poses of a near-symmetric model (nearSymmetricTurns()) are compared with.
+using Turns = std::vector<Eigen::Matrix4f, Eigen::aligned_allocator<Eigen::Matrix4f>>;
+
+/// The verification pairs of `v` within `tight` of the scene surface along its normal.
+std::size_t tightPairs(const VerificationResult& v, const OrientedPoints& model,
+                       const OrientedPoints& scene, float tight) {
+  const Eigen::Matrix3f R = v.T_scene_model.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = v.T_scene_model.topRightCorner<3, 1>();
+  std::size_t n = 0;
+  for (const auto& [i, j] : v.pairs)
+    n += std::abs(scene.normals[j].dot(R * model.points[i] + t - scene.points[j])) < tight;
+  return n;
+}
+
+/// `start` refined by kTurnRefinementRounds rounds of the verifier, each from all the pairs the
+/// previous pose matches.
+VerificationResult refinedFrom(const Verifier& verifier, const Eigen::Matrix4f& start) {
+  VerificationResult alt = verifier.verify(start, verifier.matchAll(start));
+  for (int round = 1; round < kTurnRefinementRounds && alt.pairs.size() >= 3; ++round)
+    alt = verifier.verify(alt.T_scene_model, verifier.matchAll(alt.T_scene_model));
+  return alt;
+}
+
+/// Replaces `current` by the best of its turns when that has more than symmetry_min_gain x its
+/// tight pairs. Alternatives are refined by the verifier (least squares on their pairs) and
+/// compared by the pairs that fit tightly along the scene normal: at the 2 d match threshold a
+/// carton turned by a quarter turn still covers its visible faces, and point to point, the
+/// sampling's tangential offsets (up to d / 2) hide the turned box's faces standing 1-2 d off.
+/// Every turn, the identity included, is refined the same way before the counts are compared:
+/// the hypothesis itself comes from its group's seeds only, and against turns refined from all
+/// their matches it lost.
+void bestTurn(VerificationResult& current, const Turns& turns, const Verifier& verifier,
+              const OrientedPoints& model, const OrientedPoints& scene,
+              const RecognitionParams& params) {
+  const float tight = params.sampling_interval / kTightPairDivisor;
+  const Eigen::Matrix4f T = current.T_scene_model;
+  const VerificationResult own = refinedFrom(verifier, T);
+  const std::size_t base = std::max(tightPairs(current, model, scene, tight),
+                                    own.accepted ? tightPairs(own, model, scene, tight) : 0);
+  std::size_t best = base;
+  VerificationResult best_alt;
+  for (std::size_t k = 1; k < turns.size(); ++k) {
+    // A turned pose starts up to a box-size difference off.
+    VerificationResult alt = refinedFrom(verifier, T * turns[k]);
+    const std::size_t n = alt.accepted ? tightPairs(alt, model, scene, tight) : 0;
+    if (n > best) {
+      best = n;
+      best_alt = std::move(alt);
+    }
+  }
+  if (best > params.symmetry_min_gain * static_cast<double>(base)) current = std::move(best_alt);
+}
+
+/// Line-of-sight test of a candidate instance (RecognitionParams::line_of_sight_test).
+bool seenConsistently(const VerificationResult& candidate, const Verifier& verifier,
+                      const VerificationParams& verification, const RecognitionParams& params) {
+  if (!params.line_of_sight_test || !verification.has_viewpoint) return true;
+  const int allowed = static_cast<int>(verification.max_free_space_violations *
+                                       static_cast<float>(candidate.pairs.size()));
+  const LineOfSight sight = verifier.lineOfSight(candidate.T_scene_model, candidate.pairs, allowed);
+  return sight.violations() <= allowed &&
+         sight.surface_behind <= static_cast<int>(params.line_of_sight_max_see_through *
+                                                  static_cast<float>(candidate.pairs.size()));
+}
+
+}  // namespace
+
+void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses& hypotheses,
+                     const std::vector<SimilarityCorrespondence>& correspondences,
+                     const Verifier& verifier, const OrientedPoints& model,
+                     const OrientedPoints& scene, const RecognitionParams& params,
+                     RecognitionResult& result) {
+  const int count = hypotheses.count;
+  const auto& groups = hypotheses.groups;
+  VerificationParams verification = params.verification;
+  verification.resolution = params.sampling_interval;
+  // Near-symmetric models: the best of the bounding-box turns of each accepted hypothesis
+  // that is not a duplicate of a better one (turning costs a few verifications, so only those).
+  const Turns turns = nearSymmetricTurns(model, params.symmetry_extent_tolerance);
+  auto seen = [&](const VerificationResult& v) {
+    return seenConsistently(v, verifier, verification, params);
+  };
+  // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
+  std::vector<int> order;
+  for (int h = 0; h < count; ++h)
+    if (verified[h].accepted) order.push_back(h);
+  result.hypotheses_accepted = order.size();
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return verified[a].pairs.size() > verified[b].pairs.size();
+  });
+  const float merge_t =
+      params.merge_translation > 0.f ? params.merge_translation : 4.f * params.sampling_interval;
+  std::vector<std::unordered_set<int>> kept_scene_inliers;
+  for (int h : order) {
+    if (isCancelled(params.cancel)) break;
+    const VerificationResult& v = verified[h];
+    std::unordered_set<int> inliers;
+    for (const auto& pair : v.pairs) inliers.insert(pair.second);
+    bool duplicate = false;
+    for (std::size_t k = 0; k < result.instances.size() && !duplicate; ++k) {
+      const auto& other = result.instances[k];
+      if (translationDifference(other.T_scene_model, v.T_scene_model) < merge_t &&
+          rotationDifferenceDeg(other.T_scene_model, v.T_scene_model) < params.merge_rotation_deg)
+        duplicate = true;
+      std::size_t shared = 0;
+      for (int s : inliers) shared += kept_scene_inliers[k].count(s);
+      const std::size_t smaller = std::min(inliers.size(), kept_scene_inliers[k].size());
+      if (smaller > 0 && shared > params.merge_shared_fraction * smaller) duplicate = true;
+    }
+    if (duplicate) continue;
+    // A pose the scanner would have seen through is no instance, nor is any turn of it (those
+    // cover the same space but for a few d): tested before turning, and again after.
+    if (!seen(v)) {
+      ++result.rejected_line_of_sight;
+      continue;
+    }
+    if (turns.size() > 1) {
+      VerificationResult turned = verified[h];
+      bestTurn(turned, turns, verifier, model, scene, params);
+      if (turned.T_scene_model != v.T_scene_model) {
+        // The turned pose may be one already kept.
+        bool same = false;
+        for (const auto& other : result.instances)
+          same =
+              same || (translationDifference(other.T_scene_model, turned.T_scene_model) < merge_t &&
+                       rotationDifferenceDeg(other.T_scene_model, turned.T_scene_model) <
+                           params.merge_rotation_deg);
+        if (same) continue;
+        if (!seen(turned)) {
+          ++result.rejected_line_of_sight;
+          continue;
+        }
+        verified[h] = std::move(turned);
+        inliers.clear();
+        for (const auto& pair : verified[h].pairs) inliers.insert(pair.second);
+      }
+    }
+    RecognizedInstance instance;
+    instance.T_scene_model = v.T_scene_model;
+    instance.score = v.valid_fraction;
+    instance.inliers = static_cast<int>(v.pairs.size());
+    instance.rms = v.rms;
+    instance.inlier_pairs = v.pairs;
+    for (int m : groups.groups[h].members) instance.correspondences.push_back(correspondences[m]);
+    result.instances.push_back(std::move(instance));
+    kept_scene_inliers.push_back(std::move(inliers));
+    if (params.max_instances > 0 &&
+        static_cast<int>(result.instances.size()) >= params.max_instances)
+      break;
+  }
+}
+
+}  // namespace pcl_spinrec
