@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <string>
 
 #include "pcl_spinrec/simulation/counter_rng.h"
 
@@ -46,6 +48,21 @@ void attachMesh(RTCDevice device, RTCScene scene, const Instance& inst, unsigned
   rtcCommitGeometry(geom);
   rtcAttachGeometryByID(scene, geom, id);
   rtcReleaseGeometry(geom);
+}
+
+/// Embree's device configuration. Embree picks its intersection kernels (SSE, AVX2, AVX-512)
+/// and BVH layout by the CPU it runs on unless the configuration names an ISA, and the kernels
+/// round differently: the same scene gave scan vertices up to 5e-7 m apart under AVX-512 and
+/// SSE4.2, which moved the resampled samples and, on the demo, decided whether a carton was
+/// found. SSE4.2 is on every x86-64 CPU of the last 15 years, so the simulator is the same on
+/// all of them. Its BVH is built by one thread, so that it does not depend on the core count
+/// either. PCL_SPINREC_EMBREE_MAX_ISA (sse2, sse4.2, avx, avx2, avx512) caps the ISA as a CPU
+/// without the faster ones would (the test of this choice sets it).
+std::string embreeConfig() {
+  std::string config = "isa=sse4.2,threads=1";
+  if (const char* cap = std::getenv("PCL_SPINREC_EMBREE_MAX_ISA"))
+    if (*cap) config += std::string(",max_isa=") + cap;
+  return config;
 }
 
 void recordError(void* user, RTCError, const char* message) {
@@ -181,9 +198,12 @@ struct ScanSimulator::Impl {
   }
   bool build(std::string* why) {
     if (scene) return true;
-    device = rtcNewDevice(nullptr);
+    const std::string config = embreeConfig();
+    device = rtcNewDevice(config.c_str());
     if (!device) {
-      if (why) *why = "Embree device creation failed";
+      if (why)
+        *why = "Embree device creation failed (config '" + config +
+               "': the simulator needs a CPU with SSE4.2)";
       return false;
     }
     rtcSetDeviceErrorFunction(device, recordError, &last_error);

@@ -3,9 +3,11 @@
 // stops a run within a second and leaves no file in --out; result.json (minus timings) is
 // byte-identical between runs and between 1 and 2 threads.
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <cstdlib>
 
 #include <array>
 #include <chrono>
@@ -183,15 +185,11 @@ std::string comparable(const fs::path& result_json) {
 }
 
 /// The demo's ground-truth line "ground truth: F found, M missed, X false" holds at least three
-/// of the four cartons found (issue 6's level for case 1) and no false instance. Whether the
-/// fourth (carton_1, seen nearly end-on) is found differs between machines of the same kind
-/// running the same code (15692 scene images on one, 15676 on another: float results differ
-/// upstream of the spin images; glibc's CPU-dispatched libm is the likely source). On the first
-/// it was found (4, 0, 0); on the second only 32 of its correspondences are correct, fewer than
-/// the 40 others (1% of 4000) each must agree with to pass the grouping's consistency filter,
-/// and it is not (3, 1, 0). A pin at 4 held on one machine only. Since 4e616e4 (the whole
-/// correspondence cap by rank within each model image) the second finds all four as well (4, 0,
-/// 0); the pin stays at 3 until a run on the other kind of machine has shown the same.
+/// of the four cartons found (issue 6's level for case 1) and no false instance. The fourth
+/// (carton_1, seen nearly end-on) was found on machines whose Embree picked AVX-512 kernels and
+/// missed on others; since the simulator's kernels are fixed (SSE4.2, scan_simulator.cpp) every
+/// machine gets the same scan, and in it carton_1 is missed (3, 1, 0). The pin stays at 3 until
+/// recognition finds it.
 void expectDemoReport(const std::string& output) {
   const std::string key = "ground truth: ";
   const std::size_t at = output.find(key);
@@ -242,6 +240,28 @@ void expectDeterministic(const std::vector<std::string>& args, const fs::path& d
 // today.
 TEST_F(RecognizeHardening, DemoResultIsIdenticalAcrossRunsAndThreadCounts) {
   expectDeterministic({"--demo"}, dir_, /*demo_report=*/true);
+}
+
+// The same demo result.json (timings aside) whatever code paths the CPU offers: glibc's libm
+// with AVX2, FMA and AVX-512 masked, and Embree's ISA capped at SSE2 (issue 23: the demo's scene
+// had 15676 spin images on one machine and 15692 on another of the same kind).
+TEST_F(RecognizeHardening, DemoResultIsIdenticalUnderCpuFeatureMasks) {
+  auto demo = [&](const std::string& name) {
+    const fs::path out = dir_ / name;
+    const test::AppRun run =
+        test::runRecognizeApp({"--demo", "--quiet", "--out", out.string()}, dir_);
+    EXPECT_TRUE(run.exit_code == 0 || run.exit_code == 1) << name << ": " << run.err;
+    return comparable(out / "result.json");
+  };
+  const std::string plain = demo("plain");
+  setenv("GLIBC_TUNABLES", "glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F", 1);
+  const std::string masked = demo("glibc_masked");
+  unsetenv("GLIBC_TUNABLES");
+  setenv("PCL_SPINREC_EMBREE_MAX_ISA", "sse2", 1);
+  const std::string capped = demo("embree_sse2");
+  unsetenv("PCL_SPINREC_EMBREE_MAX_ISA");
+  EXPECT_EQ(plain, masked) << "glibc's AVX2 / FMA / AVX-512 paths change the result";
+  EXPECT_EQ(plain, capped) << "Embree's ISA changes the result";
 }
 
 TEST_F(RecognizeHardening, MilkResultIsIdenticalAcrossRunsAndThreadCounts) {

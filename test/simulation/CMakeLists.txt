@@ -42,3 +42,4 @@ if(TARGET pcl_spinrec_simulate_scan)
   set_tests_properties(sim_app_missing_model PROPERTIES LABELS "integration"
                        PASS_REGULAR_EXPRESSION "/nonexistent/part.off' does not exist")
 endif()
+pcl_spinrec_add_test(test_sim_cpu_independence SOURCES test_simulator_cpu_independence.cpp LABELS adapter)
