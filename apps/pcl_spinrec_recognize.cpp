@@ -592,7 +592,8 @@ int main(int argc, char** argv) {
   desc.add_options()
     ("help,h", "print this help")
     ("model", po::value(&model_path)->value_name("FILE"),
-     "model mesh or cloud (PLY, OBJ, STL, OFF, VTK, PCD)")
+     "model mesh or cloud (PLY, OBJ, STL, OFF, VTK, PCD, XYZ/PTS/TXT; a cloud without normals is "
+     "taken as a whole object: normals outward)")
     ("scene", po::value(&scene_list)->composing()->value_name("FILE"),
      "scene mesh or cloud (same formats; organized PCD is meshed); repeat it for several "
      "scenes: the model is prepared once, each scene gets its own result (with --out, in "
@@ -748,7 +749,7 @@ int main(int argc, char** argv) {
     demo_scene.loaded = true;
     scenes.push_back(std::move(demo_scene));
   } else {
-    if (!loadSurface(model_path, model, &why, num_threads, params.normal_k))
+    if (!loadSurface(model_path, model, &why, num_threads, params.normal_k, SurfaceRole::kModel))
       return inputError("--model: " + why);
     if (model.empty()) return inputError("--model '" + model_path + "' has no surface");
     std::vector<std::string> scene_paths = scene_list;

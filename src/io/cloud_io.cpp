@@ -1,7 +1,11 @@
 // loadPointCloud(): PCD through PCL's reader (after our header check), PLY vertices through our
-// PLY parser.
+// PLY parser, ASCII XYZ / PTS / TXT clouds through readAsciiCloud().
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "cloud_fields.h"
 #include "io_common.h"
@@ -23,6 +27,103 @@ Eigen::Vector3f unitOrNan(const Eigen::Vector3f& n) {
 
 }  // namespace
 
+namespace {
+
+/// Whitespace- or comma-separated numbers of one line; false at the first token that is not a
+/// number.
+bool splitNumbers(const std::string& line, std::vector<double>& out) {
+  out.clear();
+  const char* p = line.c_str();
+  while (*p) {
+    while (*p == ' ' || *p == '\t' || *p == ',' || *p == '\r') ++p;
+    if (!*p) break;
+    char* end = nullptr;
+    const double v = std::strtod(p, &end);
+    if (end == p) return false;
+    out.push_back(v);
+    p = end;
+  }
+  return true;
+}
+
+/// An ASCII cloud (XYZ, PTS, TXT): one point per line, x y z, optionally followed by intensity,
+/// r g b and nx ny nz. The column count, the same on every line, says which: 3 x y z; 4 + i;
+/// 6 + nx ny nz when every value of the last three lies in [-1, 1], else + r g b; 7 + i r g b;
+/// 9 + r g b nx ny nz; 10 + i r g b nx ny nz. Blank lines and lines starting with # or // are
+/// skipped, and so is a first line holding one integer (the point count of a PTS file).
+bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>& cloud,
+                    bool& has_normals, std::string* why) {
+  std::istringstream in(bytes);
+  std::string line;
+  std::vector<double> v;
+  std::vector<std::vector<double>> raw;
+  std::size_t columns = 0, number = 0, data_lines = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#' || line.compare(first, 2, "//") == 0)
+      continue;
+    if (!splitNumbers(line, v)) {
+      *why = "line " + std::to_string(number) + " is not a list of numbers";
+      return false;
+    }
+    ++data_lines;
+    if (data_lines == 1 && v.size() == 1 && v[0] == std::floor(v[0]) && v[0] >= 0) continue;
+    if (columns == 0) columns = v.size();
+    if (v.size() != columns) {
+      *why = "line " + std::to_string(number) + " has " + std::to_string(v.size()) +
+             " values, the lines before it " + std::to_string(columns);
+      return false;
+    }
+    raw.push_back(v);
+  }
+  if (raw.empty()) {
+    *why = "no point in the file";
+    return false;
+  }
+  bool normals_in_last_three = columns == 6;
+  if (columns == 6)
+    for (const auto& r : raw)
+      for (int k = 3; k < 6; ++k)
+        normals_in_last_three = normals_in_last_three && std::abs(r[k]) <= 1.0;
+  int normal_column = -1;
+  switch (columns) {
+    case 3:
+    case 4:
+    case 7:
+      break;
+    case 6:
+      normal_column = normals_in_last_three ? 3 : -1;
+      break;
+    case 9:
+      normal_column = 6;
+      break;
+    case 10:
+      normal_column = 7;
+      break;
+    default:
+      *why = std::to_string(columns) + " values per line (expected 3, 4, 6, 7, 9 or 10)";
+      return false;
+  }
+  has_normals = normal_column >= 0;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cloud.resize(raw.size());
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const auto& r = raw[i];
+    cloud[i].getVector3fMap() << static_cast<float>(r[0]), static_cast<float>(r[1]),
+        static_cast<float>(r[2]);
+    cloud[i].getNormalVector3fMap() =
+        has_normals ? unitOrNan(Eigen::Vector3f(static_cast<float>(r[normal_column]),
+                                                static_cast<float>(r[normal_column + 1]),
+                                                static_cast<float>(r[normal_column + 2])))
+                    : Eigen::Vector3f::Constant(nan);
+    cloud[i].curvature = 0.f;
+  }
+  return true;
+}
+
+}  // namespace
+
 bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
                     CloudLoadReport* report_out, std::string* error) {
   cloud.clear();
@@ -34,15 +135,19 @@ bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& 
     return false;
   };
   report.format = io_detail::lowerExtension(path);
-  if (report.format != "pcd" && report.format != "ply")
+  const bool ascii = report.format == "xyz" || report.format == "pts" || report.format == "txt";
+  if (report.format != "pcd" && report.format != "ply" && !ascii)
     return failWith("unknown extension '" + report.format + "'",
-                    "Supported: .pcd .ply (for meshes use pcl_spinrec::loadMesh())");
+                    "Supported: .pcd .ply .xyz .pts .txt (for meshes use pcl_spinrec::loadMesh())");
   std::string bytes, why;
   if (!io_detail::readFileBytes(path, bytes, &why)) return failWith(why, "Check the path");
   if (bytes.empty()) return failWith("the file is empty (0 bytes)", "");
 
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  if (report.format == "ply") {
+  if (ascii) {
+    if (!readAsciiCloud(bytes, cloud, report.has_normals, &why))
+      return failWith(why, "One point per line: x y z [intensity] [r g b] [nx ny nz]");
+  } else if (report.format == "ply") {
     io_detail::RawMesh raw;
     if (!io_detail::readPly(bytes, raw, &why)) return failWith(why, "Re-export or repair the file");
     if (raw.has_face_element)

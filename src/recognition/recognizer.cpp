@@ -10,6 +10,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -253,7 +254,7 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
 }
 
 bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error, int num_threads,
-                 int normal_k) {
+                 int normal_k, SurfaceRole role) {
   std::string mesh_error;
   MeshLoadReport report;
   TriangleMesh mesh;
@@ -265,25 +266,50 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error,
                       std::to_string(out.mesh.numTriangles()) + " triangles";
     return true;
   }
-  const std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-  if (ext == ".pcd" || ext == ".PCD" || ext == ".ply" || ext == ".PLY") {
-    pcl::PointCloud<pcl::PointNormal> cloud;
-    CloudLoadReport cloud_report;
-    std::string cloud_error;
-    if (loadPointCloud(path, cloud, &cloud_report, &cloud_error)) {
-      if (!surfaceFromCloud(cloud, cloud_report.has_normals, out, &cloud_error, normal_k,
-                            num_threads, cloud_report.format == "pcd")) {
-        if (error) *error = path + ": " + cloud_error;
-        return false;
-      }
-      out.description = path + ": " + out.description;
-      return true;
-    }
+  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const bool ascii = ext == ".xyz" || ext == ".pts" || ext == ".txt";
+  if (ext != ".pcd" && ext != ".ply" && !ascii) {
+    if (error) *error = mesh_error;
+    return false;
+  }
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  CloudLoadReport cloud_report;
+  std::string cloud_error;
+  if (!loadPointCloud(path, cloud, &cloud_report, &cloud_error)) {
     if (error) *error = cloud_error.empty() ? mesh_error : cloud_error;
     return false;
   }
-  if (error) *error = mesh_error;
-  return false;
+  // (A PCD records the sensor position: its normals face it, a model scanned from one side.)
+  bool has_viewpoint = cloud_report.format == "pcd";
+  const bool whole_object = role == SurfaceRole::kModel && !cloud_report.has_normals &&
+                            cloud.height <= 1 && !has_viewpoint;
+  if (whole_object) {
+    // Normals toward the centroid, then turned: outward for a closed object.
+    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+    std::size_t finite = 0;
+    for (const auto& q : cloud)
+      if (q.getVector3fMap().allFinite()) {
+        centroid += q.getVector3fMap();
+        ++finite;
+      }
+    if (finite > 0) centroid /= static_cast<float>(finite);
+    cloud.sensor_origin_ = Eigen::Vector4f(centroid.x(), centroid.y(), centroid.z(), 1.f);
+    has_viewpoint = true;
+  }
+  if (!surfaceFromCloud(cloud, cloud_report.has_normals, out, &cloud_error, normal_k, num_threads,
+                        has_viewpoint)) {
+    if (error) *error = path + ": " + cloud_error;
+    return false;
+  }
+  if (whole_object) {
+    for (auto& q : *out.cloud) q.getNormalVector3fMap() *= -1.f;
+    out.viewpoint.reset();
+    out.description = std::to_string(out.cloud->size()) + " points, normals from " +
+                      std::to_string(normal_k) + "-NN PCA turned away from the centroid";
+  }
+  out.description = path + ": " + out.description;
+  return true;
 }
 
 bool RecognizerParams::validate(std::string* why) const {

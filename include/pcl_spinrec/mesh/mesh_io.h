@@ -85,7 +85,7 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
 /// What loadPointCloud() found.
 struct CloudLoadReport {
   std::string path;
-  std::string format;  ///< "pcd" or "ply"
+  std::string format;  ///< "pcd", "ply", "xyz", "pts" or "txt"
   std::size_t width = 0, height = 0;
   bool organized = false;
   bool has_normals = false;          ///< the file has normals (normalised on loading)
@@ -94,7 +94,10 @@ struct CloudLoadReport {
   std::vector<std::string> warnings;
 };
 
-/// Loads a point cloud (PCD, or the vertices of a PLY): xyz, normals when the file has them
+/// Loads a point cloud (PCD, the vertices of a PLY, or an ASCII .xyz / .pts / .txt cloud: one
+/// point per line, x y z [intensity] [r g b] [nx ny nz], the column count deciding which; 6
+/// columns are normals when their last three values all lie in [-1, 1], colours otherwise; a
+/// first line of one integer, a PTS point count, is skipped): xyz, normals when the file has them
 /// (normalised; NaN otherwise), the PCD viewpoint in cloud.sensor_origin_/sensor_orientation_.
 /// Organized clouds keep their grid and their NaN points (is_dense = false).
 bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,

@@ -55,11 +55,18 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
                       SurfaceInput& out, std::string* error = nullptr, int normal_k = 16,
                       int num_threads = 0, bool has_viewpoint = true);
 
-/// Loads a surface from any file the mesh loader reads (PLY, OBJ, STL, OFF, VTK, PCD); point
-/// clouds without faces or grid become cloud surfaces (see surfaceFromCloud()).
-/// `normal_k`: neighbours for the normals of a cloud without normals (surfaceFromCloud()).
+/// What a surface file holds: a scan (normals toward the scanner) or a whole-object model
+/// (normals outward).
+enum class SurfaceRole { kScene, kModel };
+
+/// Loads a surface from any file the mesh loader reads (PLY, OBJ, STL, OFF, VTK, PCD) or an
+/// ASCII cloud (.xyz, .pts, .txt; loadPointCloud()); point clouds without faces or grid become
+/// cloud surfaces (see surfaceFromCloud()). `normal_k`: neighbours for the normals of a cloud
+/// without normals. A model cloud without normals and without a sensor position (`role`
+/// kModel; XYZ, PTS, TXT or a PLY of points, e.g. YCB's points.xyz) gets them by PCA turned away
+/// from its centroid (a whole object seen from all sides); a PCD's face its VIEWPOINT.
 bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error = nullptr,
-                 int num_threads = 0, int normal_k = 16);
+                 int num_threads = 0, int normal_k = 16, SurfaceRole role = SurfaceRole::kScene);
 
 struct RecognizerParams {
   PipelineParams pipeline;      ///< sampling, spin images, matching, grouping, verification

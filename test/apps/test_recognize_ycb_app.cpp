@@ -1,0 +1,111 @@
+// The app on the YCB-Video frame 000002 gives what the library gives (issue 23 part 6): the
+// models as YCB ships them (points.xyz, no normals: a whole object, so normals outward) and the
+// frame as an organized PCD, against the Recognizer on the inputs RecognizerYcb builds itself
+// (PCA normals turned away from the centroid, the 640 x 480 grid meshed). Same poses, bit for bit.
+#include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "app_runner.h"
+#include "pcl_spinrec/recognition/recognizer.h"
+#include "support/test_data.h"
+
+namespace pcl_spinrec {
+namespace {
+
+namespace fs = std::filesystem;
+const char* const kDir = "ycb_video_rgbd_frame000002/";
+
+/// The frame's points on their 640 x 480 pixel grid (scene_000002_cloud.ply: x y z float, then
+/// u v uint16 per 17-byte record after the header).
+bool loadGrid(pcl::PointCloud<pcl::PointNormal>& grid) {
+  std::ifstream in(test::dataPath(std::string(kDir) + "scene_000002_cloud.ply"), std::ios::binary);
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line) && line != "end_header")
+    if (line.rfind("element vertex ", 0) == 0) n = std::stoul(line.substr(15));
+  pcl::PointNormal nan;
+  nan.x = nan.y = nan.z = std::numeric_limits<float>::quiet_NaN();
+  grid = pcl::PointCloud<pcl::PointNormal>(640, 480, nan);
+  char rec[17];
+  for (std::size_t i = 0; i < n && in.read(rec, sizeof rec); ++i) {
+    std::uint16_t u = 0, v = 0;
+    std::memcpy(&u, rec + 13, 2);
+    std::memcpy(&v, rec + 15, 2);
+    if (u >= 640 || v >= 480) return false;
+    std::memcpy(&grid.at(u, v).x, rec, 12);
+  }
+  grid.is_dense = false;
+  return n > 0 && static_cast<bool>(in);
+}
+
+/// The model as RecognizerYcb builds it.
+SurfaceInput libraryModel(const std::string& xyz) {
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::ifstream in(xyz);
+  pcl::PointNormal p;
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  while (in >> p.x >> p.y >> p.z) {
+    cloud.push_back(p);
+    centroid += p.getVector3fMap();
+  }
+  centroid /= static_cast<float>(cloud.size());
+  cloud.sensor_origin_ = Eigen::Vector4f(centroid.x(), centroid.y(), centroid.z(), 1.f);
+  SurfaceInput model;
+  std::string error;
+  EXPECT_TRUE(surfaceFromCloud(cloud, false, model, &error)) << error;
+  for (auto& q : *model.cloud) q.getNormalVector3fMap() *= -1.f;
+  model.viewpoint.reset();
+  return model;
+}
+
+TEST(RecognizeYcbApp, AppGivesTheLibrarysPosesOnTheFrame) {
+  PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
+  const fs::path dir = test::freshTempDir("RecognizeYcbApp");
+  pcl::PointCloud<pcl::PointNormal> grid;
+  ASSERT_TRUE(loadGrid(grid));
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::copyPointCloud(grid, xyz);
+  const std::string scene_pcd = (dir / "frame.pcd").string();
+  ASSERT_EQ(pcl::io::savePCDFileBinary(scene_pcd, xyz), 0);
+  SurfaceInput scene;
+  std::string error;
+  ASSERT_TRUE(surfaceFromCloud(grid, false, scene, &error)) << error;
+  for (const char* name :
+       {"004_sugar_box", "019_pitcher_base"}) {  // (the two fastest of the four: CI time)
+    const std::string points = test::dataPath(std::string(kDir) + "models/" + name + "/points.xyz");
+    RecognizerParams params;
+    params.pipeline.num_threads = 2;
+    Recognizer recognizer(params);
+    recognizer.setModel(libraryModel(points));
+    recognizer.setScene(scene);
+    const RecognizerResult r = recognizer.recognize();
+    ASSERT_TRUE(r.ok) << name << ": " << r.reason;
+    const fs::path out = dir / name;
+    const test::AppRun run =
+        test::runRecognizeApp({"--model", points, "--scene", scene_pcd, "--threads", "2", "--quiet",
+                               "--out", out.string()},
+                              dir);
+    ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << name << ": " << run.err;
+    const nlohmann::json j = nlohmann::json::parse(test::readFile(out / "result.json"));
+    ASSERT_EQ(j["instances"].size(), r.instances.size()) << name;
+    for (std::size_t k = 0; k < r.instances.size(); ++k) {
+      const auto& T = j["instances"][k]["T_scene_model"];
+      for (int row = 0; row < 4; ++row)
+        for (int col = 0; col < 4; ++col)
+          EXPECT_EQ(T[row][col].get<float>(), r.instances[k].T_scene_model(row, col))
+              << name << " instance " << k << " (" << row << ", " << col << ")";
+    }
+    std::printf("%s: %zu instance(s), the same in the app\n", name, r.instances.size());
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pcl_spinrec
