@@ -30,6 +30,7 @@ std::string number(double v) {
 class Writer {
  public:
   void bytes(const void* p, std::size_t n) {
+    if (n == 0) return;
     const auto* c = static_cast<const char*>(p);
     buf_.insert(buf_.end(), c, c + n);
   }
@@ -65,6 +66,7 @@ class Reader {
   Reader(const char* p, std::size_t n) : p_(p), n_(n) {}
   bool bytes(void* out, std::size_t n) {
     if (n > n_ - pos_) return ok_ = false;
+    if (n == 0) return true;  // (an empty vector's data() may be null: no memcpy)
     std::memcpy(out, p_ + pos_, n);
     pos_ += n;
     return true;
