@@ -15,35 +15,13 @@
 #include "app_runner.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
+#include "support/ycb_frame.h"
 
 namespace pcl_spinrec {
 namespace {
 
 namespace fs = std::filesystem;
 const char* const kDir = "ycb_video_rgbd_frame000002/";
-
-/// The frame's points on their 640 x 480 pixel grid (scene_000002_cloud.ply: x y z float, then
-/// u v uint16 per 17-byte record after the header).
-bool loadGrid(pcl::PointCloud<pcl::PointNormal>& grid) {
-  std::ifstream in(test::dataPath(std::string(kDir) + "scene_000002_cloud.ply"), std::ios::binary);
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line) && line != "end_header")
-    if (line.rfind("element vertex ", 0) == 0) n = std::stoul(line.substr(15));
-  pcl::PointNormal nan;
-  nan.x = nan.y = nan.z = std::numeric_limits<float>::quiet_NaN();
-  grid = pcl::PointCloud<pcl::PointNormal>(640, 480, nan);
-  char rec[17];
-  for (std::size_t i = 0; i < n && in.read(rec, sizeof rec); ++i) {
-    std::uint16_t u = 0, v = 0;
-    std::memcpy(&u, rec + 13, 2);
-    std::memcpy(&v, rec + 15, 2);
-    if (u >= 640 || v >= 480) return false;
-    std::memcpy(&grid.at(u, v).x, rec, 12);
-  }
-  grid.is_dense = false;
-  return n > 0 && static_cast<bool>(in);
-}
 
 /// The model as RecognizerYcb builds it.
 SurfaceInput libraryModel(const std::string& xyz) {
@@ -69,7 +47,7 @@ TEST(RecognizeYcbApp, AppGivesTheLibrarysPosesOnTheFrame) {
   PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
   const fs::path dir = test::freshTempDir("RecognizeYcbApp");
   pcl::PointCloud<pcl::PointNormal> grid;
-  ASSERT_TRUE(loadGrid(grid));
+  ASSERT_TRUE(test::loadYcbFrameGrid(grid));
   pcl::PointCloud<pcl::PointXYZ> xyz;
   pcl::copyPointCloud(grid, xyz);
   const std::string scene_pcd = (dir / "frame.pcd").string();

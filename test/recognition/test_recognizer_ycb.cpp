@@ -18,6 +18,7 @@
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
+#include "support/ycb_frame.h"
 
 namespace pcl_spinrec {
 namespace {
@@ -26,31 +27,11 @@ const char* const kDir = "ycb_video_rgbd_frame000002/";
 
 // The 640x480 depth grid rebuilt from the PLY's u, v pixel indices (float xyz, uchar label,
 // ushort u, v per vertex; see the data set's README).
-bool loadScene(pcl::PointCloud<pcl::PointNormal>& grid) {
-  std::ifstream in(test::dataPath(std::string(kDir) + "scene_000002_cloud.ply"), std::ios::binary);
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line) && line != "end_header")
-    if (line.rfind("element vertex ", 0) == 0) n = std::stoul(line.substr(15));
-  pcl::PointNormal nan;
-  nan.x = nan.y = nan.z = std::numeric_limits<float>::quiet_NaN();
-  grid = pcl::PointCloud<pcl::PointNormal>(640, 480, nan);
-  char rec[17];
-  for (std::size_t i = 0; i < n && in.read(rec, sizeof rec); ++i) {
-    std::uint16_t u = 0, v = 0;
-    std::memcpy(&u, rec + 13, 2);
-    std::memcpy(&v, rec + 15, 2);
-    if (u >= 640 || v >= 480) return false;
-    std::memcpy(&grid.at(u, v).x, rec, 12);
-  }
-  grid.is_dense = false;
-  return n > 0 && static_cast<bool>(in);
-}
 
 TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
   PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
   pcl::PointCloud<pcl::PointNormal> grid;
-  ASSERT_TRUE(loadScene(grid));
+  ASSERT_TRUE(test::loadYcbFrameGrid(grid));
   SurfaceInput scene;
   std::string error;
   ASSERT_TRUE(surfaceFromCloud(grid, false, scene, &error)) << error;
