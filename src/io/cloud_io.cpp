@@ -56,7 +56,7 @@ bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>&
   std::istringstream in(bytes);
   std::string line;
   std::vector<double> v;
-  std::vector<std::vector<double>> raw;
+  std::vector<double> raw;  // all values, `columns` per point
   std::size_t columns = 0, number = 0, data_lines = 0;
   while (std::getline(in, line)) {
     ++number;
@@ -75,7 +75,7 @@ bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>&
              " values, the lines before it " + std::to_string(columns);
       return false;
     }
-    raw.push_back(v);
+    raw.insert(raw.end(), v.begin(), v.end());
   }
   if (raw.empty()) {
     *why = "no point in the file";
@@ -83,9 +83,9 @@ bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>&
   }
   bool normals_in_last_three = columns == 6;
   if (columns == 6)
-    for (const auto& r : raw)
-      for (int k = 3; k < 6; ++k)
-        normals_in_last_three = normals_in_last_three && std::abs(r[k]) <= 1.0;
+    for (std::size_t i = 0; i < raw.size(); i += 6)
+      for (std::size_t k = i + 3; k < i + 6; ++k)
+        normals_in_last_three = normals_in_last_three && std::abs(raw[k]) <= 1.0;
   int normal_column = -1;
   switch (columns) {
     case 3:
@@ -107,9 +107,9 @@ bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>&
   }
   has_normals = normal_column >= 0;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  cloud.resize(raw.size());
-  for (std::size_t i = 0; i < raw.size(); ++i) {
-    const auto& r = raw[i];
+  cloud.resize(raw.size() / columns);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const double* r = raw.data() + i * columns;
     cloud[i].getVector3fMap() << static_cast<float>(r[0]), static_cast<float>(r[1]),
         static_cast<float>(r[2]);
     cloud[i].getNormalVector3fMap() =

@@ -462,13 +462,17 @@ std::vector<std::pair<std::string, std::string>> Recognizer::modelRecord(float d
 }
 
 ResolvedParameters Recognizer::resolve() const {
+  std::vector<Eigen::Vector3f> scene_points, scene_normals;
+  return resolveFor(surfaceRef(scene_, scene_points, scene_normals));
+}
+
+ResolvedParameters Recognizer::resolveFor(const SurfaceRef& scene) const {
   PipelineParams pp = params_.pipeline;
   if (scene_.viewpoint && !pp.recognition.verification.has_viewpoint) {
     pp.recognition.verification.has_viewpoint = true;
     pp.recognition.verification.viewpoint = *scene_.viewpoint;
   }
-  std::vector<Eigen::Vector3f> scene_points, scene_normals, model_points, model_normals;
-  const SurfaceRef scene = surfaceRef(scene_, scene_points, scene_normals);
+  std::vector<Eigen::Vector3f> model_points, model_normals;
   const SurfaceRef model = surfaceRef(model_, model_points, model_normals);
   return resolveParameters(model, scene, model_.positions(), scene_.positions(),
                            scene_.resolution(), pp, contextOf(params_.pipeline));
@@ -487,7 +491,7 @@ RecognizerResult Recognizer::recognize() const {
   const ExecutionContext ctx = contextOf(params_.pipeline, progress_);
   std::vector<Eigen::Vector3f> scene_points, scene_normals;
   const SurfaceRef scene = surfaceRef(scene_, scene_points, scene_normals);
-  const ResolvedParameters resolved = resolve();
+  const ResolvedParameters resolved = resolveFor(scene);
   result.pipeline.sampling_interval = resolved.d;
   result.warnings = resolved.warnings;
   for (const auto& w : result.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());

@@ -28,7 +28,8 @@
 namespace pcl_spinrec {
 
 /// What every stage runs with and no stage tunes: threads, seed, memory budget, cancellation,
-/// progress. Built once per run (contextOf()) and passed to every stage.
+/// progress. Built once per run (contextOf()) and passed to every stage. The defaults are
+/// PipelineParams' (plumbing, not tuned values).
 struct ExecutionContext {
   int num_threads = 0;                 ///< OpenMP threads (0 = all cores)
   std::uint64_t seed = 1;              ///< drives every random choice
@@ -44,6 +45,9 @@ struct ExecutionContext {
 
 /// The context of a run with `params` (its threads, seed, budget and cancel flag).
 ExecutionContext contextOf(const PipelineParams& params, ProgressCallback progress = {});
+/// `params` with the context's threads, seed, budget and cancel flag (for the lower-level
+/// functions that still read them from PipelineParams).
+PipelineParams withContext(PipelineParams params, const ExecutionContext& ctx);
 
 /// A surface as the core stages read it (not owned): a triangle mesh when `mesh` is set and not
 /// empty, else oriented points (`points`, `normals` of the same size).
@@ -89,8 +93,9 @@ using SurfaceReconstructor = std::function<bool(
 
 /// What prepareModel() needs beyond the pipeline parameters.
 struct ModelPreparationParams {
-  /// RecognizerParams::sparse_model_min_neighbors: a model cloud whose median sample has fewer
-  /// other samples within 2 d is reconstructed as a surface (0 = never).
+  /// RecognizerParams::sparse_model_min_neighbors (the Recognizer sets it from there; the
+  /// default is that one's): a model cloud whose median sample has fewer other samples within
+  /// 2 d is reconstructed as a surface (0 = never).
   int sparse_model_min_neighbors = 4;
   SurfaceReconstructor reconstruct;  ///< empty: sparse clouds are used as they are
 };
@@ -187,6 +192,8 @@ using PoseRefiner = std::function<Eigen::Matrix4f(
     const OrientedPoints& model, const OrientedPoints& scene, const Eigen::Matrix4f& initial,
     float max_distance, int max_iterations, bool* converged)>;
 
+/// The defaults are the values the Recognizer used before these were named (not chosen on the
+/// generalization benchmark's tuning split yet).
 struct RefineParams {
   bool refine = true;                 ///< RecognizerParams::icp
   int max_iterations = 30;            ///< RecognizerParams::icp_max_iterations

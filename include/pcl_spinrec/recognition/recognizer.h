@@ -177,6 +177,7 @@ class Recognizer {
   std::vector<std::pair<std::string, std::string>> modelRecord(float d) const;
 
  private:
+  ResolvedParameters resolveFor(const SurfaceRef& scene) const;
   bool modelFor(const ResolvedParameters& resolved, const ExecutionContext& ctx,
                 RecognizerResult& result, std::string* why) const;
   RecognizerResult& finish(const ResolvedParameters& resolved, const ExecutionContext& ctx,

@@ -45,14 +45,6 @@ bool buildLevelImages(PreparedModel::Level& level, float d, const PipelineParams
   return true;
 }
 
-PipelineParams withContext(PipelineParams p, const ExecutionContext& ctx) {
-  p.num_threads = ctx.num_threads;
-  p.seed = ctx.seed;
-  p.max_memory_bytes = ctx.max_memory_bytes;
-  p.cancel = ctx.cancel;
-  return p;
-}
-
 }  // namespace
 
 double normalRoughnessDeg(const OrientedPoints& samples, float d) {

@@ -63,10 +63,7 @@ bool prepareSceneSamples(const SurfaceRef& scene, const TriangleMesh* model_mesh
 bool buildSceneImages(PreparedScene& scene, const PipelineParams& params,
                       const ExecutionContext& ctx, std::string* why) {
   const auto t0 = Clock::now();
-  PipelineParams p = params;
-  p.num_threads = ctx.num_threads;
-  p.seed = ctx.seed;
-  p.cancel = ctx.cancel;
+  const PipelineParams p = withContext(params, ctx);
   std::vector<int> indices;
   if (scene.planar_filter_run) {
     for (int k : sceneImageIndices(scene.candidates.size(), p))

@@ -16,6 +16,14 @@ ExecutionContext contextOf(const PipelineParams& params, ProgressCallback progre
   return ctx;
 }
 
+PipelineParams withContext(PipelineParams p, const ExecutionContext& ctx) {
+  p.num_threads = ctx.num_threads;
+  p.seed = ctx.seed;
+  p.max_memory_bytes = ctx.max_memory_bytes;
+  p.cancel = ctx.cancel;
+  return p;
+}
+
 namespace {
 
 /// Upper estimate of the samples a surface gives at interval d: area / d^2 on a mesh, at most
@@ -41,11 +49,7 @@ ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& 
                                      float scene_resolution, const PipelineParams& params,
                                      const ExecutionContext& ctx) {
   ResolvedParameters r;
-  r.pipeline = params;
-  r.pipeline.num_threads = ctx.num_threads;
-  r.pipeline.seed = ctx.seed;
-  r.pipeline.max_memory_bytes = ctx.max_memory_bytes;
-  r.pipeline.cancel = ctx.cancel;
+  r.pipeline = withContext(params, ctx);
   std::string why;
   if (!params.validate(&why)) {
     r.reason = "invalid parameters: " + why;
