@@ -15,7 +15,7 @@ target_include_directories(pcl_spinrec_recognize_parts PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(pcl_spinrec_recognize_parts PUBLIC pcl_spinrec nlohmann_json::nlohmann_json)
 pcl_spinrec_set_warnings(pcl_spinrec_recognize_parts)
 pcl_spinrec_add_app(pcl_spinrec_recognize pcl_spinrec_recognize.cpp)
-target_link_libraries(pcl_spinrec_recognize PRIVATE pcl_spinrec_recognize_parts)
+target_link_libraries(pcl_spinrec_recognize PRIVATE pcl_spinrec_recognize_parts pcl_spinrec_evaluation)
 # Single-source tools owned by the stages; each is built once its source exists.
 foreach(tool spin_images simulate_scan geodesic_accuracy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pcl_spinrec_${tool}.cpp)

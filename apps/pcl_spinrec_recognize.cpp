@@ -25,6 +25,8 @@
 #include <thread>
 #include <vector>
 
+#include "evaluation/ground_truth.h"
+#include "evaluation/pose_distance.h"
 #include "pcl_spinrec/core/normal_averaging.h"
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/planar_regions.h"
@@ -67,66 +69,10 @@ int interrupted() {
   return app::kExitInterrupted;
 }
 
-/// A ground-truth instance to compare against.
-struct Truth {
-  std::string name;
-  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
-};
-
 nlohmann::json matrixJson(const Eigen::Matrix4f& T) {
   nlohmann::json rows = nlohmann::json::array();
   for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
   return rows;
-}
-
-bool matrixFromJson(const nlohmann::json& j, Eigen::Matrix4f& T) {
-  if (j.is_array() && j.size() == 4 && j[0].is_array()) {
-    for (int r = 0; r < 4; ++r) {
-      if (!j[r].is_array() || j[r].size() != 4) return false;
-      for (int c = 0; c < 4; ++c) T(r, c) = j[r][c].get<float>();
-    }
-    return true;
-  }
-  if (j.is_array() && j.size() == 16) {
-    for (int k = 0; k < 16; ++k) T(k / 4, k % 4) = j[k].get<float>();
-    return true;
-  }
-  return false;
-}
-
-/// Reads ground_truth.json as the simulator writes it: instances with "T_scene_model"; only
-/// those with role "target" (or without a role) whose model is `model_name` when given.
-bool loadTruth(const std::string& path, const std::string& model_name, std::vector<Truth>& out,
-               std::string* why) {
-  std::ifstream in(path);
-  if (!in) {
-    *why = "cannot read ground truth '" + path + "'";
-    return false;
-  }
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    *why = "ground truth '" + path + "' is not valid JSON: " + e.what();
-    return false;
-  }
-  if (!j.contains("instances") || !j["instances"].is_array()) {
-    *why = "ground truth '" + path + "' has no \"instances\" array";
-    return false;
-  }
-  for (const auto& i : j["instances"]) {
-    const std::string role = i.value("role", std::string("target"));
-    if (role != "target") continue;
-    if (!model_name.empty() && i.contains("model") && i["model"] != model_name) continue;
-    Truth t;
-    t.name = i.value("name", std::string("instance"));
-    if (!i.contains("T_scene_model") || !matrixFromJson(i["T_scene_model"], t.T)) {
-      *why = "ground truth '" + path + "': instance '" + t.name + "' has no 4x4 T_scene_model";
-      return false;
-    }
-    out.push_back(t);
-  }
-  return true;
 }
 
 /// Coloured point PLY (ASCII): x y z red green blue.
@@ -180,7 +126,7 @@ struct SceneInput {
   std::string out_dir;  ///< "" = no files
   SurfaceInput surface;
   bool loaded = false;
-  std::vector<Truth> truth;
+  std::vector<evaluation::TruthPose> truth;
   Eigen::Vector3f eye = Eigen::Vector3f::Zero();  ///< where result.png looks from
 };
 
@@ -346,41 +292,38 @@ void printTable(const RecognizerResult& r, double total) {
 }
 
 /// Found / missed / false against the ground truth (printed), for result.json.
-nlohmann::json evaluateTruth(const RecognizerResult& r, const std::vector<Truth>& truth,
+nlohmann::json evaluateTruth(const RecognizerResult& r,
+                             const std::vector<evaluation::TruthPose>& truth,
                              const Poses& symmetries) {
   const float d = r.pipeline.sampling_interval;
   const double max_t = 5.0 * d, max_r = 5.0;
-  std::vector<bool> used(truth.size(), false);
-  int found = 0;
+  auto errors = [&](std::size_t k, std::size_t g, double* dt, double* dr) {
+    symmetricPoseError(r.instances[k].T_scene_model, truth[g].T_scene_model, symmetries, dr, dt);
+  };
+  const std::vector<int> truth_of = evaluation::matchInstances(
+      r.instances.size(), truth.size(), [&](std::size_t k, std::size_t g, double* dt) {
+        double dr = 0.0;
+        errors(k, g, dt, &dr);
+        return *dt <= max_t && dr <= max_r;
+      });
   nlohmann::json per = nlohmann::json::array();
   for (std::size_t k = 0; k < r.instances.size(); ++k) {
-    int best = -1;
-    double best_t = 0, best_r = 0;
-    for (std::size_t g = 0; g < truth.size(); ++g) {
-      if (used[g]) continue;
-      double dt = 0.0, dr = 0.0;
-      symmetricPoseError(r.instances[k].T_scene_model, truth[g].T, symmetries, &dr, &dt);
-      if (dt <= max_t && dr <= max_r && (best < 0 || dt < best_t)) {
-        best = static_cast<int>(g);
-        best_t = dt;
-        best_r = dr;
-      }
-    }
-    if (best < 0) {
+    if (truth_of[k] < 0) {
       std::printf("  #%zu matches no ground-truth instance (false positive)\n", k + 1);
       continue;
     }
-    used[best] = true;
-    ++found;
+    const auto g = static_cast<std::size_t>(truth_of[k]);
+    double dt = 0.0, dr = 0.0;
+    errors(k, g, &dt, &dr);
     std::printf("  #%zu = %s: translation error %.4f, rotation error %.3f deg\n", k + 1,
-                truth[best].name.c_str(), best_t, best_r);
+                truth[g].name.c_str(), dt, dr);
     per.push_back({{"instance", k},
-                   {"truth", truth[best].name},
-                   {"translation_error", best_t},
-                   {"rotation_error_deg", best_r}});
+                   {"truth", truth[g].name},
+                   {"translation_error", dt},
+                   {"rotation_error_deg", dr}});
   }
-  const int missed = static_cast<int>(truth.size()) - found;
-  const int false_positives = static_cast<int>(r.instances.size()) - found;
+  const evaluation::MatchCounts counts = evaluation::countMatches(truth_of, truth.size());
+  const int found = counts.found, missed = counts.missed, false_positives = counts.false_instances;
   std::printf(
       "  ground truth: %d found, %d missed, %d false (tolerance %.4f and %.1f deg; errors "
       "modulo the model's %zu self-symmetries)\n",
@@ -544,7 +487,11 @@ int recognizeScene(Recognizer& recognizer, SceneInput& si, const SceneRun& run, 
   if (cache.enabled && !cache.tried && !loadModelCache(recognizer, cache, &why))
     return inputError("--model-cache: " + why);
   const auto t0 = std::chrono::steady_clock::now();
-  const RecognizerResult r = recognizer.recognize();
+  RecognizerResult r;
+  {
+    const app::QuietStdout quiet;
+    r = recognizer.recognize();
+  }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.finish();
   if (r.cancelled || app::interruptFlag()) return app::kExitInterrupted;
@@ -744,7 +691,7 @@ int main(int argc, char** argv) {
                                      " vertices";
     for (const auto& t : simulated.truth)
       if (t.role == "target" && t.model == "carton")
-        demo_scene.truth.push_back({t.name, t.T_scene_model});
+        demo_scene.truth.push_back({t.name, t.model, t.T_scene_model});
     demo_scene.eye = simulated.sensor_origin;
     demo_scene.loaded = true;
     scenes.push_back(std::move(demo_scene));
@@ -764,7 +711,8 @@ int main(int argc, char** argv) {
       si.label = scene_paths[k];
       si.out_dir = folders[k];
       if (!gt_paths.empty() &&
-          !loadTruth(gt_paths[k], fs::path(model_path).stem().string(), si.truth, &why))
+          !evaluation::loadGroundTruthJson(gt_paths[k], fs::path(model_path).stem().string(),
+                                           si.truth, &why))
         return inputError("--gt: " + why);
       scenes.push_back(std::move(si));
     }
@@ -797,10 +745,7 @@ int main(int argc, char** argv) {
   // its axes is the same surface (core/symmetry.h).
   bool any_truth = false;
   for (const auto& si : scenes) any_truth = any_truth || !si.truth.empty();
-  if (any_truth && model.isMesh()) {
-    const float spacing = boundingExtent(model.mesh.vertices()).norm() / 150.f;
-    run.symmetries = findModelSymmetries(model.mesh, spacing, spacing);
-  }
+  if (any_truth && model.isMesh()) run.symmetries = evaluation::modelSymmetries(model.mesh);
   if (params.pipeline.planar_filter && model.isMesh()) run.region_model = model.mesh;
   run.params.pipeline.cancel = &app::interruptFlag();
   Recognizer recognizer(run.params);

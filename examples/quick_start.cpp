@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/core/stages.h"
 #include "pcl_spinrec/features/spin_image_mrr.h"
 #include "pcl_spinrec/filters/fast_marching_resampler.h"
 #include "pcl_spinrec/filters/normal_averaging.h"
@@ -63,9 +64,19 @@ int main(int argc, char** argv) {
     model.orientOutward();
   }
   if (!scene.hasNormals()) scene.computeVertexNormals();
-  // Sampling interval d: the scene's resolution, at least 1/60 of the model's diagonal.
-  const float d = pcl_spinrec::defaultSamplingInterval(
-      scene.resolution(), pcl_spinrec::boundingExtent(model.vertices()), 60.f);
+  // Sampling interval d (the scene's resolution, at least 1/60 of the model's diagonal) and the
+  // memory-budget guard, as the Recognizer resolves them.
+  pcl_spinrec::SurfaceRef model_ref, scene_ref;
+  model_ref.mesh = &model;
+  scene_ref.mesh = &scene;
+  const pcl_spinrec::ResolvedParameters resolved = pcl_spinrec::resolveParameters(
+      model_ref, scene_ref, model.vertices(), scene.vertices(), scene.resolution(),
+      pcl_spinrec::PipelineParams(), pcl_spinrec::ExecutionContext());
+  if (!resolved.ok) {
+    std::cerr << resolved.reason << "\n";
+    return 2;
+  }
+  const float d = resolved.d;
   const Cloud::Ptr model_samples = uniformSamples(model, d),
                    scene_samples = uniformSamples(scene, d);
 

@@ -8,3 +8,7 @@ add_subdirectory(fast_marching)
 add_subdirectory(simulation)
 add_subdirectory(recognition)
 add_subdirectory(planar)
+# The evaluation support library of the apps, tests and benchmarks (not installed).
+if(PCL_SPINREC_BUILD_APPS OR PCL_SPINREC_BUILD_TESTS OR PCL_SPINREC_BUILD_BENCHMARKS)
+  add_subdirectory(evaluation)
+endif()

@@ -33,12 +33,13 @@ if(PCL_SPINREC_TEST_PCH)
   target_precompile_headers(pcl_spinrec_test_pch PRIVATE support/test_pch.h)
 endif()
 
-# pcl_spinrec_add_test(NAME SOURCES a.cpp b.cpp [CORE_ONLY] [NO_PCH] [LABELS l1 l2])
+# pcl_spinrec_add_test(NAME SOURCES a.cpp b.cpp [CORE_ONLY] [NO_PCH] [EVALUATION] [LABELS l1 l2])
 # CORE_ONLY tests link only the PCL-free core (they prove the core needs no PCL). NO_PCH: a
 # test that defines macros before its first include (PCL_NO_PRECOMPILE) must not get the
-# precompiled header, which would be included before them.
+# precompiled header, which would be included before them. EVALUATION: the test links the
+# evaluation support library (src/evaluation: ground truth, matching, ADD / ADD-S).
 function(pcl_spinrec_add_test name)
-  cmake_parse_arguments(arg "CORE_ONLY;NO_PCH" "" "SOURCES;LABELS" ${ARGN})
+  cmake_parse_arguments(arg "CORE_ONLY;NO_PCH;EVALUATION" "" "SOURCES;LABELS" ${ARGN})
   string(JOIN "," labels ${arg_LABELS})
   if(NOT PCL_SPINREC_FULL_SUITE AND labels MATCHES "slow")
     return()
@@ -50,6 +51,9 @@ function(pcl_spinrec_add_test name)
     target_link_libraries(${name} PRIVATE pcl_spinrec)
   endif()
   target_link_libraries(${name} PRIVATE pcl_spinrec_test_support GTest::gtest_main)
+  if(arg_EVALUATION)
+    target_link_libraries(${name} PRIVATE pcl_spinrec_evaluation)
+  endif()
   pcl_spinrec_set_warnings(${name})
   if(PCL_SPINREC_TEST_PCH AND NOT arg_CORE_ONLY AND NOT arg_NO_PCH)
     target_precompile_headers(${name} REUSE_FROM pcl_spinrec_test_pch)

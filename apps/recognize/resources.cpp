@@ -1,5 +1,6 @@
 #include "resources.h"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
@@ -7,6 +8,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <thread>
@@ -106,6 +108,22 @@ const std::atomic<bool>& interruptFlag() { return g_interrupted; }
 void setInterruptOutputFolder(const fs::path& folder) {
   std::lock_guard<std::mutex> lock(g_folder_mutex);
   g_folder = folder;
+}
+
+QuietStdout::QuietStdout() {
+  std::fflush(stdout);
+  saved_ = ::dup(STDOUT_FILENO);
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (saved_ >= 0 && null >= 0) ::dup2(null, STDOUT_FILENO);
+  if (null >= 0) ::close(null);
+}
+
+QuietStdout::~QuietStdout() {
+  std::fflush(stdout);
+  if (saved_ >= 0) {
+    ::dup2(saved_, STDOUT_FILENO);
+    ::close(saved_);
+  }
 }
 
 }  // namespace pcl_spinrec::app

@@ -16,6 +16,20 @@ namespace pcl_spinrec::app {
 bool parseMemorySize(const std::string& text, std::uint64_t physical_bytes, std::uint64_t& bytes,
                      std::string* why);
 
+/// Standard output goes to /dev/null while this lives (POSIX file descriptors): around the
+/// recognition, whose third-party code (pcl::Poisson's poisson4) may printf diagnostics there.
+/// The app's own output is printed after the recognition; its progress goes to stderr.
+class QuietStdout {
+ public:
+  QuietStdout();
+  ~QuietStdout();
+  QuietStdout(const QuietStdout&) = delete;
+  QuietStdout& operator=(const QuietStdout&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
 /// Exit code of a run stopped by SIGINT / SIGTERM (128 + SIGINT, as shells report it).
 constexpr int kExitInterrupted = 130;
 

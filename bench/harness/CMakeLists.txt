@@ -2,7 +2,8 @@
 # binary: it runs each measurement in a child process and writes JSON + Markdown reports.
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(pcl_spinrec_bench pcl_spinrec_bench.cpp ${PROJECT_SOURCE_DIR}/bench/peers/opencv_ppf.cpp)
-target_link_libraries(pcl_spinrec_bench PRIVATE pcl_spinrec nlohmann_json::nlohmann_json)
+target_link_libraries(pcl_spinrec_bench PRIVATE pcl_spinrec pcl_spinrec_evaluation
+                                                nlohmann_json::nlohmann_json)
 target_include_directories(pcl_spinrec_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 target_compile_definitions(pcl_spinrec_bench PRIVATE PCL_SPINREC_DATA_DIR="${PCL_SPINREC_DATA_DIR}")
 pcl_spinrec_set_warnings(pcl_spinrec_bench)

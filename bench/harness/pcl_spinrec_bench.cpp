@@ -39,6 +39,9 @@
 #include <thread>
 #include <vector>
 
+#include "evaluation/datasets.h"
+#include "evaluation/ground_truth.h"
+#include "evaluation/pose_distance.h"
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/core/symmetry.h"
@@ -69,15 +72,12 @@ std::string dataPath(const std::string& rel) { return (fs::path(dataDir()) / rel
 // ---------------------------------------------------------------------------------------------
 // Inputs of one measurement: one or more cases (model, scene, ground truth).
 
-struct Truth {
-  std::string name;
-  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();  ///< model -> scene
-};
+using evaluation::TruthPose;
 
 struct Case {
   std::string name;
   SurfaceInput model, scene;
-  std::vector<Truth> truth;
+  std::vector<TruthPose> truth;
   Poses symmetries;  ///< of the model (identity alone when empty)
   /// "pose": translation and rotation within tolerance; "centroid": the model centroid within
   /// max_t (symmetric objects, YCB); "none": no ground truth (chef), reports the model fraction
@@ -88,7 +88,7 @@ struct Case {
   /// "adds" (generalization suite): found when ADD-S <= adds_fraction x diameter. `ignored`
   /// instances (too little of them seen to count) neither count as missed nor make a matching
   /// instance false (BOP's rule). `adds_points`: the model surface sampled for ADD-S.
-  std::vector<Truth> ignored;
+  std::vector<TruthPose> ignored;
   std::vector<Eigen::Vector3f> adds_points;
   double diameter = 0.0, adds_fraction = 0.1;
   std::string object;          ///< pool name of the model (generalization suite)
@@ -120,27 +120,12 @@ bool simCases(const json& task, std::vector<Case>& cases, std::string* why) {
   c.scene.mesh = std::move(sim.scan_mesh);
   c.scene.viewpoint = sim.sensor_origin;
   for (const auto& t : sim.truth)
-    if (t.role == "target" && t.model == model) c.truth.push_back({t.name, t.T_scene_model});
-  const float spacing = boundingExtent(c.model.mesh.vertices()).norm() / 150.f;
-  c.symmetries = findModelSymmetries(c.model.mesh, spacing, spacing);
+    if (t.role == "target" && t.model == model) c.truth.push_back({t.name, model, t.T_scene_model});
+  c.symmetries = evaluation::modelSymmetries(c.model.mesh);
   c.max_t = 0.005;
   c.max_r = 2.0;
   cases.push_back(std::move(c));
   return true;
-}
-
-/// The model surface every `spacing` for ADD-S, and its diameter (largest distance between
-/// two of those points).
-void addsPoints(Case& c, int threads) {
-  const float extent = boundingExtent(c.model.mesh.vertices()).norm();
-  std::string why;
-  const SurfaceSamples s = sampleMesh(c.model.mesh, extent / 60.f, 0, threads, &why);
-  c.adds_points = s.points.empty() ? c.model.mesh.vertices() : s.points;
-  double d2 = 0.0;
-  for (std::size_t i = 0; i < c.adds_points.size(); ++i)
-    for (std::size_t j = i + 1; j < c.adds_points.size(); ++j)
-      d2 = std::max(d2, static_cast<double>((c.adds_points[i] - c.adds_points[j]).squaredNorm()));
-  c.diameter = std::sqrt(d2);
 }
 
 /// A scene of the generalization benchmark (simulation/benchmark_scenes.h): one case per query
@@ -184,15 +169,15 @@ bool generalizationCases(const json& task, std::vector<Case>& cases, std::string
       if (t.role != "target" || t.model != key) continue;
       const bool counts =
           t.visible_fraction >= kMinVisibleFraction && t.scan_points >= kMinScanPoints;
-      (counts ? c.truth : c.ignored).push_back({t.name, t.T_scene_model});
+      (counts ? c.truth : c.ignored).push_back({t.name, key, t.T_scene_model});
       instances.push_back({{"name", t.name},
                            {"counts", counts},
                            {"visible_fraction", t.visible_fraction},
                            {"scan_points", t.scan_points}});
     }
-    const float spacing = boundingExtent(c.model.mesh.vertices()).norm() / 150.f;
-    c.symmetries = findModelSymmetries(c.model.mesh, spacing, spacing);
-    addsPoints(c, options.num_threads);
+    c.symmetries = evaluation::modelSymmetries(c.model.mesh);
+    c.adds_points = evaluation::addsSurfacePoints(c.model.mesh, options.num_threads);
+    c.diameter = evaluation::diameterOf(c.adds_points);
     c.info = {{"split", bs.split},
               {"scene_seed", seed},
               {"object", name},
@@ -207,73 +192,6 @@ bool generalizationCases(const json& task, std::vector<Case>& cases, std::string
   return true;
 }
 
-std::map<std::string, Eigen::Matrix4f> readBunnyTruth(const std::string& path) {
-  std::map<std::string, Eigen::Matrix4f> out;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string name;
-    Eigen::Matrix4f T;
-    if (!(row >> name)) continue;
-    for (int k = 0; k < 16; ++k) row >> T(k / 4, k % 4);
-    if (row) out[name] = T;
-  }
-  return out;
-}
-
-// The YCB-Video frame: the 640x480 grid rebuilt from the
-// cloud's u, v indices; models = surface points with PCA normals turned outward.
-bool ycbScene(pcl::PointCloud<pcl::PointNormal>& grid, std::string* why) {
-  const std::string path = dataPath("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(why, "cannot read " + path);
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line) && line != "end_header")
-    if (line.rfind("element vertex ", 0) == 0) n = std::stoul(line.substr(15));
-  if (n == 0) return fail(why, path + ": no vertices");
-  pcl::PointNormal nan;
-  nan.x = nan.y = nan.z = std::numeric_limits<float>::quiet_NaN();
-  grid = pcl::PointCloud<pcl::PointNormal>(640, 480, nan);
-  char rec[17];
-  for (std::size_t i = 0; i < n && in.read(rec, sizeof rec); ++i) {
-    float xyz[3];
-    std::uint16_t u = 0, v = 0;
-    std::memcpy(xyz, rec, 12);
-    std::memcpy(&u, rec + 13, 2);
-    std::memcpy(&v, rec + 15, 2);
-    if (u >= 640 || v >= 480) return fail(why, path + ": pixel index out of the 640x480 grid");
-    auto& p = grid.at(u, v);
-    p.x = xyz[0];
-    p.y = xyz[1];
-    p.z = xyz[2];
-  }
-  grid.is_dense = false;
-  if (!in) return fail(why, path + ": truncated");
-  return true;
-}
-
-bool ycbModel(const std::string& name, SurfaceInput& out, Eigen::Vector3f& centroid,
-              std::string* why) {
-  const std::string path = dataPath("ycb_video_rgbd_frame000002/models/" + name + "/points.xyz");
-  std::ifstream in(path);
-  pcl::PointCloud<pcl::PointNormal> cloud;
-  pcl::PointNormal p;
-  centroid.setZero();
-  while (in >> p.x >> p.y >> p.z) {
-    cloud.push_back(p);
-    centroid += p.getVector3fMap();
-  }
-  if (cloud.empty()) return fail(why, "no points in " + path);
-  centroid /= static_cast<float>(cloud.size());
-  cloud.sensor_origin_ = Eigen::Vector4f(centroid.x(), centroid.y(), centroid.z(), 1.f);
-  if (!surfaceFromCloud(cloud, false, out, why, 16)) return false;
-  for (auto& q : *out.cloud) q.getNormalVector3fMap() *= -1.f;
-  out.viewpoint.reset();
-  return true;
-}
-
 bool realCases(const json& task, std::vector<Case>& cases, std::string* why) {
   const std::string set = task.at("dataset");
   const int threads = task.value("threads", 0);
@@ -283,7 +201,7 @@ bool realCases(const json& task, std::vector<Case>& cases, std::string* why) {
     if (!loadSurface(dataPath("pcl/milk.pcd"), c.model, why, threads) ||
         !loadSurface(dataPath("pcl/milk_cartoon_all_small_clorox.pcd"), c.scene, why, threads))
       return false;
-    c.truth.push_back({"milk", Eigen::Matrix4f::Identity()});
+    c.truth.push_back({"milk", "milk", Eigen::Matrix4f::Identity()});
     c.max_t = 0.002;
     c.max_r = 1.0;
     cases.push_back(std::move(c));
@@ -296,8 +214,10 @@ bool realCases(const json& task, std::vector<Case>& cases, std::string* why) {
     c.metric = "none";
     cases.push_back(std::move(c));
   } else if (set == "bunny") {
-    const auto truth = readBunnyTruth(dataPath("stanford_bunny_scans/gt_model_T_scan.txt"));
-    if (truth.empty()) return fail(why, "no bunny ground truth under " + dataDir());
+    std::map<std::string, Eigen::Matrix4f> truth;
+    if (!evaluation::readPoseTable(dataPath("stanford_bunny_scans/gt_model_T_scan.txt"), truth,
+                                   why))
+      return false;
     SurfaceInput model;
     if (!loadSurface(dataPath("stanford_bunny_scans/reconstruction/bun_zipper.ply"), model, why,
                      threads))
@@ -314,33 +234,27 @@ bool realCases(const json& task, std::vector<Case>& cases, std::string* why) {
       c.model = model;
       if (!loadSurface(dataPath("stanford_bunny_scans/data/" + name), c.scene, why, threads))
         return false;
-      c.truth.push_back({name, T_model_scan.inverse()});
+      c.truth.push_back({name, "bunny", T_model_scan.inverse()});
       c.max_t = 0.003;
       c.max_r = 2.0;
       cases.push_back(std::move(c));
     }
   } else if (set == "ycb") {
+    const std::string dir = dataPath("ycb_video_rgbd_frame000002/");
     pcl::PointCloud<pcl::PointNormal> grid;
-    if (!ycbScene(grid, why)) return false;
+    if (!evaluation::loadYcbFrameGrid(dir + "scene_000002_cloud.ply", grid, why)) return false;
     SurfaceInput scene;
     if (!surfaceFromCloud(grid, false, scene, why)) return false;
-    const std::string gt_path = dataPath("ycb_video_rgbd_frame000002/gt_poses_000002.txt");
-    std::ifstream gt(gt_path);
-    if (!gt) return fail(why, "cannot read " + gt_path);
-    std::string line;
-    while (std::getline(gt, line)) {
-      std::istringstream row(line);
-      int cls = 0;
-      std::string name;
-      if (line.empty() || line[0] == '#' || !(row >> cls >> name)) continue;
-      Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
-      for (int k = 0; k < 12; ++k) row >> T(k / 4, k % 4);
-      if (!row) continue;
+    std::vector<TruthPose> poses;
+    if (!evaluation::readYcbPoses(dir + "gt_poses_000002.txt", poses, why)) return false;
+    for (const TruthPose& t : poses) {
       Case c;
-      c.name = "ycb/" + name;
-      if (!ycbModel(name, c.model, c.centroid, why)) return false;
+      c.name = "ycb/" + t.name;
+      if (!evaluation::loadYcbModel(dir + "models/" + t.name + "/points.xyz", c.model, c.centroid,
+                                    why, threads))
+        return false;
       c.scene = scene;
-      c.truth.push_back({name, T});
+      c.truth.push_back(t);
       c.metric = "centroid";
       c.max_t = 0.01;
       cases.push_back(std::move(c));
@@ -485,11 +399,12 @@ void countTargetCorrespondences(const Case& c, const PipelineResult& r, float d,
   const auto& ss = r.scene_samples.points;
   const float radius = 2.f * d;
   const Poses symmetries = c.symmetries.empty() ? Poses{Eigen::Matrix4f::Identity()} : c.symmetries;
-  for (const Truth& t : c.truth) {
+  for (const TruthPose& t : c.truth) {
     pcl::PointCloud<pcl::PointXYZ>::Ptr posed(new pcl::PointCloud<pcl::PointXYZ>);
     posed->reserve(ms.size());
     for (const auto& p : ms) {
-      const Eigen::Vector3f q = t.T.topLeftCorner<3, 3>() * p + t.T.topRightCorner<3, 1>();
+      const Eigen::Vector3f q =
+          t.T_scene_model.topLeftCorner<3, 3>() * p + t.T_scene_model.topRightCorner<3, 1>();
       posed->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
     }
     int on = 0, correct = 0;
@@ -506,7 +421,7 @@ void countTargetCorrespondences(const Case& c, const PipelineResult& r, float d,
         ++on;
         const Eigen::Vector4f mp = ms[static_cast<std::size_t>(m.model)].homogeneous();
         for (const auto& sym : symmetries)
-          if (((t.T * sym * mp).head<3>() - s).norm() <= radius) {
+          if (((t.T_scene_model * sym * mp).head<3>() - s).norm() <= radius) {
             ++correct;
             break;
           }
@@ -738,71 +653,41 @@ json evaluate(const Case& c, const Found& f) {
         f.poses.empty() ? 0.0 : fractionWithin(c.model, c.scene, f.poses.front(), 0.003f);
     return e;
   }
-  std::vector<pcl::KdTreeFLANN<pcl::PointXYZ>> trees;  // "adds": the model posed by each truth
-  std::vector<Truth> all_truth = c.truth;
+  std::vector<TruthPose> all_truth = c.truth;
   all_truth.insert(all_truth.end(), c.ignored.begin(), c.ignored.end());
-  if (c.metric == "adds") {
-    trees.resize(all_truth.size());
-    for (std::size_t g = 0; g < all_truth.size(); ++g) {
-      pcl::PointCloud<pcl::PointXYZ>::Ptr posed(new pcl::PointCloud<pcl::PointXYZ>);
-      for (const auto& p : c.adds_points) {
-        const Eigen::Vector3f q =
-            all_truth[g].T.topLeftCorner<3, 3>() * p + all_truth[g].T.topRightCorner<3, 1>();
-        posed->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
-      }
-      trees[g].setInputCloud(posed);
-    }
-  }
-  // ADD-S (mean distance of the model posed by `est` to the nearest point of the model posed by
-  // truth g; Hodaň et al., BOP) and the symmetry-aware rotation error.
-  auto adds = [&](const Eigen::Matrix4f& est, std::size_t g, double* dt, double* dr) {
-    double sum = 0.0;
-    pcl::Indices k(1);
-    std::vector<float> d2(1);
-    for (const auto& p : c.adds_points) {
-      const Eigen::Vector3f q = est.topLeftCorner<3, 3>() * p + est.topRightCorner<3, 1>();
-      trees[g].nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, k, d2);
-      sum += std::sqrt(static_cast<double>(d2[0]));
-    }
-    *dt = c.adds_points.empty() ? 0.0 : sum / static_cast<double>(c.adds_points.size());
-    double t_err = 0.0;
-    symmetricPoseError(est, all_truth[g].T, c.symmetries, dr, &t_err);
-  };
+  std::vector<evaluation::PoseDistance> distances;  // "adds": against each true pose
+  if (c.metric == "adds")
+    for (const TruthPose& t : all_truth) distances.emplace_back(c.adds_points, t.T_scene_model);
   auto within = [&](double dt, double dr) {
     return c.metric == "adds" ? dt <= c.adds_fraction * c.diameter : dt <= c.max_t && dr <= c.max_r;
   };
-  auto error = [&](const Eigen::Matrix4f& est, const Truth& t, double* dt, double* dr) {
+  // dt: ADD-S for "adds", else the translation (of the centroid for "centroid"); dr: the
+  // symmetry-aware rotation error (0 for "centroid").
+  auto error = [&](const Eigen::Matrix4f& est, std::size_t g, double* dt, double* dr) {
+    const TruthPose& t = all_truth[g];
     if (c.metric == "adds") {
-      adds(est, static_cast<std::size_t>(&t - all_truth.data()), dt, dr);
+      *dt = distances[g].adds(est);
+      double t_err = 0.0;
+      symmetricPoseError(est, t.T_scene_model, c.symmetries, dr, &t_err);
     } else if (c.metric == "centroid") {
       const Eigen::Vector4f h(c.centroid.x(), c.centroid.y(), c.centroid.z(), 1.f);
-      *dt = (est * h - t.T * h).norm();
+      *dt = (est * h - t.T_scene_model * h).norm();
       *dr = 0.0;
     } else {
-      symmetricPoseError(est, t.T, c.symmetries, dr, dt);
+      symmetricPoseError(est, t.T_scene_model, c.symmetries, dr, dt);
     }
   };
-  std::vector<bool> used(c.truth.size(), false);
+  const std::vector<int> truth_of = evaluation::matchInstances(
+      f.poses.size(), c.truth.size(), [&](std::size_t k, std::size_t g, double* dt) {
+        double dr = 0.0;
+        error(f.poses[k], g, dt, &dr);
+        return within(*dt, dr);
+      });
   std::vector<int> match_of_truth(c.truth.size(), -1);
-  int found = 0;
-  for (std::size_t k = 0; k < f.poses.size(); ++k) {
-    int best = -1;
-    double best_t = 0.0;
-    for (std::size_t g = 0; g < c.truth.size(); ++g) {
-      if (used[g]) continue;
-      double dt = 0, dr = 0;
-      error(f.poses[k], all_truth[g], &dt, &dr);
-      if (within(dt, dr) && (best < 0 || dt < best_t)) {
-        best = static_cast<int>(g);
-        best_t = dt;
-      }
-    }
-    if (best >= 0) {
-      used[best] = true;
-      match_of_truth[best] = static_cast<int>(k);
-      ++found;
-    }
-  }
+  for (std::size_t k = 0; k < truth_of.size(); ++k)
+    if (truth_of[k] >= 0)
+      match_of_truth[static_cast<std::size_t>(truth_of[k])] = static_cast<int>(k);
+  const int found = evaluation::countMatches(truth_of, c.truth.size()).found;
   // Each instance: true (matched a counted target), ignored (on a target too hidden to count),
   // or false; with its score, for precision-recall.
   int ignored = 0;
@@ -815,7 +700,7 @@ json evaluate(const Case& c, const Found& f) {
     } else {
       for (std::size_t g = c.truth.size(); g < all_truth.size(); ++g) {
         double dt = 0, dr = 0;
-        error(f.poses[k], all_truth[g], &dt, &dr);
+        error(f.poses[k], g, &dt, &dr);
         if (within(dt, dr)) {
           label = "ignored";
           ++ignored;
@@ -833,11 +718,11 @@ json evaluate(const Case& c, const Found& f) {
     int k = match_of_truth[g];
     double dt = -1, dr = -1;
     if (k >= 0) {
-      error(f.poses[k], all_truth[g], &dt, &dr);
+      error(f.poses[k], g, &dt, &dr);
     } else {
       for (std::size_t i = 0; i < f.poses.size(); ++i) {
         double t = 0, r = 0;
-        error(f.poses[i], all_truth[g], &t, &r);
+        error(f.poses[i], g, &t, &r);
         if (dt < 0 || t < dt) {
           dt = t;
           dr = r;

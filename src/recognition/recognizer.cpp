@@ -7,8 +7,6 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/poisson.h>
 
-#include <fcntl.h>
-#include <unistd.h>
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -45,30 +43,6 @@ pcl::PointCloud<pcl::PointNormal>::Ptr toCloud(const OrientedPoints& s,
   }
   return cloud;
 }
-
-/// Standard output goes to /dev/null while this lives (POSIX file descriptors).
-class SilencedStdout {
- public:
-  SilencedStdout() {
-    std::fflush(stdout);
-    saved_ = ::dup(STDOUT_FILENO);
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, STDOUT_FILENO);
-    if (null >= 0) ::close(null);
-  }
-  ~SilencedStdout() {
-    std::fflush(stdout);
-    if (saved_ >= 0) {
-      ::dup2(saved_, STDOUT_FILENO);
-      ::close(saved_);
-    }
-  }
-  SilencedStdout(const SilencedStdout&) = delete;
-  SilencedStdout& operator=(const SilencedStdout&) = delete;
-
- private:
-  int saved_ = -1;
-};
 
 /// The surface of a closed object given as a sparse cloud with outward normals: pcl::Poisson with
 /// octree cells of about d, triangles oriented outward, triangles whose centroid lies farther
@@ -108,14 +82,11 @@ bool reconstructModelSurface(const std::vector<Eigen::Vector3f>& points,
   poisson.setThreads(1);  // the result must not depend on the thread count
   poisson.setInputCloud(input);
   pcl::PolygonMesh polygons;
-  {
-    // PCL's Poisson (its poisson4 code) prints diagnostics such as "Vertex pair not in list"
-    // with printf; the library writes nothing to standard output, so it is sent to /dev/null
-    // while the reconstruction runs (process-wide: another thread's stdout output in that time
-    // would be lost too).
-    const SilencedStdout silenced;
-    poisson.reconstruct(polygons);
-  }
+  // PCL's Poisson (its poisson4 code) may print diagnostics such as "Vertex pair not in list"
+  // to standard output with printf. They are left alone: redirecting the process's stdout here
+  // would lose other threads' output too (RecognizerParams::sparse_model_min_neighbors says so;
+  // pcl_spinrec_recognize keeps its stdout clean itself).
+  poisson.reconstruct(polygons);
   TriangleMesh closed = fromPolygonMesh(polygons);
   if (closed.empty()) {
     *why = "pcl::Poisson (depth " + std::to_string(depth) + ") gave no triangle";

@@ -1,18 +1,16 @@
 // The app on the YCB-Video frame 000002 gives what the library gives (issue 23 part 6): the
 // models as YCB ships them (points.xyz, no normals: a whole object, so normals outward) and the
-// frame as an organized PCD, against the Recognizer on the inputs RecognizerYcb builds itself
-// (PCA normals turned away from the centroid, the 640 x 480 grid meshed). Same poses, bit for bit.
+// frame as an organized PCD, against the Recognizer on the inputs RecognizerYcb uses (the
+// evaluation library's YCB readers: the model by loadSurface() as a whole object, the 640 x 480
+// grid meshed in memory). Same poses, bit for bit.
 #include <gtest/gtest.h>
 #include <pcl/io/pcd_io.h>
 
-#include <cstdint>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "app_runner.h"
+#include "evaluation/datasets.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
 #include "support/ycb_frame.h"
@@ -23,23 +21,12 @@ namespace {
 namespace fs = std::filesystem;
 const char* const kDir = "ycb_video_rgbd_frame000002/";
 
-/// The model as RecognizerYcb builds it.
+/// The model as RecognizerYcb reads it.
 SurfaceInput libraryModel(const std::string& xyz) {
-  pcl::PointCloud<pcl::PointNormal> cloud;
-  std::ifstream in(xyz);
-  pcl::PointNormal p;
-  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
-  while (in >> p.x >> p.y >> p.z) {
-    cloud.push_back(p);
-    centroid += p.getVector3fMap();
-  }
-  centroid /= static_cast<float>(cloud.size());
-  cloud.sensor_origin_ = Eigen::Vector4f(centroid.x(), centroid.y(), centroid.z(), 1.f);
   SurfaceInput model;
+  Eigen::Vector3f centroid;
   std::string error;
-  EXPECT_TRUE(surfaceFromCloud(cloud, false, model, &error)) << error;
-  for (auto& q : *model.cloud) q.getNormalVector3fMap() *= -1.f;
-  model.viewpoint.reset();
+  EXPECT_TRUE(evaluation::loadYcbModel(xyz, model, centroid, &error)) << error;
   return model;
 }
 

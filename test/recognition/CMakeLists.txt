@@ -3,10 +3,10 @@ pcl_spinrec_add_test(test_grouping_verification CORE_ONLY SOURCES test_grouping_
                      LABELS core)
 pcl_spinrec_add_test(test_recognizer_real SOURCES test_recognizer_real.cpp LABELS integration)
 pcl_spinrec_add_test(test_recognizer_bad_input SOURCES test_recognizer_bad_input.cpp LABELS integration)
-pcl_spinrec_add_test(test_recognizer_sim SOURCES test_recognizer_sim.cpp LABELS integration slow)
+pcl_spinrec_add_test(test_recognizer_sim SOURCES test_recognizer_sim.cpp EVALUATION LABELS integration slow)
 pcl_spinrec_add_test(test_consistency_grouping_adapter SOURCES test_consistency_grouping_adapter.cpp LABELS adapter)
 pcl_spinrec_add_test(test_spin_image_recognition SOURCES test_spin_image_recognition.cpp LABELS adapter)
-pcl_spinrec_add_test(test_recognizer_bunny SOURCES test_recognizer_bunny.cpp LABELS integration slow)
+pcl_spinrec_add_test(test_recognizer_bunny SOURCES test_recognizer_bunny.cpp EVALUATION LABELS integration slow)
 pcl_spinrec_add_test(test_view_direction CORE_ONLY SOURCES test_view_direction.cpp LABELS core)
 pcl_spinrec_add_test(test_recognizer_chef SOURCES test_recognizer_chef.cpp LABELS integration slow)
 if(TARGET test_recognizer_chef)  # the PCL tutorial peer it compares with, shared with bench/
@@ -17,7 +17,8 @@ pcl_spinrec_add_test(test_enclosed_samples SOURCES test_enclosed_samples.cpp LAB
 pcl_spinrec_add_test(test_planar_recognition SOURCES test_planar_recognition.cpp LABELS integration)
 pcl_spinrec_add_test(test_planar_case3_recognition SOURCES test_planar_case3_recognition.cpp LABELS integration slow)
 pcl_spinrec_add_test(test_sparse_model_cloud SOURCES test_sparse_model_cloud.cpp LABELS integration)
-pcl_spinrec_add_test(test_recognizer_ycb SOURCES test_recognizer_ycb.cpp LABELS integration slow)
+pcl_spinrec_add_test(test_recognizer_ycb SOURCES test_recognizer_ycb.cpp EVALUATION LABELS integration slow)
 pcl_spinrec_add_test(test_prepared_model SOURCES test_prepared_model.cpp LABELS "integration,slow")
 pcl_spinrec_add_test(test_prepared_model_files SOURCES test_prepared_model_files.cpp
                      LABELS integration)
+pcl_spinrec_add_test(test_evaluation SOURCES test_evaluation.cpp EVALUATION LABELS core)

@@ -4,10 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <map>
-#include <sstream>
 
+#include "evaluation/ground_truth.h"
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
@@ -17,28 +16,16 @@ namespace {
 
 constexpr int kBunnyScansFound = 10;  // measured 2026-12-13: 10 of 10, 0.6-1.9 mm, 0.6-1.5 deg
 
-// gt_model_T_scan.txt: "<file> m00 ... m33" (row-major, p_model = T p_scan).
-std::map<std::string, Eigen::Matrix4f> readTruth(const std::string& path) {
-  std::map<std::string, Eigen::Matrix4f> out;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string name;
-    Eigen::Matrix4f T;
-    if (!(row >> name)) continue;
-    for (int k = 0; k < 16; ++k) row >> T(k / 4, k % 4);
-    if (row) out[name] = T;
-  }
-  return out;
-}
-
 TEST(RecognizerBunny, FindsTheModelInTheRealScans) {
   PCL_SPINREC_REQUIRE_DATA("stanford_bunny_scans/gt_model_T_scan.txt");
-  const auto truth = readTruth(test::dataPath("stanford_bunny_scans/gt_model_T_scan.txt"));
+  // gt_model_T_scan.txt: "<file> m00 ... m33" (row-major, p_model = T p_scan).
+  std::map<std::string, Eigen::Matrix4f> truth;
+  std::string error;
+  ASSERT_TRUE(evaluation::readPoseTable(test::dataPath("stanford_bunny_scans/gt_model_T_scan.txt"),
+                                        truth, &error))
+      << error;
   ASSERT_EQ(truth.size(), 10u);
   SurfaceInput model;
-  std::string error;
   ASSERT_TRUE(loadSurface(test::dataPath("stanford_bunny_scans/reconstruction/bun_zipper.ply"),
                           model, &error))
       << error;

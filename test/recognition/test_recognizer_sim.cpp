@@ -4,6 +4,8 @@
 
 #include <cstdio>
 
+#include "evaluation/ground_truth.h"
+#include "evaluation/pose_distance.h"
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/core/symmetry.h"
@@ -18,35 +20,28 @@ struct Matched {
   int false_positives = 0;  ///< instances matching no target
 };
 
-/// Matches instances to the targets of the scene by pose (each target at most once).
-/// Errors are symmetry-aware: the smallest over the model's self-symmetries (a carton turned
-/// 180 degrees about one of its axes is the same surface).
+/// Matches instances to the targets of the scene by pose (evaluation::matchInstances(): each
+/// target at most once, the closest within tolerance). Errors are symmetry-aware: the smallest
+/// over the model's self-symmetries (a carton turned 180 degrees about one of its axes is the
+/// same surface).
 Matched matchTargets(const RecognizerResult& r, const SimulatedScene& scene,
                      const std::string& model, double max_translation, double max_rotation_deg) {
-  Matched m;
-  const TriangleMesh& mesh = scene.models.at(model);
-  const float spacing = boundingExtent(mesh.vertices()).norm() / 150.f;
-  const Poses symmetries = findModelSymmetries(mesh, spacing, spacing);
+  const Poses symmetries = evaluation::modelSymmetries(scene.models.at(model));
   std::printf("  %s: %zu self-symmetries (identity included)\n", model.c_str(), symmetries.size());
-  std::vector<bool> used(scene.truth.size(), false);
-  for (const auto& inst : r.instances) {
-    bool matched = false;
-    for (std::size_t t = 0; t < scene.truth.size(); ++t) {
-      const InstanceTruth& truth = scene.truth[t];
-      if (used[t] || truth.role != "target" || truth.model != model) continue;
-      double dr = 0.0, dt = 0.0;
-      symmetricPoseError(inst.T_scene_model, truth.T_scene_model, symmetries, &dr, &dt);
-      std::printf("  instance score %.3f vs %s: %.2f mm, %.2f deg\n", inst.score,
-                  truth.name.c_str(), 1000 * dt, dr);
-      if (dt <= max_translation && dr <= max_rotation_deg) {
-        used[t] = matched = true;
-        ++m.found;
-        break;
-      }
-    }
-    if (!matched) ++m.false_positives;
-  }
-  return m;
+  std::vector<const InstanceTruth*> targets;
+  for (const InstanceTruth& t : scene.truth)
+    if (t.role == "target" && t.model == model) targets.push_back(&t);
+  const std::vector<int> truth_of = evaluation::matchInstances(
+      r.instances.size(), targets.size(), [&](std::size_t k, std::size_t g, double* dt) {
+        double dr = 0.0;
+        symmetricPoseError(r.instances[k].T_scene_model, targets[g]->T_scene_model, symmetries, &dr,
+                           dt);
+        std::printf("  instance score %.3f vs %s: %.2f mm, %.2f deg\n", r.instances[k].score,
+                    targets[g]->name.c_str(), 1000 * *dt, dr);
+        return *dt <= max_translation && dr <= max_rotation_deg;
+      });
+  const evaluation::MatchCounts counts = evaluation::countMatches(truth_of, targets.size());
+  return {counts.found, counts.false_instances};
 }
 
 RecognizerResult recognizeIn(const SimulatedScene& scene, const TriangleMesh& model,

@@ -8,13 +8,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
-#include <fstream>
-#include <limits>
-#include <sstream>
+#include <string>
 #include <vector>
 
+#include "evaluation/ground_truth.h"
+#include "evaluation/pose_distance.h"
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
@@ -25,9 +23,6 @@ namespace {
 
 const char* const kDir = "ycb_video_rgbd_frame000002/";
 
-// The 640x480 depth grid rebuilt from the PLY's u, v pixel indices (float xyz, uchar label,
-// ushort u, v per vertex; see the data set's README).
-
 TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
   PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
   pcl::PointCloud<pcl::PointNormal> grid;
@@ -35,35 +30,23 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
   SurfaceInput scene;
   std::string error;
   ASSERT_TRUE(surfaceFromCloud(grid, false, scene, &error)) << error;
-  std::ifstream gt(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"));
-  ASSERT_TRUE(gt.good());
-  std::string line;
+  std::vector<evaluation::TruthPose> poses;
+  ASSERT_TRUE(evaluation::readYcbPoses(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"),
+                                       poses, &error))
+      << error;
   int objects = 0, found = 0, placed = 0, false_instances = 0;
-  while (std::getline(gt, line)) {
-    std::istringstream row(line);
-    int cls = 0;
-    std::string name;
-    if (line.empty() || line[0] == '#' || !(row >> cls >> name)) continue;
-    Eigen::Matrix4f truth = Eigen::Matrix4f::Identity();
-    for (int k = 0; k < 12; ++k) row >> truth(k / 4, k % 4);
-    if (!row) continue;
+  for (const evaluation::TruthPose& object : poses) {
+    const std::string& name = object.name;
+    const Eigen::Matrix4f& truth = object.T_scene_model;
     ++objects;
     // The model: surface points, normals by PCA turned outward (away from the centroid).
-    pcl::PointCloud<pcl::PointNormal> cloud;
-    std::ifstream in(test::dataPath(std::string(kDir) + "models/" + name + "/points.xyz"));
-    pcl::PointNormal p;
-    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
-    while (in >> p.x >> p.y >> p.z) {
-      cloud.push_back(p);
-      centroid += p.getVector3fMap();
-    }
-    ASSERT_FALSE(cloud.empty()) << name;
-    centroid /= static_cast<float>(cloud.size());
-    cloud.sensor_origin_ = Eigen::Vector4f(centroid.x(), centroid.y(), centroid.z(), 1.f);
     SurfaceInput model;
-    ASSERT_TRUE(surfaceFromCloud(cloud, false, model, &error)) << error;
-    for (auto& q : *model.cloud) q.getNormalVector3fMap() *= -1.f;
-    model.viewpoint.reset();
+    Eigen::Vector3f centroid;
+    ASSERT_TRUE(evaluation::loadYcbModel(
+        test::dataPath(std::string(kDir) + "models/" + name + "/points.xyz"), model, centroid,
+        &error, 2))
+        << error;
+    const evaluation::PoseDistance distance(model.positions(), truth);
 
     RecognizerParams params;
     params.pipeline.num_threads = 2;
@@ -75,7 +58,8 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
     EXPECT_TRUE(r.model_reconstructed) << name << ": " << r.model_note;
     // Found: ADD (the YCB-Video measure: mean distance of the model's points between the found
     // and the true pose) within 1 cm; for the can, symmetric about its axis, ADD-S (the distance
-    // to the nearest model point of the other pose), which leaves its turn about the axis free.
+    // of each found model point to the nearest truly posed one), which leaves its turn about the
+    // axis free.
     // Placed: the model centroid within 1 cm of the true one, whatever the orientation (the
     // measure this test used before it asked for ADD). Other instances are false, and so is
     // every instance within 1 cm of the truth but the first (the object found twice: without
@@ -87,22 +71,8 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
     int at_truth = 0;  // instances within 1 cm: more than one is the object found twice
     for (const auto& inst : r.instances) {
       const float e = ((inst.T_scene_model * centroid.homogeneous()).head<3>() - at).norm();
-      std::vector<Eigen::Vector3f> posed, true_points;
-      for (const auto& q : cloud) {
-        const Eigen::Vector4f h(q.x, q.y, q.z, 1.f);
-        posed.push_back((inst.T_scene_model * h).head<3>());
-        true_points.push_back((truth * h).head<3>());
-      }
-      double add = 0.0, adds = 0.0;
-      for (std::size_t i = 0; i < posed.size(); ++i) {
-        add += (posed[i] - true_points[i]).norm();
-        float nearest = std::numeric_limits<float>::infinity();
-        for (const auto& other : posed)
-          nearest = std::min(nearest, (other - true_points[i]).squaredNorm());
-        adds += std::sqrt(nearest);
-      }
-      add /= static_cast<double>(cloud.size());
-      adds /= static_cast<double>(cloud.size());
+      const double add = distance.add(inst.T_scene_model);
+      const double adds = distance.adds(inst.T_scene_model);
       const bool right = (symmetric ? adds : add) <= 0.01;
       if (right || e <= 0.01f)
         ++at_truth;
