@@ -91,6 +91,7 @@ std::vector<Field> fieldsOf(RecognizerParams& p) {
       {"icp.max_distance", &p.icp_max_distance},
       {"inlier_distance", &p.inlier_distance},
       {"merge_centroid_factor", &p.merge_centroid_factor},
+      {"max_surface_continuation", &p.max_surface_continuation},
       {"sparse_model_min_neighbors", &p.sparse_model_min_neighbors},
       {"max_extra_model_averaging", &p.max_extra_model_averaging},
       {"model_roughness_ratio", &p.model_roughness_ratio},

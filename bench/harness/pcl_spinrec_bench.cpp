@@ -45,6 +45,7 @@
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/core/symmetry.h"
+#include "pcl_spinrec/core/verification.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "pcl_spinrec/simulation/benchmark_scenes.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
@@ -272,6 +273,10 @@ struct Found {
   std::vector<Eigen::Matrix4f> poses;  ///< best first
   std::vector<int> support;
   std::vector<double> scores;  ///< the method's own confidence per pose (ours: Eq. 2 score)
+  /// Ours: per pose, what the scan shows along the scanner's lines of sight to the posed model
+  /// samples and how much of its scan support better poses already hold (the evidence a
+  /// visibility-aware verification and a competition for scan points would use; not timed).
+  std::vector<json> features;
   /// Per target of the case (core method only; empty otherwise): correspondences whose scene
   /// sample lies on that target (within 2 d of its model samples posed by the ground truth),
   /// and those of them whose model sample the ground truth maps within 2 d of the scene sample
@@ -390,6 +395,8 @@ RecognizerParams oursParams(const MethodSpec& m) {
     p.pipeline.recognition.verification.min_valid_fraction = v["min_valid_fraction"];
   if (v.contains("scene_image_fraction"))
     p.pipeline.scene_image_fraction = v["scene_image_fraction"];
+  if (v.contains("max_surface_continuation"))
+    p.max_surface_continuation = v["max_surface_continuation"];
   return p;
 }
 
@@ -432,6 +439,49 @@ void countTargetCorrespondences(const Case& c, const PipelineResult& r, float d,
   }
 }
 
+/// Found::features of our instances: the line-of-sight counts of each final pose
+/// (Verifier::lineOfSight() on all its Eq. (2) matches), its verified normal spread, and the
+/// fraction of its scene inliers that a better instance already holds.
+std::vector<json> instanceFeatures(const RecognizerResult& r, const RecognizerParams& p,
+                                   const Case& c) {
+  std::vector<json> out;
+  if (r.instances.empty()) return out;
+  VerificationParams vp = p.pipeline.recognition.verification;
+  vp.resolution = r.pipeline.sampling_interval;
+  vp.has_viewpoint = c.scene.viewpoint.has_value();
+  if (vp.has_viewpoint) vp.viewpoint = *c.scene.viewpoint;
+  const Verifier verifier(r.pipeline.model_samples, r.pipeline.scene_samples, vp);
+  std::set<int> held;  // scene inliers of the better instances
+  for (const auto& inst : r.instances) {
+    const auto pairs = verifier.matchAll(inst.T_scene_model);
+    const LineOfSight sight = verifier.lineOfSight(inst.T_scene_model, pairs);
+    const VerificationResult v = verifier.verify(inst.T_scene_model, pairs);
+    const SurfaceContinuation continuation = verifier.continuation(inst.T_scene_model, pairs);
+    std::size_t shared = 0;
+    for (int s : inst.scene_inliers) shared += held.count(s);
+    held.insert(inst.scene_inliers.begin(), inst.scene_inliers.end());
+    out.push_back(
+        {{"model_samples", r.pipeline.model_samples.size()},
+         {"matched_all", pairs.size()},
+         {"facing", sight.facing},
+         {"facing_matched", sight.matched},
+         {"surface_behind", sight.surface_behind},
+         {"occluded", sight.occluded},
+         {"unseen", sight.unseen},
+         {"normal_spread", v.normal_spread},
+         {"inlier_fraction", inst.inlier_fraction},
+         {"scene_inliers", inst.scene_inliers.size()},
+         {"matched_scene_samples", continuation.inliers},
+         {"bordering", continuation.bordering},
+         {"continued", continuation.continued},
+         {"shared_with_better",
+          inst.scene_inliers.empty()
+              ? 0.0
+              : static_cast<double>(shared) / static_cast<double>(inst.scene_inliers.size())}});
+  }
+  return out;
+}
+
 Found runMethod(const MethodSpec& m, const Case& c) {
   Found f;
   if (m.method == "ours") {
@@ -447,6 +497,7 @@ Found runMethod(const MethodSpec& m, const Case& c) {
       f.support.push_back(i.correspondences);
       f.scores.push_back(i.score);
     }
+    f.features = instanceFeatures(r, p, c);
     for (const auto& s : r.timings) f.stages[s.stage] = s.seconds;
     f.counts = {{"d", r.pipeline.sampling_interval},
                 {"model_samples", r.pipeline.model_samples.size()},
@@ -711,6 +762,7 @@ json evaluate(const Case& c, const Found& f) {
     detections.push_back(
         {{"score", k < f.scores.size() ? f.scores[k] : static_cast<double>(f.support[k])},
          {"label", label}});
+    if (k < f.features.size()) detections.back()["features"] = f.features[k];
   }
   json per = json::array();
   for (std::size_t g = 0; g < c.truth.size(); ++g) {

@@ -298,6 +298,8 @@ bool RecognizerParams::validate(std::string* why) const {
     return fail("inlier_distance must be finite and >= 0 (0 = d)");
   if (!(merge_centroid_factor >= 0.f) || !std::isfinite(merge_centroid_factor))
     return fail("merge_centroid_factor must be finite and >= 0 (0 = off)");
+  if (!(max_surface_continuation >= 0.f && max_surface_continuation <= 1.f))
+    return fail("max_surface_continuation must be in [0, 1] (1 = off)");
   if (normal_k < 3) return fail("normal_k must be >= 3");
   if (max_extra_model_averaging < 0 || max_extra_model_averaging > 20)
     return fail("max_extra_model_averaging must be in [0, 20] (0 = off), got " +
@@ -571,9 +573,12 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   rp.max_distance = params_.icp_max_distance > 0.f ? params_.icp_max_distance : 2.f * d;
   rp.inlier_distance = params_.inlier_distance > 0.f ? params_.inlier_distance : d;
   rp.merge_centroid_factor = params_.merge_centroid_factor;
+  rp.sampling_interval = d;
+  rp.max_surface_continuation = params_.max_surface_continuation;
   bool cancelled = false;
-  result.instances = refineInstances(prepared, pr.model_samples, pr.scene_samples, pr.recognition,
-                                     rp, refinePoseICP, ctx, &cancelled);
+  result.instances =
+      refineInstances(prepared, pr.model_samples, pr.scene_samples, pr.recognition, rp,
+                      refinePoseICP, ctx, &cancelled, &result.rejected_continuation);
   if (cancelled) return result = refuseWith(std::move(result), cancelledReason(), true);
   result.timings.push_back({"icp", secondsSince(tr)});
   if (result.instances.empty() && result.reason.empty())

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -151,6 +152,57 @@ LineOfSight Verifier::lineOfSight(const Eigen::Matrix4f& T,
       ++out.unseen;
   }
   return out;
+}
+
+SurfaceContinuation surfaceContinuation(const std::vector<Eigen::Vector3f>& model_points,
+                                        const Eigen::Matrix4f& T, const OrientedPoints& scene,
+                                        const PointGrid& scene_grid, std::vector<int> inliers,
+                                        float d) {
+  // The neighbourhood of a matched scene sample (its ring of uniform samples and the next),
+  // the normals that count as one plane (cos 20 degrees), the offset from its tangent plane
+  // that is still the same surface, and the clearance from the model that puts a scene sample
+  // outside the posed model (beyond the 1.5 d spacing of its samples' neighbours).
+  constexpr float kNeighbourhood = 2.f, kSamePlaneCos = 0.94f, kPlaneOffset = 0.5f,
+                  kModelClearance = 1.5f;
+  SurfaceContinuation out;
+  if (inliers.empty() || !(d > 0.f)) return out;
+  std::sort(inliers.begin(), inliers.end());
+  inliers.erase(std::unique(inliers.begin(), inliers.end()), inliers.end());
+  out.inliers = static_cast<int>(inliers.size());
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  std::vector<Eigen::Vector3f> posed;
+  posed.reserve(model_points.size());
+  for (const auto& p : model_points) posed.push_back(R * p + t);
+  const PointGrid posed_grid(posed, kModelClearance * d);
+  std::vector<int> near;
+  for (const int j : inliers) {
+    const Eigen::Vector3f& p = scene.points[j];
+    const Eigen::Vector3f& n = scene.normals[j];
+    scene_grid.radiusSearch(p, kNeighbourhood * d, near);
+    bool border = false, continued = false;
+    for (const int k : near) {
+      if (std::binary_search(inliers.begin(), inliers.end(), k)) continue;
+      border = true;
+      if (std::abs(scene.normals[k].dot(n)) < kSamePlaneCos) continue;
+      if (std::abs(n.dot(scene.points[k] - p)) >= kPlaneOffset * d) continue;
+      if (posed_grid.nearestWithin(scene.points[k], kModelClearance * d) >= 0) continue;
+      continued = true;
+      break;
+    }
+    out.bordering += border;
+    out.continued += continued;
+  }
+  return out;
+}
+
+SurfaceContinuation Verifier::continuation(const Eigen::Matrix4f& T,
+                                           const std::vector<std::pair<int, int>>& pairs) const {
+  std::vector<int> inliers;
+  inliers.reserve(pairs.size());
+  for (const auto& pair : pairs) inliers.push_back(pair.second);
+  return surfaceContinuation(model_.points, T, scene_, scene_grid_, std::move(inliers),
+                             params_.resolution);
 }
 
 int Verifier::countFreeSpaceViolations(const Eigen::Matrix4f& T,

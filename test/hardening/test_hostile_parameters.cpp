@@ -541,6 +541,8 @@ TEST(HostileParameters, RecognizerParamsNonFinite) {
       {"inlier_distance", [](RecognizerParams& p) -> float& { return p.inlier_distance; }},
       {"merge_centroid_factor",
        [](RecognizerParams& p) -> float& { return p.merge_centroid_factor; }},
+      {"max_surface_continuation",
+       [](RecognizerParams& p) -> float& { return p.max_surface_continuation; }},
   };
   for (const auto& [name, get] : fields) {
     for (float v : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),

@@ -351,6 +351,45 @@ TEST(Verification, LineOfSightTellsSeenThroughFromHidden) {
   EXPECT_EQ(blind.lineOfSight(at(1.5f, 0.f), {}).facing, 0);
 }
 
+// The surface-continuation test: a 0.2 m square model laid into a 1 m wall is matched by a
+// patch of the wall, which goes on flat beyond the model's outline; the same square standing
+// 0.2 m in front of the wall (the front face of a box) ends where the model ends.
+TEST(Verification, ContinuationTellsAPatchOfALargerSurfaceFromAnObject) {
+  const float d = 0.02f;
+  OrientedPoints scene = squareFacingMinusX(2.f, 0.5f, d);
+  const OrientedPoints front = squareFacingMinusX(1.8f, 0.1f, d);
+  scene.points.insert(scene.points.end(), front.points.begin(), front.points.end());
+  scene.normals.insert(scene.normals.end(), front.normals.begin(), front.normals.end());
+  const OrientedPoints model = squareFacingMinusX(0.f, 0.1f, d);
+  VerificationParams params;
+  params.resolution = d;
+  const Verifier verifier(model, scene, params);
+  auto at = [](float x) {
+    Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+    T(0, 3) = x;
+    return T;
+  };
+  const int n = static_cast<int>(model.size());  // 11 x 11
+
+  const SurfaceContinuation in_wall = verifier.continuation(at(2.f), verifier.matchAll(at(2.f)));
+  EXPECT_EQ(in_wall.inliers, n);
+  // Bordering: the outline (4 x 11 - 4 corners counted once = 40) and the ring inside it (32),
+  // which has the wall's row just outside the model within 2 d. Continued: the outline only
+  // (for the inner ring, that row lies within 1.5 d of the model).
+  EXPECT_EQ(in_wall.bordering, 72);
+  EXPECT_EQ(in_wall.continued, 40);
+  EXPECT_GT(in_wall.fraction(), 0.3f);
+
+  const SurfaceContinuation box = verifier.continuation(at(1.8f), verifier.matchAll(at(1.8f)));
+  EXPECT_EQ(box.inliers, n);
+  EXPECT_EQ(box.continued, 0);  // the wall behind is 10 d off the face's plane
+  EXPECT_EQ(box.fraction(), 0.f);
+
+  const SurfaceContinuation none = verifier.continuation(at(1.f), verifier.matchAll(at(1.f)));
+  EXPECT_EQ(none.inliers, 0);
+  EXPECT_EQ(none.fraction(), 0.f);
+}
+
 TEST(UnitWarnings, NameTheLikelyUnitMixUp) {
   const Eigen::Vector3f metre_scene(10.f, 8.f, 3.f), mm_model(500.f, 130.f, 150.f);
   EXPECT_TRUE(unitWarnings(Eigen::Vector3f(0.5f, 0.13f, 0.15f), metre_scene, 0.01f).empty());

@@ -82,9 +82,9 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
       near = near || right || e <= 0.01f;
       std::printf(
           "%s: instance %.1f mm from the truth (centroid), turned %.1f deg, ADD %.1f mm, "
-          "ADD-S %.1f mm, score %.3f\n",
+          "ADD-S %.1f mm, score %.3f, surface continuation %.4f\n",
           name.c_str(), 1000.f * e, rotationDifferenceDeg(inst.T_scene_model, truth), 1000.0 * add,
-          1000.0 * adds, inst.score);
+          1000.0 * adds, inst.score, inst.surface_continuation);
     }
     found += hit;
     placed += near;
@@ -102,11 +102,10 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
   // meat can turned by 178 degrees, ADD-S 2 mm); target 3 of 4.
   EXPECT_GE(found, 3);
   EXPECT_GE(placed, 4);
-  // Reached: 2 (an instance 26 cm from the pitcher, score 0.19; one 8 cm from the meat can,
-  // score 0.29). There were none before the correspondence cap went by rank alone
-  // (CorrespondenceParams::rank_balanced_share 0.25 -> 1), which found the sugar box (before: 8 mm
-  // off but turned by 108 degrees, ADD 83 mm) and the can (before: missed).
-  EXPECT_LE(false_instances, 2);
+  // Reached: 1 (an instance 26 cm from the pitcher, score 0.19). A second one, 8 cm from the
+  // meat can (score 0.29), has scan surface continuing beyond it at 4.6% of its inliers and is
+  // dropped (RecognizerParams::max_surface_continuation 0.03; the true sugar box has 1.6%).
+  EXPECT_LE(false_instances, 1);
 }
 
 }  // namespace

@@ -209,6 +209,9 @@ struct RefineParams {
   /// Two final instances whose scene inliers overlap by more than this fraction of the
   /// smaller set are one (the one with more inliers stays).
   float merge_shared_fraction = 0.5f;
+  float sampling_interval = 0.f;  ///< d (> 0 for the continuation test)
+  /// RecognizerParams::max_surface_continuation (1 = off).
+  float max_surface_continuation = 1.f;
 };
 
 /// A recognized instance after refinement.
@@ -222,18 +225,22 @@ struct RefinedInstance {
   bool icp_converged = false;
   int correspondences = 0;         ///< size of the correspondence group the hypothesis came from
   std::vector<int> scene_inliers;  ///< scene samples matched by the inliers (sorted, unique)
+  /// surfaceContinuation().fraction() over those at the final pose (-1: not measured).
+  float surface_continuation = -1.f;
 };
 
 /// Refines every instance of `found` (when rp.refine and a refiner is given), measures its final
-/// inliers, merges instances that are one (shared scene inliers, centroids closer than
-/// merge_centroid_factor x the model's centroid clearance) and sorts by score, best first.
-/// Empty with *cancelled set when ctx is cancelled.
+/// inliers, drops those whose scan surface continues beyond them (rp.max_surface_continuation;
+/// counted in *rejected_continuation when given), merges instances that are one (shared scene
+/// inliers, centroids closer than merge_centroid_factor x the model's centroid clearance) and
+/// sorts by score, best first. Empty with *cancelled set when ctx is cancelled.
 std::vector<RefinedInstance> refineInstances(const PreparedModel& model,
                                              const OrientedPoints& model_samples,
                                              const OrientedPoints& scene_samples,
                                              const RecognitionResult& found, const RefineParams& rp,
                                              const PoseRefiner& refiner,
-                                             const ExecutionContext& ctx, bool* cancelled);
+                                             const ExecutionContext& ctx, bool* cancelled,
+                                             int* rejected_continuation = nullptr);
 
 /// The parameters a prepared model depends on, as `key value` lines (d, the resampling,
 /// averaging and spin-image parameters, the seed and the sparse-cloud threshold): what a model

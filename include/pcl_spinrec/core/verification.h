@@ -74,6 +74,32 @@ struct LineOfSight {
   int violations() const { return surface_behind + unseen; }
 };
 
+/// Scan surface that goes on beyond a posed model in the plane of the model's surface
+/// (Verifier::continuation()). A real object ends where its surface ends: past the edge of its
+/// visible part the scan turns onto another face of it or jumps to whatever lies behind. A pose
+/// laid into a larger surface (a part's flat face into the face of a box, a wall or the floor)
+/// is matched by a patch of that surface, and the scan continues flat beyond the model's
+/// outline.
+struct SurfaceContinuation {
+  int inliers = 0;    ///< scene samples matched by the pose
+  int bordering = 0;  ///< of those, with an unmatched scene sample within 2 d
+  int continued = 0;  ///< of those, with one that continues their plane outside the model
+  /// continued / inliers (0 without inliers).
+  float fraction() const {
+    return inliers > 0 ? static_cast<float>(continued) / static_cast<float>(inliers) : 0.f;
+  }
+};
+
+/// The continuation of the scan beyond `model_points` posed by `T_scene_model`, over the scene
+/// samples `scene_inliers` (indices into `scene`) that match it: a matched scene sample continues
+/// when an unmatched one within 2 d has a normal within 20 degrees of its own, lies within d / 2
+/// of its tangent plane and is farther than 1.5 d from every posed model sample. `scene_grid`
+/// indexes scene.points (any cell size; about 2 d is fastest).
+SurfaceContinuation surfaceContinuation(const std::vector<Eigen::Vector3f>& model_points,
+                                        const Eigen::Matrix4f& T_scene_model,
+                                        const OrientedPoints& scene, const PointGrid& scene_grid,
+                                        std::vector<int> scene_inliers, float d);
+
 /// Spreads validity over model and scene samples for one pose hypothesis. Built once per
 /// model/scene pair (it indexes both); verify() is const and thread-safe.
 class Verifier {
@@ -99,6 +125,11 @@ class Verifier {
   /// soon as violations() exceeds it (the counts are then partial).
   LineOfSight lineOfSight(const Eigen::Matrix4f& T_scene_model,
                           const std::vector<std::pair<int, int>>& pairs, int stop_after = -1) const;
+
+  /// surfaceContinuation() of the model posed by `T_scene_model` over the scene samples of
+  /// `pairs` (d = params().resolution).
+  SurfaceContinuation continuation(const Eigen::Matrix4f& T_scene_model,
+                                   const std::vector<std::pair<int, int>>& pairs) const;
 
   const VerificationParams& params() const { return params_; }
 

@@ -85,6 +85,13 @@ struct RecognizerParams {
   /// (0 = off: merged by shared inliers only). Objects whose centroid lies outside their
   /// surface and that can nest (stacked bowls) would be merged too: set 0 for those.
   float merge_centroid_factor = 1.f;
+  /// An instance is dropped when, at its final pose, more than this fraction of its scene
+  /// inliers have scan surface continuing their plane beyond the posed model
+  /// (surfaceContinuation(), core/verification.h: the pose lies in a larger surface, e.g. a
+  /// part's flat face laid into a box face, a wall or the floor). 1 = off. Chosen on the
+  /// generalization benchmark's tuning split (docs/results.md): the largest true value there was
+  /// 2.3%, 90% of the false ones were above 5%; 0.03 keeps every true instance, 0.015 drops one.
+  float max_surface_continuation = 0.03f;
   /// Neighbours for the normals of unorganized clouds without normals: what loadSurface() and
   /// surfaceFromCloud() take (the app passes it on; the Recognizer gets surfaces with normals).
   int normal_k = 16;
@@ -127,6 +134,8 @@ struct RecognizerResult {
   bool model_reconstructed = false;
   std::string model_note;  ///< how the model surface was prepared, when it was not used as given
   int extra_model_averaging = 0;  ///< RecognizerParams::max_extra_model_averaging passes done
+  /// Instances dropped by RecognizerParams::max_surface_continuation.
+  int rejected_continuation = 0;
   /// Normal roughness (degrees) of the model samples before those passes and of the scene
   /// samples (-1: not measured, the extra averaging being off).
   double model_roughness_deg = -1.0, scene_roughness_deg = -1.0;

@@ -5,6 +5,7 @@
 
 #include "pcl_spinrec/core/point_grid.h"
 #include "pcl_spinrec/core/stages.h"
+#include "pcl_spinrec/core/verification.h"
 
 namespace pcl_spinrec {
 
@@ -87,13 +88,12 @@ std::vector<RefinedInstance> mergeFinal(std::vector<RefinedInstance> instances,
 
 }  // namespace
 
-std::vector<RefinedInstance> refineInstances(const PreparedModel& prepared,
-                                             const OrientedPoints& model,
-                                             const OrientedPoints& scene,
-                                             const RecognitionResult& found, const RefineParams& rp,
-                                             const PoseRefiner& refiner,
-                                             const ExecutionContext& ctx, bool* cancelled) {
+std::vector<RefinedInstance> refineInstances(
+    const PreparedModel& prepared, const OrientedPoints& model, const OrientedPoints& scene,
+    const RecognitionResult& found, const RefineParams& rp, const PoseRefiner& refiner,
+    const ExecutionContext& ctx, bool* cancelled, int* rejected_continuation) {
   if (cancelled) *cancelled = false;
+  if (rejected_continuation) *rejected_continuation = 0;
   std::vector<RefinedInstance> out;
   const PointGrid scene_grid(scene.points, rp.inlier_distance);
   const auto& instances = found.instances;
@@ -135,6 +135,18 @@ std::vector<RefinedInstance> refineInstances(const PreparedModel& prepared,
         inst = trial;
         inst.T_scene_model = refined;
         inst.icp_converged = true;
+      }
+    }
+    // A pose laid into a larger surface is matched by a patch of it, and that surface goes on
+    // flat beyond the model's outline; before the merge, so that it absorbs no other instance.
+    if (rp.max_surface_continuation < 1.f && rp.sampling_interval > 0.f) {
+      inst.surface_continuation =
+          surfaceContinuation(model.points, inst.T_scene_model, scene, scene_grid,
+                              inst.scene_inliers, rp.sampling_interval)
+              .fraction();
+      if (inst.surface_continuation > rp.max_surface_continuation) {
+        if (rejected_continuation) ++*rejected_continuation;
+        continue;
       }
     }
     out.push_back(std::move(inst));
