@@ -482,7 +482,9 @@ std::vector<json> instanceFeatures(const RecognizerResult& r, const RecognizerPa
   return out;
 }
 
-Found runMethod(const MethodSpec& m, const Case& c) {
+/// One run of method `m` on case `c`; `with_features`: ours also records Found::features (the
+/// first run only: the report keeps that run's instances).
+Found runMethod(const MethodSpec& m, const Case& c, bool with_features) {
   Found f;
   if (m.method == "ours") {
     RecognizerParams p = oursParams(m);
@@ -497,7 +499,7 @@ Found runMethod(const MethodSpec& m, const Case& c) {
       f.support.push_back(i.correspondences);
       f.scores.push_back(i.score);
     }
-    f.features = instanceFeatures(r, p, c);
+    if (with_features) f.features = instanceFeatures(r, p, c);
     for (const auto& s : r.timings) f.stages[s.stage] = s.seconds;
     f.counts = {{"d", r.pipeline.sampling_interval},
                 {"model_samples", r.pipeline.model_samples.size()},
@@ -841,7 +843,7 @@ int runTask(const std::string& text) {
       for (int r = 0; r < runs; ++r) {
         std::fprintf(stderr, "  %s %s run %d/%d ...\n", c.name.c_str(), m.method.c_str(), r + 1,
                      runs);
-        const Found f = runMethod(m, c);
+        const Found f = runMethod(m, c, r == 0);
         json rj = {{"seconds", f.seconds}, {"stages", f.stages}};
         if (r == 0) {
           first = {{"evaluation", evaluate(c, f)},

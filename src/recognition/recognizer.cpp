@@ -573,7 +573,6 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   rp.max_distance = params_.icp_max_distance > 0.f ? params_.icp_max_distance : 2.f * d;
   rp.inlier_distance = params_.inlier_distance > 0.f ? params_.inlier_distance : d;
   rp.merge_centroid_factor = params_.merge_centroid_factor;
-  rp.sampling_interval = d;
   rp.max_surface_continuation = params_.max_surface_continuation;
   bool cancelled = false;
   result.instances =

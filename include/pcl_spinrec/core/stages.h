@@ -209,9 +209,10 @@ struct RefineParams {
   /// Two final instances whose scene inliers overlap by more than this fraction of the
   /// smaller set are one (the one with more inliers stays).
   float merge_shared_fraction = 0.5f;
-  float sampling_interval = 0.f;  ///< d (> 0 for the continuation test)
-  /// RecognizerParams::max_surface_continuation (1 = off).
-  float max_surface_continuation = 1.f;
+  /// Instances whose scene inliers continue their plane beyond the posed model above this
+  /// fraction are dropped (surfaceContinuation() at d = the prepared model's; 1 = off):
+  /// RecognizerParams::max_surface_continuation, whose default this is.
+  float max_surface_continuation = 0.03f;
 };
 
 /// A recognized instance after refinement.

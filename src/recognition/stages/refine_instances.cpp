@@ -139,11 +139,10 @@ std::vector<RefinedInstance> refineInstances(
     }
     // A pose laid into a larger surface is matched by a patch of it, and that surface goes on
     // flat beyond the model's outline; before the merge, so that it absorbs no other instance.
-    if (rp.max_surface_continuation < 1.f && rp.sampling_interval > 0.f) {
-      inst.surface_continuation =
-          surfaceContinuation(model.points, inst.T_scene_model, scene, scene_grid,
-                              inst.scene_inliers, rp.sampling_interval)
-              .fraction();
+    if (rp.max_surface_continuation < 1.f) {
+      inst.surface_continuation = surfaceContinuation(model.points, inst.T_scene_model, scene,
+                                                      scene_grid, inst.scene_inliers, prepared.d)
+                                      .fraction();
       if (inst.surface_continuation > rp.max_surface_continuation) {
         if (rejected_continuation) ++*rejected_continuation;
         continue;
