@@ -560,7 +560,7 @@ int main(int argc, char** argv) {
     ("print-params", "print the parameters that would be used (defaults, then --params, then "
                      "the options) as a --params file and exit")
     ("interval", po::value(&interval)->default_value(interval)->value_name("D"),
-     "sampling interval d (input units); 0 = max(scene resolution, model diagonal / 60)")
+     "sampling interval d (input units); 0 = max(scene point spacing, model diagonal / 60)")
     ("out", po::value(&out_dir)->value_name("DIR"),
      "folder for result.json, model_in_scene.ply, scene_labeled.ply and result.png (created; "
      "the files appear only when all are complete)")

@@ -64,14 +64,14 @@ int main(int argc, char** argv) {
     model.orientOutward();
   }
   if (!scene.hasNormals()) scene.computeVertexNormals();
-  // Sampling interval d (the scene's resolution, at least 1/60 of the model's diagonal) and the
-  // memory-budget guard, as the Recognizer resolves them.
+  // Sampling interval d (the scene's point spacing, at least 1/60 of the model's diagonal) and
+  // the memory-budget guard, as the Recognizer resolves them.
   pcl_spinrec::SurfaceRef model_ref, scene_ref;
   model_ref.mesh = &model;
   scene_ref.mesh = &scene;
   const pcl_spinrec::ResolvedParameters resolved = pcl_spinrec::resolveParameters(
-      model_ref, scene_ref, model.vertices(), scene.vertices(), scene.resolution(),
-      pcl_spinrec::PipelineParams(), pcl_spinrec::ExecutionContext());
+      model_ref, scene_ref, model.vertices(), scene.vertices(), pcl_spinrec::PipelineParams(),
+      pcl_spinrec::ExecutionContext());
   if (!resolved.ok) {
     std::cerr << resolved.reason << "\n";
     return 2;

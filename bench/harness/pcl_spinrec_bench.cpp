@@ -282,6 +282,10 @@ struct Found {
   /// and those of them whose model sample the ground truth maps within 2 d of the scene sample
   /// (up to the model's symmetries): the counts of paper Table 2.
   std::vector<int> on_target, correct;
+  /// Ours (first run): per target, what the verification stages make of the true pose itself
+  /// (Eq. (2) valid fraction and normal spread, lines of sight, surface continuation): tells a
+  /// target that no hypothesis reached from one that the tests would reject.
+  std::vector<json> truth_features;
   double seconds = 0.0;
   json stages = json::object(), counts = json::object(), params = json::object();
   std::string reason;
@@ -397,6 +401,14 @@ RecognizerParams oursParams(const MethodSpec& m) {
     p.pipeline.scene_image_fraction = v["scene_image_fraction"];
   if (v.contains("max_surface_continuation"))
     p.max_surface_continuation = v["max_surface_continuation"];
+  RecognitionParams& rp = p.pipeline.recognition;
+  if (v.contains("line_of_sight_test")) rp.line_of_sight_test = v["line_of_sight_test"];
+  if (v.contains("line_of_sight_max_see_through"))
+    rp.line_of_sight_max_see_through = v["line_of_sight_max_see_through"];
+  if (v.contains("max_free_space_violations"))
+    rp.verification.max_free_space_violations = v["max_free_space_violations"];
+  if (v.contains("min_normal_spread")) rp.verification.min_normal_spread = v["min_normal_spread"];
+  if (v.contains("max_hypotheses")) rp.max_hypotheses = v["max_hypotheses"];
   return p;
 }
 
@@ -482,6 +494,111 @@ std::vector<json> instanceFeatures(const RecognizerResult& r, const RecognizerPa
   return out;
 }
 
+/// Found::truth_features: the verifier of `r`'s samples on each true pose of `c`.
+std::vector<json> truthFeatures(const RecognizerResult& r, const RecognizerParams& p,
+                                const Case& c) {
+  std::vector<json> out;
+  if (r.pipeline.model_samples.size() == 0 || r.pipeline.scene_samples.size() == 0) return out;
+  VerificationParams vp = p.pipeline.recognition.verification;
+  vp.resolution = r.pipeline.sampling_interval;
+  vp.has_viewpoint = c.scene.viewpoint.has_value();
+  if (vp.has_viewpoint) vp.viewpoint = *c.scene.viewpoint;
+  const Verifier verifier(r.pipeline.model_samples, r.pipeline.scene_samples, vp);
+  for (const TruthPose& t : c.truth) {
+    const auto pairs = verifier.matchAll(t.T_scene_model);
+    const VerificationResult v = verifier.verify(t.T_scene_model, pairs);
+    const LineOfSight sight = verifier.lineOfSight(v.T_scene_model, v.pairs);
+    const SurfaceContinuation continuation = verifier.continuation(v.T_scene_model, v.pairs);
+    out.push_back({{"accepted", v.accepted},
+                   {"valid_fraction", v.valid_fraction},
+                   {"pairs", v.pairs.size()},
+                   {"normal_spread", v.normal_spread},
+                   {"free_space_violations", v.free_space_violations},
+                   {"facing", sight.facing},
+                   {"facing_matched", sight.matched},
+                   {"surface_behind", sight.surface_behind},
+                   {"occluded", sight.occluded},
+                   {"unseen", sight.unseen},
+                   {"continuation", continuation.fraction()}});
+  }
+  return out;
+}
+
+/// With the variant key "diagnose_groups": per target, the pose hypotheses of `r`'s own
+/// correspondences (hypothesize() again on its samples, as the run grouped them) that lie near
+/// the true pose (model centre within 10% of the diameter, rotation within 15 degrees, up to the
+/// model's symmetries), their rank, size, correct members and what verification makes of them.
+void diagnoseGroups(const RecognizerResult& r, const RecognizerParams& p, const Case& c,
+                    std::vector<json>& truth_features) {
+  const auto& model = r.pipeline.model_samples;
+  const auto& scene = r.pipeline.scene_samples;
+  const float d = r.pipeline.sampling_interval;
+  const auto& matches = r.pipeline.recognition.matches;
+  if (model.size() < 3 || matches.size() < 3 || truth_features.size() != c.truth.size()) return;
+  RecognitionParams rp = p.pipeline.recognition;
+  rp.sampling_interval = d;
+  rp.correspondences.similarity.num_threads = p.pipeline.num_threads;
+  Hypotheses hyp;
+  RecognitionResult scratch;
+  if (!hypothesize(matches, model, scene, rp, hyp, scratch)) return;
+  VerificationParams vp = rp.verification;
+  vp.resolution = d;
+  vp.has_viewpoint = c.scene.viewpoint.has_value();
+  if (vp.has_viewpoint) vp.viewpoint = *c.scene.viewpoint;
+  const Verifier verifier(model, scene, vp);
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const auto& q : model.points) centre += q;
+  centre /= static_cast<float>(model.size());
+  const Poses symmetries = c.symmetries.empty() ? Poses{Eigen::Matrix4f::Identity()} : c.symmetries;
+  for (std::size_t g = 0; g < c.truth.size(); ++g) {
+    const Eigen::Matrix4f& Tt = c.truth[g].T_scene_model;
+    int near = 0, accepted = 0, best_rank = -1, best_size = 0, best_correct = 0;
+    float best_valid = 0.f, best_spread = 0.f;
+    int best_fsv = -1;
+    for (std::size_t k = 0; k < hyp.representatives.size(); ++k) {
+      const int h = hyp.representatives[k];
+      const Eigen::Matrix4f& T = hyp.groups.groups[h].T_scene_model;
+      bool is_near = false;
+      for (const auto& sym : symmetries) {
+        const Eigen::Matrix4f Ts = Tt * sym;
+        const float dc = ((T.topLeftCorner<3, 3>() * centre + T.topRightCorner<3, 1>()) -
+                          (Ts.topLeftCorner<3, 3>() * centre + Ts.topRightCorner<3, 1>()))
+                             .norm();
+        if (dc <= 0.1 * c.diameter && rotationDifferenceDeg(T, Ts) <= 15.0) is_near = true;
+      }
+      if (!is_near) continue;
+      ++near;
+      const VerificationResult v = verifier.verify(T, hyp.seeds[h]);
+      accepted += v.accepted;
+      if (best_rank < 0 || v.valid_fraction > best_valid) {
+        best_valid = v.valid_fraction;
+        best_spread = v.normal_spread;
+        best_fsv = v.free_space_violations;
+        if (best_rank < 0) best_rank = static_cast<int>(k);
+        best_size = static_cast<int>(hyp.groups.groups[h].members.size());
+        best_correct = 0;
+        for (int m : hyp.groups.groups[h].members) {
+          const Eigen::Vector4f mp = model.points[matches[m].model].homogeneous();
+          for (const auto& sym : symmetries)
+            if (((Tt * sym * mp).head<3>() - scene.points[matches[m].scene]).norm() <= 2.f * d) {
+              ++best_correct;
+              break;
+            }
+        }
+      }
+    }
+    truth_features[g]["groups"] = {{"representatives", hyp.representatives.size()},
+                                   {"near", near},
+                                   {"near_accepted", accepted},
+                                   {"first_near_rank", best_rank},
+                                   {"best_valid_fraction", best_valid},
+                                   {"best_normal_spread", best_spread},
+                                   {"best_free_space_violations", best_fsv},
+                                   {"best_size", best_size},
+                                   {"best_correct_members", best_correct}};
+  }
+}
+
 /// One run of method `m` on case `c`; `with_features`: ours also records Found::features (the
 /// first run only: the report keeps that run's instances).
 Found runMethod(const MethodSpec& m, const Case& c, bool with_features) {
@@ -499,7 +616,12 @@ Found runMethod(const MethodSpec& m, const Case& c, bool with_features) {
       f.support.push_back(i.correspondences);
       f.scores.push_back(i.score);
     }
-    if (with_features) f.features = instanceFeatures(r, p, c);
+    if (with_features) {
+      f.features = instanceFeatures(r, p, c);
+      f.truth_features = truthFeatures(r, p, c);
+      countTargetCorrespondences(c, r.pipeline, r.pipeline.sampling_interval, f);
+      if (m.variant.value("diagnose_groups", false)) diagnoseGroups(r, p, c, f.truth_features);
+    }
     for (const auto& s : r.timings) f.stages[s.stage] = s.seconds;
     f.counts = {{"d", r.pipeline.sampling_interval},
                 {"model_samples", r.pipeline.model_samples.size()},
@@ -531,9 +653,9 @@ Found runMethod(const MethodSpec& m, const Case& c, bool with_features) {
       return f;
     }
     const auto t0 = Clock::now();
-    const ResolvedParameters resolved = resolveParameters(
-        SurfaceRef{&c.model.mesh}, SurfaceRef{&c.scene.mesh}, c.model.mesh.vertices(),
-        c.scene.mesh.vertices(), c.scene.mesh.resolution(), p, contextOf(p));
+    const ResolvedParameters resolved =
+        resolveParameters(SurfaceRef{&c.model.mesh}, SurfaceRef{&c.scene.mesh},
+                          c.model.mesh.vertices(), c.scene.mesh.vertices(), p, contextOf(p));
     if (!resolved.ok) {
       f.reason = "not ok: " + resolved.reason;
       return f;
@@ -795,6 +917,7 @@ json evaluate(const Case& c, const Found& f) {
       per.back()["correspondences_on_target"] = f.on_target[g];
       per.back()["correspondences_correct"] = f.correct[g];
     }
+    if (g < f.truth_features.size()) per.back()["truth_pose"] = f.truth_features[g];
   }
   e["found"] = found;
   e["missed"] = static_cast<int>(c.truth.size()) - found;

@@ -638,7 +638,7 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
   const SurfaceRef model_ref{nullptr, &model.points, &model.normals};
   const SurfaceRef scene_ref{nullptr, &scene.points, &scene.normals};
   const ResolvedParameters resolved =
-      resolveParameters(model_ref, scene_ref, model.points, scene.points, 0.f, p, ctx);
+      resolveParameters(model_ref, scene_ref, model.points, scene.points, p, ctx);
   if (!resolved.ok) return stop(resolved.reason, false);
   if (ctx.cancelled()) return stop(cancelledReason(), true);
   result.ok = true;

@@ -447,8 +447,8 @@ ResolvedParameters Recognizer::resolveFor(const SurfaceRef& scene) const {
   }
   std::vector<Eigen::Vector3f> model_points, model_normals;
   const SurfaceRef model = surfaceRef(model_, model_points, model_normals);
-  return resolveParameters(model, scene, model_.positions(), scene_.positions(),
-                           scene_.resolution(), pp, contextOf(params_.pipeline));
+  return resolveParameters(model, scene, model_.positions(), scene_.positions(), pp,
+                           contextOf(params_.pipeline));
 }
 
 RecognizerResult Recognizer::recognize() const {

@@ -86,7 +86,7 @@ TEST(ResourceGuards, TinyIntervalOnTenMetreSceneIsRefusedBeforeAllocating) {
   const SurfaceRef model_ref{&in.model};
   const SurfaceRef scene_ref{&in.scene};
   const ResolvedParameters p = resolveParameters(model_ref, scene_ref, in.model.vertices(),
-                                                 in.scene.vertices(), 0.f, pp, contextOf(pp));
+                                                 in.scene.vertices(), pp, contextOf(pp));
   EXPECT_FALSE(p.ok);
   EXPECT_NE(p.reason.find("max_memory_bytes"), std::string::npos) << p.reason;
 }

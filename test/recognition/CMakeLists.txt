@@ -22,3 +22,4 @@ pcl_spinrec_add_test(test_prepared_model SOURCES test_prepared_model.cpp LABELS 
 pcl_spinrec_add_test(test_prepared_model_files SOURCES test_prepared_model_files.cpp
                      LABELS integration)
 pcl_spinrec_add_test(test_evaluation SOURCES test_evaluation.cpp EVALUATION LABELS core)
+pcl_spinrec_add_test(test_resolve_parameters CORE_ONLY SOURCES test_resolve_parameters.cpp LABELS core)

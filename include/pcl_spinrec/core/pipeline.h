@@ -27,9 +27,12 @@ struct SurfaceSamples : OrientedPoints {
 /// Parameters of the whole chain. Every length default derives from the sampling interval d.
 struct PipelineParams {
   /// d (input units): spacing of the samples and spin-image bin size. 0 = derived: the larger of
-  /// the scene's resolution (mesh median edge, or median nearest-neighbour spacing of a cloud)
-  /// and the model's bounding-box diagonal / `interval_divisor`, so that a spin image (16 d wide)
-  /// covers about a quarter of the object whatever the scanner resolution.
+  /// the scene's point spacing (the median distance of a scene point to its nearest neighbour,
+  /// mesh vertices and cloud points alike: medianNeighborSpacing()) and the model's bounding-box
+  /// diagonal / `interval_divisor`, so that a spin image (16 d wide) covers about a quarter of
+  /// the object whatever the scanner resolution. (A scan mesh's median edge is no measure of
+  /// it: where the beam grazes a surface, as on the floor of a TLS scan, the edges along the
+  /// beam are stretched by 1 / sin of the grazing angle and make the median.)
   float sampling_interval = 0.f;
   float interval_divisor = 60.f;
   /// §4.2 normal averaging: `normal_averaging_iterations` passes (0 = none), each replacing a

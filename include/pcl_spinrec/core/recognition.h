@@ -36,15 +36,19 @@ struct RecognitionParams {
   /// kept one), its whole lines of sight are checked (Verifier::lineOfSight(), needs the
   /// scanner position in `verification`): it is rejected when the samples the scanner would have
   /// seen through (surface behind them, or nothing on the ray) exceed
-  /// verification.max_free_space_violations × its valid pairs. On simulated case 1 this rejects
-  /// a carton standing in the open above the crate, matched through two of its faces.
+  /// verification.max_free_space_violations × its valid pairs: a pose standing in the open in
+  /// front of the surface it was matched to, or sunk into it.
   bool line_of_sight_test = true;
   /// The line-of-sight test's stricter bound on see-through alone (a scanned surface farther
   /// along the ray of an unmatched sample: the beam passed where the model's surface would be):
-  /// more than this × the valid pairs rejects the candidate. Rays that end in nothing are not
-  /// counted here: behind any real object lies its own shadow. On simulated case 1 the right
-  /// cartons have at most 1.1%, a carton laid into the top of the crate 2.2-2.9%; the jig of
-  /// case 2, at most 0.7%.
+  /// more than this × the valid pairs rejects the candidate (a fraction). Rays that end in
+  /// nothing are not counted here: behind any real object lies its own shadow. A true pose has
+  /// some too: model samples on its silhouette, where the beam grazes past the object's edge
+  /// onto what lies behind, and range noise; true poses of whole objects in simulated TLS scans
+  /// show up to about 4%, and a bound of 0.03-0.05 finds more of them on the generalization
+  /// benchmark's tuning split at no more false instances (docs/results.md). It stays at 0.015:
+  /// above it, a near-symmetric object turned by a half turn about its long axis (about 1.5-2%
+  /// see-through, from the small asymmetries of its shape) replaces the right pose.
   float line_of_sight_max_see_through = 0.015f;
   /// Near-symmetric models (a carton of 150 x 130 mm cross-section, a box, a cylinder): the
   /// local shape that spin images see cannot tell a pose from the same pose turned by a quarter

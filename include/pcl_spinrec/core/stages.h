@@ -66,6 +66,9 @@ struct ResolvedParameters {
   bool ok = false;
   std::string reason;  ///< why not ok (names the parameter)
   float d = 0.f;       ///< sampling interval used (input units)
+  /// medianNeighborSpacing() of the scene positions (input units) when d was derived from it;
+  /// 0 when PipelineParams::sampling_interval gave d.
+  float scene_spacing = 0.f;
   Eigen::Vector3f model_extent = Eigen::Vector3f::Zero(), scene_extent = Eigen::Vector3f::Zero();
   std::vector<std::string> warnings;  ///< unitWarnings()
   /// `params` as the stages take them: recognition.sampling_interval = d and the scanner position
@@ -74,15 +77,16 @@ struct ResolvedParameters {
 };
 
 /// The one place that derives d (PipelineParams::sampling_interval, 0 = defaultSamplingInterval()
-/// of `scene_resolution` and the model's extent) and checks the run against the memory budget
-/// (estimatePipelineBytes() of the samples expected at d: surface area / d^2 of a mesh, the
-/// points of a cloud) and the sample grids' extent (2^20 cells of d per axis).
-/// `model_positions` / `scene_positions`: the finite points of the surfaces (for the extents).
+/// of the scene's point spacing, medianNeighborSpacing() of `scene_positions`, and the model's
+/// extent) and checks the run against the memory budget (estimatePipelineBytes() of the samples
+/// expected at d: surface area / d^2 of a mesh, the points of a cloud) and the sample grids'
+/// extent (2^20 cells of d per axis).
+/// `model_positions` / `scene_positions`: the finite points of the surfaces (mesh vertices or
+/// cloud points).
 ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& scene,
                                      const std::vector<Eigen::Vector3f>& model_positions,
                                      const std::vector<Eigen::Vector3f>& scene_positions,
-                                     float scene_resolution, const PipelineParams& params,
-                                     const ExecutionContext& ctx);
+                                     const PipelineParams& params, const ExecutionContext& ctx);
 
 /// Replaces a sparse model cloud by a surface: from the cloud's oriented points at interval d,
 /// a mesh and a note saying how it was made; false with `why` when it cannot. (The PCL adapter

@@ -5,7 +5,7 @@
 /// refines each verified pose with PCL's point-to-plane ICP (the "modified ICP" the paper cites).
 ///
 /// \code
-///   pcl_spinrec::Recognizer recognizer;            // defaults derive from the scene resolution
+///   pcl_spinrec::Recognizer recognizer;            // defaults derive from the scene spacing
 ///   recognizer.setModel(model_surface);            // SurfaceInput: mesh or cloud with normals
 ///   recognizer.setScene(scene_surface);
 ///   pcl_spinrec::RecognizerResult r = recognizer.recognize();

@@ -157,10 +157,8 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
     const ExecutionContext ctx = contextOf(params_);
     const SurfaceRef model_ref{nullptr, &model.points, &model.normals};
     const SurfaceRef scene_ref{nullptr, &scene.points, &scene.normals};
-    const float scene_resolution =
-        params_.sampling_interval > 0.f ? 0.f : medianNeighborSpacing(scene.points);
-    const ResolvedParameters resolved = resolveParameters(
-        model_ref, scene_ref, model.points, scene.points, scene_resolution, params_, ctx);
+    const ResolvedParameters resolved =
+        resolveParameters(model_ref, scene_ref, model.points, scene.points, params_, ctx);
     used_interval_ = resolved.d;
     if (!resolved.ok) {
       fail(resolved.reason);

@@ -46,8 +46,7 @@ double expectedSamples(const SurfaceRef& surface, float d, std::string* detail) 
 ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& scene,
                                      const std::vector<Eigen::Vector3f>& model_positions,
                                      const std::vector<Eigen::Vector3f>& scene_positions,
-                                     float scene_resolution, const PipelineParams& params,
-                                     const ExecutionContext& ctx) {
+                                     const PipelineParams& params, const ExecutionContext& ctx) {
   ResolvedParameters r;
   r.pipeline = withContext(params, ctx);
   std::string why;
@@ -58,8 +57,10 @@ ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& 
   r.model_extent = boundingExtent(model_positions);
   r.scene_extent = boundingExtent(scene_positions);
   float d = params.sampling_interval;
-  if (d == 0.f)
-    d = defaultSamplingInterval(scene_resolution, r.model_extent, params.interval_divisor);
+  if (d == 0.f) {
+    r.scene_spacing = medianNeighborSpacing(scene_positions);
+    d = defaultSamplingInterval(r.scene_spacing, r.model_extent, params.interval_divisor);
+  }
   if (!(d > 0.f) || !std::isfinite(d)) {
     r.reason = "could not derive a sampling interval (degenerate scene or model)";
     return r;
