@@ -74,5 +74,38 @@ TEST(ResolveParameters, ModelSizeBoundsTheIntervalAndAGivenIntervalIsKept) {
   EXPECT_EQ(g.scene_spacing, 0.f);  // not measured when d is given
 }
 
+TEST(ResolveParameters, DefaultIntervalOfAVeryLargeSceneMeshIsRaisedWithAWarning) {
+  // A dense patch (5 mm spacing) and one triangle of 20000 m^2: at 5 mm the scene would have
+  // 8e8 samples; the default d gives kMaxDefaultSceneSamples of them instead.
+  TriangleMesh patch = stretchedGrid(40, 40, 0.005f, 0.005f);
+  std::vector<Eigen::Vector3f> v = patch.vertices();
+  std::vector<Eigen::Vector3i> t = patch.triangles();
+  const int base = static_cast<int>(v.size());
+  v.emplace_back(0.f, 0.f, -1.f);
+  v.emplace_back(200.f, 0.f, -1.f);
+  v.emplace_back(0.f, 200.f, -1.f);
+  t.emplace_back(base, base + 1, base + 2);
+  const TriangleMesh scene(std::move(v), std::move(t));
+  const TriangleMesh model = smallModel(0.05f);
+  const PipelineParams params;
+  const ExecutionContext ctx;
+  const ResolvedParameters r = resolveParameters(SurfaceRef{&model}, SurfaceRef{&scene},
+                                                 model.vertices(), scene.vertices(), params, ctx);
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_NEAR(r.scene_spacing, 0.005f, 1e-6f);
+  EXPECT_NEAR(r.d, std::sqrt(scene.totalArea() / kMaxDefaultSceneSamples), 1e-6);
+  bool warned = false;
+  for (const auto& w : r.warnings) warned = warned || w.find("sampling_interval") != w.npos;
+  EXPECT_TRUE(warned);
+
+  // A d the caller sets is kept (and then refused by the memory budget, as before).
+  PipelineParams fine;
+  fine.sampling_interval = 0.005f;
+  const ResolvedParameters g = resolveParameters(SurfaceRef{&model}, SurfaceRef{&scene},
+                                                 model.vertices(), scene.vertices(), fine, ctx);
+  EXPECT_EQ(g.d, 0.005f);
+  EXPECT_FALSE(g.ok);
+}
+
 }  // namespace
 }  // namespace pcl_spinrec

@@ -61,6 +61,12 @@ struct SurfaceRef {
   std::size_t cloudSize() const { return !isMesh() && points ? points->size() : 0; }
 };
 
+/// The default sampling interval keeps a scene mesh at no more than this many samples (area /
+/// d^2): a larger scene gets the d that gives this many, with a warning, so that a run with the
+/// defaults stays within a few GiB and about a minute on two cores (roughly 0.5 GiB and 10 s per
+/// million scene samples). A d the caller sets is used as it is.
+constexpr double kMaxDefaultSceneSamples = 5e6;
+
 /// Result of resolveParameters(): the sampling interval d and everything derived from it.
 struct ResolvedParameters {
   bool ok = false;
@@ -78,9 +84,9 @@ struct ResolvedParameters {
 
 /// The one place that derives d (PipelineParams::sampling_interval, 0 = defaultSamplingInterval()
 /// of the scene's point spacing, medianNeighborSpacing() of `scene_positions`, and the model's
-/// extent) and checks the run against the memory budget (estimatePipelineBytes() of the samples
-/// expected at d: surface area / d^2 of a mesh, the points of a cloud) and the sample grids'
-/// extent (2^20 cells of d per axis).
+/// extent, raised for a scene mesh larger than kMaxDefaultSceneSamples samples) and checks the run
+/// against the memory budget (estimatePipelineBytes() of the samples expected at d: surface area /
+/// d^2 of a mesh, the points of a cloud) and the sample grids' extent (2^20 cells of d per axis).
 /// `model_positions` / `scene_positions`: the finite points of the surfaces (mesh vertices or
 /// cloud points).
 ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& scene,

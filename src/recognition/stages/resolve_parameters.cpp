@@ -57,9 +57,23 @@ ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& 
   r.model_extent = boundingExtent(model_positions);
   r.scene_extent = boundingExtent(scene_positions);
   float d = params.sampling_interval;
+  std::string raised;
   if (d == 0.f) {
     r.scene_spacing = medianNeighborSpacing(scene_positions);
     d = defaultSamplingInterval(r.scene_spacing, r.model_extent, params.interval_divisor);
+    // A large scene mesh: the d that gives kMaxDefaultSceneSamples samples (area / d^2).
+    const double area = scene.isMesh() ? scene.mesh->totalArea() : 0.0;
+    const float bound = static_cast<float>(std::sqrt(area / kMaxDefaultSceneSamples));
+    if (d > 0.f && bound > d) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "the default sampling interval was raised from %g to %g so that the %.4g "
+                    "units^2 of scene mesh give at most %.3g samples; set sampling_interval "
+                    "for a finer one",
+                    d, bound, area, kMaxDefaultSceneSamples);
+      raised = buf;
+      d = bound;
+    }
   }
   if (!(d > 0.f) || !std::isfinite(d)) {
     r.reason = "could not derive a sampling interval (degenerate scene or model)";
@@ -68,6 +82,7 @@ ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& 
   r.d = d;
   r.pipeline.recognition.sampling_interval = d;
   r.warnings = unitWarnings(r.model_extent, r.scene_extent, d);
+  if (!raised.empty()) r.warnings.push_back(raised);
   // Memory budget, before anything proportional to the samples is allocated.
   std::string detail;
   const double model_expected = expectedSamples(model, d, &detail);
