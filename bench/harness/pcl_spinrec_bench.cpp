@@ -451,6 +451,16 @@ void countTargetCorrespondences(const Case& c, const PipelineResult& r, float d,
   }
 }
 
+/// The verification parameters of run `r` of ours on case `c` (its d and the scanner position).
+VerificationParams verificationOf(const RecognizerResult& r, const RecognizerParams& p,
+                                  const Case& c) {
+  VerificationParams vp = p.pipeline.recognition.verification;
+  vp.resolution = r.pipeline.sampling_interval;
+  vp.has_viewpoint = c.scene.viewpoint.has_value();
+  if (vp.has_viewpoint) vp.viewpoint = *c.scene.viewpoint;
+  return vp;
+}
+
 /// Found::features of our instances: the line-of-sight counts of each final pose
 /// (Verifier::lineOfSight() on all its Eq. (2) matches), its verified normal spread, and the
 /// fraction of its scene inliers that a better instance already holds.
@@ -458,11 +468,8 @@ std::vector<json> instanceFeatures(const RecognizerResult& r, const RecognizerPa
                                    const Case& c) {
   std::vector<json> out;
   if (r.instances.empty()) return out;
-  VerificationParams vp = p.pipeline.recognition.verification;
-  vp.resolution = r.pipeline.sampling_interval;
-  vp.has_viewpoint = c.scene.viewpoint.has_value();
-  if (vp.has_viewpoint) vp.viewpoint = *c.scene.viewpoint;
-  const Verifier verifier(r.pipeline.model_samples, r.pipeline.scene_samples, vp);
+  const Verifier verifier(r.pipeline.model_samples, r.pipeline.scene_samples,
+                          verificationOf(r, p, c));
   std::set<int> held;  // scene inliers of the better instances
   for (const auto& inst : r.instances) {
     const auto pairs = verifier.matchAll(inst.T_scene_model);
@@ -499,11 +506,8 @@ std::vector<json> truthFeatures(const RecognizerResult& r, const RecognizerParam
                                 const Case& c) {
   std::vector<json> out;
   if (r.pipeline.model_samples.size() == 0 || r.pipeline.scene_samples.size() == 0) return out;
-  VerificationParams vp = p.pipeline.recognition.verification;
-  vp.resolution = r.pipeline.sampling_interval;
-  vp.has_viewpoint = c.scene.viewpoint.has_value();
-  if (vp.has_viewpoint) vp.viewpoint = *c.scene.viewpoint;
-  const Verifier verifier(r.pipeline.model_samples, r.pipeline.scene_samples, vp);
+  const Verifier verifier(r.pipeline.model_samples, r.pipeline.scene_samples,
+                          verificationOf(r, p, c));
   for (const TruthPose& t : c.truth) {
     const auto pairs = verifier.matchAll(t.T_scene_model);
     const VerificationResult v = verifier.verify(t.T_scene_model, pairs);
@@ -541,11 +545,7 @@ void diagnoseGroups(const RecognizerResult& r, const RecognizerParams& p, const 
   Hypotheses hyp;
   RecognitionResult scratch;
   if (!hypothesize(matches, model, scene, rp, hyp, scratch)) return;
-  VerificationParams vp = rp.verification;
-  vp.resolution = d;
-  vp.has_viewpoint = c.scene.viewpoint.has_value();
-  if (vp.has_viewpoint) vp.viewpoint = *c.scene.viewpoint;
-  const Verifier verifier(model, scene, vp);
+  const Verifier verifier(model, scene, verificationOf(r, p, c));
   Eigen::Vector3f centre = Eigen::Vector3f::Zero();
   for (const auto& q : model.points) centre += q;
   centre /= static_cast<float>(model.size());
