@@ -48,6 +48,7 @@ def main():
     classes = collections.Counter()
     per_object = collections.defaultdict(collections.Counter)
     found_stats = []
+    see_through = []  # of every target's true pose: surface behind / valid pairs
     for row in report["rows"]:
         if not row["label"].endswith("/ours"):
             continue
@@ -56,6 +57,8 @@ def main():
             obj = case["case"].split("/")[1]
             for t in e.get("targets", []):
                 tp = t.get("truth_pose")
+                if tp:
+                    see_through.append(tp["surface_behind"] / max(1, tp["pairs"]))
                 if t["found"]:
                     if tp:
                         found_stats.append((t.get("correspondences_correct", 0), tp["valid_fraction"]))
@@ -77,6 +80,11 @@ def main():
     print("per object (missed): " + "; ".join(
         f"{o}: " + ", ".join(f"{c} {n}" for c, n in cs.most_common())
         for o, cs in sorted(per_object.items())))
+    if see_through:
+        s = sorted(see_through)
+        print(f"true poses, see-through / valid pairs: median {s[len(s) // 2]:.3f}, 90% "
+              f"{s[int(0.9 * len(s))]:.3f}, max {s[-1]:.3f}; above {a.see_through}: "
+              f"{sum(x > a.see_through for x in s)} of {len(s)}")
     if found_stats:
         cs = sorted(x[0] for x in found_stats)
         vs = sorted(x[1] for x in found_stats)

@@ -26,6 +26,13 @@ TriangleMesh stretchedGrid(int nx, int ny, float dx, float dy) {
   return TriangleMesh(std::move(v), std::move(t));
 }
 
+/// resolveParameters() of two meshes with `params` (default context).
+ResolvedParameters resolveMeshes(const TriangleMesh& model, const TriangleMesh& scene,
+                                 const PipelineParams& params) {
+  return resolveParameters(SurfaceRef{&model}, SurfaceRef{&scene}, model.vertices(),
+                           scene.vertices(), params, ExecutionContext());
+}
+
 /// A tetrahedron `size` across: a model whose diagonal / 60 is far below the scene spacing.
 TriangleMesh smallModel(float size) {
   return TriangleMesh({{0.f, 0.f, 0.f}, {size, 0.f, 0.f}, {0.f, size, 0.f}, {0.f, 0.f, size}},
@@ -40,8 +47,7 @@ TEST(ResolveParameters, DefaultIntervalIsThePointSpacingNotTheStretchedMedianEdg
   const TriangleMesh model = smallModel(0.05f);
   const PipelineParams params;
   const ExecutionContext ctx;
-  const ResolvedParameters r = resolveParameters(SurfaceRef{&model}, SurfaceRef{&scene},
-                                                 model.vertices(), scene.vertices(), params, ctx);
+  const ResolvedParameters r = resolveMeshes(model, scene, params);
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_NEAR(r.scene_spacing, 0.005f, 1e-6f);
   EXPECT_NEAR(r.d, 0.005f, 1e-6f);
@@ -60,15 +66,12 @@ TEST(ResolveParameters, ModelSizeBoundsTheIntervalAndAGivenIntervalIsKept) {
   // 1.2 m across: diagonal / 60 = 0.0346 m, above the 5 mm spacing.
   const TriangleMesh model = smallModel(1.2f);
   PipelineParams params;
-  const ExecutionContext ctx;
-  const ResolvedParameters r = resolveParameters(SurfaceRef{&model}, SurfaceRef{&scene},
-                                                 model.vertices(), scene.vertices(), params, ctx);
+  const ResolvedParameters r = resolveMeshes(model, scene, params);
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_NEAR(r.d, 1.2f * std::sqrt(3.f) / 60.f, 1e-5f);
 
   params.sampling_interval = 0.007f;
-  const ResolvedParameters g = resolveParameters(SurfaceRef{&model}, SurfaceRef{&scene},
-                                                 model.vertices(), scene.vertices(), params, ctx);
+  const ResolvedParameters g = resolveMeshes(model, scene, params);
   ASSERT_TRUE(g.ok) << g.reason;
   EXPECT_EQ(g.d, 0.007f);
   EXPECT_EQ(g.scene_spacing, 0.f);  // not measured when d is given
@@ -88,9 +91,7 @@ TEST(ResolveParameters, DefaultIntervalOfAVeryLargeSceneMeshIsRaisedWithAWarning
   const TriangleMesh scene(std::move(v), std::move(t));
   const TriangleMesh model = smallModel(0.05f);
   const PipelineParams params;
-  const ExecutionContext ctx;
-  const ResolvedParameters r = resolveParameters(SurfaceRef{&model}, SurfaceRef{&scene},
-                                                 model.vertices(), scene.vertices(), params, ctx);
+  const ResolvedParameters r = resolveMeshes(model, scene, params);
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_NEAR(r.scene_spacing, 0.005f, 1e-6f);
   EXPECT_NEAR(r.d, std::sqrt(scene.totalArea() / kMaxDefaultSceneSamples), 1e-6);
@@ -101,8 +102,7 @@ TEST(ResolveParameters, DefaultIntervalOfAVeryLargeSceneMeshIsRaisedWithAWarning
   // A d the caller sets is kept (and then refused by the memory budget, as before).
   PipelineParams fine;
   fine.sampling_interval = 0.005f;
-  const ResolvedParameters g = resolveParameters(SurfaceRef{&model}, SurfaceRef{&scene},
-                                                 model.vertices(), scene.vertices(), fine, ctx);
+  const ResolvedParameters g = resolveMeshes(model, scene, fine);
   EXPECT_EQ(g.d, 0.005f);
   EXPECT_FALSE(g.ok);
 }

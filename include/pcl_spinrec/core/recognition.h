@@ -44,9 +44,9 @@ struct RecognitionParams {
   /// more than this × the valid pairs rejects the candidate (a fraction). Rays that end in
   /// nothing are not counted here: behind any real object lies its own shadow. A true pose has
   /// some too: model samples on its silhouette, where the beam grazes past the object's edge
-  /// onto what lies behind, and range noise; true poses of whole objects in simulated TLS scans
-  /// show up to about 4%, and a bound of 0.03-0.05 finds more of them on the generalization
-  /// benchmark's tuning split at no more false instances (docs/results.md). It stays at 0.015:
+  /// onto what lies behind, and range noise: on the generalization benchmark's tuning split the
+  /// true poses have a median of 0.3%, one in ten more than 1.5% (up to 2.4%), and a bound of
+  /// 0.03-0.05 finds more of them at no more false instances (docs/results.md). It stays 0.015:
   /// above it, a near-symmetric object turned by a half turn about its long axis (about 1.5-2%
   /// see-through, from the small asymmetries of its shape) replaces the right pose.
   float line_of_sight_max_see_through = 0.015f;
