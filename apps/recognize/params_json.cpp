@@ -61,6 +61,7 @@ std::vector<Field> fieldsOf(RecognizerParams& p) {
       {"recognition.symmetry_min_gain", &rp.symmetry_min_gain},
       {"recognition.line_of_sight_test", &rp.line_of_sight_test},
       {"recognition.line_of_sight_max_see_through", &rp.line_of_sight_max_see_through},
+      {"recognition.line_of_sight_refine", &rp.line_of_sight_refine},
       {"recognition.correspondences.auto_lambda", &cp.auto_lambda},
       {"recognition.correspondences.lambda", &cp.similarity.lambda},
       {"recognition.correspondences.min_overlap", &cp.similarity.min_overlap},

@@ -409,6 +409,16 @@ RecognizerParams oursParams(const MethodSpec& m) {
     rp.verification.max_free_space_violations = v["max_free_space_violations"];
   if (v.contains("min_normal_spread")) rp.verification.min_normal_spread = v["min_normal_spread"];
   if (v.contains("max_hypotheses")) rp.max_hypotheses = v["max_hypotheses"];
+  if (v.contains("line_of_sight_refine")) rp.line_of_sight_refine = v["line_of_sight_refine"];
+  if (v.contains("symmetry_extent_tolerance"))
+    rp.symmetry_extent_tolerance = v["symmetry_extent_tolerance"];
+  if (v.contains("symmetry_min_gain")) rp.symmetry_min_gain = v["symmetry_min_gain"];
+  if (v.contains("relative_similarity"))
+    rp.correspondences.relative_similarity = v["relative_similarity"];
+  if (v.contains("max_extra_model_averaging"))
+    p.max_extra_model_averaging = v["max_extra_model_averaging"];
+  if (v.contains("drop_enclosed_model_samples"))
+    p.pipeline.drop_enclosed_model_samples = v["drop_enclosed_model_samples"];
   return p;
 }
 

@@ -23,3 +23,4 @@ pcl_spinrec_add_test(test_prepared_model_files SOURCES test_prepared_model_files
                      LABELS integration)
 pcl_spinrec_add_test(test_evaluation SOURCES test_evaluation.cpp EVALUATION LABELS core)
 pcl_spinrec_add_test(test_resolve_parameters CORE_ONLY SOURCES test_resolve_parameters.cpp LABELS core)
+pcl_spinrec_add_test(test_line_of_sight_refine SOURCES test_line_of_sight_refine.cpp EVALUATION LABELS integration slow)

@@ -22,27 +22,20 @@ struct CorrespondenceParams {
   int distribution_sample = 2048;
   float outlier_iqr_factor = 3.f;  ///< Fig. 2: outliers are C > Q3 + factor·(Q3 − Q1)
   /// Keep C >= this × the largest C over all correspondences (J&H's filter, with ½; 0 = off).
-  /// Off by default: the largest C belongs to whatever the scene has most of, not to the object.
-  /// On simulated case 2 the jig's flat bottom matches the machine table with C ≈ 12 and the
-  /// jig's true pairs reach C ≈ 3.5, so any fraction above 0.15 removes all of them; on case 1,
-  /// J&H's ½ left two of the four cartons with no correspondence.
+  /// Off by default: the largest C belongs to whatever the scene has most of (a model's flat
+  /// face against a large plane of the scan), not to the object, and a fraction of it can
+  /// remove every true pair.
   float relative_similarity = 0.f;
   /// Keep at most this many correspondences (0 = all). Grouping is quadratic (4000: 128 MB of
   /// pair matrices).
   int max_correspondences = 4000;
   /// How the cap chooses: the strongest overall fill 1 − share of it, then the rest is taken
   /// by rank within each model image's outliers (every model image's best scene match before
-  /// any second best, strongest first within a rank). The strongest alone fill the cap with the
-  /// few model images that match the scene's large structures: on simulated case 2, 0 of 4000
-  /// correspondences lay on the jig. By rank alone (1, the default), every model image gets its
-  /// best matches in before any gets a fourth: simulated case 1 then has all four cartons and
-  /// no false pose (0.25: three, the fourth carton had no consistent group), and the YCB frame's
-  /// sugar box has 18 correspondences within 2 d of their true partner instead of 3, the can
-  /// 14 instead of 2 (at 0.25 the box was found turned by 108 degrees and the can missed). More
-  /// wrong hypotheses verify too: the YCB pitcher and meat can each gained a false instance
-  /// (scores 0.19 and 0.29, against 0.37 and 0.39 of the true ones), simulated case 2 at 0.7 of
-  /// its resolution one (0.16 against 0.35). Before the line-of-sight test and the comparison of
-  /// near-symmetric turns, by rank alone gave case 1 two false poses.
+  /// any second best, strongest first within a rank; a fraction in [0, 1]). The strongest alone
+  /// fill the cap with the few model images that match the scene's large structures, and an
+  /// object seen from a side that has few distinctive images gets none. By rank alone (1, the
+  /// default), every model image gets its best matches in before any gets a fourth: more true
+  /// pairs of every object, and more wrong hypotheses for verification to reject.
   float rank_balanced_share = 1.f;
   std::uint64_t seed = 1;  ///< seed of the distribution sample
 

@@ -39,8 +39,8 @@ struct PipelineParams {
   /// normal by the normalised sum of the normals within `normal_averaging_radius_factor` × d.
   /// The averaging runs on the uniform samples, so that it smooths at the same physical scale on
   /// the model and on the scene (on the meshes' one-rings, as §4.2 states it, the scale follows
-  /// each mesh's own resolution: a CAD model with 3 mm triangles and a scan with 1 mm ones came
-  /// out with normals 14° apart at corresponding points of the simulated jig; on samples, 8°).
+  /// each mesh's own resolution, and a CAD model with triangles three times as large as the
+  /// scan's comes out with other normals at corresponding points than the scan).
   /// A factor of 0 averages on the mesh one-rings instead (the paper's literal reading).
   int normal_averaging_iterations = 1;
   float normal_averaging_radius_factor = 1.6f;
@@ -49,8 +49,7 @@ struct PipelineParams {
   /// Support angle A_s (degrees): a point contributes when its normal is within A_s of the
   /// oriented point's. J&H use 60 for free-form shapes; CAD objects are made of faces meeting at
   /// 90 degrees, and with A_s below 90 every spin image of a box-like part sees only its own flat
-  /// face. 100 keeps the adjacent faces and drops the back faces, which a scan never sees
-  /// (on simulated case 1 it gave more consistent groups than 120 or 180).
+  /// face. 100 keeps the adjacent faces and drops the back faces, which a scan never sees.
   float support_angle_deg = 100.f;
   int min_support_points = 8;  ///< fewer points in the support: no image for that sample
   /// A model mesh made of several closed parts (a CAD assembly exported as touching or
@@ -58,9 +57,8 @@ struct PipelineParams {
   /// plate face under it, a pin's shank in its hole. No scan sees them, yet their samples would
   /// add to every spin image around them and, at half a d from an outer face of opposite
   /// normal, spoil the averaged normals. With this on, model samples inside another closed part
-  /// (tested d/4 outside their own surface) are dropped before the normals are averaged. On the
-  /// simulated jig (five parts) that is 1422 of 4868 samples; without it no pair of the jig's
-  /// correct correspondences ranks high enough to be kept. No effect on one-part models.
+  /// (tested d/4 outside their own surface) are dropped before the normals are averaged. No
+  /// effect on one-part models.
   bool drop_enclosed_model_samples = true;
   /// A spin image whose weight lies almost entirely (more than this fraction) in the three rows
   /// around beta = 0 describes a flat support: every point of a plane has that same image, so it
@@ -76,9 +74,8 @@ struct PipelineParams {
   /// and a model mesh; otherwise it passes everything and says so in the result.
   bool planar_filter = false;
   /// One-ring normal averaging passes on the scene mesh before its planar regions are found
-  /// (§4.2 before §4.5): with raw scan normals, range noise splits every plane into clusters of
-  /// single vertices. On simulated case 1 (2 mm noise), 2 passes let the filter remove 13% of the
-  /// samples, 5 passes 78% (floor and walls).
+  /// (§4.2 before §4.5; a count): with raw scan normals, range noise splits every plane into
+  /// clusters of single vertices, and more passes let larger planes form.
   int planar_averaging_iterations = 5;
   RecognitionParams recognition;  ///< sampling_interval is set from d
   int num_threads = 0;            ///< OpenMP threads for every stage (0 = all cores)

@@ -21,9 +21,9 @@ struct RecognitionParams {
   CorrespondenceParams correspondences;
   GroupingParams grouping;          ///< `resolution` is set from sampling_interval
   VerificationParams verification;  ///< `resolution` is set from sampling_interval
-  /// Groups verified, largest first. On simulated case 1 the groups of some cartons rank
-  /// 500-950 among about 1000 (the right carton at the wrong place makes most of the larger
-  /// ones), so by default all groups up to 2000 are verified.
+  /// Groups verified, largest first (a count). The group of a true instance need not be among
+  /// the largest: a near-symmetric object at the wrong turn, or the object's flat faces laid
+  /// into the scan's planes, make many larger groups, so by default up to 2000 are verified.
   int max_hypotheses = 2000;
   /// Two verified instances are the same when their poses differ by less than
   /// merge_translation (input units; 0 = 4 d) and merge_rotation_deg, or when they share more
@@ -50,6 +50,14 @@ struct RecognitionParams {
   /// above it, a near-symmetric object turned by a half turn about its long axis (about 1.5-2%
   /// see-through, from the small asymmetries of its shape) replaces the right pose.
   float line_of_sight_max_see_through = 0.015f;
+  /// A hypothesis' pose comes from its group's correspondences and the verifier's refinement
+  /// from the pairs spread around them; a fraction of d off the true fit, a true pose shows
+  /// see-through along its silhouette. With this on, a candidate that fails the line-of-sight
+  /// test is refined (four rounds of the verifier's least squares, each from every pair the
+  /// previous pose matches) and tested again at the refined pose, which it keeps when it has
+  /// at least as many valid pairs. Chosen on the generalization benchmark's tuning split
+  /// (docs/results.md).
+  bool line_of_sight_refine = true;
   /// Near-symmetric models (a carton of 150 x 130 mm cross-section, a box, a cylinder): the
   /// local shape that spin images see cannot tell a pose from the same pose turned by a quarter
   /// or half turn that maps the model's bounding box (nearly) onto itself. For each accepted
@@ -150,8 +158,9 @@ std::vector<VerificationResult> verifyHypotheses(const Hypotheses& hypotheses,
 
 /// Stage 4: the accepted hypotheses, most pairs first, become instances unless they duplicate a
 /// kept one (pose within merge_translation / merge_rotation_deg, or more than
-/// merge_shared_fraction of its scene inliers shared), fail the line-of-sight test, or turn
-/// (near-symmetric models) into a kept one. Appends to result.instances.
+/// merge_shared_fraction of its scene inliers shared), fail the line-of-sight test (after the
+/// refinement of line_of_sight_refine), or turn (near-symmetric models) into a kept one.
+/// Appends to result.instances.
 void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses& hypotheses,
                      const std::vector<SimilarityCorrespondence>& correspondences,
                      const Verifier& verifier, const OrientedPoints& model,

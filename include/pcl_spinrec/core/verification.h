@@ -30,9 +30,10 @@ struct VerificationParams {
   /// The object is there when more than this fraction of the model samples are valid.
   float min_valid_fraction = 0.1f;
   /// The verified model normals must not all be parallel (a single plane leaves the pose free):
-  /// the second eigenvalue of their scatter over the first must reach this. 0 = no check. 0.15:
-  /// on the simulated jig, poses turned upside down into the table verified through the jig's
-  /// flat bottom alone (spread 0.05 to 0.15); the true poses of the real-data tests pass it.
+  /// the second eigenvalue of their scatter over the first must reach this (a ratio in [0, 1];
+  /// 0 = no check). A pose verified through one flat face alone (a part turned upside down
+  /// into the table it stands on) has a spread near 0; one that sees two faces or a curved
+  /// surface has more.
   float min_normal_spread = 0.15f;
   /// Free-space test (needs the scanner position): a model sample that faces the scanner under
   /// the pose but has no match is a violation when the scan shows surface behind it on the

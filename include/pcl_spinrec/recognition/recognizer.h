@@ -96,11 +96,11 @@ struct RecognizerParams {
   /// surfaceFromCloud() take (the app passes it on; the Recognizer gets surfaces with normals).
   int normal_k = 16;
   /// A model given as an unorganized cloud sparser than d leaves gaps in its samples, and its
-  /// spin images then miss surface that a scan of the object shows (each YCB-Video model has
-  /// 2621 points, clustered: at d its Poisson-disk samples are a quarter of what the object's
-  /// area holds). When the median sample has fewer than this many other samples within 2 d (a
-  /// uniform sampling of a surface at d has 5 to 7: milk.pcd 6-7, chef.pcd 5, the YCB models 3),
-  /// the model's surface is reconstructed (pcl::Poisson, octree cells about d, oriented
+  /// spin images then miss surface that a scan of the object shows (a cloud of a few thousand
+  /// clustered points, as object scans of RGB-D datasets come, gives at d a fraction of the
+  /// samples the object's area holds). When the median sample has fewer than this many other
+  /// samples within 2 d (a count; a uniform sampling of a surface at d has 5 to 7), the model's
+  /// surface is reconstructed (pcl::Poisson, octree cells about d, oriented
   /// outward, parts farther than 3 d from every point cut off) and sampled by fast marching as a
   /// mesh model is. Needs normals that face outward consistently (a complete object model).
   /// 0 = never: the cloud's points are sampled as they are.
@@ -110,9 +110,9 @@ struct RecognizerParams {
   /// sensor, as a structured-light depth frame has) gets extra averaging of the model samples'
   /// normals: one more pass at a time while the model's normal roughness (median angle between
   /// a sample's normal and its neighbours' mean) is below `model_roughness_ratio` × the scan's,
-  /// at most `max_extra_model_averaging` passes (0 = off). Measured (model / scan, degrees):
-  /// YCB frame 0.6-1.1 / 3.3-4.3 (2 passes: 1 -> 3 of 4 objects found), bunny 3.0 / 5.6, milk
-  /// 5.3 / 2.5, chef 8.8 / 7.5, simulated case 1 0.9 / 0.9, case 2 3.1 / 1.4 (none).
+  /// at most `max_extra_model_averaging` passes (a count; 0 = off). `model_roughness_ratio` is
+  /// a ratio of the two roughness angles. The roughness of each model and scan of the tests and
+  /// benchmarks is in docs/results.md.
   int max_extra_model_averaging = 2;
   float model_roughness_ratio = 0.5f;
 

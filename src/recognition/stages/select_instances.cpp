@@ -142,26 +142,43 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
   const float merge_t =
       params.merge_translation > 0.f ? params.merge_translation : 4.f * params.sampling_interval;
   std::vector<std::unordered_set<int>> kept_scene_inliers;
-  for (int h : order) {
-    if (isCancelled(params.cancel)) break;
-    const VerificationResult& v = verified[h];
-    std::unordered_set<int> inliers;
-    for (const auto& pair : v.pairs) inliers.insert(pair.second);
-    bool duplicate = false;
-    for (std::size_t k = 0; k < result.instances.size() && !duplicate; ++k) {
+  auto sceneInliers = [](const VerificationResult& v) {
+    std::unordered_set<int> out;
+    for (const auto& pair : v.pairs) out.insert(pair.second);
+    return out;
+  };
+  // The pose of a kept instance, or more than merge_shared_fraction of its scene inliers.
+  auto duplicatesKept = [&](const VerificationResult& v, const std::unordered_set<int>& inliers) {
+    for (std::size_t k = 0; k < result.instances.size(); ++k) {
       const auto& other = result.instances[k];
       if (translationDifference(other.T_scene_model, v.T_scene_model) < merge_t &&
           rotationDifferenceDeg(other.T_scene_model, v.T_scene_model) < params.merge_rotation_deg)
-        duplicate = true;
+        return true;
       std::size_t shared = 0;
       for (int s : inliers) shared += kept_scene_inliers[k].count(s);
       const std::size_t smaller = std::min(inliers.size(), kept_scene_inliers[k].size());
-      if (smaller > 0 && shared > params.merge_shared_fraction * smaller) duplicate = true;
+      if (smaller > 0 && shared > params.merge_shared_fraction * smaller) return true;
     }
-    if (duplicate) continue;
+    return false;
+  };
+  for (int h : order) {
+    if (isCancelled(params.cancel)) break;
+    const VerificationResult& v = verified[h];
+    std::unordered_set<int> inliers = sceneInliers(v);
+    if (duplicatesKept(v, inliers)) continue;
     // A pose the scanner would have seen through is no instance, nor is any turn of it (those
     // cover the same space but for a few d): tested before turning, and again after.
-    if (!seen(v)) {
+    bool consistent = seen(v);
+    if (!consistent && params.line_of_sight_refine) {
+      VerificationResult refined = refinedFrom(verifier, v.T_scene_model);
+      if (refined.accepted && refined.pairs.size() >= v.pairs.size()) {
+        verified[h] = std::move(refined);  // v refers to it
+        inliers = sceneInliers(v);
+        if (duplicatesKept(v, inliers)) continue;
+        consistent = seen(v);
+      }
+    }
+    if (!consistent) {
       ++result.rejected_line_of_sight;
       continue;
     }
@@ -182,8 +199,7 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
           continue;
         }
         verified[h] = std::move(turned);
-        inliers.clear();
-        for (const auto& pair : verified[h].pairs) inliers.insert(pair.second);
+        inliers = sceneInliers(v);
       }
     }
     RecognizedInstance instance;

@@ -1,0 +1,90 @@
+// RecognitionParams::line_of_sight_refine on a scene of the generalization benchmark's tuning
+// split: the bunny of scene 3, whose best hypothesis near the true pose fails the line-of-sight
+// test as it comes from its group and passes it once refined.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#include "evaluation/pose_distance.h"
+#include "pcl_spinrec/recognition/recognizer.h"
+#include "pcl_spinrec/simulation/benchmark_scenes.h"
+#include "pcl_spinrec/simulation/simulated_scene.h"
+#include "support/test_data.h"
+
+namespace pcl_spinrec {
+namespace {
+
+struct Outcome {
+  int found = 0;   ///< target instances with an instance within ADD-S 10% of the diameter
+  int others = 0;  ///< instances near no target
+  std::size_t rejected_line_of_sight = 0;
+};
+
+Outcome recognizeBunny(const SimulatedScene& sim, const TriangleMesh& model, bool refine) {
+  SurfaceInput model_surface, scene_surface;
+  model_surface.mesh = model;
+  scene_surface.mesh = sim.scan_mesh;
+  scene_surface.viewpoint = sim.sensor_origin;
+  RecognizerParams params;
+  params.pipeline.num_threads = 2;
+  params.pipeline.recognition.line_of_sight_refine = refine;
+  Recognizer recognizer(params);
+  recognizer.setModel(model_surface);
+  recognizer.setScene(scene_surface);
+  const RecognizerResult r = recognizer.recognize();
+  EXPECT_TRUE(r.ok) << r.reason;
+  const std::vector<Eigen::Vector3f> points = evaluation::addsSurfacePoints(model, 2);
+  const double tolerance = 0.1 * evaluation::diameterOf(points);
+  Outcome out;
+  out.rejected_line_of_sight = r.pipeline.recognition.rejected_line_of_sight;
+  std::vector<bool> used(r.instances.size(), false);
+  for (const auto& t : sim.truth) {
+    if (t.role != "target" || t.model != "bun_zipper") continue;
+    const evaluation::PoseDistance distance(points, t.T_scene_model);
+    for (std::size_t k = 0; k < r.instances.size(); ++k) {
+      const double adds = distance.adds(r.instances[k].T_scene_model);
+      std::printf("  refine %d: instance %zu score %.3f, ADD-S %.1f mm to %s (tolerance %.1f)\n",
+                  refine, k, r.instances[k].score, 1000.0 * adds, t.name.c_str(),
+                  1000.0 * tolerance);
+      if (!used[k] && adds <= tolerance) {
+        used[k] = true;
+        ++out.found;
+        break;
+      }
+    }
+  }
+  out.others = static_cast<int>(std::count(used.begin(), used.end(), false));
+  return out;
+}
+
+TEST(LineOfSightRefine, KeepsATruePoseThatOnlyItsGroupsPoseFails) {
+  PCL_SPINREC_REQUIRE_DATA("stanford_bunny_scans/reconstruction/bun_zipper.ply");
+  BenchmarkScene bs;
+  std::string why;
+  ASSERT_TRUE(makeBenchmarkScene(3, test::dataPath(""), bs, &why)) << why;
+  ASSERT_EQ(bs.split, "tuning");
+  SimulationOptions options;
+  options.seed = 3;
+  options.num_threads = 2;
+  SimulatedScene sim;
+  ASSERT_TRUE(simulateScene(bs.description, options, sim, &why)) << why;
+  ASSERT_EQ(sim.models.count("bun_zipper"), 1u);
+  const TriangleMesh& model = sim.models.at("bun_zipper");
+
+  const Outcome unrefined = recognizeBunny(sim, model, false);
+  const Outcome refined = recognizeBunny(sim, model, true);
+  std::printf(
+      "scene 3, bunny: found %d unrefined (%zu rejected by line of sight), %d refined "
+      "(%zu rejected); other instances %d and %d\n",
+      unrefined.found, unrefined.rejected_line_of_sight, refined.found,
+      refined.rejected_line_of_sight, unrefined.others, refined.others);
+  EXPECT_EQ(unrefined.found, 0);
+  EXPECT_EQ(refined.found, 1);
+  EXPECT_LT(refined.rejected_line_of_sight, unrefined.rejected_line_of_sight);
+  EXPECT_EQ(refined.others, unrefined.others);
+}
+
+}  // namespace
+}  // namespace pcl_spinrec
