@@ -1,6 +1,7 @@
-// RecognitionParams::line_of_sight_refine on a scene of the generalization benchmark's tuning
-// split: the bunny of scene 3, whose best hypothesis near the true pose fails the line-of-sight
-// test as it comes from its group and passes it once refined.
+// The line-of-sight test in selectInstances() on a scene of the generalization benchmark's tuning
+// split (scene 3): RecognitionParams::line_of_sight_refine keeps the bunny, whose hypotheses near
+// the true pose fail the test as they come from their groups and pass it once refined; and the
+// spool, whose near-symmetric turn fails the test, is kept at the pose that passed it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,7 +23,10 @@ struct Outcome {
   std::size_t rejected_line_of_sight = 0;
 };
 
-Outcome recognizeBunny(const SimulatedScene& sim, const TriangleMesh& model, bool refine) {
+/// Recognizes the pool object of SimulatedScene::models key `key` in `sim` and matches its
+/// instances to the object's targets.
+Outcome recognizeTarget(const SimulatedScene& sim, const std::string& key, bool refine) {
+  const TriangleMesh& model = sim.models.at(key);
   SurfaceInput model_surface, scene_surface;
   model_surface.mesh = model;
   scene_surface.mesh = sim.scan_mesh;
@@ -41,13 +45,14 @@ Outcome recognizeBunny(const SimulatedScene& sim, const TriangleMesh& model, boo
   out.rejected_line_of_sight = r.pipeline.recognition.rejected_line_of_sight;
   std::vector<bool> used(r.instances.size(), false);
   for (const auto& t : sim.truth) {
-    if (t.role != "target" || t.model != "bun_zipper") continue;
+    if (t.role != "target" || t.model != key) continue;
     const evaluation::PoseDistance distance(points, t.T_scene_model);
     for (std::size_t k = 0; k < r.instances.size(); ++k) {
       const double adds = distance.adds(r.instances[k].T_scene_model);
-      std::printf("  refine %d: instance %zu score %.3f, ADD-S %.1f mm to %s (tolerance %.1f)\n",
-                  refine, k, r.instances[k].score, 1000.0 * adds, t.name.c_str(),
-                  1000.0 * tolerance);
+      std::printf(
+          "  %s, refine %d: instance %zu score %.3f, ADD-S %.1f mm to %s (tolerance %.1f)\n",
+          key.c_str(), refine, k, r.instances[k].score, 1000.0 * adds, t.name.c_str(),
+          1000.0 * tolerance);
       if (!used[k] && adds <= tolerance) {
         used[k] = true;
         ++out.found;
@@ -59,22 +64,26 @@ Outcome recognizeBunny(const SimulatedScene& sim, const TriangleMesh& model, boo
   return out;
 }
 
-TEST(LineOfSightRefine, KeepsATruePoseThatOnlyItsGroupsPoseFails) {
-  PCL_SPINREC_REQUIRE_DATA("stanford_bunny_scans/reconstruction/bun_zipper.ply");
+/// Benchmark scene 3 (tuning split), simulated.
+bool simulateScene3(SimulatedScene& sim) {
   BenchmarkScene bs;
   std::string why;
-  ASSERT_TRUE(makeBenchmarkScene(3, test::dataPath(""), bs, &why)) << why;
-  ASSERT_EQ(bs.split, "tuning");
+  EXPECT_TRUE(makeBenchmarkScene(3, test::dataPath(""), bs, &why)) << why;
+  EXPECT_EQ(bs.split, "tuning");
   SimulationOptions options;
   options.seed = 3;
   options.num_threads = 2;
-  SimulatedScene sim;
-  ASSERT_TRUE(simulateScene(bs.description, options, sim, &why)) << why;
-  ASSERT_EQ(sim.models.count("bun_zipper"), 1u);
-  const TriangleMesh& model = sim.models.at("bun_zipper");
+  EXPECT_TRUE(simulateScene(bs.description, options, sim, &why)) << why;
+  return why.empty();
+}
 
-  const Outcome unrefined = recognizeBunny(sim, model, false);
-  const Outcome refined = recognizeBunny(sim, model, true);
+TEST(LineOfSightRefine, KeepsATruePoseThatOnlyItsGroupsPoseFails) {
+  PCL_SPINREC_REQUIRE_DATA("stanford_bunny_scans/reconstruction/bun_zipper.ply");
+  SimulatedScene sim;
+  ASSERT_TRUE(simulateScene3(sim));
+  ASSERT_EQ(sim.models.count("bun_zipper"), 1u);
+  const Outcome unrefined = recognizeTarget(sim, "bun_zipper", false);
+  const Outcome refined = recognizeTarget(sim, "bun_zipper", true);
   std::printf(
       "scene 3, bunny: found %d unrefined (%zu rejected by line of sight), %d refined "
       "(%zu rejected); other instances %d and %d\n",
@@ -84,6 +93,21 @@ TEST(LineOfSightRefine, KeepsATruePoseThatOnlyItsGroupsPoseFails) {
   EXPECT_EQ(refined.found, 1);
   EXPECT_LT(refined.rejected_line_of_sight, unrefined.rejected_line_of_sight);
   EXPECT_EQ(refined.others, unrefined.others);
+}
+
+// The spool of scene 3, a near-symmetric model (its bounding box maps onto itself under some of
+// the axis-aligned turns): the best turn of its hypothesis fails the line-of-sight test; the
+// pose it was turned from passed it and is the instance (before, the turn's failure dropped
+// both, and the spool was missed).
+TEST(LineOfSightRefine, ATurnThatFailsTheTestLeavesThePoseThatPassed) {
+  PCL_SPINREC_REQUIRE_DATA("cgal_meshes/meshes/spool.off");
+  SimulatedScene sim;
+  ASSERT_TRUE(simulateScene3(sim));
+  ASSERT_EQ(sim.models.count("spool"), 1u);
+  const Outcome o = recognizeTarget(sim, "spool", true);
+  std::printf("scene 3, spool: found %d, other instances %d\n", o.found, o.others);
+  EXPECT_EQ(o.found, 1);
+  EXPECT_EQ(o.others, 0);
 }
 
 }  // namespace

@@ -166,8 +166,8 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
     const VerificationResult& v = verified[h];
     std::unordered_set<int> inliers = sceneInliers(v);
     if (duplicatesKept(v, inliers)) continue;
-    // A pose the scanner would have seen through is no instance, nor is any turn of it (those
-    // cover the same space but for a few d): tested before turning, and again after.
+    // A pose the scanner would have seen through is no instance: tested before turning, and
+    // the turn again after.
     bool consistent = seen(v);
     if (!consistent && params.line_of_sight_refine) {
       VerificationResult refined = refinedFrom(verifier, v.T_scene_model);
@@ -194,12 +194,12 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
                        rotationDifferenceDeg(other.T_scene_model, turned.T_scene_model) <
                            params.merge_rotation_deg);
         if (same) continue;
-        if (!seen(turned)) {
-          ++result.rejected_line_of_sight;
-          continue;
+        // A turn the scanner would have seen through is no better pose: the hypothesis, which
+        // passed, stays as it is.
+        if (seen(turned)) {
+          verified[h] = std::move(turned);
+          inliers = sceneInliers(v);
         }
-        verified[h] = std::move(turned);
-        inliers = sceneInliers(v);
       }
     }
     RecognizedInstance instance;
