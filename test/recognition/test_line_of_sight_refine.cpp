@@ -64,26 +64,44 @@ Outcome recognizeTarget(const SimulatedScene& sim, const std::string& key, bool 
   return out;
 }
 
-/// Benchmark scene 3 (tuning split), simulated.
-bool simulateScene3(SimulatedScene& sim) {
-  BenchmarkScene bs;
-  std::string why;
-  EXPECT_TRUE(makeBenchmarkScene(3, test::dataPath(""), bs, &why)) << why;
-  EXPECT_EQ(bs.split, "tuning");
-  SimulationOptions options;
-  options.seed = 3;
-  options.num_threads = 2;
-  EXPECT_TRUE(simulateScene(bs.description, options, sim, &why)) << why;
-  return why.empty();
-}
+/// Benchmark scene 3 (tuning split), simulated once for both tests.
+class LineOfSightRefine : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    BenchmarkScene bs;
+    if (!makeBenchmarkScene(3, test::dataPath(""), bs, &why_) || bs.split != "tuning") return;
+    SimulationOptions options;
+    options.seed = 3;
+    options.num_threads = 2;
+    sim_ = new SimulatedScene;
+    if (!simulateScene(bs.description, options, *sim_, &why_)) {
+      delete sim_;
+      sim_ = nullptr;
+    }
+  }
+  static void TearDownTestSuite() {
+    delete sim_;
+    sim_ = nullptr;
+  }
+  /// The scene, with `key` among its models; nullptr (and a failure) otherwise.
+  static const SimulatedScene* scene(const std::string& key) {
+    EXPECT_NE(sim_, nullptr) << "benchmark scene 3: " << why_;
+    if (sim_ == nullptr) return nullptr;
+    EXPECT_EQ(sim_->models.count(key), 1u) << key;
+    return sim_->models.count(key) == 1 ? sim_ : nullptr;
+  }
+  static SimulatedScene* sim_;
+  static std::string why_;
+};
+SimulatedScene* LineOfSightRefine::sim_ = nullptr;
+std::string LineOfSightRefine::why_;
 
-TEST(LineOfSightRefine, KeepsATruePoseThatOnlyItsGroupsPoseFails) {
+TEST_F(LineOfSightRefine, KeepsATruePoseThatOnlyItsGroupsPoseFails) {
   PCL_SPINREC_REQUIRE_DATA("stanford_bunny_scans/reconstruction/bun_zipper.ply");
-  SimulatedScene sim;
-  ASSERT_TRUE(simulateScene3(sim));
-  ASSERT_EQ(sim.models.count("bun_zipper"), 1u);
-  const Outcome unrefined = recognizeTarget(sim, "bun_zipper", false);
-  const Outcome refined = recognizeTarget(sim, "bun_zipper", true);
+  const SimulatedScene* sim = scene("bun_zipper");
+  ASSERT_NE(sim, nullptr);
+  const Outcome unrefined = recognizeTarget(*sim, "bun_zipper", false);
+  const Outcome refined = recognizeTarget(*sim, "bun_zipper", true);
   std::printf(
       "scene 3, bunny: found %d unrefined (%zu rejected by line of sight), %d refined "
       "(%zu rejected); other instances %d and %d\n",
@@ -96,15 +114,14 @@ TEST(LineOfSightRefine, KeepsATruePoseThatOnlyItsGroupsPoseFails) {
 }
 
 // The spool of scene 3, a near-symmetric model (its bounding box maps onto itself under some of
-// the axis-aligned turns): the best turn of its hypothesis fails the line-of-sight test; the
-// pose it was turned from passed it and is the instance (before, the turn's failure dropped
-// both, and the spool was missed).
-TEST(LineOfSightRefine, ATurnThatFailsTheTestLeavesThePoseThatPassed) {
+// the axis-aligned turns). With the turns off (symmetry_extent_tolerance 0) it is found, and so
+// it is now that a turn failing the line-of-sight test leaves the pose that passed it; before,
+// the turn's failure dropped both and the spool was missed (pcl_spinrec_bench --task on scene 3).
+TEST_F(LineOfSightRefine, ATurnThatFailsTheTestLeavesThePoseThatPassed) {
   PCL_SPINREC_REQUIRE_DATA("cgal_meshes/meshes/spool.off");
-  SimulatedScene sim;
-  ASSERT_TRUE(simulateScene3(sim));
-  ASSERT_EQ(sim.models.count("spool"), 1u);
-  const Outcome o = recognizeTarget(sim, "spool", true);
+  const SimulatedScene* sim = scene("spool");
+  ASSERT_NE(sim, nullptr);
+  const Outcome o = recognizeTarget(*sim, "spool", true);
   std::printf("scene 3, spool: found %d, other instances %d\n", o.found, o.others);
   EXPECT_EQ(o.found, 1);
   EXPECT_EQ(o.others, 0);
