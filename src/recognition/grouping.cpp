@@ -10,14 +10,6 @@
 
 namespace pcl_spinrec {
 
-Eigen::Vector2f spinMapCoordinates(const Eigen::Vector3f& p, const Eigen::Vector3f& n,
-                                   const Eigen::Vector3f& x) {
-  const Eigen::Vector3f d = x - p;
-  const float beta = n.dot(d);
-  const float alpha = std::sqrt(std::max(0.f, d.squaredNorm() - beta * beta));
-  return {alpha, beta};
-}
-
 bool GroupingParams::validate(std::string* why) const {
   auto fail = [&](const std::string& text) {
     if (why) *why = text;
@@ -58,6 +50,107 @@ bool estimateRigidTransform(const std::vector<Eigen::Vector3f>& model_points,
   return T_scene_model.allFinite();
 }
 
+namespace {
+
+/// D_gc and W_gc of correspondences a and b (the larger of the two directions each), from their
+/// model points and normals (mp, mn) and scene points and normals (sp, sn). Both are only
+/// compared with `tgc`: where the pair is inconsistent, +inf stands for them.
+std::pair<float, float> pairConsistency(const std::vector<Eigen::Vector3f>& mp,
+                                        const std::vector<Eigen::Vector3f>& mn,
+                                        const std::vector<Eigen::Vector3f>& sp,
+                                        const std::vector<Eigen::Vector3f>& sn, int a, int b,
+                                        float gamma, float tgc) {
+  const float inf = std::numeric_limits<float>::infinity();
+  // Both directions' |spin coordinates| are the distances |m_a - m_b| and |s_a - s_b|, and
+  // |sm - ss| >= ||sm| - |ss||: a pair whose two distances differ by more than T_gc of their
+  // mean is inconsistent, whatever the normals (the margin covers the float rounding of the
+  // norms, ~1e-6 against 1e-3 T_gc).
+  const float rm = (mp[a] - mp[b]).norm(), rs = (sp[a] - sp[b]).norm();
+  if (std::abs(rm - rs) > (1.f + 1e-3f) * tgc * 0.5f * (rm + rs)) return {inf, inf};
+  // D_gc of correspondence c1 in the spin map of c2, and the scale (|spin coordinates|) its
+  // W_gc divides by.
+  auto directed = [&](int c1, int c2, float& d, float& scale) {
+    const Eigen::Vector2f sm = spinMapCoordinates(mp[c2], mn[c2], mp[c1]);
+    const Eigen::Vector2f ss = spinMapCoordinates(sp[c2], sn[c2], sp[c1]);
+    scale = sm.norm() + ss.norm();
+    d = scale > 0.f ? (sm - ss).norm() / (0.5f * scale) : inf;
+  };
+  auto weighted = [&](float d, float scale) {
+    return scale > 0.f ? d / (1.f - std::exp(-scale / (2.f * gamma))) : inf;
+  };
+  float d1, s1, d2, s2;
+  directed(a, b, d1, s1);
+  directed(b, a, d2, s2);
+  const float d = std::max(d1, d2);
+  // W_gc >= D_gc (its divisor is in (0, 1]), and growing a group only takes W_gc below T_gc:
+  // an inconsistent pair's W_gc is +inf without its two exp(). (With a zero D_gc, W_gc can be
+  // 0 / 0; that pair keeps the exact value.)
+  if (d >= tgc && d1 > 0.f && d2 > 0.f) return {d, inf};
+  return {d, std::max(weighted(d1, s1), weighted(d2, s2))};
+}
+
+/// W_gc pairs of one correspondence: (other, W_gc), ascending other. Only the pairs whose
+/// W_gc can matter: below T_gc, or NaN (a 0 / 0, which std::max never lifts). Every other pair's
+/// W_gc is >= T_gc, which growing a group treats like +inf.
+using WeightedPairs = std::vector<std::pair<int, float>>;
+
+/// The upper triangle of square `m` from its lower, in tiles (a plain row walk would stride
+/// through memory).
+void mirrorLowerTriangle(Eigen::MatrixXf& m, int threads) {
+  constexpr int kTile = 64;
+  const int n = static_cast<int>(m.cols());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int c0 = 0; c0 < n; c0 += kTile)
+    for (int r0 = 0; r0 <= c0; r0 += kTile)
+      for (int c = c0; c < std::min(n, c0 + kTile); ++c)
+        for (int r = r0; r < std::min(c, r0 + kTile); ++r) m(r, c) = m(c, r);
+}
+
+/// The group seeded by kept correspondence `seed` (index into `kept`, whose W_gc matrix is `Wk`):
+/// the candidate of smallest worst W_gc to the members (the first of equal ones) joins while
+/// that is below `tgc`, up to `max_size` members. Returns the members' correspondence indices,
+/// ascending. The candidates are those still below `tgc` to every member, in ascending order;
+/// a worst W_gc only grows, so the list only shrinks (a seed's candidates are its consistent
+/// pairs, a fraction of k).
+std::vector<int> growGroup(const Eigen::MatrixXf& Wk, const std::vector<int>& kept, int seed,
+                           float tgc, int max_size) {
+  const int k = static_cast<int>(Wk.cols());
+  std::vector<int> candidates;
+  std::vector<float> worst;  // max W_gc of each candidate to the current members
+  const float* seed_column = Wk.col(seed).data();
+  for (int c = 0; c < k; ++c)
+    // NaN is no candidate: std::max below would never lift it.
+    if (c != seed && seed_column[c] < tgc) {
+      candidates.push_back(c);
+      worst.push_back(seed_column[c]);
+    }
+  std::vector<int> members{kept[seed]};
+  while (static_cast<int>(members.size()) < max_size && !candidates.empty()) {
+    std::size_t best = 0;
+    for (std::size_t q = 1; q < candidates.size(); ++q)
+      if (worst[q] < worst[best]) best = q;
+    const int chosen = candidates[best];
+    members.push_back(kept[chosen]);
+    const float* column = Wk.col(chosen).data();
+    std::size_t out = 0;
+    for (std::size_t q = 0; q < candidates.size(); ++q) {
+      if (q == best) continue;
+      // std::max(worst, NaN) keeps worst, as the full-column update did.
+      const float w = std::max(worst[q], column[candidates[q]]);
+      if (w < tgc) {
+        candidates[out] = candidates[q];
+        worst[out++] = w;
+      }
+    }
+    candidates.resize(out);
+    worst.resize(out);
+  }
+  std::sort(members.begin(), members.end());
+  return members;
+}
+
+}  // namespace
+
 GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>& correspondences,
                                     const OrientedPoints& model, const OrientedPoints& scene,
                                     const GroupingParams& params) {
@@ -74,63 +167,48 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
     return result;
   }
   const float gamma = params.gamma > 0.f ? params.gamma : 4.f * params.resolution;
-  const float inf = std::numeric_limits<float>::infinity();
   const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
+  const float tgc = params.consistency_threshold;
 
-  // D_gc (consistency) and W_gc (distance-weighted) for all pairs, symmetric. Eigen matrices
-  // are column-major: every loop below walks down a column (the matrices are symmetric, so
-  // column a holds row a).
-  Eigen::MatrixXf D(n, n), W(n, n);
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  // The correspondences' oriented points side by side (the pair loop reads them n^2 times).
+  std::vector<Eigen::Vector3f> mp(n), mn(n), sp(n), sn(n);
   for (int a = 0; a < n; ++a) {
-    const auto& ca = correspondences[a];
-    D(a, a) = W(a, a) = 0.f;
-    for (int b = a + 1; b < n; ++b) {  // the lower triangle; mirrored below
-      const auto& cb = correspondences[b];
-      auto directed = [&](const SimilarityCorrespondence& c1, const SimilarityCorrespondence& c2,
-                          float& d, float& w) {
-        const Eigen::Vector2f sm = spinMapCoordinates(
-            model.points[c2.model], model.normals[c2.model], model.points[c1.model]);
-        const Eigen::Vector2f ss = spinMapCoordinates(
-            scene.points[c2.scene], scene.normals[c2.scene], scene.points[c1.scene]);
-        const float scale = sm.norm() + ss.norm();
-        if (!(scale > 0.f)) {
-          d = w = inf;
-          return;
-        }
-        d = (sm - ss).norm() / (0.5f * scale);
-        w = d / (1.f - std::exp(-scale / (2.f * gamma)));
-      };
-      float d1, w1, d2, w2;
-      directed(ca, cb, d1, w1);
-      directed(cb, ca, d2, w2);
-      D(b, a) = std::max(d1, d2);
-      W(b, a) = std::max(w1, w2);
-    }
+    mp[a] = model.points[correspondences[a].model];
+    mn[a] = model.normals[correspondences[a].model];
+    sp[a] = scene.points[correspondences[a].scene];
+    sn[a] = scene.normals[correspondences[a].scene];
   }
-  // Upper triangle from the lower, in tiles (a plain row walk would stride through memory).
-  constexpr int kTile = 64;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int c0 = 0; c0 < n; c0 += kTile)
-    for (int r0 = 0; r0 <= c0; r0 += kTile)
-      for (int c = c0; c < std::min(n, c0 + kTile); ++c)
-        for (int r = r0; r < std::min(c, r0 + kTile); ++r) {
-          D(r, c) = D(c, r);
-          W(r, c) = W(c, r);
+  // D_gc (consistency) of every pair, symmetric, counted (consistent[a]: the pairs of a below
+  // T_gc), and the W_gc (distance-weighted) that can matter, kept per correspondence: below[a]
+  // holds (b > a, W_gc) in ascending b.
+  std::vector<int> consistent(n, 0);
+  std::vector<WeightedPairs> below(n);
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<int> counted(n, 0);  // this thread's counts, added up below
+#pragma omp for schedule(dynamic, 16)
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b) {
+        const auto [d, w] = pairConsistency(mp, mn, sp, sn, a, b, gamma, tgc);
+        if (d < tgc) {
+          ++counted[a];
+          ++counted[b];
         }
+        if (w < tgc || std::isnan(w)) below[a].emplace_back(b, w);
+      }
+#pragma omp critical
+    for (int a = 0; a < n; ++a) consistent[a] += counted[a];
+  }
 
   // Drop correspondences consistent with too few others.
-  const float tgc = params.consistency_threshold;
   const int need = std::max(params.min_group_size - 1,
                             static_cast<int>(std::ceil(params.min_consistent_fraction * (n - 1))));
-  std::vector<int> kept;
-  for (int a = 0; a < n; ++a) {
-    const float* column = D.col(a).data();
-    int consistent = 0;
-    for (int b = 0; b < n; ++b) consistent += (b != a && column[b] < tgc);
-    if (consistent >= need) kept.push_back(a);
-  }
-  D.resize(0, 0);  // freed before the kept pairs' copy below: the peak stays at two n x n
+  std::vector<int> kept, position(n, -1);
+  for (int a = 0; a < n; ++a)
+    if (consistent[a] >= need) {
+      position[a] = static_cast<int>(kept.size());
+      kept.push_back(a);
+    }
   result.kept_after_consistency = kept.size();
   if (static_cast<int>(kept.size()) < params.min_group_size) {
     result.reason = "geometric consistency left " + std::to_string(kept.size()) +
@@ -138,41 +216,27 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
     return result;
   }
 
-  // W_gc of the kept correspondences only, contiguous: growing a group reads a whole column
-  // per member added (k seeds x max_group_size columns of k).
+  // W_gc of the kept correspondences, contiguous, both triangles (+inf where it cannot
+  // matter): growing a group reads a column per member added, at the candidates only.
   const int k = static_cast<int>(kept.size());
   Eigen::MatrixXf Wk(k, k);
-  for (int c = 0; c < k; ++c)
-    for (int r = 0; r < k; ++r) Wk(r, c) = W(kept[r], kept[c]);
-  W.resize(0, 0);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  for (int c = 0; c < k; ++c) {
+    float* column = Wk.col(c).data();
+    std::fill(column + c, column + k, std::numeric_limits<float>::infinity());
+    column[c] = 0.f;
+    for (const auto& [b, w] : below[kept[c]])  // b > kept[c], so position[b] > c
+      if (position[b] >= 0) column[position[b]] = w;
+  }
+  below.clear();
+  mirrorLowerTriangle(Wk, threads);
 
   // Seed a group from every kept correspondence (in similarity order); grow greedily by the
   // candidate of smallest worst W_gc to the members (the first of equal ones), while it is
   // below T_gc.
   std::vector<std::vector<int>> seeded(k);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
-  for (int s = 0; s < k; ++s) {
-    // max W_gc to the current members; +inf marks a member (never below any bound).
-    std::vector<float> worst(Wk.col(s).data(), Wk.col(s).data() + k);
-    worst[s] = inf;
-    std::vector<int> members{kept[s]};
-    while (static_cast<int>(members.size()) < params.max_group_size) {
-      int best = -1;
-      float bound = tgc;
-      for (int c = 0; c < k; ++c)
-        if (worst[c] < bound) {
-          bound = worst[c];
-          best = c;
-        }
-      if (best < 0) break;
-      members.push_back(kept[best]);
-      worst[best] = inf;
-      const float* column = Wk.col(best).data();
-      for (int c = 0; c < k; ++c) worst[c] = std::max(worst[c], column[c]);
-    }
-    std::sort(members.begin(), members.end());
-    seeded[s] = std::move(members);
-  }
+  for (int s = 0; s < k; ++s) seeded[s] = growGroup(Wk, kept, s, tgc, params.max_group_size);
 
   std::set<std::vector<int>> seen;
   for (auto& members : seeded) {

@@ -7,11 +7,17 @@
 namespace pcl_spinrec {
 
 PointGrid::PointGrid(const std::vector<Eigen::Vector3f>& points, float cell_size)
-    : points_(&points), cell_size_(cell_size > 0.f ? cell_size : 1.f) {
-  std::vector<std::pair<std::int64_t, int>> keyed;
-  keyed.reserve(points.size());
+    : cell_size_(cell_size > 0.f ? cell_size : 1.f) {
+  std::vector<int> finite;
+  finite.reserve(points.size());
   for (int i = 0; i < static_cast<int>(points.size()); ++i)
-    if (points[i].allFinite()) keyed.emplace_back(key(cellOf(points[i])), i);
+    if (points[i].allFinite()) finite.push_back(i);
+  if (finite.empty()) return;
+  buildDense(points, finite);
+  if (!dense_start_.empty()) return;
+  std::vector<std::pair<std::int64_t, int>> keyed;
+  keyed.reserve(finite.size());
+  for (int i : finite) keyed.emplace_back(key(cellOf(points[i])), i);
   std::sort(keyed.begin(), keyed.end());
   order_.resize(keyed.size());
   std::vector<std::pair<std::int64_t, std::pair<int, int>>> cells;
@@ -24,8 +30,9 @@ PointGrid::PointGrid(const std::vector<Eigen::Vector3f>& points, float cell_size
     cells.emplace_back(keyed[k].first, std::make_pair(static_cast<int>(k), static_cast<int>(end)));
     k = end;
   }
+  cell_points_.resize(order_.size());
+  for (std::size_t k = 0; k < order_.size(); ++k) cell_points_[k] = points[order_[k]];
   cell_count_ = cells.size();
-  if (cells.empty()) return;
   int bits = 1;
   while ((std::size_t{1} << bits) < 2 * cells.size()) ++bits;
   slot_shift_ = 64 - bits;
@@ -41,26 +48,42 @@ PointGrid::PointGrid(const std::vector<Eigen::Vector3f>& points, float cell_size
   }
 }
 
-Eigen::Vector3i PointGrid::cellOf(const Eigen::Vector3f& p) const {
-  // Clamped before the conversion: a tiny cell or a huge radius must not overflow int (keys
-  // of clamped cells may collide; candidates are distance-checked, so results stay exact).
-  const Eigen::Array3f c = (p / cell_size_).array().floor();
-  const float limit = 1e9f;
-  return Eigen::Vector3i(static_cast<int>(std::max(-limit, std::min(limit, c.x()))),
-                         static_cast<int>(std::max(-limit, std::min(limit, c.y()))),
-                         static_cast<int>(std::max(-limit, std::min(limit, c.z()))));
-}
-
-bool PointGrid::spansManyCells(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) const {
-  const Eigen::Array3d span = (hi - lo).cast<double>().array() + 1.0;
-  return span.prod() > static_cast<double>(cell_count_) + 27.0;
-}
-
-std::int64_t PointGrid::key(const Eigen::Vector3i& c) const {
-  // 21 bits per axis: unique for |cell index| < 2^20, i.e. extents up to a million cells.
-  const std::int64_t mask = (1 << 21) - 1;
-  return (std::int64_t(c.x()) & mask) | ((std::int64_t(c.y()) & mask) << 21) |
-         ((std::int64_t(c.z()) & mask) << 42);
+void PointGrid::buildDense(const std::vector<Eigen::Vector3f>& points,
+                           const std::vector<int>& finite) {
+  std::vector<Eigen::Vector3i> cell(finite.size());
+  Eigen::Vector3i lo = cellOf(points[finite[0]]), hi = lo;
+  for (std::size_t k = 0; k < finite.size(); ++k) {
+    cell[k] = cellOf(points[finite[k]]);
+    lo = lo.cwiseMin(cell[k]);
+    hi = hi.cwiseMax(cell[k]);
+  }
+  const Eigen::Array3d dims = (hi - lo).cast<double>().array() + 1.0;
+  if (dims.prod() > std::max(4096.0, kDenseCellsPerPoint * static_cast<double>(finite.size())))
+    return;
+  dense_lo_ = lo;
+  dense_dims_ = dims.cast<int>().matrix();
+  const std::size_t cells = static_cast<std::size_t>(dims.prod());
+  // Counting sort by cell; within a cell the points keep ascending index order.
+  dense_start_.assign(cells + 1, 0);
+  std::vector<std::size_t> index(finite.size());
+  for (std::size_t k = 0; k < finite.size(); ++k) {
+    index[k] = denseIndex(cell[k].x(), cell[k].y(), cell[k].z());
+    ++dense_start_[index[k] + 1];
+  }
+  std::size_t occupied = 0;
+  for (std::size_t c = 0; c < cells; ++c) {
+    occupied += dense_start_[c + 1] > 0;
+    dense_start_[c + 1] += dense_start_[c];
+  }
+  cell_count_ = occupied;
+  order_.resize(finite.size());
+  cell_points_.resize(finite.size());
+  std::vector<int> next(dense_start_.begin(), dense_start_.end() - 1);
+  for (std::size_t k = 0; k < finite.size(); ++k) {
+    const int slot = next[index[k]]++;
+    order_[slot] = finite[k];
+    cell_points_[slot] = points[finite[k]];
+  }
 }
 
 void PointGrid::radiusSearch(const Eigen::Vector3f& query, float radius,

@@ -135,7 +135,7 @@ std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const Recognit
 bool hypothesize(const std::vector<SimilarityCorrespondence>& correspondences,
                  const OrientedPoints& model, const OrientedPoints& scene,
                  const RecognitionParams& params, Hypotheses& out, RecognitionResult& result) {
-  // Two n x n float matrices.
+  // Two n x n float matrices: an upper bound (the grouping keeps the consistent pairs only).
   std::string why;
   const double n = static_cast<double>(correspondences.size());
   if (!checkMemoryBudget("the geometric-consistency grouping", 8.0 * n * n,

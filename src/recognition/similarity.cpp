@@ -109,6 +109,10 @@ double forEachOverlapSumsTile(
 
 #pragma omp parallel num_threads(threads) reduction(+ : flops)
   {
+    // The tiles are the parallel work: Eigen's products inside run on this thread. (A team of
+    // one is no active parallel region, so Eigen would otherwise start its own threads: all
+    // cores for --threads 1.) The setting is this region's and ends with it.
+    omp_set_num_threads(1);
     // Per-thread buffers, reused across tiles.
     ImageMatrix left_mask_side, left_value_side, scene_mask, scene_sq, mask_products,
         value_products, sq_products;

@@ -5,6 +5,8 @@
 /// std + Eigen only.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -20,8 +22,14 @@ struct OrientedPoints {
 };
 
 /// Spin-map coordinates (α, β) of x in the frame of the oriented point (p, n): Eq. (1).
-Eigen::Vector2f spinMapCoordinates(const Eigen::Vector3f& p, const Eigen::Vector3f& n,
-                                   const Eigen::Vector3f& x);
+/// (Inline: the grouping calls it four times per pair of correspondences.)
+inline Eigen::Vector2f spinMapCoordinates(const Eigen::Vector3f& p, const Eigen::Vector3f& n,
+                                          const Eigen::Vector3f& x) {
+  const Eigen::Vector3f d = x - p;
+  const float beta = n.dot(d);
+  const float alpha = std::sqrt(std::max(0.f, d.squaredNorm() - beta * beta));
+  return {alpha, beta};
+}
 
 struct GroupingParams {
   float consistency_threshold = 0.25f;  ///< T_gc: D_gc (and W_gc) below it is consistent
