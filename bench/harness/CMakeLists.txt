@@ -1,7 +1,25 @@
 # pcl_spinrec_bench: the suites of issue 9 (scripts/bench.sh drives it). Not a Google Benchmark
 # binary: it runs each measurement in a child process and writes JSON + Markdown reports.
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(pcl_spinrec_bench pcl_spinrec_bench.cpp ${PROJECT_SOURCE_DIR}/bench/peers/opencv_ppf.cpp)
+# main.cpp: the command line; tasks/cases/methods_*/diagnostics/evaluate: the child's one
+# measurement; suites/suite_jobs/child_process/components: the parent; report*: the reports.
+add_executable(pcl_spinrec_bench
+  main.cpp
+  common.cpp
+  tasks.cpp
+  cases.cpp
+  methods_ours.cpp
+  methods_pcl.cpp
+  diagnostics.cpp
+  evaluate.cpp
+  child_process.cpp
+  suites.cpp
+  suite_jobs.cpp
+  components.cpp
+  report.cpp
+  report_suites.cpp
+  report_generalization.cpp
+  ${PROJECT_SOURCE_DIR}/bench/peers/opencv_ppf.cpp)
 target_link_libraries(pcl_spinrec_bench PRIVATE pcl_spinrec pcl_spinrec_evaluation
                                                 nlohmann_json::nlohmann_json)
 target_include_directories(pcl_spinrec_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench)
