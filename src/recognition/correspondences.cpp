@@ -97,37 +97,11 @@ float quartileOutlierThreshold(std::vector<float> values, float factor) {
   return q3 + factor * (q3 - q1);
 }
 
-CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
-                                         const ImageMatrix& scene_fine,
-                                         const ImageMatrix* model_coarse,
-                                         const ImageMatrix* scene_coarse,
-                                         const CorrespondenceParams& params) {
-  CorrespondenceResult result;
-  std::string why;
-  if (!params.validate(&why)) {
-    result.reason = "invalid correspondence parameters: " + why;
-    return result;
-  }
-  const int num_model = static_cast<int>(model_fine.rows());
-  const int num_scene = static_cast<int>(scene_fine.rows());
-  if (num_model == 0 || num_scene == 0 || model_fine.cols() != scene_fine.cols()) {
-    result.reason = "no model or scene spin images to compare";
-    return result;
-  }
-  const bool coarse_to_fine = model_coarse && scene_coarse && params.candidate_fraction < 1.f;
-  if (coarse_to_fine && (model_coarse->rows() != num_model || scene_coarse->rows() != num_scene ||
-                         model_coarse->cols() != scene_coarse->cols())) {
-    result.reason = "coarse image matrices do not match the full-resolution ones";
-    return result;
-  }
+namespace {
 
-  SimilarityParams sim = params.similarity;
-  if (params.auto_lambda) sim.lambda = defaultLambda(model_fine, params.seed);
-  result.lambda = sim.lambda;
-  const int bins = static_cast<int>(model_fine.cols());
-
-  // Per model image: the outlier threshold of its full-resolution similarity histogram (Fig. 2)
-  // and, coarse to fine, the coarse similarity above which a scene image is a candidate.
+/// The scene images the similarity distributions are estimated on: all, or a seeded sample of
+/// params.distribution_sample of them (ascending).
+std::vector<int> distributionSample(int num_scene, const CorrespondenceParams& params) {
   std::vector<int> sample(num_scene);
   std::iota(sample.begin(), sample.end(), 0);
   if (num_scene > params.distribution_sample) {
@@ -136,16 +110,40 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
     sample.resize(params.distribution_sample);
     std::sort(sample.begin(), sample.end());
   }
+  return sample;
+}
+
+/// Per model image, what a scene image must pass: the outlier threshold of its full-resolution
+/// similarity histogram (Fig. 2) and, coarse to fine, the coarse similarity above which a scene
+/// image is a candidate; as bounds on R per overlap N (SimilarityBound), so that the comparison
+/// of all pairs evaluates no atanh.
+struct ModelBounds {
+  SimilarityParams sim, coarse_sim;
+  std::vector<SimilarityBound> fine, coarse;
+};
+
+ModelBounds modelBounds(const ImageMatrix& model_fine, const ImageMatrix& scene_fine,
+                        const ImageMatrix* model_coarse, const ImageMatrix* scene_coarse,
+                        bool coarse_to_fine, const CorrespondenceParams& params,
+                        CorrespondenceResult& result) {
+  ModelBounds out;
+  SimilarityParams& sim = out.sim;
+  sim = params.similarity;
+  if (params.auto_lambda) sim.lambda = defaultLambda(model_fine, params.seed);
+  result.lambda = sim.lambda;
+  const int num_model = static_cast<int>(model_fine.rows());
+  const int bins = static_cast<int>(model_fine.cols());
+  const std::vector<int> sample = distributionSample(static_cast<int>(scene_fine.rows()), params);
   const ImageMatrix fine_sample = similarityMatrix(model_fine, selectRows(scene_fine, sample), sim);
   result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * bins;
-  std::vector<float> outlier_threshold(num_model), coarse_threshold(num_model, kNoSimilarity);
   // The coarse images have 4^L times fewer bins than the full ones, and their overlaps N are
   // that much smaller, so the variance term λ/(N − 3) takes a λ of their own: J&H's rule (half
   // the median overlap of the model's images) applied to the coarse images, or a given λ scaled
   // by the bin ratio. With the full images' λ, that term outweighed atanh(R)² on every coarse
   // pair, and the candidates were the scene images of largest overlap rather than the most
-  // alike: a carton of simulated case 1 seen end-on (small overlaps) lost every true pair.
-  SimilarityParams coarse_sim = sim;
+  // alike: a box seen end-on (small overlaps) lost every true pair.
+  SimilarityParams& coarse_sim = out.coarse_sim;
+  coarse_sim = sim;
   ImageMatrix coarse_sample;
   if (coarse_to_fine) {
     coarse_sim.lambda = params.auto_lambda ? defaultLambda(*model_coarse, params.seed)
@@ -155,32 +153,39 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
     coarse_sample = similarityMatrix(*model_coarse, selectRows(*scene_coarse, sample), coarse_sim);
     result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * model_coarse->cols();
   }
-  for (int i = 0; i < num_model; ++i) {
-    const Eigen::RowVectorXf row = fine_sample.row(i);
-    outlier_threshold[i] = quartileOutlierThreshold(
+  out.fine.resize(num_model);
+  out.coarse.resize(coarse_to_fine ? num_model : 0);
+  for (int m = 0; m < num_model; ++m) {
+    const Eigen::RowVectorXf row = fine_sample.row(m);
+    const float outlier_threshold = quartileOutlierThreshold(
         std::vector<float>(row.data(), row.data() + row.size()), params.outlier_iqr_factor);
+    out.fine[m] = SimilarityBound(outlier_threshold, true, sim.lambda, sim.min_overlap, bins);
     if (coarse_to_fine) {
-      std::vector<float> coarse(coarse_sample.row(i).data(),
-                                coarse_sample.row(i).data() + coarse_sample.cols());
+      std::vector<float> coarse(coarse_sample.row(m).data(),
+                                coarse_sample.row(m).data() + coarse_sample.cols());
       std::sort(coarse.begin(), coarse.end());
-      coarse_threshold[i] = quantile(coarse, 1.f - params.candidate_fraction);
+      const float coarse_threshold = quantile(coarse, 1.f - params.candidate_fraction);
+      out.coarse[m] =
+          SimilarityBound(coarse_threshold, false, coarse_sim.lambda, coarse_sim.min_overlap,
+                          static_cast<int>(model_coarse->cols()));
     }
   }
+  return out;
+}
 
-  // The thresholds as bounds on R per overlap N (SimilarityBound): the comparison of all pairs
-  // evaluates no atanh; C is computed only for the pairs kept.
-  std::vector<SimilarityBound> fine_bound(num_model), coarse_bound(coarse_to_fine ? num_model : 0);
-  for (int m = 0; m < num_model; ++m) {
-    fine_bound[m] = SimilarityBound(outlier_threshold[m], true, sim.lambda, sim.min_overlap, bins);
-    if (coarse_to_fine)
-      coarse_bound[m] =
-          SimilarityBound(coarse_threshold[m], false, coarse_sim.lambda, coarse_sim.min_overlap,
-                          static_cast<int>(model_coarse->cols()));
-  }
-
-  // One pass over all pairs; each model row is owned by one thread (see forEachSimilarityTile).
+/// Per model image, its scene images above the outlier bound (one pass over all pairs; each
+/// model row is owned by one thread, see forEachSimilarityTile): coarse to fine, only the
+/// coarse candidates are compared at full resolution. fine_count[m]: the pairs compared at
+/// full resolution.
+std::vector<std::vector<SimilarityCorrespondence>> outlierPairs(
+    const ImageMatrix& model_fine, const ImageMatrix& scene_fine, const ImageMatrix* model_coarse,
+    const ImageMatrix* scene_coarse, bool coarse_to_fine, const ModelBounds& bounds,
+    std::vector<std::size_t>& fine_count, CorrespondenceResult& result) {
+  const int num_model = static_cast<int>(model_fine.rows());
+  const int bins = static_cast<int>(model_fine.cols());
+  const SimilarityParams &sim = bounds.sim, &coarse_sim = bounds.coarse_sim;
   std::vector<std::vector<SimilarityCorrespondence>> per_model(num_model);
-  std::vector<std::size_t> fine_count(num_model, 0);
+  fine_count.assign(num_model, 0);
   if (coarse_to_fine) {
     const PreparedImages model_prepared(model_fine), scene_prepared(scene_fine);
     result.flops += forEachOverlapSumsTile(
@@ -193,53 +198,54 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
               const float r =
                   correlationFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
                                       tile.sp2(i, j), tile.sq2(i, j), coarse_sim.min_overlap);
-              if (!coarse_bound[m].passes(n, r)) continue;
+              if (!bounds.coarse[m].passes(n, r)) continue;
               const int s = s0 + j;
               ++fine_count[m];
               const float fine_r =
                   fineCorrelation(model_prepared, m, scene_prepared, s, sim.min_overlap, f);
-              if (!fine_bound[m].passes(f[0], fine_r)) continue;
+              if (!bounds.fine[m].passes(f[0], fine_r)) continue;
               per_model[m].push_back(
                   {m, s, similarityFromSums(f[0], f[1], f[2], f[3], f[4], f[5], sim)});
             }
           }
         });
-    result.coarse_pairs = std::size_t(num_model) * num_scene;
+    result.coarse_pairs = std::size_t(num_model) * scene_fine.rows();
     std::size_t candidates = 0;
     for (std::size_t c : fine_count) candidates += c;
     result.flops += 12.0 * bins * double(candidates);  // six dot products per candidate
-  } else {
-    result.flops += forEachOverlapSumsTile(
-        model_fine, scene_fine, sim, [&](int m0, int s0, const OverlapSums& tile) {
-          for (int i = 0; i < tile.rows(); ++i) {
-            const int m = m0 + i;
-            fine_count[m] += tile.cols();
-            for (int j = 0; j < tile.cols(); ++j) {
-              const float n = tile.n(i, j);
-              const float r = correlationFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
-                                                  tile.sp2(i, j), tile.sq2(i, j), sim.min_overlap);
-              if (!fine_bound[m].passes(n, r)) continue;
-              per_model[m].push_back(
-                  {m, s0 + j,
-                   similarityFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
-                                      tile.sp2(i, j), tile.sq2(i, j), sim)});
-            }
+    return per_model;
+  }
+  result.flops += forEachOverlapSumsTile(
+      model_fine, scene_fine, sim, [&](int m0, int s0, const OverlapSums& tile) {
+        for (int i = 0; i < tile.rows(); ++i) {
+          const int m = m0 + i;
+          fine_count[m] += tile.cols();
+          for (int j = 0; j < tile.cols(); ++j) {
+            const float n = tile.n(i, j);
+            const float r = correlationFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
+                                                tile.sp2(i, j), tile.sq2(i, j), sim.min_overlap);
+            if (!bounds.fine[m].passes(n, r)) continue;
+            per_model[m].push_back(
+                {m, s0 + j,
+                 similarityFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j), tile.sp2(i, j),
+                                    tile.sq2(i, j), sim)});
           }
-        });
-  }
-  for (int m = 0; m < num_model; ++m) {
-    result.fine_pairs += fine_count[m];
-    result.outliers += per_model[m].size();
-  }
+        }
+      });
+  return per_model;
+}
 
-  // Similarity filter: within relative_similarity of the best (J&H's ½ of the maximum).
+/// The correspondences kept of the outlier pairs: within relative_similarity of the best
+/// (J&H's ½ of the maximum), capped at max_correspondences (strongest first, with the share
+/// rank_balanced_share of the cap refilled by rank), strongest first. Empty when there is no
+/// pair at all.
+std::vector<SimilarityCorrespondence> strongestCorrespondences(
+    std::vector<std::vector<SimilarityCorrespondence>>& per_model,
+    const CorrespondenceParams& params) {
   float best = kNoSimilarity;
   for (const auto& list : per_model)
     for (const auto& c : list) best = std::max(best, c.similarity);
-  if (best == kNoSimilarity) {
-    result.reason = "no model spin image has an outlier-similar scene image";
-    return result;
-  }
+  if (best == kNoSimilarity) return {};
   // (A negative best would make "half of it" a stricter bound than the best itself.)
   const float keep_above = best > 0.f ? params.relative_similarity * best : best;
   // Rank of each correspondence within its model image's list (0 = that image's best match).
@@ -273,12 +279,54 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
                      });
     ranked.resize(cap);
   }
-  result.correspondences.reserve(ranked.size());
-  for (const auto& r : ranked) result.correspondences.push_back(r.second);
-  std::stable_sort(result.correspondences.begin(), result.correspondences.end(),
+  std::vector<SimilarityCorrespondence> out;
+  out.reserve(ranked.size());
+  for (const auto& r : ranked) out.push_back(r.second);
+  std::stable_sort(out.begin(), out.end(),
                    [](const SimilarityCorrespondence& a, const SimilarityCorrespondence& b) {
                      return a.similarity > b.similarity;
                    });
+  return out;
+}
+
+}  // namespace
+
+CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
+                                         const ImageMatrix& scene_fine,
+                                         const ImageMatrix* model_coarse,
+                                         const ImageMatrix* scene_coarse,
+                                         const CorrespondenceParams& params) {
+  CorrespondenceResult result;
+  std::string why;
+  if (!params.validate(&why)) {
+    result.reason = "invalid correspondence parameters: " + why;
+    return result;
+  }
+  const int num_model = static_cast<int>(model_fine.rows());
+  const int num_scene = static_cast<int>(scene_fine.rows());
+  if (num_model == 0 || num_scene == 0 || model_fine.cols() != scene_fine.cols()) {
+    result.reason = "no model or scene spin images to compare";
+    return result;
+  }
+  const bool coarse_to_fine = model_coarse && scene_coarse && params.candidate_fraction < 1.f;
+  if (coarse_to_fine && (model_coarse->rows() != num_model || scene_coarse->rows() != num_scene ||
+                         model_coarse->cols() != scene_coarse->cols())) {
+    result.reason = "coarse image matrices do not match the full-resolution ones";
+    return result;
+  }
+  const ModelBounds bounds = modelBounds(model_fine, scene_fine, model_coarse, scene_coarse,
+                                         coarse_to_fine, params, result);
+  std::vector<std::size_t> fine_count;
+  std::vector<std::vector<SimilarityCorrespondence>> per_model =
+      outlierPairs(model_fine, scene_fine, model_coarse, scene_coarse, coarse_to_fine, bounds,
+                   fine_count, result);
+  for (int m = 0; m < num_model; ++m) {
+    result.fine_pairs += fine_count[m];
+    result.outliers += per_model[m].size();
+  }
+  result.correspondences = strongestCorrespondences(per_model, params);
+  if (result.correspondences.empty())
+    result.reason = "no model spin image has an outlier-similar scene image";
   return result;
 }
 

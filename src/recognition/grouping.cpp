@@ -52,14 +52,27 @@ bool estimateRigidTransform(const std::vector<Eigen::Vector3f>& model_points,
 
 namespace {
 
-/// D_gc and W_gc of correspondences a and b (the larger of the two directions each), from their
-/// model points and normals (mp, mn) and scene points and normals (sp, sn). Both are only
-/// compared with `tgc`: where the pair is inconsistent, +inf stands for them.
-std::pair<float, float> pairConsistency(const std::vector<Eigen::Vector3f>& mp,
-                                        const std::vector<Eigen::Vector3f>& mn,
-                                        const std::vector<Eigen::Vector3f>& sp,
-                                        const std::vector<Eigen::Vector3f>& sn, int a, int b,
-                                        float gamma, float tgc) {
+/// The correspondences' oriented points side by side (the pair loop reads them n^2 times):
+/// model points and normals (mp, mn), scene points and normals (sp, sn).
+struct CorrespondencePoints {
+  std::vector<Eigen::Vector3f> mp, mn, sp, sn;
+
+  CorrespondencePoints(const std::vector<SimilarityCorrespondence>& correspondences,
+                       const OrientedPoints& model, const OrientedPoints& scene) {
+    for (const auto& c : correspondences) {
+      mp.push_back(model.points[c.model]);
+      mn.push_back(model.normals[c.model]);
+      sp.push_back(scene.points[c.scene]);
+      sn.push_back(scene.normals[c.scene]);
+    }
+  }
+};
+
+/// D_gc and W_gc of correspondences a and b of `cp` (the larger of the two directions each). Both
+/// are only compared with `tgc`: where the pair is inconsistent, +inf stands for them.
+std::pair<float, float> pairConsistency(const CorrespondencePoints& cp, int a, int b, float gamma,
+                                        float tgc) {
+  const std::vector<Eigen::Vector3f>&mp = cp.mp, &mn = cp.mn, &sp = cp.sp, &sn = cp.sn;
   const float inf = std::numeric_limits<float>::infinity();
   // Both directions' |spin coordinates| are the distances |m_a - m_b| and |s_a - s_b|, and
   // |sm - ss| >= ||sm| - |ss||: a pair whose two distances differ by more than T_gc of their
@@ -149,6 +162,88 @@ std::vector<int> growGroup(const Eigen::MatrixXf& Wk, const std::vector<int>& ke
   return members;
 }
 
+/// W_gc pairs of one correspondence with the later ones: (b > a, W_gc), ascending b.
+using LaterPairs = std::vector<WeightedPairs>;
+
+/// D_gc of every pair counted: the number of pairs of each correspondence below `tgc`; and into
+/// `later`, per correspondence a, the W_gc that can matter of its pairs (a, b > a).
+std::vector<int> countConsistent(const CorrespondencePoints& cp, float gamma, float tgc,
+                                 int threads, LaterPairs& later) {
+  const int n = static_cast<int>(cp.mp.size());
+  std::vector<int> consistent(n, 0);
+  later.assign(n, {});
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<int> counted(n, 0);  // this thread's counts, added up below
+#pragma omp for schedule(dynamic, 16)
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b) {
+        const auto [d, w] = pairConsistency(cp, a, b, gamma, tgc);
+        if (d < tgc) {
+          ++counted[a];
+          ++counted[b];
+        }
+        if (w < tgc || std::isnan(w)) later[a].emplace_back(b, w);
+      }
+#pragma omp critical
+    for (int a = 0; a < n; ++a) consistent[a] += counted[a];
+  }
+  return consistent;
+}
+
+/// W_gc of the kept correspondences (`kept` ascending; position[a]: a's index in it, or -1),
+/// contiguous, both triangles, +inf where it cannot matter: growing a group reads a column per
+/// member added, at the candidates only.
+Eigen::MatrixXf keptWeights(const LaterPairs& later, const std::vector<int>& kept,
+                            const std::vector<int>& position, int threads) {
+  const int k = static_cast<int>(kept.size());
+  Eigen::MatrixXf Wk(k, k);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  for (int c = 0; c < k; ++c) {
+    float* column = Wk.col(c).data();
+    std::fill(column + c, column + k, std::numeric_limits<float>::infinity());
+    column[c] = 0.f;
+    for (const auto& [b, w] : later[kept[c]])  // b > kept[c], so position[b] > c
+      if (position[b] >= 0) column[position[b]] = w;
+  }
+  mirrorLowerTriangle(Wk, threads);
+  return Wk;
+}
+
+/// The distinct groups of at least `min_size` members of `seeded`, each with its rigid pose and
+/// RMS (those without a pose left out), largest first (stable).
+std::vector<CorrespondenceGroup> posedGroups(
+    const std::vector<std::vector<int>>& seeded,
+    const std::vector<SimilarityCorrespondence>& correspondences, const OrientedPoints& model,
+    const OrientedPoints& scene, int min_size) {
+  std::vector<CorrespondenceGroup> groups;
+  std::set<std::vector<int>> seen;
+  for (const auto& members : seeded) {
+    if (static_cast<int>(members.size()) < min_size) continue;
+    if (!seen.insert(members).second) continue;
+    CorrespondenceGroup group;
+    group.members = members;
+    std::vector<Eigen::Vector3f> src, dst;
+    for (int m : members) {
+      src.push_back(model.points[correspondences[m].model]);
+      dst.push_back(scene.points[correspondences[m].scene]);
+    }
+    if (!estimateRigidTransform(src, dst, group.T_scene_model)) continue;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < src.size(); ++i)
+      sum += (group.T_scene_model.topLeftCorner<3, 3>() * src[i] +
+              group.T_scene_model.topRightCorner<3, 1>() - dst[i])
+                 .squaredNorm();
+    group.rms = static_cast<float>(std::sqrt(sum / src.size()));
+    groups.push_back(std::move(group));
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const CorrespondenceGroup& a, const CorrespondenceGroup& b) {
+                     return a.members.size() > b.members.size();
+                   });
+  return groups;
+}
+
 }  // namespace
 
 GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>& correspondences,
@@ -170,35 +265,10 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
   const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
   const float tgc = params.consistency_threshold;
 
-  // The correspondences' oriented points side by side (the pair loop reads them n^2 times).
-  std::vector<Eigen::Vector3f> mp(n), mn(n), sp(n), sn(n);
-  for (int a = 0; a < n; ++a) {
-    mp[a] = model.points[correspondences[a].model];
-    mn[a] = model.normals[correspondences[a].model];
-    sp[a] = scene.points[correspondences[a].scene];
-    sn[a] = scene.normals[correspondences[a].scene];
-  }
-  // D_gc (consistency) of every pair, symmetric, counted (consistent[a]: the pairs of a below
-  // T_gc), and the W_gc (distance-weighted) that can matter, kept per correspondence: below[a]
-  // holds (b > a, W_gc) in ascending b.
-  std::vector<int> consistent(n, 0);
-  std::vector<WeightedPairs> below(n);
-#pragma omp parallel num_threads(threads)
-  {
-    std::vector<int> counted(n, 0);  // this thread's counts, added up below
-#pragma omp for schedule(dynamic, 16)
-    for (int a = 0; a < n; ++a)
-      for (int b = a + 1; b < n; ++b) {
-        const auto [d, w] = pairConsistency(mp, mn, sp, sn, a, b, gamma, tgc);
-        if (d < tgc) {
-          ++counted[a];
-          ++counted[b];
-        }
-        if (w < tgc || std::isnan(w)) below[a].emplace_back(b, w);
-      }
-#pragma omp critical
-    for (int a = 0; a < n; ++a) consistent[a] += counted[a];
-  }
+  // D_gc of every pair (consistency), and the W_gc (distance-weighted) that can matter.
+  LaterPairs later;
+  const std::vector<int> consistent = countConsistent(
+      CorrespondencePoints(correspondences, model, scene), gamma, tgc, threads, later);
 
   // Drop correspondences consistent with too few others.
   const int need = std::max(params.min_group_size - 1,
@@ -215,53 +285,18 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
                     " correspondences, fewer than a group needs";
     return result;
   }
-
-  // W_gc of the kept correspondences, contiguous, both triangles (+inf where it cannot
-  // matter): growing a group reads a column per member added, at the candidates only.
-  const int k = static_cast<int>(kept.size());
-  Eigen::MatrixXf Wk(k, k);
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (int c = 0; c < k; ++c) {
-    float* column = Wk.col(c).data();
-    std::fill(column + c, column + k, std::numeric_limits<float>::infinity());
-    column[c] = 0.f;
-    for (const auto& [b, w] : below[kept[c]])  // b > kept[c], so position[b] > c
-      if (position[b] >= 0) column[position[b]] = w;
-  }
-  below.clear();
-  mirrorLowerTriangle(Wk, threads);
+  const Eigen::MatrixXf Wk = keptWeights(later, kept, position, threads);
+  later.clear();
 
   // Seed a group from every kept correspondence (in similarity order); grow greedily by the
   // candidate of smallest worst W_gc to the members (the first of equal ones), while it is
   // below T_gc.
+  const int k = static_cast<int>(kept.size());
   std::vector<std::vector<int>> seeded(k);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (int s = 0; s < k; ++s) seeded[s] = growGroup(Wk, kept, s, tgc, params.max_group_size);
 
-  std::set<std::vector<int>> seen;
-  for (auto& members : seeded) {
-    if (static_cast<int>(members.size()) < params.min_group_size) continue;
-    if (!seen.insert(members).second) continue;
-    CorrespondenceGroup group;
-    group.members = members;
-    std::vector<Eigen::Vector3f> src, dst;
-    for (int m : members) {
-      src.push_back(model.points[correspondences[m].model]);
-      dst.push_back(scene.points[correspondences[m].scene]);
-    }
-    if (!estimateRigidTransform(src, dst, group.T_scene_model)) continue;
-    double sum = 0.0;
-    for (std::size_t i = 0; i < src.size(); ++i)
-      sum += (group.T_scene_model.topLeftCorner<3, 3>() * src[i] +
-              group.T_scene_model.topRightCorner<3, 1>() - dst[i])
-                 .squaredNorm();
-    group.rms = static_cast<float>(std::sqrt(sum / src.size()));
-    result.groups.push_back(std::move(group));
-  }
-  std::stable_sort(result.groups.begin(), result.groups.end(),
-                   [](const CorrespondenceGroup& a, const CorrespondenceGroup& b) {
-                     return a.members.size() > b.members.size();
-                   });
+  result.groups = posedGroups(seeded, correspondences, model, scene, params.min_group_size);
   if (result.groups.empty()) result.reason = "no group of consistent correspondences has a pose";
   return result;
 }

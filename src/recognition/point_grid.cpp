@@ -58,7 +58,8 @@ void PointGrid::buildDense(const std::vector<Eigen::Vector3f>& points,
     hi = hi.cwiseMax(cell[k]);
   }
   const Eigen::Array3d dims = (hi - lo).cast<double>().array() + 1.0;
-  if (dims.prod() > std::max(4096.0, kDenseCellsPerPoint * static_cast<double>(finite.size())))
+  if (dims.prod() >
+      std::max(kDenseMinCells, kDenseCellsPerPoint * static_cast<double>(finite.size())))
     return;
   dense_lo_ = lo;
   dense_dims_ = dims.cast<int>().matrix();

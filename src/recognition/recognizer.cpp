@@ -502,6 +502,22 @@ RecognizerResult Recognizer::recognize() const {
   return finish(resolved, ctx, prepared_scene, resample_seconds, result);
 }
 
+namespace {
+
+/// The refinement stage's parameters of `params` at sampling interval d.
+RefineParams refineParamsOf(const RecognizerParams& params, float d) {
+  RefineParams rp;
+  rp.refine = params.icp;
+  rp.max_iterations = params.icp_max_iterations;
+  rp.max_distance = params.icp_max_distance;
+  rp.inlier_distance = params.inlier_distance;
+  rp.merge_centroid_factor = params.merge_centroid_factor;
+  rp.max_surface_continuation = params.max_surface_continuation;
+  return resolvedRefineParams(rp, d);
+}
+
+}  // namespace
+
 RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
                                      const ExecutionContext& ctx, PreparedScene& scene,
                                      double resample_seconds, RecognizerResult& result) const {
@@ -567,17 +583,10 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   }
   // Refinement (ICP) and final inliers.
   const auto tr = Clock::now();
-  RefineParams rp;
-  rp.refine = params_.icp;
-  rp.max_iterations = params_.icp_max_iterations;
-  rp.max_distance = params_.icp_max_distance > 0.f ? params_.icp_max_distance : 2.f * d;
-  rp.inlier_distance = params_.inlier_distance > 0.f ? params_.inlier_distance : d;
-  rp.merge_centroid_factor = params_.merge_centroid_factor;
-  rp.max_surface_continuation = params_.max_surface_continuation;
   bool cancelled = false;
-  result.instances =
-      refineInstances(prepared, pr.model_samples, pr.scene_samples, pr.recognition, rp,
-                      refinePoseICP, ctx, &cancelled, &result.rejected_continuation);
+  result.instances = refineInstances(prepared, pr.model_samples, pr.scene_samples, pr.recognition,
+                                     refineParamsOf(params_, d), refinePoseICP, ctx, &cancelled,
+                                     &result.rejected_continuation);
   if (cancelled) return result = refuseWith(std::move(result), cancelledReason(), true);
   result.timings.push_back({"icp", secondsSince(tr)});
   if (result.instances.empty() && result.reason.empty())

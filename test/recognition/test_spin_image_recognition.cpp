@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 
@@ -149,6 +150,45 @@ TEST(SpinImageRecognition, AlignsTheModelIntoTheScene) {
   ASSERT_EQ(aligned.size(), s.model->size());
   // The output is the source moved by the pose: it lies on the scene.
   EXPECT_LT(rec.getFitnessScore(), kD * kD);
+}
+
+TEST(SpinImageRecognition, RefinementEndsWithTheRecognizersLastStage) {
+  // The same matching with and without refinement: the refined instance starts from the
+  // verified pose, ICP converges and keeps it on the truth (the model and the scene are the
+  // same surface resampled, so the verified pose is already within 0.01 deg), and the
+  // surface-continuation test is measured.
+  const Scene& s = syntheticScene();
+  SpinImageRecognition<pcl::PointNormal, pcl::PointNormal> plain, refined;
+  for (auto* rec : {&plain, &refined}) {
+    rec->setInputSource(s.model);
+    rec->setInputTarget(s.scene);
+    rec->setSamplingInterval(kD);
+  }
+  refined.setRefinement(true);
+  Cloud aligned;
+  plain.align(aligned);
+  refined.align(aligned);
+  ASSERT_TRUE(plain.hasConverged()) << plain.getReason();
+  ASSERT_TRUE(refined.hasConverged()) << refined.getReason();
+  EXPECT_TRUE(plain.getRefinedInstances().empty());
+  ASSERT_EQ(refined.getRefinedInstances().size(), 1u);
+  ASSERT_EQ(refined.getInstances().size(), 1u);
+  const RefinedInstance& r = refined.getRefinedInstances().front();
+  EXPECT_EQ(r.T_before_icp, plain.getFinalTransformation());
+  EXPECT_TRUE(r.icp_converged);
+  EXPECT_EQ(refined.getFinalTransformation(), r.T_scene_model);
+  EXPECT_GE(r.surface_continuation, 0.f);  // measured: the test ran
+  const double before = translationDifference(plain.getFinalTransformation(), s.truth);
+  const double after = translationDifference(r.T_scene_model, s.truth);
+  std::printf("translation error: verified %.3g m, refined %.3g m; rotation %.3g -> %.3g deg\n",
+              before, after, rotationDifferenceDeg(plain.getFinalTransformation(), s.truth),
+              rotationDifferenceDeg(r.T_scene_model, s.truth));
+  EXPECT_LT(after, 0.1 * kD);
+  EXPECT_LT(rotationDifferenceDeg(r.T_scene_model, s.truth), 0.5);
+  // The instance keeps the correspondences of the verified one it came from.
+  EXPECT_EQ(refined.getInstances().front().correspondences.size(),
+            plain.getInstances().front().correspondences.size());
+  EXPECT_EQ(refined.getInstances().front().inliers, r.inliers);
 }
 
 TEST(SpinImageRecognition, UsesPrecomputedSpinImageMRRFeatures) {

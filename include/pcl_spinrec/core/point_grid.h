@@ -46,10 +46,11 @@ class PointGrid {
            (z - dense_lo_.z());
   }
   /// Orders the points by dense cell (z fastest) when the occupied cells' bounding box has at
-  /// most kDenseCellsPerPoint cells per point: a lookup is then an array index, and the cells of
-  /// one (x, y) column are one contiguous range.
+  /// most kDenseMinCells cells or kDenseCellsPerPoint cells per point (4 bytes a cell): a
+  /// lookup is then an array index, and the cells of one (x, y) column are one contiguous range.
   void buildDense(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& finite);
 
+  static constexpr double kDenseMinCells = 1 << 20;
   static constexpr double kDenseCellsPerPoint = 8.0;
 
   float cell_size_ = 1.f;

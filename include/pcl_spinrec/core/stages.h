@@ -139,6 +139,9 @@ struct PreparedModel {
   double seconds_sampling = 0.0;  ///< resampling (and any reconstruction) time
 };
 
+/// Sets model.center, radius and centroid_clearance from its samples' points (none: zeros).
+void measureModelExtent(const std::vector<Eigen::Vector3f>& points, PreparedModel& model);
+
 /// Resamples the model at `d` (mesh: fast marching, enclosed samples dropped, §4.2 averaging;
 /// cloud: Poisson-disk, reconstructed first when sparse): level 0's samples. The spin images are
 /// built by ensureModelLevel(), for the level a scene needs. False with `why` (and `out` partly
@@ -224,6 +227,10 @@ struct RefineParams {
   /// RecognizerParams::max_surface_continuation, whose default this is.
   float max_surface_continuation = 0.03f;
 };
+
+/// `rp` with its derived lengths filled in for sampling interval `d`: max_distance 0 -> 2 d,
+/// inlier_distance 0 -> d (the one place they are derived).
+RefineParams resolvedRefineParams(RefineParams rp, float d);
 
 /// A recognized instance after refinement.
 struct RefinedInstance {

@@ -3,9 +3,11 @@
 /// Spin-image object recognition as a pcl::Registration (paper §3.2, Fig. 3): the source is the
 /// model's uniformly spaced samples with normals, the target the scene's; align() finds every
 /// instance of the model in the scene and leaves the best one in getFinalTransformation()
-/// (model -> scene). All instances: getInstances(). It does no ICP: chain PCL's
-/// IterativeClosestPointWithNormals on the result (see examples/quick_start.cpp), or use
-/// Recognizer, which runs the whole chain including ICP.
+/// (model -> scene). All instances: getInstances(). By default it does no ICP: chain PCL's
+/// IterativeClosestPointWithNormals on the result (see examples/quick_start.cpp). With
+/// setRefinement(true) it ends with the Recognizer's own last stage (refineInstances(): ICP from
+/// the verified part, final inliers, the surface-continuation test, the final merge), so the
+/// chain runs the code the Recognizer and the app run.
 ///
 /// Spin images are computed here (all source points, a seeded `scene_image_fraction` of the
 /// target points, bin size = the sampling interval d) unless given with setSourceFeatures() /
@@ -32,6 +34,7 @@
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/core/stages.h"
 #include "pcl_spinrec/point_types.h"
+#include "pcl_spinrec/recognition/recognizer.h"
 
 namespace pcl_spinrec {
 
@@ -71,7 +74,17 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
   void setNumberOfThreads(int n) { params_.num_threads = n; }
   void setSeed(std::uint64_t seed) { params_.seed = seed; }
 
-  /// All verified instances of the last align(), best first.
+  /// Refinement after the matching (see the file comment); `rp`'s lengths 0 = derived from d
+  /// (resolvedRefineParams()). Off by default.
+  void setRefinement(bool on, const RefineParams& rp = RefineParams()) {
+    refine_ = on;
+    refine_params_ = rp;
+  }
+  /// The instances of the last align() after refinement, best first (empty when it is off).
+  const std::vector<RefinedInstance>& getRefinedInstances() const { return refined_; }
+
+  /// All instances of the last align(), best first: the verified poses, or with refinement
+  /// the refined ones (score: verification's; inliers and rms: the final inliers').
   const Instances& getInstances() const { return instances_; }
   /// Counts and stage times of the last align().
   const RecognitionResult& getRecognitionResult() const { return result_; }
@@ -81,6 +94,7 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
  protected:
   void computeTransformation(PointCloudSource& output, const Eigen::Matrix4f& guess) override {
     instances_.clear();
+    refined_.clear();
     result_ = RecognitionResult();
     reason_.clear();
     this->converged_ = false;
@@ -187,22 +201,62 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
     prepared_scene.samples.normals = scene.normals;
     result_ = matchModel(model_level, prepared_scene, resolved.pipeline, ctx);
     reason_ = result_.reason;
-    for (const auto& r : result_.instances) {
+    for (const auto& r : result_.instances) instances_.push_back(instanceOf(r));
+    if (refine_ && !result_.instances.empty()) refine(model, scene, d, ctx);
+  }
+
+  static SpinImageInstance instanceOf(const RecognizedInstance& r) {
+    SpinImageInstance inst;
+    inst.T_scene_model = r.T_scene_model;
+    inst.score = r.score;
+    inst.inliers = r.inliers;
+    inst.rms = r.rms;
+    for (const auto& c : r.correspondences)
+      inst.correspondences.emplace_back(c.model, c.scene, -c.similarity);
+    return inst;
+  }
+
+  /// refineInstances() on the verified instances; instances_ become the refined ones (each with
+  /// the correspondences of the verified instance it came from).
+  void refine(const OrientedPoints& model, const OrientedPoints& scene, float d,
+              const ExecutionContext& ctx) {
+    PreparedModel prepared;
+    prepared.d = d;
+    measureModelExtent(model.points, prepared);
+    bool cancelled = false;
+    refined_ =
+        refineInstances(prepared, model, scene, result_, resolvedRefineParams(refine_params_, d),
+                        refinePoseICP, ctx, &cancelled);
+    instances_.clear();
+    if (cancelled) {
+      refined_.clear();
+      fail(cancelledReason());
+      return;
+    }
+    for (const RefinedInstance& r : refined_) {
       SpinImageInstance inst;
+      for (const auto& verified : result_.instances)
+        if (verified.T_scene_model == r.T_before_icp) {
+          inst = instanceOf(verified);
+          break;
+        }
       inst.T_scene_model = r.T_scene_model;
       inst.score = r.score;
       inst.inliers = r.inliers;
       inst.rms = r.rms;
-      for (const auto& c : r.correspondences)
-        inst.correspondences.emplace_back(c.model, c.scene, -c.similarity);
       instances_.push_back(std::move(inst));
     }
+    if (instances_.empty())
+      reason_ = "no verified instance passed refinement (the surface-continuation test)";
   }
 
   static constexpr int kBins = static_cast<int>(sizeof(FeatureT::histogram) / sizeof(float));
   PipelineParams params_;
   FeatureCloudConstPtr source_features_, target_features_;
   bool features_mrr_ = true;
+  bool refine_ = false;
+  RefineParams refine_params_;
+  std::vector<RefinedInstance> refined_;
   float used_interval_ = 0.f;
   Instances instances_;
   RecognitionResult result_;

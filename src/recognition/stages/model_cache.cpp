@@ -222,6 +222,104 @@ bool savePreparedModel(const std::string& path, const PreparedModel& m,
   return true;
 }
 
+namespace {
+
+/// The header after the magic: version, library, and (the checksum checked) source and
+/// parameter record compared with this run's. An error text, or empty.
+std::string readHeader(Reader& r, std::string_view data, std::size_t body,
+                       const std::vector<std::pair<std::string, std::string>>& record,
+                       const std::string& source) {
+  char magic[16];
+  std::uint32_t version = 0;
+  std::string library;
+  r.bytes(magic, 16);
+  if (!r.pod(version) || !r.str(library))
+    return "truncated (the header is incomplete); delete it and run again to rebuild it";
+  if (version != kFormatVersion)
+    return "format version " + std::to_string(version) + ", this pcl_spinrec (" +
+           PCL_SPINREC_VERSION_STRING + ") reads version " + std::to_string(kFormatVersion) +
+           "; delete it and run again to rebuild it";
+  if (library != PCL_SPINREC_VERSION_STRING)
+    return "written by pcl_spinrec " + library + ", this is " + PCL_SPINREC_VERSION_STRING +
+           " (its preparation may differ); delete it and run again to rebuild it";
+  std::uint64_t stored_hash = 0;
+  std::memcpy(&stored_hash, data.data() + body, sizeof stored_hash);
+  if (checksum(data.data(), body) != stored_hash)
+    return "damaged or truncated (its checksum does not match); delete it and run again";
+  std::string file_source;
+  std::uint64_t n = 0;
+  if (!r.str(file_source) || !r.count(n, 16)) return "damaged (header)";
+  if (file_source != source)
+    return "prepared from " + file_source + ", not from " + source +
+           "; use another --model-cache directory or delete the file";
+  std::vector<std::pair<std::string, std::string>> stored(n);
+  for (auto& [k, v] : stored)
+    if (!r.str(k) || !r.str(v)) return "damaged (parameter record)";
+  for (const auto& [k, v] : record) {
+    std::string have = "(not recorded)";
+    for (const auto& [sk, sv] : stored)
+      if (sk == k) have = sv;
+    if (have != v)
+      return "built with " + k + " = " + have + ", this run has " + k + " = " + v +
+             "; delete the file or use another --model-cache directory to rebuild it";
+  }
+  return {};
+}
+
+/// d, the reconstructed surface, the notes and the summary of `out`. An error text, or empty.
+std::string readSurfaceAndSummary(Reader& r, PreparedModel& out) {
+  std::vector<Eigen::Vector3f> vertices, normals;
+  std::uint64_t nt = 0;
+  if (!r.pod(out.d) || !r.vec3s(vertices) || !r.vec3s(normals) || !r.count(nt, 12))
+    return "damaged (surface)";
+  std::vector<Eigen::Vector3i> triangles(nt);
+  for (auto& t : triangles) r.bytes(t.data(), 3 * sizeof(int));
+  for (const auto& t : triangles)
+    if ((t.array() < 0).any() || (t.array() >= static_cast<int>(vertices.size())).any())
+      return "damaged (a triangle index outside the vertices)";
+  if (!vertices.empty()) {
+    out.mesh = TriangleMesh(std::move(vertices), std::move(triangles));
+    if (!normals.empty() && !out.mesh.setNormals(std::move(normals)))
+      return "damaged (surface normals)";
+  }
+  std::uint8_t flag = 0;
+  std::uint64_t warnings = 0;
+  if (!r.pod(flag) || !r.str(out.note) || !r.count(warnings, 8)) return "damaged (notes)";
+  out.reconstructed = flag != 0;
+  out.warnings.resize(warnings);
+  for (auto& s : out.warnings) r.str(s);
+  std::uint64_t enclosed = 0;
+  if (!r.pod(enclosed) || !r.bytes(out.center.data(), 3 * sizeof(float)) || !r.pod(out.radius) ||
+      !r.pod(out.centroid_clearance) || !r.pod(out.seconds_sampling))
+    return "damaged (model summary)";
+  out.enclosed = enclosed;
+  return {};
+}
+
+/// The levels of `out` (samples, roughness, images). An error text, or empty.
+std::string readLevels(Reader& r, PreparedModel& out) {
+  std::uint64_t levels = 0;
+  if (!r.count(levels, 16)) return "damaged (model summary)";
+  out.levels.resize(levels);
+  for (auto& l : out.levels) {
+    std::uint8_t measured = 0, images = 0;
+    if (!readSamples(r, l.samples) || !r.pod(l.roughness_deg) || !r.pod(measured) ||
+        !r.pod(images) || !r.matrix(l.fine) || !r.matrix(l.coarse) || !r.ints(l.image_points) ||
+        !r.pod(l.seconds))
+      return "damaged (a level's samples or images)";
+    l.roughness_measured = measured != 0;
+    l.has_images = images != 0;
+    if (l.has_images && static_cast<std::size_t>(l.fine.rows()) != l.image_points.size())
+      return "damaged (image rows do not match their samples)";
+    for (int i : l.image_points)
+      if (i < 0 || static_cast<std::size_t>(i) >= l.samples.size())
+        return "damaged (an image of a sample that is not there)";
+  }
+  return {};
+}
+
+}  // namespace
+
 bool loadPreparedModel(const std::string& path,
                        const std::vector<std::pair<std::string, std::string>>& record,
                        const std::string& source, PreparedModel& m, std::string* why) {
@@ -240,81 +338,11 @@ bool loadPreparedModel(const std::string& path,
     return fail("not a pcl_spinrec prepared-model file");
   const std::size_t body = data.size() - sizeof(std::uint64_t);
   Reader r(data.data(), body);
-  char magic[16];
-  std::uint32_t version = 0;
-  std::string library;
-  r.bytes(magic, 16);
-  if (!r.pod(version) || !r.str(library))
-    return fail("truncated (the header is incomplete); delete it and run again to rebuild it");
-  if (version != kFormatVersion)
-    return fail("format version " + std::to_string(version) + ", this pcl_spinrec (" +
-                PCL_SPINREC_VERSION_STRING + ") reads version " + std::to_string(kFormatVersion) +
-                "; delete it and run again to rebuild it");
-  if (library != PCL_SPINREC_VERSION_STRING)
-    return fail("written by pcl_spinrec " + library + ", this is " + PCL_SPINREC_VERSION_STRING +
-                " (its preparation may differ); delete it and run again to rebuild it");
-  std::uint64_t stored_hash = 0;
-  std::memcpy(&stored_hash, data.data() + body, sizeof stored_hash);
-  if (checksum(data.data(), body) != stored_hash)
-    return fail("damaged or truncated (its checksum does not match); delete it and run again");
-  std::string file_source;
-  std::uint64_t n = 0;
-  if (!r.str(file_source) || !r.count(n, 16)) return fail("damaged (header)");
-  if (file_source != source)
-    return fail("prepared from " + file_source + ", not from " + source +
-                "; use another --model-cache directory or delete the file");
-  std::vector<std::pair<std::string, std::string>> stored(n);
-  for (auto& [k, v] : stored)
-    if (!r.str(k) || !r.str(v)) return fail("damaged (parameter record)");
-  for (const auto& [k, v] : record) {
-    std::string have = "(not recorded)";
-    for (const auto& [sk, sv] : stored)
-      if (sk == k) have = sv;
-    if (have != v)
-      return fail("built with " + k + " = " + have + ", this run has " + k + " = " + v +
-                  "; delete the file or use another --model-cache directory to rebuild it");
-  }
   PreparedModel out;
-  std::vector<Eigen::Vector3f> vertices, normals;
-  std::uint64_t nt = 0;
-  if (!r.pod(out.d) || !r.vec3s(vertices) || !r.vec3s(normals) || !r.count(nt, 12))
-    return fail("damaged (surface)");
-  std::vector<Eigen::Vector3i> triangles(nt);
-  for (auto& t : triangles) r.bytes(t.data(), 3 * sizeof(int));
-  for (const auto& t : triangles)
-    if ((t.array() < 0).any() || (t.array() >= static_cast<int>(vertices.size())).any())
-      return fail("damaged (a triangle index outside the vertices)");
-  if (!vertices.empty()) {
-    out.mesh = TriangleMesh(std::move(vertices), std::move(triangles));
-    if (!normals.empty() && !out.mesh.setNormals(std::move(normals)))
-      return fail("damaged (surface normals)");
-  }
-  std::uint8_t flag = 0;
-  std::uint64_t warnings = 0, levels = 0;
-  if (!r.pod(flag) || !r.str(out.note) || !r.count(warnings, 8)) return fail("damaged (notes)");
-  out.reconstructed = flag != 0;
-  out.warnings.resize(warnings);
-  for (auto& s : out.warnings) r.str(s);
-  std::uint64_t enclosed = 0;
-  if (!r.pod(enclosed) || !r.bytes(out.center.data(), 3 * sizeof(float)) || !r.pod(out.radius) ||
-      !r.pod(out.centroid_clearance) || !r.pod(out.seconds_sampling) || !r.count(levels, 16))
-    return fail("damaged (model summary)");
-  out.enclosed = enclosed;
-  out.levels.resize(levels);
-  for (auto& l : out.levels) {
-    std::uint8_t measured = 0, images = 0;
-    if (!readSamples(r, l.samples) || !r.pod(l.roughness_deg) || !r.pod(measured) ||
-        !r.pod(images) || !r.matrix(l.fine) || !r.matrix(l.coarse) || !r.ints(l.image_points) ||
-        !r.pod(l.seconds))
-      return fail("damaged (a level's samples or images)");
-    l.roughness_measured = measured != 0;
-    l.has_images = images != 0;
-    if (l.has_images && static_cast<std::size_t>(l.fine.rows()) != l.image_points.size())
-      return fail("damaged (image rows do not match their samples)");
-    for (int i : l.image_points)
-      if (i < 0 || static_cast<std::size_t>(i) >= l.samples.size())
-        return fail("damaged (an image of a sample that is not there)");
-  }
+  std::string error = readHeader(r, data, body, record, source);
+  if (error.empty()) error = readSurfaceAndSummary(r, out);
+  if (error.empty()) error = readLevels(r, out);
+  if (!error.empty()) return fail(error);
   if (!r.ok() || r.position() != body || out.levels.empty())
     return fail("damaged (its length does not match its contents)");
   m = std::move(out);

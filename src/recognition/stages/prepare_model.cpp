@@ -67,6 +67,19 @@ double normalRoughnessDeg(const OrientedPoints& samples, float d) {
   return *middle;
 }
 
+void measureModelExtent(const std::vector<Eigen::Vector3f>& points, PreparedModel& out) {
+  out.center.setZero();
+  out.radius = out.centroid_clearance = 0.f;
+  if (points.empty()) return;
+  for (const auto& q : points) out.center += q;
+  out.center /= static_cast<float>(points.size());
+  out.centroid_clearance = std::numeric_limits<float>::infinity();
+  for (const auto& q : points) {
+    out.radius = std::max(out.radius, (q - out.center).norm());
+    out.centroid_clearance = std::min(out.centroid_clearance, (q - out.center).norm());
+  }
+}
+
 bool prepareModel(const SurfaceRef& model, float d, const PipelineParams& params,
                   const ModelPreparationParams& mp, const ExecutionContext& ctx, PreparedModel& out,
                   std::string* why) {
@@ -119,15 +132,7 @@ bool prepareModel(const SurfaceRef& model, float d, const PipelineParams& params
     return false;
   }
   // Centroid, radius and centroid clearance (the final merge's exclusion distance).
-  const auto& pts = samples.points;
-  for (const auto& q : pts) out.center += q;
-  out.center /= static_cast<float>(pts.size());
-  out.radius = 0.f;
-  out.centroid_clearance = std::numeric_limits<float>::infinity();
-  for (const auto& q : pts) {
-    out.radius = std::max(out.radius, (q - out.center).norm());
-    out.centroid_clearance = std::min(out.centroid_clearance, (q - out.center).norm());
-  }
+  measureModelExtent(samples.points, out);
   out.levels.emplace_back();
   out.levels[0].samples = std::move(samples);
   return true;

@@ -88,6 +88,12 @@ std::vector<RefinedInstance> mergeFinal(std::vector<RefinedInstance> instances,
 
 }  // namespace
 
+RefineParams resolvedRefineParams(RefineParams rp, float d) {
+  if (!(rp.max_distance > 0.f)) rp.max_distance = 2.f * d;
+  if (!(rp.inlier_distance > 0.f)) rp.inlier_distance = d;
+  return rp;
+}
+
 std::vector<RefinedInstance> refineInstances(
     const PreparedModel& prepared, const OrientedPoints& model, const OrientedPoints& scene,
     const RecognitionResult& found, const RefineParams& rp, const PoseRefiner& refiner,

@@ -114,6 +114,114 @@ bool seenConsistently(const VerificationResult& candidate, const Verifier& verif
                                                   static_cast<float>(candidate.pairs.size()));
 }
 
+std::unordered_set<int> sceneInliersOf(const VerificationResult& v) {
+  std::unordered_set<int> out;
+  for (const auto& pair : v.pairs) out.insert(pair.second);
+  return out;
+}
+
+/// What the line-of-sight test (at the verified pose, else at the refined one) made of a
+/// candidate.
+enum class Sight { kSeen, kUnseen, kDuplicate };
+
+/// The instances kept so far, their scene inliers, and the tests a candidate goes through.
+class Selection {
+ public:
+  Selection(const Verifier& verifier, const OrientedPoints& model, const OrientedPoints& scene,
+            const RecognitionParams& params, RecognitionResult& result)
+      : verifier_(verifier),
+        model_(model),
+        scene_(scene),
+        params_(params),
+        result_(result),
+        verification_(params.verification),
+        // Near-symmetric models: the best of the bounding-box turns of each accepted hypothesis
+        // that is not a duplicate of a better one (turning costs a few verifications, so only
+        // those).
+        turns_(nearSymmetricTurns(model, params.symmetry_extent_tolerance)),
+        merge_t_(params.merge_translation > 0.f ? params.merge_translation
+                                                : 4.f * params.sampling_interval) {
+    verification_.resolution = params.sampling_interval;
+  }
+
+  /// A kept instance has pose `T` (within merge_translation and merge_rotation_deg).
+  bool samePoseKept(const Eigen::Matrix4f& T) const {
+    for (const auto& other : result_.instances)
+      if (translationDifference(other.T_scene_model, T) < merge_t_ &&
+          rotationDifferenceDeg(other.T_scene_model, T) < params_.merge_rotation_deg)
+        return true;
+    return false;
+  }
+
+  /// The pose of a kept instance, or more than merge_shared_fraction of its scene inliers.
+  bool duplicatesKept(const VerificationResult& v, const std::unordered_set<int>& inliers) const {
+    if (samePoseKept(v.T_scene_model)) return true;
+    for (const auto& kept : kept_scene_inliers_) {
+      std::size_t shared = 0;
+      for (int s : inliers) shared += kept.count(s);
+      const std::size_t smaller = std::min(inliers.size(), kept.size());
+      if (smaller > 0 && shared > params_.merge_shared_fraction * smaller) return true;
+    }
+    return false;
+  }
+
+  /// The line-of-sight test of `v`; when it fails and line_of_sight_refine is set, `v` is
+  /// refined (and `inliers` with it) when that keeps it accepted with no fewer pairs, and
+  /// checked again against the kept instances and the test.
+  Sight sight(VerificationResult& v, std::unordered_set<int>& inliers) const {
+    if (seen(v)) return Sight::kSeen;
+    if (!params_.line_of_sight_refine) return Sight::kUnseen;
+    VerificationResult refined = refinedFrom(verifier_, v.T_scene_model);
+    if (!refined.accepted || refined.pairs.size() < v.pairs.size()) return Sight::kUnseen;
+    v = std::move(refined);
+    inliers = sceneInliersOf(v);
+    if (duplicatesKept(v, inliers)) return Sight::kDuplicate;
+    return seen(v) ? Sight::kSeen : Sight::kUnseen;
+  }
+
+  /// `v` turned to its best near-symmetric pose, when the turn passes the line-of-sight test
+  /// (else it stays as it is: it passed). False when the turned pose is a kept instance's.
+  bool turnIfBetter(VerificationResult& v, std::unordered_set<int>& inliers) const {
+    if (turns_.size() <= 1) return true;
+    VerificationResult turned = v;
+    bestTurn(turned, turns_, verifier_, model_, scene_, params_);
+    if (turned.T_scene_model == v.T_scene_model) return true;
+    if (samePoseKept(turned.T_scene_model)) return false;
+    if (seen(turned)) {
+      v = std::move(turned);
+      inliers = sceneInliersOf(v);
+    }
+    return true;
+  }
+
+  void keep(const VerificationResult& v, std::unordered_set<int> inliers,
+            std::vector<SimilarityCorrespondence> group) {
+    RecognizedInstance instance;
+    instance.T_scene_model = v.T_scene_model;
+    instance.score = v.valid_fraction;
+    instance.inliers = static_cast<int>(v.pairs.size());
+    instance.rms = v.rms;
+    instance.inlier_pairs = v.pairs;
+    instance.correspondences = std::move(group);
+    result_.instances.push_back(std::move(instance));
+    kept_scene_inliers_.push_back(std::move(inliers));
+  }
+
+ private:
+  bool seen(const VerificationResult& v) const {
+    return seenConsistently(v, verifier_, verification_, params_);
+  }
+
+  const Verifier& verifier_;
+  const OrientedPoints &model_, &scene_;
+  const RecognitionParams& params_;
+  RecognitionResult& result_;
+  VerificationParams verification_;
+  const Turns turns_;
+  const float merge_t_;
+  std::vector<std::unordered_set<int>> kept_scene_inliers_;
+};
+
 }  // namespace
 
 void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses& hypotheses,
@@ -121,96 +229,32 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
                      const Verifier& verifier, const OrientedPoints& model,
                      const OrientedPoints& scene, const RecognitionParams& params,
                      RecognitionResult& result) {
-  const int count = hypotheses.count;
-  const auto& groups = hypotheses.groups;
-  VerificationParams verification = params.verification;
-  verification.resolution = params.sampling_interval;
-  // Near-symmetric models: the best of the bounding-box turns of each accepted hypothesis
-  // that is not a duplicate of a better one (turning costs a few verifications, so only those).
-  const Turns turns = nearSymmetricTurns(model, params.symmetry_extent_tolerance);
-  auto seen = [&](const VerificationResult& v) {
-    return seenConsistently(v, verifier, verification, params);
-  };
+  Selection selection(verifier, model, scene, params, result);
   // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
   std::vector<int> order;
-  for (int h = 0; h < count; ++h)
+  for (int h = 0; h < hypotheses.count; ++h)
     if (verified[h].accepted) order.push_back(h);
   result.hypotheses_accepted = order.size();
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     return verified[a].pairs.size() > verified[b].pairs.size();
   });
-  const float merge_t =
-      params.merge_translation > 0.f ? params.merge_translation : 4.f * params.sampling_interval;
-  std::vector<std::unordered_set<int>> kept_scene_inliers;
-  auto sceneInliers = [](const VerificationResult& v) {
-    std::unordered_set<int> out;
-    for (const auto& pair : v.pairs) out.insert(pair.second);
-    return out;
-  };
-  // The pose of a kept instance, or more than merge_shared_fraction of its scene inliers.
-  auto duplicatesKept = [&](const VerificationResult& v, const std::unordered_set<int>& inliers) {
-    for (std::size_t k = 0; k < result.instances.size(); ++k) {
-      const auto& other = result.instances[k];
-      if (translationDifference(other.T_scene_model, v.T_scene_model) < merge_t &&
-          rotationDifferenceDeg(other.T_scene_model, v.T_scene_model) < params.merge_rotation_deg)
-        return true;
-      std::size_t shared = 0;
-      for (int s : inliers) shared += kept_scene_inliers[k].count(s);
-      const std::size_t smaller = std::min(inliers.size(), kept_scene_inliers[k].size());
-      if (smaller > 0 && shared > params.merge_shared_fraction * smaller) return true;
-    }
-    return false;
-  };
   for (int h : order) {
     if (isCancelled(params.cancel)) break;
-    const VerificationResult& v = verified[h];
-    std::unordered_set<int> inliers = sceneInliers(v);
-    if (duplicatesKept(v, inliers)) continue;
+    VerificationResult& v = verified[h];
+    std::unordered_set<int> inliers = sceneInliersOf(v);
+    if (selection.duplicatesKept(v, inliers)) continue;
     // A pose the scanner would have seen through is no instance: tested before turning, and
     // the turn again after.
-    bool consistent = seen(v);
-    if (!consistent && params.line_of_sight_refine) {
-      VerificationResult refined = refinedFrom(verifier, v.T_scene_model);
-      if (refined.accepted && refined.pairs.size() >= v.pairs.size()) {
-        verified[h] = std::move(refined);  // v refers to it
-        inliers = sceneInliers(v);
-        if (duplicatesKept(v, inliers)) continue;
-        consistent = seen(v);
-      }
-    }
-    if (!consistent) {
+    const Sight sight = selection.sight(v, inliers);
+    if (sight == Sight::kDuplicate) continue;
+    if (sight == Sight::kUnseen) {
       ++result.rejected_line_of_sight;
       continue;
     }
-    if (turns.size() > 1) {
-      VerificationResult turned = verified[h];
-      bestTurn(turned, turns, verifier, model, scene, params);
-      if (turned.T_scene_model != v.T_scene_model) {
-        // The turned pose may be one already kept.
-        bool same = false;
-        for (const auto& other : result.instances)
-          same =
-              same || (translationDifference(other.T_scene_model, turned.T_scene_model) < merge_t &&
-                       rotationDifferenceDeg(other.T_scene_model, turned.T_scene_model) <
-                           params.merge_rotation_deg);
-        if (same) continue;
-        // A turn the scanner would have seen through is no better pose: the hypothesis, which
-        // passed, stays as it is.
-        if (seen(turned)) {
-          verified[h] = std::move(turned);
-          inliers = sceneInliers(v);
-        }
-      }
-    }
-    RecognizedInstance instance;
-    instance.T_scene_model = v.T_scene_model;
-    instance.score = v.valid_fraction;
-    instance.inliers = static_cast<int>(v.pairs.size());
-    instance.rms = v.rms;
-    instance.inlier_pairs = v.pairs;
-    for (int m : groups.groups[h].members) instance.correspondences.push_back(correspondences[m]);
-    result.instances.push_back(std::move(instance));
-    kept_scene_inliers.push_back(std::move(inliers));
+    if (!selection.turnIfBetter(v, inliers)) continue;
+    std::vector<SimilarityCorrespondence> group;
+    for (int m : hypotheses.groups.groups[h].members) group.push_back(correspondences[m]);
+    selection.keep(v, std::move(inliers), std::move(group));
     if (params.max_instances > 0 &&
         static_cast<int>(result.instances.size()) >= params.max_instances)
       break;
