@@ -62,44 +62,58 @@ class Progress {
   int last_ = -2;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The command line.
+struct Options {
   std::string preset, scene_file, out_dir, region_text, data_dir;
   int benchmark_seed = 0;
+  bool benchmark = false;      ///< --benchmark-scene given
+  bool seed_defaulted = true;  ///< no --seed
+  bool quiet = false;
   std::vector<std::string> add_models;
-  SimulationOptions options;
+  SimulationOptions simulation;
   float model_scale = 1.f;
   int count = 1;
-  po::options_description desc("pcl_spinrec_simulate_scan " PCL_SPINREC_VERSION_STRING
-                               ": simulated terrestrial laser scan with ground truth\nOptions");
+};
+
+/// Returned by the steps of main() when the run goes on (any other value is the exit code).
+constexpr int kContinue = -1;
+
+void addOptions(po::options_description& desc, Options& o) {
   // clang-format off
   desc.add_options()
     ("help,h", "this help")
     ("list-presets", "print the compiled-in presets and exit")
-    ("preset", po::value(&preset), "compiled-in scene: case1, case2, case3, distance_sweep, room")
-    ("scene", po::value(&scene_file), "scene JSON file (format: scenes/README.md)")
-    ("benchmark-scene", po::value(&benchmark_seed),
+    ("preset", po::value(&o.preset), "compiled-in scene: case1, case2, case3, distance_sweep, room")
+    ("scene", po::value(&o.scene_file), "scene JSON file (format: scenes/README.md)")
+    ("benchmark-scene", po::value(&o.benchmark_seed),
      "scene K (1-60) of the generalization benchmark (1-30 tuning split, 31-60 evaluation; "
      "noise seed K unless --seed is given); its object files are read from --data-dir")
-    ("data-dir", po::value(&data_dir),
+    ("data-dir", po::value(&o.data_dir),
      "the shared data folder for --benchmark-scene (default: $PCL_SPINREC_DATA_DIR)")
-    ("out", po::value(&out_dir), "output folder (created)")
-    ("seed", po::value(&options.seed)->default_value(1), "noise and placement seed")
-    ("resolution-factor", po::value(&options.resolution_factor)->default_value(1.0),
+    ("out", po::value(&o.out_dir), "output folder (created)")
+    ("seed", po::value(&o.simulation.seed)->default_value(1), "noise and placement seed")
+    ("resolution-factor", po::value(&o.simulation.resolution_factor)->default_value(1.0),
      "angular steps divided by this (0.5 = a quarter of the rays)")
-    ("noise", po::value(&options.noise_sigma)->default_value(-1.0),
+    ("noise", po::value(&o.simulation.noise_sigma)->default_value(-1.0),
      "range noise sigma in metres (< 0: the scene's)")
-    ("threads", po::value(&options.num_threads)->default_value(0), "threads (0 = all)")
-    ("add-model", po::value(&add_models)->multitoken(),
+    ("threads", po::value(&o.simulation.num_threads)->default_value(0), "threads (0 = all)")
+    ("add-model", po::value(&o.add_models)->multitoken(),
      "mesh file(s) (PLY, OBJ, STL, OFF, VTK) placed at random non-overlapping upright poses")
-    ("model-scale", po::value(&model_scale)->default_value(1.f),
+    ("model-scale", po::value(&o.model_scale)->default_value(1.f),
      "scale of the --add-model files to metres (e.g. 0.001 for millimetres)")
-    ("count", po::value(&count)->default_value(1), "copies of each --add-model file")
-    ("region", po::value(&region_text)->default_value("-1,-1.5,3.5,1.5"),
+    ("count", po::value(&o.count)->default_value(1), "copies of each --add-model file")
+    ("region", po::value(&o.region_text)->default_value("-1,-1.5,3.5,1.5"),
      "floor region xmin,ymin,xmax,ymax (metres) for --add-model; default fits the room preset")
     ("quiet,q", "no progress on stderr");
   // clang-format on
+}
+
+/// Parses and checks the options: kContinue, or the exit code (--help, --list-presets, 2 on
+/// bad usage).
+int parseOptions(int argc, char** argv, Options& o) {
+  po::options_description desc("pcl_spinrec_simulate_scan " PCL_SPINREC_VERSION_STRING
+                               ": simulated terrestrial laser scan with ground truth\nOptions");
+  addOptions(desc, o);
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, desc), vm);
@@ -116,83 +130,91 @@ int main(int argc, char** argv) {
     for (const auto& name : presetNames()) std::cout << name << "\n";
     return 0;
   }
-  if (static_cast<int>(!preset.empty()) + static_cast<int>(!scene_file.empty()) +
-          static_cast<int>(vm.count("benchmark-scene") > 0) !=
+  o.benchmark = vm.count("benchmark-scene") > 0;
+  o.seed_defaulted = vm["seed"].defaulted();
+  o.quiet = vm.count("quiet") > 0;
+  if (static_cast<int>(!o.preset.empty()) + static_cast<int>(!o.scene_file.empty()) +
+          static_cast<int>(o.benchmark) !=
       1) {
     std::cerr << "error: give exactly one of --preset NAME, --scene FILE or --benchmark-scene K\n";
     return 2;
   }
-  if (vm.count("benchmark-scene") && data_dir.empty()) {
+  if (o.benchmark && o.data_dir.empty()) {
     const char* env = std::getenv("PCL_SPINREC_DATA_DIR");
     if (!env || !*env) {
       std::cerr << "error: --benchmark-scene needs --data-dir DIR (the folder with cgal_meshes/, "
                    "pcl/, ...) or PCL_SPINREC_DATA_DIR\n";
       return 2;
     }
-    data_dir = env;
+    o.data_dir = env;
   }
-  if (out_dir.empty()) {
+  if (o.out_dir.empty()) {
     std::cerr << "error: --out DIR is required\n";
     return 2;
   }
+  return kContinue;
+}
 
-  SceneDescription scene;
+/// --add-model: each file placed `count` times at random in the --region of the floor.
+int addRandomModels(const Options& o, SceneDescription& scene) {
+  Eigen::Vector4f region;
+  if (!parseRegion(o.region_text, region)) {
+    std::cerr << "error: --region: expected xmin,ymin,xmax,ymax with max > min\n";
+    return 2;
+  }
+  if (!(o.model_scale > 0.f) || o.count < 1) {
+    std::cerr << "error: --model-scale must be > 0 and --count >= 1\n";
+    return 2;
+  }
+  for (const auto& file : o.add_models) {
+    RandomPlacementSpec spec;
+    spec.object.model = "file";
+    spec.object.file = file;
+    spec.object.scale = o.model_scale;
+    spec.object.name = std::filesystem::path(file).stem().string();
+    spec.count = o.count;
+    spec.region_min << region[0], region[1], 0.f;
+    spec.region_max << region[2], region[3], 0.f;
+    scene.random_objects.push_back(spec);
+  }
+  return kContinue;
+}
+
+/// The scene of --benchmark-scene, --preset or --scene, with the --add-model files: kContinue,
+/// or the exit code.
+int loadScene(Options& o, SceneDescription& scene) {
   std::string why;
   bool loaded = false;
-  if (vm.count("benchmark-scene")) {
+  if (o.benchmark) {
     BenchmarkScene benchmark;
-    loaded = makeBenchmarkScene(benchmark_seed, data_dir, benchmark, &why);
+    loaded = makeBenchmarkScene(o.benchmark_seed, o.data_dir, benchmark, &why);
     scene = benchmark.description;
-    if (vm["seed"].defaulted()) options.seed = static_cast<std::uint64_t>(benchmark_seed);
+    if (o.seed_defaulted) o.simulation.seed = static_cast<std::uint64_t>(o.benchmark_seed);
   } else {
-    loaded =
-        preset.empty() ? loadSceneFile(scene_file, scene, &why) : loadPreset(preset, scene, &why);
+    loaded = o.preset.empty() ? loadSceneFile(o.scene_file, scene, &why)
+                              : loadPreset(o.preset, scene, &why);
   }
   if (!loaded) {
     std::cerr << "error: " << why << "\n";
     return 1;
   }
-  if (!add_models.empty()) {
-    Eigen::Vector4f region;
-    if (!parseRegion(region_text, region)) {
-      std::cerr << "error: --region: expected xmin,ymin,xmax,ymax with max > min\n";
-      return 2;
-    }
-    if (!(model_scale > 0.f) || count < 1) {
-      std::cerr << "error: --model-scale must be > 0 and --count >= 1\n";
-      return 2;
-    }
-    for (const auto& file : add_models) {
-      RandomPlacementSpec spec;
-      spec.object.model = "file";
-      spec.object.file = file;
-      spec.object.scale = model_scale;
-      spec.object.name = std::filesystem::path(file).stem().string();
-      spec.count = count;
-      spec.region_min << region[0], region[1], 0.f;
-      spec.region_max << region[2], region[3], 0.f;
-      scene.random_objects.push_back(spec);
-    }
-  }
+  return o.add_models.empty() ? kContinue : addRandomModels(o, scene);
+}
 
-  const ScannerParams scanner = scene.scanner.scaledResolution(options.resolution_factor);
-  std::fprintf(stderr, "scene '%s': %d x %d rays\n", scene.name.c_str(), scanner.width(),
-               scanner.height());
-  Progress progress(!vm.count("quiet"));
-  const auto start = std::chrono::steady_clock::now();
-  SimulatedScene result;
-  if (!simulateScene(scene, options, result, &why, [&](double f) { progress(f); })) {
-    std::cerr << "error: " << why << "\n";
-    return 1;
+void printScanMeshBounds(const TriangleMesh& mesh) {
+  Eigen::Vector3f lo = mesh.vertices().front(), hi = lo;
+  for (const auto& v : mesh.vertices()) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
   }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!writeSimulatedScene(result, options, out_dir, &why)) {
-    std::cerr << "error: " << why << "\n";
-    return 1;
-  }
-  for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
+  const Eigen::Vector3f size = hi - lo;
+  std::printf("scan mesh bounds: [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m (%.3f x %.3f x %.3f m)\n",
+              lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), size.x(), size.y(), size.z());
+}
 
+/// The scan's rays, mesh, instances and times on stdout (`seconds`: simulation wall time).
+void printSummary(const SimulatedScene& result, const SimulationOptions& options, double seconds,
+                  const std::string& out_dir) {
   const auto& g = result.grid;
   std::printf("scene %s, seed %llu, resolution factor %g, noise sigma %g m\n", result.name.c_str(),
               static_cast<unsigned long long>(options.seed), options.resolution_factor,
@@ -201,16 +223,7 @@ int main(int argc, char** argv) {
               g.width, g.height, g.rays, g.returns, g.misses, g.out_of_range, g.grazing_dropouts);
   std::printf("scan mesh: %zu vertices, %zu triangles\n", result.scan_mesh.numVertices(),
               result.scan_mesh.numTriangles());
-  if (!result.scan_mesh.empty()) {
-    Eigen::Vector3f lo = result.scan_mesh.vertices().front(), hi = lo;
-    for (const auto& v : result.scan_mesh.vertices()) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-    const Eigen::Vector3f size = hi - lo;
-    std::printf("scan mesh bounds: [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m (%.3f x %.3f x %.3f m)\n",
-                lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), size.x(), size.y(), size.z());
-  }
+  if (!result.scan_mesh.empty()) printScanMeshBounds(result.scan_mesh);
   std::printf("%-20s %-22s %-10s %10s %10s %8s\n", "instance", "model", "role", "points",
               "mesh_vert", "visible");
   for (const auto& t : result.truth) {
@@ -226,5 +239,35 @@ int main(int argc, char** argv) {
       seconds, result.scan_seconds, g.rays / result.scan_seconds / 1e6, result.mesh_seconds);
   std::printf("wrote %s/{scan_mesh.ply, scan.pcd, models/*.ply, ground_truth.json}\n",
               out_dir.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int code = parseOptions(argc, argv, o); code != kContinue) return code;
+  SceneDescription scene;
+  if (const int code = loadScene(o, scene); code != kContinue) return code;
+
+  const SimulationOptions& options = o.simulation;
+  const ScannerParams scanner = scene.scanner.scaledResolution(options.resolution_factor);
+  std::fprintf(stderr, "scene '%s': %d x %d rays\n", scene.name.c_str(), scanner.width(),
+               scanner.height());
+  Progress progress(!o.quiet);
+  const auto start = std::chrono::steady_clock::now();
+  SimulatedScene result;
+  std::string why;
+  if (!simulateScene(scene, options, result, &why, [&](double f) { progress(f); })) {
+    std::cerr << "error: " << why << "\n";
+    return 1;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!writeSimulatedScene(result, options, o.out_dir, &why)) {
+    std::cerr << "error: " << why << "\n";
+    return 1;
+  }
+  for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
+  printSummary(result, options, seconds, o.out_dir);
   return 0;
 }

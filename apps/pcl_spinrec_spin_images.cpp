@@ -258,40 +258,52 @@ void writeTile(const fs::path& path, const Tile& t) {
   pcl::io::saveCharPNGFile(path.string(), t.pixels.data(), t.width, t.height, 1);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The command line.
+struct Options {
   std::string input, output_dir = ".", indices_text, layout_name = "johnson";
   int random_count = 4, width = 16, min_points = 4, scale = 0, normal_k = 12;
   unsigned seed = 1;
   float bin_size = 0, support_angle = 60;
   double normal_radius = 0;
-  po::options_description options("pcl_spinrec_spin_images [options] <mesh-or-cloud>");
+};
+
+/// Returned by the steps of main() when the run goes on (any other value is the exit code).
+constexpr int kContinue = -1;
+
+void addOptions(po::options_description& options, Options& o) {
   // clang-format off
   options.add_options()
     ("help,h", "this help")
-    ("input", po::value(&input), "mesh (.ply/.obj with faces) or cloud (.pcd, .ply without faces)")
-    ("output-dir,o", po::value(&output_dir)->default_value(output_dir), "where the PNGs go")
-    ("indices,i", po::value(&indices_text), "comma-separated point indices, e.g. 10,200,3000")
-    ("random,n", po::value(&random_count)->default_value(random_count),
+    ("input", po::value(&o.input),
+     "mesh (.ply/.obj with faces) or cloud (.pcd, .ply without faces)")
+    ("output-dir,o", po::value(&o.output_dir)->default_value(o.output_dir), "where the PNGs go")
+    ("indices,i", po::value(&o.indices_text), "comma-separated point indices, e.g. 10,200,3000")
+    ("random,n", po::value(&o.random_count)->default_value(o.random_count),
      "without --indices: this many random points with a finite normal")
-    ("seed", po::value(&seed)->default_value(seed), "seed of the random choice")
-    ("layout", po::value(&layout_name)->default_value(layout_name),
+    ("seed", po::value(&o.seed)->default_value(o.seed), "seed of the random choice")
+    ("layout", po::value(&o.layout_name)->default_value(o.layout_name),
      "johnson (W x W, with MRR levels) or pcl (pcl::SpinImageEstimation's (W+1) x (2W+1))")
-    ("width,w", po::value(&width)->default_value(width), "image width W (johnson: a power of two)")
-    ("bin-size,b", po::value(&bin_size)->default_value(bin_size),
+    ("width,w", po::value(&o.width)->default_value(o.width),
+     "image width W (johnson: a power of two)")
+    ("bin-size,b", po::value(&o.bin_size)->default_value(o.bin_size),
      "bin size in input units; 0 = mesh resolution (median edge) or cloud sampling interval")
-    ("support-angle,a", po::value(&support_angle)->default_value(support_angle),
+    ("support-angle,a", po::value(&o.support_angle)->default_value(o.support_angle),
      "support angle in degrees (johnson: 180 = off; pcl: 90 = off)")
-    ("min-points", po::value(&min_points)->default_value(min_points),
+    ("min-points", po::value(&o.min_points)->default_value(o.min_points),
      "fewer support points give no image")
-    ("normal-k", po::value(&normal_k)->default_value(normal_k),
+    ("normal-k", po::value(&o.normal_k)->default_value(o.normal_k),
      "clouds without normals: neighbours for NormalEstimation")
-    ("normal-radius", po::value(&normal_radius)->default_value(normal_radius),
+    ("normal-radius", po::value(&o.normal_radius)->default_value(o.normal_radius),
      "clouds without normals: radius for NormalEstimation instead of k (input units)")
-    ("scale", po::value(&scale)->default_value(scale),
+    ("scale", po::value(&o.scale)->default_value(o.scale),
      "pixels per full-resolution bin; 0 = 256 / W");
   // clang-format on
+}
+
+/// Parses the options: kContinue, or the exit code (--help, bad usage).
+int parseOptions(int argc, char** argv, Options& o) {
+  po::options_description options("pcl_spinrec_spin_images [options] <mesh-or-cloud>");
+  addOptions(options, o);
   po::positional_options_description positional;
   positional.add("input", 1);
   po::variables_map vm;
@@ -306,35 +318,36 @@ int main(int argc, char** argv) {
     std::cout << options << "\n";
     return kExitOk;
   }
-  if (input.empty()) return usageError("no input file given");
+  if (o.input.empty()) return usageError("no input file given");
+  return kContinue;
+}
 
-  SpinImageParams params;
-  if (layout_name == "johnson") {
+/// The spin image parameters of the options (all but the bin size, which may come from the
+/// input); resolves --scale 0. kContinue, or the exit code.
+int spinImageParams(Options& o, SpinImageParams& params) {
+  if (o.layout_name == "johnson") {
     params.layout = SpinImageLayout::kJohnson;
     params.store_mrr = true;
-  } else if (layout_name == "pcl") {
+  } else if (o.layout_name == "pcl") {
     params.layout = SpinImageLayout::kPcl;
   } else {
-    return usageError("--layout must be 'johnson' or 'pcl', got '" + layout_name + "'");
+    return usageError("--layout must be 'johnson' or 'pcl', got '" + o.layout_name + "'");
   }
-  params.image_width = width;
-  params.support_angle_deg = support_angle;
-  params.min_support_points = min_points;
-  if (scale <= 0) scale = std::max(1, 256 / std::max(1, width));
-  if (scale > 64) return usageError("--scale must be at most 64");
-  if (normal_k < 3) return usageError("--normal-k must be at least 3");
-  if (bin_size < 0 || !std::isfinite(bin_size)) return usageError("--bin-size must be >= 0");
+  params.image_width = o.width;
+  params.support_angle_deg = o.support_angle;
+  params.min_support_points = o.min_points;
+  if (o.scale <= 0) o.scale = std::max(1, 256 / std::max(1, o.width));
+  if (o.scale > 64) return usageError("--scale must be at most 64");
+  if (o.normal_k < 3) return usageError("--normal-k must be at least 3");
+  if (o.bin_size < 0 || !std::isfinite(o.bin_size)) return usageError("--bin-size must be >= 0");
+  return kContinue;
+}
 
-  Surface surface;
-  std::string error;
-  if (!loadSurface(input, normal_k, normal_radius, &surface, &error)) return usageError(error);
-  params.bin_size = bin_size > 0 ? bin_size : static_cast<float>(surface.resolution);
-  std::string why;
-  if (!params.validate(&why)) return usageError(why);
-
-  std::vector<long> chosen;
-  if (!indices_text.empty()) {
-    if (!parseIndices(indices_text, &chosen))
+/// The points to image: --indices, or --random ones (sorted) among those with a finite normal.
+/// kContinue, or the exit code.
+int choosePoints(const Options& o, const Surface& surface, std::vector<long>& chosen) {
+  if (!o.indices_text.empty()) {
+    if (!parseIndices(o.indices_text, &chosen))
       return usageError("--indices must be comma-separated non-negative integers");
     for (long i : chosen) {
       if (i >= static_cast<long>(surface.points.size())) {
@@ -342,71 +355,99 @@ int main(int argc, char** argv) {
                           std::to_string(surface.points.size()) + " points)");
       }
     }
-  } else {
-    std::vector<long> usable;
-    for (std::size_t i = 0; i < surface.points.size(); ++i)
-      if (surface.points[i].allFinite() && surface.normals[i].allFinite())
-        usable.push_back(static_cast<long>(i));
-    if (usable.empty()) return usageError("no point of the input has a finite normal");
-    std::mt19937 rng(seed);
-    std::shuffle(usable.begin(), usable.end(), rng);
-    usable.resize(std::min<std::size_t>(usable.size(), static_cast<std::size_t>(random_count)));
-    std::sort(usable.begin(), usable.end());
-    chosen = usable;
+    return kContinue;
   }
+  std::vector<long> usable;
+  for (std::size_t i = 0; i < surface.points.size(); ++i)
+    if (surface.points[i].allFinite() && surface.normals[i].allFinite())
+      usable.push_back(static_cast<long>(i));
+  if (usable.empty()) return usageError("no point of the input has a finite normal");
+  std::mt19937 rng(o.seed);
+  std::shuffle(usable.begin(), usable.end(), rng);
+  usable.resize(std::min<std::size_t>(usable.size(), static_cast<std::size_t>(o.random_count)));
+  std::sort(usable.begin(), usable.end());
+  chosen = usable;
+  return kContinue;
+}
 
+SpinImageBatchResult spinImagesAt(const Surface& surface, const std::vector<long>& chosen,
+                                  const SpinImageParams& params) {
   std::vector<Eigen::Vector3f> keys, key_normals;
   for (long i : chosen) {
     keys.push_back(surface.points[i]);
     key_normals.push_back(surface.normals[i]);
   }
-  const SpinImageBatchResult result =
-      computeSpinImages(surface.points, surface.normals, keys, key_normals, params);
-  if (!result.ok) return usageError(result.error);
+  return computeSpinImages(surface.points, surface.normals, keys, key_normals, params);
+}
 
+/// The PNGs of the spin image `d` (`size` values) of point `index`, named `stem`_*.png.
+void writeImages(const float* d, int size, long index, const std::string& stem,
+                 const SpinImageParams& params, int width, int scale) {
+  std::vector<Tile> tiles;
+  if (params.layout == SpinImageLayout::kPcl) {
+    // PCL rows are alpha, columns beta: transpose so that beta is vertical as for Johnson.
+    const int rows = params.rows(), cols = params.cols();
+    std::vector<float> t(static_cast<std::size_t>(size));
+    for (int a = 0; a < rows; ++a)
+      for (int b = 0; b < cols; ++b) t[static_cast<std::size_t>(b) * rows + a] = d[a * cols + b];
+    tiles.push_back(drawTile(t, cols, rows, scale));
+    writeTile(stem + "_full.png", tiles[0]);
+    std::printf("point %ld: wrote %s_full.png\n", index, stem.c_str());
+    return;
+  }
+  const int levels = haarLevels(width);
+  for (int level = 0; level <= levels; ++level) {
+    const int side = width >> level;
+    std::vector<float> img(static_cast<std::size_t>(side) * side);
+    reconstructLevel(d, width, level, img.data());
+    tiles.push_back(drawTile(img, side, side, scale << level));
+    writeTile(level == 0 ? stem + "_full.png" : stem + "_level" + std::to_string(level) + ".png",
+              tiles.back());
+  }
+  writeTile(stem + "_mrr.png", strip(tiles, std::max(2, scale / 2)));
+  std::printf("point %ld: wrote %s_full.png, _level1..%d.png, _mrr.png\n", index, stem.c_str(),
+              levels);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int code = parseOptions(argc, argv, o); code != kContinue) return code;
+  SpinImageParams params;
+  if (const int code = spinImageParams(o, params); code != kContinue) return code;
+
+  Surface surface;
+  std::string error;
+  if (!loadSurface(o.input, o.normal_k, o.normal_radius, &surface, &error))
+    return usageError(error);
+  params.bin_size = o.bin_size > 0 ? o.bin_size : static_cast<float>(surface.resolution);
+  std::string why;
+  if (!params.validate(&why)) return usageError(why);
+  std::vector<long> chosen;
+  if (const int code = choosePoints(o, surface, chosen); code != kContinue) return code;
+
+  const SpinImageBatchResult result = spinImagesAt(surface, chosen, params);
+  if (!result.ok) return usageError(result.error);
   std::error_code ec;
-  fs::create_directories(output_dir, ec);
-  if (ec) return usageError("cannot create '" + output_dir + "': " + ec.message());
+  fs::create_directories(o.output_dir, ec);
+  if (ec) return usageError("cannot create '" + o.output_dir + "': " + ec.message());
 
   std::printf("%s: %zu points (%s), layout %s, W = %d, bin size %g, support angle %g deg\n",
-              input.c_str(), surface.points.size(), surface.kind.c_str(), layout_name.c_str(),
-              width, params.bin_size, params.support_angle_deg);
-  const int size = result.descriptor_size;
+              o.input.c_str(), surface.points.size(), surface.kind.c_str(), o.layout_name.c_str(),
+              o.width, params.bin_size, params.support_angle_deg);
   int written = 0;
   for (std::size_t k = 0; k < chosen.size(); ++k) {
     const std::string stem =
-        (fs::path(output_dir) / ("spin_" + std::to_string(chosen[k]))).string();
+        (fs::path(o.output_dir) / ("spin_" + std::to_string(chosen[k]))).string();
     if (!result.valid[k]) {
       std::printf("point %ld: no spin image (no finite normal or fewer than %d support points)\n",
                   chosen[k], params.min_support_points);
       continue;
     }
-    const float* d = result.descriptors.data() + k * static_cast<std::size_t>(size);
-    std::vector<Tile> tiles;
-    if (params.layout == SpinImageLayout::kPcl) {
-      // PCL rows are alpha, columns beta: transpose so that beta is vertical as for Johnson.
-      const int rows = params.rows(), cols = params.cols();
-      std::vector<float> t(static_cast<std::size_t>(size));
-      for (int a = 0; a < rows; ++a)
-        for (int b = 0; b < cols; ++b) t[static_cast<std::size_t>(b) * rows + a] = d[a * cols + b];
-      tiles.push_back(drawTile(t, cols, rows, scale));
-      writeTile(stem + "_full.png", tiles[0]);
-      std::printf("point %ld: wrote %s_full.png\n", chosen[k], stem.c_str());
-    } else {
-      const int levels = haarLevels(width);
-      for (int level = 0; level <= levels; ++level) {
-        const int side = width >> level;
-        std::vector<float> img(static_cast<std::size_t>(side) * side);
-        reconstructLevel(d, width, level, img.data());
-        tiles.push_back(drawTile(img, side, side, scale << level));
-        writeTile(
-            level == 0 ? stem + "_full.png" : stem + "_level" + std::to_string(level) + ".png",
-            tiles.back());
-      }
-      writeTile(stem + "_mrr.png", strip(tiles, std::max(2, scale / 2)));
-      std::printf("point %ld: wrote %s_full.png, _level1..%d.png, _mrr.png\n", chosen[k],
-                  stem.c_str(), levels);
-    }
+    const int size = result.descriptor_size;
+    writeImages(result.descriptors.data() + k * static_cast<std::size_t>(size), size, chosen[k],
+                stem, params, o.width, o.scale);
     ++written;
   }
   return written > 0 ? kExitOk : kExitNoImage;

@@ -1,0 +1,172 @@
+#include "command_line.h"
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "exit_codes.h"
+#include "params_json.h"
+#include "pcl_spinrec/core/resource_guard.h"
+#include "picture.h"
+#include "resources.h"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace pcl_spinrec::app {
+namespace {
+
+/// True when the option was given on the command line (not just its default).
+bool given(const po::variables_map& vm, const char* name) {
+  return vm.count(name) > 0 && !vm[name].defaulted();
+}
+
+/// The options, writing into `cl`; their defaults are RecognizerParams'.
+void addOptions(po::options_description& desc, CommandLine& cl) {
+  const RecognizerParams defaults;
+  cl.interval = defaults.pipeline.sampling_interval;
+  cl.threads = defaults.pipeline.num_threads;
+  cl.max_instances = defaults.pipeline.recognition.max_instances;
+  cl.seed_text = std::to_string(defaults.pipeline.seed);  // parsed later: no wrap of -1
+  // clang-format off
+  desc.add_options()
+    ("help,h", "print this help")
+    ("model", po::value(&cl.model_path)->value_name("FILE"),
+     "model mesh or cloud (PLY, OBJ, STL, OFF, VTK, PCD, XYZ/PTS/TXT; a cloud without normals is "
+     "taken as a whole object: normals outward)")
+    ("scene", po::value(&cl.scene_list)->composing()->value_name("FILE"),
+     "scene mesh or cloud (same formats; organized PCD is meshed); repeat it for several "
+     "scenes: the model is prepared once, each scene gets its own result (with --out, in "
+     "DIR/<scene file name>/)")
+    ("scenes", po::value(&cl.scenes_file)->value_name("LIST"),
+     "text file of scene paths, one per line (relative to the file; # comments), after any "
+     "--scene")
+    ("model-cache", po::value(&cl.model_cache)->value_name("DIR"),
+     "keep the prepared model (samples, spin images) in DIR/<model name>.spinrec-model: read "
+     "it when it is there and fits (same model file, parameters and d; otherwise exit 2 with "
+     "what differs), write it after the run when it was built")
+    ("demo", "simulate the built-in scene (paper case 1: four cartons with clutter, scanned by "
+             "the TLS simulator) and recognize the carton in it; no files needed")
+    ("params", po::value(&cl.params_path)->value_name("FILE"),
+     "JSON file of recognition parameters (keys as --print-params prints them; absent keys keep "
+     "their default); the options below override it")
+    ("print-params", "print the parameters that would be used (defaults, then --params, then "
+                     "the options) as a --params file and exit")
+    ("interval", po::value(&cl.interval)->default_value(cl.interval)->value_name("D"),
+     "sampling interval d (input units); 0 = max(scene point spacing, model diagonal / 60)")
+    ("out", po::value(&cl.out_dir)->value_name("DIR"),
+     "folder for result.json, model_in_scene.ply, scene_labeled.ply and result.png (created; "
+     "the files appear only when all are complete)")
+    ("image-size", po::value(&cl.image_size)->default_value(cl.image_size)->value_name("WxH"),
+     "size of result.png, WIDTHxHEIGHT in pixels")
+    ("threads", po::value(&cl.threads)->default_value(cl.threads)->value_name("N"),
+     "threads; 0 = all cores")
+    ("seed", po::value(&cl.seed_text)->default_value(cl.seed_text)->value_name("S"),
+     "seed of every random choice")
+    ("max-memory", po::value(&cl.max_memory)->default_value(cl.max_memory)->value_name("SIZE"),
+     "memory budget of the recognition: bytes, or with a unit K, M, G, T (powers of 1024), or a "
+     "percentage of the physical memory; a run whose estimated buffers (samples ~ area / d^2, "
+     "spin images, similarity matrices) exceed it is refused (exit 2) before they are allocated")
+    ("gt", po::value(&cl.gt_paths)->composing()->value_name("FILE"),
+     "ground_truth.json (as pcl_spinrec_simulate_scan writes it): prints pose errors and "
+     "found / missed / false counts; with several scenes, one --gt per scene in their order")
+    ("max-instances",
+     po::value(&cl.max_instances)->default_value(cl.max_instances)->value_name("K"),
+     "report at most K; 0 = all")
+    ("planar-filter", "skip spin images of scene samples in planar regions larger than the "
+     "model's largest (paper 4.5; meshes only); with --out, also writes planar_regions.ply "
+     "(regions coloured, removed ones red)")
+    ("quiet", "no progress on stderr")
+    ("verbose", "also show PCL's own console messages");
+  // clang-format on
+}
+
+/// --interval, --threads, --seed, ...: the values and combinations that make no sense (exit 2).
+int checkOptions(CommandLine& cl) {
+  const po::variables_map& vm = cl.vm;
+  if (cl.demo && (vm.count("model") || vm.count("scene") || vm.count("scenes") || vm.count("gt") ||
+                  vm.count("model-cache")))
+    return usageError(
+        "--demo builds its own model, scene and ground truth: do not combine it "
+        "with --model, --scene, --scenes, --gt or --model-cache");
+  if (vm.count("quiet") && vm.count("verbose"))
+    return usageError("--quiet and --verbose contradict each other: give one");
+  if (cl.print_params && (cl.demo || vm.count("out")))
+    return usageError(
+        "--print-params only prints the parameters: do not combine it with "
+        "--demo or --out");
+  if (!cl.demo && !cl.print_params &&
+      (cl.model_path.empty() || (cl.scene_list.empty() && cl.scenes_file.empty())))
+    return usageError("give --model and --scene (or --demo)");
+  if (!(cl.interval >= 0.f) || !std::isfinite(cl.interval))
+    return usageError("--interval must be a finite length >= 0, got " +
+                      std::to_string(cl.interval));
+  if (cl.threads < 0 || cl.threads > kMaxThreads)
+    return usageError("--threads must be in [0, " + std::to_string(kMaxThreads) + "], got " +
+                      std::to_string(cl.threads));
+  const std::string& seed_text = cl.seed_text;
+  if (seed_text.empty() || seed_text.size() > 19 ||
+      seed_text.find_first_not_of("0123456789") != std::string::npos)
+    return usageError("--seed must be an integer from 0 to 10^19 - 1, got '" + seed_text + "'");
+  cl.seed = std::stoull(seed_text);
+  if (cl.max_instances < 0) return usageError("--max-instances must be >= 0");
+  std::string why;
+  if (!parseMemorySize(cl.max_memory, physicalMemoryBytes(), cl.max_memory_bytes, &why))
+    return usageError(why);
+  if (!parseImageSize(cl.image_size, cl.width, cl.height, &why)) return usageError(why);
+  if (!cl.out_dir.empty() && fs::exists(cl.out_dir) && !fs::is_directory(cl.out_dir))
+    return usageError("--out '" + cl.out_dir + "' is a file, not a folder");
+  return kContinue;
+}
+
+}  // namespace
+
+int parseCommandLine(int argc, char** argv, CommandLine& cl) {
+  po::options_description desc(
+      "pcl_spinrec_recognize: finds every instance of a model in a scene (spin images, paper "
+      "Fig. 3).\nUsage: pcl_spinrec_recognize --model MODEL --scene SCENE [options]\n"
+      "       pcl_spinrec_recognize --demo [options]\n"
+      "Lengths are in the input files' units.\nOptions");
+  addOptions(desc, cl);
+  try {
+    po::store(po::parse_command_line(argc, argv, desc), cl.vm);
+    po::notify(cl.vm);
+  } catch (const std::exception& e) {
+    return usageError(e.what());
+  }
+  if (cl.vm.count("help")) {
+    std::cout << desc
+              << "\nExit codes: 0 instances found, 1 none found, 2 bad usage or input, 130 "
+                 "interrupted (SIGINT or SIGTERM: stops within a second, writes no file).\n";
+    return kExitFound;
+  }
+  cl.argv = std::vector<std::string>(argv, argv + argc);
+  cl.demo = cl.vm.count("demo") > 0;
+  cl.print_params = cl.vm.count("print-params") > 0;
+  return checkOptions(cl);
+}
+
+int resolveParameters(const CommandLine& cl, RecognizerParams& params) {
+  const po::variables_map& vm = cl.vm;
+  std::string why;
+  if (!cl.params_path.empty() && !loadParamsFile(cl.params_path, params, &why))
+    return inputError(why);
+  if (given(vm, "interval")) params.pipeline.sampling_interval = cl.interval;
+  if (given(vm, "threads")) params.pipeline.num_threads = cl.threads;
+  if (given(vm, "seed")) params.pipeline.seed = cl.seed;
+  if (given(vm, "max-instances")) params.pipeline.recognition.max_instances = cl.max_instances;
+  if (vm.count("planar-filter")) params.pipeline.planar_filter = true;
+  if (given(vm, "max-memory")) params.pipeline.max_memory_bytes = cl.max_memory_bytes;
+  if (!params.validate(&why))
+    return inputError(
+        "invalid parameters" +
+        (cl.params_path.empty() ? std::string() : " (--params '" + cl.params_path + "')") + ": " +
+        why);
+  if (cl.print_params) {
+    std::cout << paramsToJson(params).dump(2) << "\n";
+    return kExitFound;
+  }
+  return kContinue;
+}
+
+}  // namespace pcl_spinrec::app

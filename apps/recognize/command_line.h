@@ -1,0 +1,37 @@
+#pragma once
+/// \file command_line.h
+/// The options of pcl_spinrec_recognize (docs/app.md): parsed, checked, and turned into the
+/// RecognizerParams of the run.
+
+#include <boost/program_options.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/recognition/recognizer.h"
+
+namespace pcl_spinrec::app {
+
+/// The command line: the options as given, and the values parseCommandLine() converts.
+struct CommandLine {
+  std::vector<std::string> argv;
+  boost::program_options::variables_map vm;
+  std::string model_path, scenes_file, out_dir, params_path, model_cache, image_size = "960x720";
+  std::vector<std::string> scene_list, gt_paths;
+  std::string max_memory = "50%";
+  float interval = 0.f;
+  int threads = 0, max_instances = 0;
+  std::string seed_text;
+  bool demo = false, print_params = false;
+  std::uint64_t seed = 0, max_memory_bytes = 0;  ///< from seed_text, max_memory
+  int width = 0, height = 0;                     ///< from image_size
+};
+
+/// Parses and checks the options: kContinue, or the exit code (--help, bad usage).
+int parseCommandLine(int argc, char** argv, CommandLine& cl);
+
+/// Parameters: defaults, then the --params file, then the options given on the command line.
+/// kContinue, or the exit code (a bad file or value, --print-params).
+int resolveParameters(const CommandLine& cl, RecognizerParams& params);
+
+}  // namespace pcl_spinrec::app

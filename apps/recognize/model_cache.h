@@ -1,0 +1,35 @@
+#pragma once
+/// \file model_cache.h
+/// --model-cache of pcl_spinrec_recognize: the prepared model (samples, spin images) kept in
+/// DIR/<model name>.spinrec-model, read before the first scene when it fits, written after the
+/// last when it was built.
+
+#include <cstddef>
+#include <string>
+
+#include "pcl_spinrec/recognition/recognizer.h"
+
+namespace pcl_spinrec::app {
+
+/// --model-cache: the prepared model's file for this model.
+struct ModelCache {
+  bool enabled = false;
+  std::string file, source;
+  bool tried = false, loaded = false;
+  double load_seconds = 0.0;
+  std::size_t levels_with_images = 0;  ///< when loaded
+};
+
+/// Creates `dir` and names the cache file of `model_path` in it (enables `cache`).
+bool openModelCache(const std::string& dir, const std::string& model_path, ModelCache& cache,
+                    std::string* why);
+
+/// Before the first scene: the cached model, when the file exists (refused with the reason when
+/// it does not fit: truncated, other version, other model or parameters).
+bool loadModelCache(Recognizer& recognizer, ModelCache& cache, std::string* why);
+
+/// After the last scene: the prepared model written to the cache unless it came from there
+/// unchanged.
+bool saveModelCache(const Recognizer& recognizer, const ModelCache& cache, std::string* why);
+
+}  // namespace pcl_spinrec::app

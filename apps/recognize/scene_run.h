@@ -1,0 +1,52 @@
+#pragma once
+/// \file scene_run.h
+/// One run of pcl_spinrec_recognize over its scenes: what each scene is (file, output folder,
+/// ground truth), what all of them share, and the --scenes list.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "evaluation/ground_truth.h"
+#include "pcl_spinrec/core/symmetry.h"
+#include "pcl_spinrec/core/triangle_mesh.h"
+#include "pcl_spinrec/recognition/recognizer.h"
+
+namespace pcl_spinrec::app {
+
+/// One scene of the run: its file (or the demo's), where its outputs go, its ground truth.
+struct SceneInput {
+  std::string label;    ///< the --scene path, or demo:case1
+  std::string out_dir;  ///< "" = no files
+  SurfaceInput surface;
+  bool loaded = false;
+  std::vector<evaluation::TruthPose> truth;
+  Eigen::Vector3f eye = Eigen::Vector3f::Zero();  ///< where result.png looks from
+};
+
+/// What every scene of a run shares.
+struct SceneRun {
+  std::vector<std::string> argv;
+  RecognizerParams params;
+  std::string params_path, model_path;
+  bool demo = false;
+  int width = 0, height = 0;
+  Poses symmetries;
+  std::optional<TriangleMesh> region_model;  ///< for planar_regions.ply
+  bool multi = false;                        ///< several scenes: a header line before each
+};
+
+/// Scene paths of a --scenes file: one per line; blank lines and lines starting with # skipped.
+bool readSceneList(const std::string& path, std::vector<std::string>& out, std::string* why);
+
+/// --out for each scene: the folder itself for one scene; for several, a subfolder per scene
+/// named after its file (with _2, _3, ... when two files share a name).
+std::vector<std::string> sceneOutFolders(const std::string& out_dir,
+                                         const std::vector<std::string>& scenes);
+
+/// Reads the scene's file unless it is already loaded (the demo's); false with *why (naming
+/// --scene) when it cannot be read or has no surface.
+bool loadScene(SceneInput& si, const RecognizerParams& params, std::string* why);
+
+}  // namespace pcl_spinrec::app
