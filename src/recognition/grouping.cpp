@@ -76,10 +76,10 @@ std::pair<float, float> pairConsistency(const CorrespondencePoints& cp, int a, i
   const float inf = std::numeric_limits<float>::infinity();
   // Both directions' |spin coordinates| are the distances |m_a - m_b| and |s_a - s_b|, and
   // |sm - ss| >= ||sm| - |ss||: a pair whose two distances differ by more than T_gc of their
-  // mean is inconsistent, whatever the normals (the margin covers the float rounding of the
-  // norms, ~1e-6 against 1e-3 T_gc).
+  // mean is inconsistent, whatever the normals (the margin, 1e-3 T_gc + 1e-5, covers the float
+  // rounding of the norms, a few 1e-7 of D_gc).
   const float rm = (mp[a] - mp[b]).norm(), rs = (sp[a] - sp[b]).norm();
-  if (std::abs(rm - rs) > (1.f + 1e-3f) * tgc * 0.5f * (rm + rs)) return {inf, inf};
+  if (std::abs(rm - rs) > ((1.f + 1e-3f) * tgc + 1e-5f) * 0.5f * (rm + rs)) return {inf, inf};
   // D_gc of correspondence c1 in the spin map of c2, and the scale (|spin coordinates|) its
   // W_gc divides by.
   auto directed = [&](int c1, int c2, float& d, float& scale) {
