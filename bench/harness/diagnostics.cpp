@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/core/verification.h"
 
@@ -217,9 +218,12 @@ void diagnoseGroups(const RecognizerResult& r, const RecognizerParams& p, const 
   centre /= static_cast<float>(model.size());
   const RegroupedRun run{model, scene, matches, hyp, verifier, centre, d};
   const Poses symmetries = symmetriesOrIdentity(c);
+  // Cases without a recorded diameter (the presets): the model samples' bounding-box diagonal.
+  const double diameter =
+      c.diameter > 0.0 ? c.diameter : static_cast<double>(boundingExtent(model.points).norm());
   for (std::size_t g = 0; g < c.truth.size(); ++g)
     truth_features[g]["groups"] =
-        groupsNearTruth(run, c.truth[g].T_scene_model, symmetries, c.diameter);
+        groupsNearTruth(run, c.truth[g].T_scene_model, symmetries, diameter);
 }
 
 }  // namespace pcl_spinrec::bench

@@ -62,17 +62,139 @@ std::string_view headerLikeBodyStart(std::string_view body) {
 
 }  // namespace
 
+namespace {
+
+constexpr long long kMaxPcdCount = 1LL << 20;   // values of one field (PCL's largest: 1980)
+constexpr long long kMaxPcdPoints = 1LL << 40;  // WIDTH, HEIGHT, POINTS
+
+/// What the PCD header lines before DATA said.
+struct PcdHeader {
+  std::size_t num_fields = 0, num_sizes = 0, num_types = 0, num_counts = 0;
+  long long width = -1, height = 1, points = -1;
+  std::vector<long long> sizes, counts;
+};
+
+/// Reads one header line other than DATA (`tok[0]` is its keyword) into `h`.
+bool readPcdHeaderLine(const std::vector<std::string_view>& tok, const std::string& where,
+                       PcdHeader& h, std::string* why) {
+  const std::string_view key = tok[0];
+  const std::size_t n = tok.size() - 1;
+  if (key == "VERSION" || key == "VIEWPOINT") return true;
+  if (key == "FIELDS") {
+    h.num_fields = n;
+  } else if (key == "SIZE" || key == "COUNT") {
+    auto& list = key == "SIZE" ? h.sizes : h.counts;
+    list.clear();
+    for (std::size_t i = 1; i < tok.size(); ++i) {
+      long long v = 0;
+      if (!parseInt(tok[i], v) || v < 1 || (key == "SIZE" && v > 8) ||
+          (key == "COUNT" && v > kMaxPcdCount))
+        return fail(why, where + ": bad " + std::string(key) + " value " + quoteToken(tok[i]) +
+                             (key == "SIZE" ? " (1 to 8)" : " (1 to 1048576)"));
+      list.push_back(v);
+    }
+    (key == "SIZE" ? h.num_sizes : h.num_counts) = n;
+  } else if (key == "TYPE") {
+    for (std::size_t i = 1; i < tok.size(); ++i)
+      if (tok[i] != "F" && tok[i] != "I" && tok[i] != "U")
+        return fail(why, where + ": TYPE must be F, I or U, got " + quoteToken(tok[i]));
+    h.num_types = n;
+  } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+    long long v = 0;
+    if (n != 1 || !parseInt(tok[1], v) || v < 0 || v > kMaxPcdPoints)
+      return fail(why, where + ": " + std::string(key) +
+                           " needs one integer from 0 to 2^40 (1099511627776)");
+    (key == "WIDTH" ? h.width : key == "HEIGHT" ? h.height : h.points) = v;
+  } else {
+    return fail(why,
+                where + ": unknown PCD header keyword " + quoteToken(key) + " (not a PCD file?)");
+  }
+  return true;
+}
+
+/// The lists agree in length and WIDTH x HEIGHT = POINTS; sets the values and bytes per point.
+bool checkPcdLayout(const PcdHeader& h, std::size_t& values, std::size_t& point_bytes,
+                    std::string* why) {
+  if (h.num_fields == 0 || h.num_sizes != h.num_fields || h.num_types != h.num_fields ||
+      (h.num_counts != 0 && h.num_counts != h.num_fields))
+    return fail(why, "the PCD header's FIELDS, SIZE, TYPE and COUNT lists differ in length");
+  if (h.width < 0 || h.points < 0) return fail(why, "the PCD header lacks WIDTH or POINTS");
+  // Each of WIDTH, HEIGHT, POINTS is at most 2^40: the product is compared without overflow.
+  if ((h.height > 0 && h.width > h.points / h.height) || h.width * h.height != h.points)
+    return fail(why, "the PCD header says WIDTH x HEIGHT = " + std::to_string(h.width) + " x " +
+                         std::to_string(h.height) + " but POINTS = " + std::to_string(h.points));
+  values = point_bytes = 0;  // per point; SIZE <= 8, COUNT <= 2^20 and <= 64 lines of fields
+  for (std::size_t i = 0; i < h.sizes.size(); ++i) {
+    const auto count = static_cast<std::size_t>(h.counts.empty() ? 1 : h.counts[i]);
+    values += count;
+    point_bytes += static_cast<std::size_t>(h.sizes[i]) * count;
+  }
+  const auto num_points = static_cast<std::size_t>(h.points);
+  if (point_bytes > 0 && num_points > std::numeric_limits<std::size_t>::max() / point_bytes)
+    return fail(why, "the PCD header describes " + std::to_string(h.points) + " points of " +
+                         std::to_string(point_bytes) + " bytes: more than 2^64 bytes");
+  return true;
+}
+
+/// The compressed body's two little-endian uint32 (compressed and uncompressed size) agree
+/// with the header and the bytes present.
+bool checkCompressedPcdBody(std::string_view rest, std::size_t num_points, std::size_t need,
+                            std::string* why) {
+  const std::size_t body = rest.size();
+  if (body < 8) return fail(why, "the compressed PCD body is missing (truncated?)");
+  const auto* b = reinterpret_cast<const unsigned char*>(rest.data());
+  auto u32 = [](const unsigned char* q) {
+    return static_cast<std::size_t>(q[0]) | (static_cast<std::size_t>(q[1]) << 8) |
+           (static_cast<std::size_t>(q[2]) << 16) | (static_cast<std::size_t>(q[3]) << 24);
+  };
+  const std::size_t compressed = u32(b), uncompressed = u32(b + 4);
+  if (uncompressed != need)
+    return fail(why, "the compressed PCD body says it unpacks to " + std::to_string(uncompressed) +
+                         " bytes but " + std::to_string(num_points) + " points need " +
+                         std::to_string(need) + " (corrupt file)");
+  if (body - 8 < compressed)
+    return fail(why, "the compressed PCD body has " + std::to_string(body - 8) +
+                         " bytes but its size field says " + std::to_string(compressed) +
+                         " (truncated?)");
+  return true;
+}
+
+/// The DATA line `tok` and the body after it (`rest`) against the header `h`.
+bool checkPcdData(const std::vector<std::string_view>& tok, const std::string& where,
+                  const PcdHeader& h, std::string_view rest, std::string* why) {
+  if (tok.size() != 2 || (tok[1] != "ascii" && tok[1] != "binary" && tok[1] != "binary_compressed"))
+    return fail(why, where + ": DATA must be ascii, binary or binary_compressed");
+  std::size_t values = 0, point_bytes = 0;
+  if (!checkPcdLayout(h, values, point_bytes, why)) return false;
+  const std::string_view odd_start = headerLikeBodyStart(rest);
+  if (!odd_start.empty())
+    return fail(why, "the PCD body after the DATA line starts like a header line (" +
+                         quoteToken(odd_start) + "): corrupt file");
+  const std::size_t body = rest.size();
+  const auto num_points = static_cast<std::size_t>(h.points);
+  const std::string points = std::to_string(h.points);
+  // ASCII: every value takes at least one byte, so a body shorter than that is truncated
+  // (and PCL's reader would first allocate the whole cloud the header announces).
+  if (tok[1] == "ascii" && values > 0 && num_points > body / values)
+    return fail(why, "the ASCII PCD body has " + std::to_string(body) + " bytes, too few for " +
+                         points + " points of " + std::to_string(values) + " values (truncated?)");
+  if (tok[1] == "binary" && body < num_points * point_bytes)
+    return fail(why, "the binary PCD body has " + std::to_string(body) + " bytes but " + points +
+                         " points need " + std::to_string(num_points * point_bytes) +
+                         " (truncated?)");
+  if (tok[1] == "binary_compressed" && num_points > 0)
+    return checkCompressedPcdBody(rest, num_points, num_points * point_bytes, why);
+  return true;
+}
+
+}  // namespace
+
 bool checkPcdHeader(std::string_view bytes, std::string* why) {
-  constexpr long long kMaxPcdCount = 1LL << 20;   // values of one field (PCL's largest: 1980)
-  constexpr long long kMaxPcdPoints = 1LL << 40;  // WIDTH, HEIGHT, POINTS
   LineReader lines(bytes);
   std::string_view line;
   std::vector<std::string_view> tok;
-  std::size_t num_fields = 0, num_sizes = 0, num_types = 0, num_counts = 0;
-  long long width = -1, height = 1, points = -1;
-  std::size_t point_bytes = 0;
-  std::vector<long long> sizes, counts;
   std::vector<std::string_view> seen;
+  PcdHeader header;
   while (lines.next(line)) {
     if (lines.lineNumber() > 64) break;
     if (!looksLikeText(line)) return fail(why, "binary data in the PCD header (not a PCD file?)");
@@ -84,103 +206,15 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
                            " holds only blanks, which PCL's PCD reader cannot parse");
     if (tok.empty() || tok[0][0] == '#') continue;
     const std::string where = "PCD header line " + std::to_string(lines.lineNumber());
-    const std::string_view key = tok[0];
-    const std::size_t n = tok.size() - 1;
     // PCL's reader lets a repeated line override the first one (FIELDS twice with different
     // lengths sent it into a std::length_error, found by fuzz_cloud_load): a header names each
     // keyword once.
-    if (std::find(seen.begin(), seen.end(), key) != seen.end())
-      return fail(why, where + ": the PCD header repeats " + quoteToken(key) + " (corrupt file)");
-    seen.push_back(key);
-    if (key == "VERSION" || key == "VIEWPOINT") {
-      continue;
-    } else if (key == "FIELDS") {
-      num_fields = n;
-    } else if (key == "SIZE" || key == "COUNT") {
-      auto& list = key == "SIZE" ? sizes : counts;
-      list.clear();
-      for (std::size_t i = 1; i < tok.size(); ++i) {
-        long long v = 0;
-        if (!parseInt(tok[i], v) || v < 1 || (key == "SIZE" && v > 8) ||
-            (key == "COUNT" && v > kMaxPcdCount))
-          return fail(why, where + ": bad " + std::string(key) + " value " + quoteToken(tok[i]) +
-                               (key == "SIZE" ? " (1 to 8)" : " (1 to 1048576)"));
-        list.push_back(v);
-      }
-      (key == "SIZE" ? num_sizes : num_counts) = n;
-    } else if (key == "TYPE") {
-      for (std::size_t i = 1; i < tok.size(); ++i)
-        if (tok[i] != "F" && tok[i] != "I" && tok[i] != "U")
-          return fail(why, where + ": TYPE must be F, I or U, got " + quoteToken(tok[i]));
-      num_types = n;
-    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
-      long long v = 0;
-      if (n != 1 || !parseInt(tok[1], v) || v < 0 || v > kMaxPcdPoints)
-        return fail(why, where + ": " + std::string(key) +
-                             " needs one integer from 0 to 2^40 (1099511627776)");
-      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
-    } else if (key == "DATA") {
-      if (n != 1 || (tok[1] != "ascii" && tok[1] != "binary" && tok[1] != "binary_compressed"))
-        return fail(why, where + ": DATA must be ascii, binary or binary_compressed");
-      if (num_fields == 0 || num_sizes != num_fields || num_types != num_fields ||
-          (num_counts != 0 && num_counts != num_fields))
-        return fail(why, "the PCD header's FIELDS, SIZE, TYPE and COUNT lists differ in length");
-      if (width < 0 || points < 0) return fail(why, "the PCD header lacks WIDTH or POINTS");
-      // Each of WIDTH, HEIGHT, POINTS is at most 2^40: the product is compared without overflow.
-      if ((height > 0 && width > points / height) || width * height != points)
-        return fail(why, "the PCD header says WIDTH x HEIGHT = " + std::to_string(width) + " x " +
-                             std::to_string(height) + " but POINTS = " + std::to_string(points));
-      std::size_t values = 0;  // per point; SIZE <= 8, COUNT <= 2^20 and <= 64 lines of fields
-      for (std::size_t i = 0; i < sizes.size(); ++i) {
-        const auto count = static_cast<std::size_t>(counts.empty() ? 1 : counts[i]);
-        values += count;
-        point_bytes += static_cast<std::size_t>(sizes[i]) * count;
-      }
-      const auto num_points = static_cast<std::size_t>(points);
-      if (point_bytes > 0 && num_points > std::numeric_limits<std::size_t>::max() / point_bytes)
-        return fail(why, "the PCD header describes " + std::to_string(points) + " points of " +
-                             std::to_string(point_bytes) + " bytes: more than 2^64 bytes");
-      const std::string_view odd_start = headerLikeBodyStart(lines.rest());
-      if (!odd_start.empty())
-        return fail(why, "the PCD body after the DATA line starts like a header line (" +
-                             quoteToken(odd_start) + "): corrupt file");
-      const std::size_t body = lines.rest().size();
-      // ASCII: every value takes at least one byte, so a body shorter than that is truncated
-      // (and PCL's reader would first allocate the whole cloud the header announces).
-      if (tok[1] == "ascii" && values > 0 && num_points > body / values)
-        return fail(why, "the ASCII PCD body has " + std::to_string(body) + " bytes, too few for " +
-                             std::to_string(points) + " points of " + std::to_string(values) +
-                             " values (truncated?)");
-      if (tok[1] == "binary" && body < static_cast<std::size_t>(points) * point_bytes)
-        return fail(why, "the binary PCD body has " + std::to_string(body) + " bytes but " +
-                             std::to_string(points) + " points need " +
-                             std::to_string(static_cast<std::size_t>(points) * point_bytes) +
-                             " (truncated?)");
-      if (tok[1] == "binary_compressed" && points > 0) {
-        // The body starts with two little-endian uint32: compressed and uncompressed size.
-        if (body < 8) return fail(why, "the compressed PCD body is missing (truncated?)");
-        const auto* b = reinterpret_cast<const unsigned char*>(lines.rest().data());
-        auto u32 = [](const unsigned char* q) {
-          return static_cast<std::size_t>(q[0]) | (static_cast<std::size_t>(q[1]) << 8) |
-                 (static_cast<std::size_t>(q[2]) << 16) | (static_cast<std::size_t>(q[3]) << 24);
-        };
-        const std::size_t compressed = u32(b), uncompressed = u32(b + 4);
-        if (uncompressed != static_cast<std::size_t>(points) * point_bytes)
-          return fail(why, "the compressed PCD body says it unpacks to " +
-                               std::to_string(uncompressed) + " bytes but " +
-                               std::to_string(points) + " points need " +
-                               std::to_string(static_cast<std::size_t>(points) * point_bytes) +
-                               " (corrupt file)");
-        if (body - 8 < compressed)
-          return fail(why, "the compressed PCD body has " + std::to_string(body - 8) +
-                               " bytes but its size field says " + std::to_string(compressed) +
-                               " (truncated?)");
-      }
-      return true;
-    } else {
+    if (std::find(seen.begin(), seen.end(), tok[0]) != seen.end())
       return fail(why,
-                  where + ": unknown PCD header keyword " + quoteToken(key) + " (not a PCD file?)");
-    }
+                  where + ": the PCD header repeats " + quoteToken(tok[0]) + " (corrupt file)");
+    seen.push_back(tok[0]);
+    if (tok[0] == "DATA") return checkPcdData(tok, where, header, lines.rest(), why);
+    if (!readPcdHeaderLine(tok, where, header, why)) return false;
   }
   return fail(why, "no DATA line in the PCD header (truncated or not a PCD file)");
 }

@@ -149,6 +149,38 @@ bool orient(TriangleMesh& mesh, const io_detail::RawMesh& raw, const MeshLoadOpt
   return true;
 }
 
+/// The load's warnings from what the report counted.
+void addLoadWarnings(MeshLoadReport& report) {
+  if (report.clean.summary() != "clean") report.warnings.push_back(report.clean.summary());
+  if (report.winding_triangles_flipped > 0)
+    report.warnings.push_back(std::to_string(report.winding_triangles_flipped) +
+                              " triangles flipped to make the winding consistent");
+  if (report.winding_conflicts > 0)
+    report.warnings.push_back(std::to_string(report.winding_conflicts) +
+                              " edges cannot be oriented consistently (non-orientable surface)");
+  if (report.polygons_triangulated > 0)
+    report.warnings.push_back(std::to_string(report.polygons_triangulated) +
+                              " polygons fan-triangulated");
+  if (report.jump_edge_triangles_dropped > 0)
+    report.warnings.push_back(std::to_string(report.jump_edge_triangles_dropped) +
+                              " jump-edge triangles dropped");
+}
+
+/// Coincident vertices merged (MeshLoadOptions::merge_coincident_vertices), then the soup
+/// cleaned; `vertices` and `triangles` start as the raw ones. The report counts both.
+MeshCleanReport mergeAndClean(const io_detail::RawMesh& raw, const MeshLoadOptions& options,
+                              std::vector<Eigen::Vector3f>& vertices,
+                              std::vector<Eigen::Vector3i>& triangles) {
+  std::size_t merged = 0;
+  if (options.merge_coincident_vertices)
+    merged = mergeCoincidentVertices(vertices, triangles, options.merge_tolerance);
+  const std::size_t merged_degenerate = raw.triangles.size() - triangles.size();
+  MeshCleanReport clean = cleanTriangleSoup(vertices, triangles);
+  clean.merged_vertices = merged;
+  clean.degenerate_triangles += merged_degenerate + raw.short_faces;
+  return clean;
+}
+
 }  // namespace
 
 bool MeshLoadOptions::validate(std::string* why) const {
@@ -205,13 +237,7 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
 
   std::vector<Eigen::Vector3f> vertices = raw.vertices;
   std::vector<Eigen::Vector3i> triangles = raw.triangles;
-  std::size_t merged = 0;
-  if (options.merge_coincident_vertices)
-    merged = mergeCoincidentVertices(vertices, triangles, options.merge_tolerance);
-  const std::size_t merged_degenerate = raw.triangles.size() - triangles.size();
-  report.clean = cleanTriangleSoup(vertices, triangles);
-  report.clean.merged_vertices = merged;
-  report.clean.degenerate_triangles += merged_degenerate + raw.short_faces;
+  report.clean = mergeAndClean(raw, options, vertices, triangles);
   if (triangles.empty())
     return failWith(raw.vertices.empty()
                         ? std::string("the file holds no vertices")
@@ -230,19 +256,7 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
     return failWith(why, "");
   }
 
-  if (report.clean.summary() != "clean") report.warnings.push_back(report.clean.summary());
-  if (report.winding_triangles_flipped > 0)
-    report.warnings.push_back(std::to_string(report.winding_triangles_flipped) +
-                              " triangles flipped to make the winding consistent");
-  if (report.winding_conflicts > 0)
-    report.warnings.push_back(std::to_string(report.winding_conflicts) +
-                              " edges cannot be oriented consistently (non-orientable surface)");
-  if (report.polygons_triangulated > 0)
-    report.warnings.push_back(std::to_string(report.polygons_triangulated) +
-                              " polygons fan-triangulated");
-  if (report.jump_edge_triangles_dropped > 0)
-    report.warnings.push_back(std::to_string(report.jump_edge_triangles_dropped) +
-                              " jump-edge triangles dropped");
+  addLoadWarnings(report);
   if (report_out) *report_out = report;
   return true;
 }

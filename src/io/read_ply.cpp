@@ -206,6 +206,80 @@ int findProperty(const PlyElement& element, std::initializer_list<const char*> n
 
 }  // namespace
 
+namespace {
+
+/// Which properties of an element the mesh takes (-1: none).
+struct ElementRoles {
+  bool is_vertex = false, is_face = false;
+  int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, iface = -1;
+  bool hasNormals() const { return inx >= 0 && iny >= 0 && inz >= 0; }
+};
+
+/// The roles of `element`'s properties; refuses a vertex element without x, y, z, a second
+/// vertex element and a face element without an index list.
+bool elementRoles(const PlyElement& element, bool have_vertices, ElementRoles& roles,
+                  std::string* why) {
+  roles = ElementRoles();
+  roles.is_vertex = element.name == "vertex";
+  roles.is_face = element.name == "face";
+  if (roles.is_vertex) {
+    roles.ix = findProperty(element, {"x"});
+    roles.iy = findProperty(element, {"y"});
+    roles.iz = findProperty(element, {"z"});
+    if (roles.ix < 0 || roles.iy < 0 || roles.iz < 0)
+      return fail(why, "the vertex element has no x, y, z");
+    // A second vertex element (one with normals, one without) would leave the normals out of
+    // step with the vertices.
+    if (have_vertices) return fail(why, "the PLY file has more than one 'vertex' element");
+    roles.inx = findProperty(element, {"nx", "normal_x"});
+    roles.iny = findProperty(element, {"ny", "normal_y"});
+    roles.inz = findProperty(element, {"nz", "normal_z"});
+  }
+  if (roles.is_face) {
+    roles.iface = findProperty(element, {"vertex_indices", "vertex_index"});
+    if (roles.iface < 0 || !element.properties[roles.iface].is_list)
+      return fail(why, "the face element has no 'vertex_indices' list");
+  }
+  return true;
+}
+
+/// Reads record `r` of `element`: scalar properties into `row`, the face's index list into
+/// `corners` (other lists are read and dropped).
+bool readRecord(ValueReader& reader, const PlyElement& element, std::size_t r, int iface,
+                std::vector<double>& row, std::vector<long long>& corners, std::string* why) {
+  const auto truncated = [&]() {
+    return fail(why, "the data ends inside " + element.name + " " + std::to_string(r) + " of " +
+                         std::to_string(element.count) + " (truncated?)");
+  };
+  for (std::size_t p = 0; p < element.properties.size(); ++p) {
+    const PlyProperty& prop = element.properties[p];
+    if (!prop.is_list) {
+      if (!reader.read(prop.value_type, row[p])) return truncated();
+      continue;
+    }
+    double n = 0.0;
+    if (!reader.read(prop.count_type, n)) return truncated();
+    if (!(n >= 0.0) || n > static_cast<double>(reader.remaining()))
+      return fail(why, element.name + " " + std::to_string(r) + ": list length " +
+                           std::to_string(n) + " is impossible here (corrupt file?)");
+    const auto len = static_cast<std::size_t>(n);
+    if (static_cast<int>(p) == iface) corners.resize(len);
+    for (std::size_t k = 0; k < len; ++k) {
+      double value = 0.0;
+      if (!reader.read(prop.value_type, value)) return truncated();
+      if (static_cast<int>(p) != iface) continue;
+      if (!(value >= -9.0e18 && value <= 9.0e18) ||
+          value != static_cast<double>(static_cast<long long>(value)))
+        return fail(why, "face " + std::to_string(r) + ": index " + std::to_string(value) +
+                             " is not an integer");
+      corners[k] = static_cast<long long>(value);
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 bool readPly(std::string_view bytes, RawMesh& mesh, std::string* why) {
   PlyFormat format = PlyFormat::kAscii;
   std::vector<PlyElement> elements;
@@ -223,71 +297,28 @@ bool readPly(std::string_view bytes, RawMesh& mesh, std::string* why) {
   std::vector<double> row;
   std::vector<long long> corners;
   for (const PlyElement& element : elements) {
-    const bool is_vertex = element.name == "vertex";
-    const bool is_face = element.name == "face";
     // Every record takes at least one byte (binary) or two characters (ASCII): a count beyond
     // that is a corrupt header, refused before anything is allocated.
     if (element.count > reader.remaining())
       return fail(why, "element '" + element.name + "' announces " + std::to_string(element.count) +
                            " records but only " + std::to_string(reader.remaining()) +
                            " bytes remain (truncated?)");
-    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, iface = -1;
-    if (is_vertex) {
-      ix = findProperty(element, {"x"});
-      iy = findProperty(element, {"y"});
-      iz = findProperty(element, {"z"});
-      if (ix < 0 || iy < 0 || iz < 0) return fail(why, "the vertex element has no x, y, z");
-      // A second vertex element (one with normals, one without) would leave the normals out of
-      // step with the vertices.
-      if (have_vertices) return fail(why, "the PLY file has more than one 'vertex' element");
-      inx = findProperty(element, {"nx", "normal_x"});
-      iny = findProperty(element, {"ny", "normal_y"});
-      inz = findProperty(element, {"nz", "normal_z"});
+    ElementRoles roles;
+    if (!elementRoles(element, have_vertices, roles, why)) return false;
+    if (roles.is_vertex) {
       have_vertices = true;
       mesh.vertices.reserve(element.count);
-      if (inx >= 0 && iny >= 0 && inz >= 0) mesh.normals.reserve(element.count);
+      if (roles.hasNormals()) mesh.normals.reserve(element.count);
     }
-    if (is_face) {
-      iface = findProperty(element, {"vertex_indices", "vertex_index"});
-      if (iface < 0 || !element.properties[iface].is_list)
-        return fail(why, "the face element has no 'vertex_indices' list");
-      mesh.has_face_element = true;
-    }
+    if (roles.is_face) mesh.has_face_element = true;
     row.assign(element.properties.size(), 0.0);
     for (std::size_t r = 0; r < element.count; ++r) {
-      for (std::size_t p = 0; p < element.properties.size(); ++p) {
-        const PlyProperty& prop = element.properties[p];
-        const auto truncated = [&]() {
-          return fail(why, "the data ends inside " + element.name + " " + std::to_string(r) +
-                               " of " + std::to_string(element.count) + " (truncated?)");
-        };
-        if (!prop.is_list) {
-          if (!reader.read(prop.value_type, row[p])) return truncated();
-          continue;
-        }
-        double n = 0.0;
-        if (!reader.read(prop.count_type, n)) return truncated();
-        if (!(n >= 0.0) || n > static_cast<double>(reader.remaining()))
-          return fail(why, element.name + " " + std::to_string(r) + ": list length " +
-                               std::to_string(n) + " is impossible here (corrupt file?)");
-        const auto len = static_cast<std::size_t>(n);
-        if (static_cast<int>(p) == iface) corners.resize(len);
-        for (std::size_t k = 0; k < len; ++k) {
-          double value = 0.0;
-          if (!reader.read(prop.value_type, value)) return truncated();
-          if (static_cast<int>(p) != iface) continue;
-          if (!(value >= -9.0e18 && value <= 9.0e18) ||
-              value != static_cast<double>(static_cast<long long>(value)))
-            return fail(why, "face " + std::to_string(r) + ": index " + std::to_string(value) +
-                                 " is not an integer");
-          corners[k] = static_cast<long long>(value);
-        }
-      }
-      if (is_vertex) {
-        mesh.vertices.emplace_back(row[ix], row[iy], row[iz]);
-        if (inx >= 0 && iny >= 0 && inz >= 0)
-          mesh.normals.emplace_back(row[inx], row[iny], row[inz]);
-      } else if (is_face) {
+      if (!readRecord(reader, element, r, roles.iface, row, corners, why)) return false;
+      if (roles.is_vertex) {
+        mesh.vertices.emplace_back(row[roles.ix], row[roles.iy], row[roles.iz]);
+        if (roles.hasNormals())
+          mesh.normals.emplace_back(row[roles.inx], row[roles.iny], row[roles.inz]);
+      } else if (roles.is_face) {
         mesh.addPolygon(corners.data(), corners.size());
       }
     }

@@ -72,36 +72,98 @@ bool TriangleMesh::setNormals(std::vector<Eigen::Vector3f> normals) {
   return true;
 }
 
-void TriangleMesh::buildTopology() {
-  const int num_v = static_cast<int>(vertices_.size());
-  const int num_t = static_cast<int>(triangles_.size());
+namespace {
 
-  // Vertex -> triangle incidence (CSR).
-  vt_offsets_.assign(num_v + 1, 0);
-  for (const auto& tri : triangles_)
-    for (int k = 0; k < 3; ++k) ++vt_offsets_[tri[k] + 1];
-  std::partial_sum(vt_offsets_.begin(), vt_offsets_.end(), vt_offsets_.begin());
-  vt_indices_.resize(vt_offsets_.back());
-  {
-    std::vector<int> fill(vt_offsets_.begin(), vt_offsets_.end() - 1);
-    for (int t = 0; t < num_t; ++t)
-      for (int k = 0; k < 3; ++k) vt_indices_[fill[triangles_[t][k]]++] = t;
-  }
+/// Half-edge (k, k+1) of a triangle, keyed by its undirected edge.
+struct HalfEdge {
+  std::uint64_t key;
+  int triangle;
+  int corner;
+};
 
-  // Half-edges sorted by undirected edge key give boundary, manifold and non-manifold edges.
-  struct HalfEdge {
-    std::uint64_t key;
-    int triangle;
-    int corner;
-  };
+int edgeFirst(std::uint64_t key) { return static_cast<int>(key >> 32); }
+int edgeSecond(std::uint64_t key) { return static_cast<int>(key & 0xffffffffu); }
+
+/// Vertex -> triangle incidence (CSR).
+void buildVertexTriangles(const std::vector<Eigen::Vector3i>& triangles, int num_v,
+                          std::vector<int>& offsets, std::vector<int>& indices) {
+  offsets.assign(num_v + 1, 0);
+  for (const auto& tri : triangles)
+    for (int k = 0; k < 3; ++k) ++offsets[tri[k] + 1];
+  std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+  indices.resize(offsets.back());
+  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+  for (int t = 0; t < static_cast<int>(triangles.size()); ++t)
+    for (int k = 0; k < 3; ++k) indices[fill[triangles[t][k]]++] = t;
+}
+
+/// Every half-edge, sorted by undirected edge key (then triangle): the half-edges of one edge
+/// are adjacent, which gives boundary, manifold and non-manifold edges.
+std::vector<HalfEdge> sortedHalfEdges(const std::vector<Eigen::Vector3i>& triangles) {
   std::vector<HalfEdge> half_edges;
-  half_edges.reserve(static_cast<std::size_t>(num_t) * 3);
-  for (int t = 0; t < num_t; ++t)
+  half_edges.reserve(triangles.size() * 3);
+  for (int t = 0; t < static_cast<int>(triangles.size()); ++t)
     for (int k = 0; k < 3; ++k)
-      half_edges.push_back({edgeKey(triangles_[t][k], triangles_[t][(k + 1) % 3]), t, k});
+      half_edges.push_back({edgeKey(triangles[t][k], triangles[t][(k + 1) % 3]), t, k});
   std::sort(half_edges.begin(), half_edges.end(), [](const HalfEdge& a, const HalfEdge& b) {
     return a.key != b.key ? a.key < b.key : a.triangle < b.triangle;
   });
+  return half_edges;
+}
+
+/// One-rings (CSR), each sorted ascending, from the sorted half-edges and the vertex degrees.
+void buildOneRings(const std::vector<HalfEdge>& half_edges, const std::vector<int>& degree,
+                   std::vector<int>& offsets, std::vector<int>& indices) {
+  const int num_v = static_cast<int>(degree.size());
+  offsets.assign(num_v + 1, 0);
+  for (int v = 0; v < num_v; ++v) offsets[v + 1] = offsets[v] + degree[v];
+  indices.resize(offsets.back());
+  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+  for (std::size_t i = 0; i < half_edges.size(); ++i) {
+    if (i > 0 && half_edges[i].key == half_edges[i - 1].key) continue;
+    const int va = edgeFirst(half_edges[i].key), vb = edgeSecond(half_edges[i].key);
+    indices[fill[va]++] = vb;
+    indices[fill[vb]++] = va;
+  }
+  for (int v = 0; v < num_v; ++v)
+    std::sort(indices.begin() + offsets[v], indices.begin() + offsets[v + 1]);
+}
+
+/// Connected components of the vertices, numbered in order of their smallest vertex index;
+/// returns their number.
+int labelComponents(const std::vector<Eigen::Vector3i>& triangles, int num_v,
+                    std::vector<int>& vertex_component) {
+  DisjointSets sets(num_v);
+  for (const auto& tri : triangles) {
+    sets.unite(tri[0], tri[1]);
+    sets.unite(tri[0], tri[2]);
+  }
+  vertex_component.assign(num_v, -1);
+  std::vector<int> root_label(num_v, -1);
+  int count = 0;
+  for (int v = 0; v < num_v; ++v) {
+    const int root = sets.find(v);
+    if (root_label[root] < 0) root_label[root] = count++;
+    vertex_component[v] = root_label[root];
+  }
+  return count;
+}
+
+/// The median of `values` (reordered), 0 for none.
+float medianOf(std::vector<float>& values) {
+  if (values.empty()) return 0.f;
+  auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+}  // namespace
+
+void TriangleMesh::buildTopology() {
+  const int num_v = static_cast<int>(vertices_.size());
+  const int num_t = static_cast<int>(triangles_.size());
+  buildVertexTriangles(triangles_, num_v, vt_offsets_, vt_indices_);
+  const std::vector<HalfEdge> half_edges = sortedHalfEdges(triangles_);
 
   triangle_neighbors_.assign(num_t, Eigen::Vector3i::Constant(-1));
   boundary_edges_ = non_manifold_edges_ = num_edges_ = 0;
@@ -123,46 +185,15 @@ void TriangleMesh::buildTopology() {
         triangle_neighbors_[half_edges[a].triangle][half_edges[a].corner] = next.triangle;
       }
     }
-    const int va = static_cast<int>(half_edges[i].key >> 32);
-    const int vb = static_cast<int>(half_edges[i].key & 0xffffffffu);
+    const int va = edgeFirst(half_edges[i].key), vb = edgeSecond(half_edges[i].key);
     ++degree[va];
     ++degree[vb];
     edge_lengths.push_back((vertices_[va] - vertices_[vb]).norm());
     i = j;
   }
+  buildOneRings(half_edges, degree, neighbor_offsets_, neighbor_indices_);
 
-  // One-rings (CSR), each sorted ascending.
-  neighbor_offsets_.assign(num_v + 1, 0);
-  for (int v = 0; v < num_v; ++v) neighbor_offsets_[v + 1] = neighbor_offsets_[v] + degree[v];
-  neighbor_indices_.resize(neighbor_offsets_.back());
-  {
-    std::vector<int> fill(neighbor_offsets_.begin(), neighbor_offsets_.end() - 1);
-    for (std::size_t i = 0; i < half_edges.size(); ++i) {
-      if (i > 0 && half_edges[i].key == half_edges[i - 1].key) continue;
-      const int va = static_cast<int>(half_edges[i].key >> 32);
-      const int vb = static_cast<int>(half_edges[i].key & 0xffffffffu);
-      neighbor_indices_[fill[va]++] = vb;
-      neighbor_indices_[fill[vb]++] = va;
-    }
-    for (int v = 0; v < num_v; ++v)
-      std::sort(neighbor_indices_.begin() + neighbor_offsets_[v],
-                neighbor_indices_.begin() + neighbor_offsets_[v + 1]);
-  }
-
-  // Connected components, numbered in order of their smallest vertex index.
-  DisjointSets sets(num_v);
-  for (const auto& tri : triangles_) {
-    sets.unite(tri[0], tri[1]);
-    sets.unite(tri[0], tri[2]);
-  }
-  vertex_component_.assign(num_v, -1);
-  std::vector<int> root_label(num_v, -1);
-  num_components_ = 0;
-  for (int v = 0; v < num_v; ++v) {
-    const int root = sets.find(v);
-    if (root_label[root] < 0) root_label[root] = num_components_++;
-    vertex_component_[v] = root_label[root];
-  }
+  num_components_ = labelComponents(triangles_, num_v, vertex_component_);
   triangle_component_.resize(num_t);
   for (int t = 0; t < num_t; ++t) triangle_component_[t] = vertex_component_[triangles_[t][0]];
   component_boundary_edges_.assign(num_components_, 0);
@@ -172,14 +203,7 @@ void TriangleMesh::buildTopology() {
     if (j - i == 1) ++component_boundary_edges_[triangle_component_[half_edges[i].triangle]];
     i = j;
   }
-
-  if (edge_lengths.empty()) {
-    resolution_ = 0.f;
-  } else {
-    auto mid = edge_lengths.begin() + static_cast<std::ptrdiff_t>(edge_lengths.size() / 2);
-    std::nth_element(edge_lengths.begin(), mid, edge_lengths.end());
-    resolution_ = *mid;
-  }
+  resolution_ = medianOf(edge_lengths);
 }
 
 IndexRange TriangleMesh::vertexNeighbors(int v) const {
@@ -272,15 +296,14 @@ std::size_t TriangleMesh::orientOutward() {
   return flipped;
 }
 
-MeshCleanReport cleanTriangleSoup(std::vector<Eigen::Vector3f>& vertices,
-                                  std::vector<Eigen::Vector3i>& triangles) {
-  MeshCleanReport report;
-  const int num_v = static_cast<int>(vertices.size());
+namespace {
 
-  // Drop non-finite vertices and remap indices.
-  std::vector<int> remap(num_v, -1);
+/// Drops non-finite vertices; returns the old -> new index map (-1: dropped).
+std::vector<int> dropNonfiniteVertices(std::vector<Eigen::Vector3f>& vertices,
+                                       MeshCleanReport& report) {
+  std::vector<int> remap(vertices.size(), -1);
   int kept = 0;
-  for (int v = 0; v < num_v; ++v) {
+  for (std::size_t v = 0; v < vertices.size(); ++v) {
     if (isFinite(vertices[v])) {
       remap[v] = kept;
       vertices[kept++] = vertices[v];
@@ -289,7 +312,15 @@ MeshCleanReport cleanTriangleSoup(std::vector<Eigen::Vector3f>& vertices,
     }
   }
   vertices.resize(kept);
+  return remap;
+}
 
+/// The triangles with valid indices, finite corners and non-zero area, remapped.
+std::vector<Eigen::Vector3i> validTriangles(const std::vector<Eigen::Vector3i>& triangles,
+                                            const std::vector<int>& remap,
+                                            const std::vector<Eigen::Vector3f>& vertices,
+                                            MeshCleanReport& report) {
+  const int num_v = static_cast<int>(remap.size());
   std::vector<Eigen::Vector3i> good;
   good.reserve(triangles.size());
   for (const auto& tri : triangles) {
@@ -316,8 +347,12 @@ MeshCleanReport cleanTriangleSoup(std::vector<Eigen::Vector3f>& vertices,
     }
     good.push_back(mapped);
   }
+  return good;
+}
 
-  // Duplicate triangles: the same three vertices in any order.
+/// `good` without duplicate triangles (the same three vertices in any order; the first kept).
+std::vector<Eigen::Vector3i> withoutDuplicates(const std::vector<Eigen::Vector3i>& good,
+                                               MeshCleanReport& report) {
   std::vector<std::pair<std::array<int, 3>, int>> keys(good.size());
   for (std::size_t t = 0; t < good.size(); ++t) {
     std::array<int, 3> k{good[t][0], good[t][1], good[t][2]};
@@ -328,16 +363,20 @@ MeshCleanReport cleanTriangleSoup(std::vector<Eigen::Vector3f>& vertices,
   std::vector<char> duplicate(good.size(), 0);
   for (std::size_t i = 1; i < keys.size(); ++i)
     if (keys[i].first == keys[i - 1].first) duplicate[keys[i].second] = 1;
-  triangles.clear();
+  std::vector<Eigen::Vector3i> unique;
   for (std::size_t t = 0; t < good.size(); ++t) {
     if (duplicate[t])
       ++report.duplicate_triangles;
     else
-      triangles.push_back(good[t]);
+      unique.push_back(good[t]);
   }
+  return unique;
+}
 
-  // Isolated vertices and non-manifold edges are reported, not removed.
-  std::vector<char> used(vertices.size(), 0);
+/// Counts (does not remove) isolated vertices and non-manifold edges.
+void countTopologyDefects(std::size_t num_vertices, const std::vector<Eigen::Vector3i>& triangles,
+                          MeshCleanReport& report) {
+  std::vector<char> used(num_vertices, 0);
   std::vector<std::uint64_t> edges;
   edges.reserve(triangles.size() * 3);
   for (const auto& tri : triangles) {
@@ -354,8 +393,94 @@ MeshCleanReport cleanTriangleSoup(std::vector<Eigen::Vector3f>& vertices,
     if (j - i > 2) ++report.non_manifold_edges;
     i = j;
   }
+}
+
+}  // namespace
+
+MeshCleanReport cleanTriangleSoup(std::vector<Eigen::Vector3f>& vertices,
+                                  std::vector<Eigen::Vector3i>& triangles) {
+  MeshCleanReport report;
+  const std::vector<int> remap = dropNonfiniteVertices(vertices, report);
+  triangles = withoutDuplicates(validTriangles(triangles, remap, vertices, report), report);
+  countTopologyDefects(vertices.size(), triangles, report);
   return report;
 }
+
+namespace {
+
+/// Exact duplicates: keyed on the bit patterns (+0 and -0 folded together). Fills `remap`
+/// (old -> new) and `merged` (the distinct vertices, in order of first appearance).
+void mergeExactDuplicates(const std::vector<Eigen::Vector3f>& vertices, std::vector<int>& remap,
+                          std::vector<Eigen::Vector3f>& merged) {
+  struct Key {
+    float x, y, z;
+    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      const std::hash<float> h;
+      return h(k.x) * 73856093u ^ h(k.y) * 19349663u ^ h(k.z) * 83492791u;
+    }
+  };
+  std::unordered_map<Key, int, KeyHash> first;
+  first.reserve(vertices.size());
+  for (std::size_t v = 0; v < vertices.size(); ++v) {
+    const Key key{vertices[v].x() + 0.f, vertices[v].y() + 0.f, vertices[v].z() + 0.f};
+    auto [it, inserted] = first.emplace(key, static_cast<int>(merged.size()));
+    if (inserted) merged.push_back(vertices[v]);
+    remap[v] = it->second;
+  }
+}
+
+/// Vertices within `tolerance` (> 0) of an earlier kept one are merged into it: grid hashing
+/// with cell = tolerance, so a match lies in one of the 27 surrounding cells.
+void mergeWithinTolerance(const std::vector<Eigen::Vector3f>& vertices, float tolerance,
+                          std::vector<int>& remap, std::vector<Eigen::Vector3f>& merged) {
+  std::unordered_map<std::int64_t, std::vector<int>> cells;
+  cells.reserve(vertices.size());
+  auto cellKey = [](std::int64_t i, std::int64_t j, std::int64_t k) {
+    return (i & 0x1fffff) | ((j & 0x1fffff) << 21) | ((k & 0x1fffff) << 42);
+  };
+  // Cell coordinate of one axis. Far-out coordinates (p / tolerance beyond 2^62, e.g. 1e30 m
+  // at a 1e-3 tolerance) clamp instead of overflowing the integer conversion: they may share
+  // a cell with other far-out points, and the distance test below still decides the match.
+  auto cellOf = [tolerance](float x) {
+    constexpr double kLimit = 4.6e18;  // < 2^62, so that ci + di cannot overflow either
+    const double c = std::floor(static_cast<double>(x) / static_cast<double>(tolerance));
+    return static_cast<std::int64_t>(std::max(-kLimit, std::min(c, kLimit)));
+  };
+  const float tol2 = tolerance * tolerance;
+  for (std::size_t v = 0; v < vertices.size(); ++v) {
+    const Eigen::Vector3f& p = vertices[v];
+    if (!p.allFinite()) {
+      // Never merged (NaN has no cell); cleanTriangleSoup() drops it and its triangles.
+      remap[v] = static_cast<int>(merged.size());
+      merged.push_back(p);
+      continue;
+    }
+    const std::int64_t ci = cellOf(p.x()), cj = cellOf(p.y()), ck = cellOf(p.z());
+    int match = -1;
+    for (int di = -1; di <= 1 && match < 0; ++di)
+      for (int dj = -1; dj <= 1 && match < 0; ++dj)
+        for (int dk = -1; dk <= 1 && match < 0; ++dk) {
+          auto it = cells.find(cellKey(ci + di, cj + dj, ck + dk));
+          if (it == cells.end()) continue;
+          for (int m : it->second)
+            if ((merged[m] - p).squaredNorm() <= tol2) {
+              match = m;
+              break;
+            }
+        }
+    if (match < 0) {
+      match = static_cast<int>(merged.size());
+      merged.push_back(p);
+      cells[cellKey(ci, cj, ck)].push_back(match);
+    }
+    remap[v] = match;
+  }
+}
+
+}  // namespace
 
 std::size_t mergeCoincidentVertices(std::vector<Eigen::Vector3f>& vertices,
                                     std::vector<Eigen::Vector3i>& triangles, float tolerance) {
@@ -363,72 +488,10 @@ std::size_t mergeCoincidentVertices(std::vector<Eigen::Vector3f>& vertices,
   std::vector<int> remap(num_v, -1);
   std::vector<Eigen::Vector3f> merged;
   merged.reserve(vertices.size());
-
-  if (!(tolerance > 0.f)) {
-    // Exact duplicates: key on the bit patterns (+0 and -0 folded together).
-    struct Key {
-      float x, y, z;
-      bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
-    };
-    struct KeyHash {
-      std::size_t operator()(const Key& k) const {
-        const std::hash<float> h;
-        return h(k.x) * 73856093u ^ h(k.y) * 19349663u ^ h(k.z) * 83492791u;
-      }
-    };
-    std::unordered_map<Key, int, KeyHash> first;
-    first.reserve(vertices.size());
-    for (int v = 0; v < num_v; ++v) {
-      const Key key{vertices[v].x() + 0.f, vertices[v].y() + 0.f, vertices[v].z() + 0.f};
-      auto [it, inserted] = first.emplace(key, static_cast<int>(merged.size()));
-      if (inserted) merged.push_back(vertices[v]);
-      remap[v] = it->second;
-    }
-  } else {
-    // Grid hashing with cell = tolerance: a match lies in one of the 27 surrounding cells.
-    std::unordered_map<std::int64_t, std::vector<int>> cells;
-    cells.reserve(vertices.size());
-    auto cellKey = [](std::int64_t i, std::int64_t j, std::int64_t k) {
-      return (i & 0x1fffff) | ((j & 0x1fffff) << 21) | ((k & 0x1fffff) << 42);
-    };
-    // Cell coordinate of one axis. Far-out coordinates (p / tolerance beyond 2^62, e.g. 1e30 m
-    // at a 1e-3 tolerance) clamp instead of overflowing the integer conversion: they may share
-    // a cell with other far-out points, and the distance test below still decides the match.
-    auto cellOf = [tolerance](float x) {
-      constexpr double kLimit = 4.6e18;  // < 2^62, so that ci + di cannot overflow either
-      const double c = std::floor(static_cast<double>(x) / static_cast<double>(tolerance));
-      return static_cast<std::int64_t>(std::max(-kLimit, std::min(c, kLimit)));
-    };
-    const float tol2 = tolerance * tolerance;
-    for (int v = 0; v < num_v; ++v) {
-      const Eigen::Vector3f& p = vertices[v];
-      if (!p.allFinite()) {
-        // Never merged (NaN has no cell); cleanTriangleSoup() drops it and its triangles.
-        remap[v] = static_cast<int>(merged.size());
-        merged.push_back(p);
-        continue;
-      }
-      const std::int64_t ci = cellOf(p.x()), cj = cellOf(p.y()), ck = cellOf(p.z());
-      int match = -1;
-      for (int di = -1; di <= 1 && match < 0; ++di)
-        for (int dj = -1; dj <= 1 && match < 0; ++dj)
-          for (int dk = -1; dk <= 1 && match < 0; ++dk) {
-            auto it = cells.find(cellKey(ci + di, cj + dj, ck + dk));
-            if (it == cells.end()) continue;
-            for (int m : it->second)
-              if ((merged[m] - p).squaredNorm() <= tol2) {
-                match = m;
-                break;
-              }
-          }
-      if (match < 0) {
-        match = static_cast<int>(merged.size());
-        merged.push_back(p);
-        cells[cellKey(ci, cj, ck)].push_back(match);
-      }
-      remap[v] = match;
-    }
-  }
+  if (!(tolerance > 0.f))
+    mergeExactDuplicates(vertices, remap, merged);
+  else
+    mergeWithinTolerance(vertices, tolerance, remap, merged);
 
   const std::size_t merged_away = vertices.size() - merged.size();
   vertices = std::move(merged);

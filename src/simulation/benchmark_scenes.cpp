@@ -194,55 +194,26 @@ bool buildBenchmarkObject(const BenchmarkObject& object, const std::string& data
   return loadScaled(object, data_dir, out, &scale, why);
 }
 
-bool makeBenchmarkScene(int seed, const std::string& data_dir, BenchmarkScene& out,
-                        std::string* why) {
-  out = BenchmarkScene();
-  out.seed = seed;
-  out.split = benchmarkSplitOfSeed(seed);
-  if (out.split.empty())
-    return fail(why, "benchmark scene seed " + std::to_string(seed) +
-                         " is outside 1-60 (1-30: tuning split, 31-60: evaluation split)");
-  Draws draws(mix64(0x5eed0b1ec75ULL) ^ static_cast<std::uint64_t>(seed));
+namespace {
 
-  std::vector<const BenchmarkObject*> pool;
-  for (const auto& o : benchmarkObjectPool())
-    if (o.split == out.split) pool.push_back(&o);
-  // Shuffle the split's objects (Fisher-Yates on our own draws): targets come first, then
-  // distractors, then the absent query.
-  for (std::size_t i = pool.size() - 1; i > 0; --i)
-    std::swap(pool[i], pool[static_cast<std::size_t>(draws.integer(0, static_cast<int>(i)))]);
-
+/// Which pool entries are targets: one index per target instance (about one target in three
+/// is a second copy of an object already chosen); `distinct` gets the number of objects.
+std::vector<int> chooseTargets(Draws& draws, int& distinct) {
   const int n_targets = draws.integer(2, 5);
-  std::vector<int> target_objects;  // index into pool per target instance
-  int distinct = 0;
+  std::vector<int> target_objects;
+  distinct = 0;
   for (int t = 0; t < n_targets; ++t) {
-    // About one target in three is a second copy of an object already chosen.
     if (t > 0 && draws.uniform() < 0.35)
       target_objects.push_back(target_objects[static_cast<std::size_t>(
           draws.integer(0, static_cast<int>(target_objects.size()) - 1))]);
     else
       target_objects.push_back(distinct++);
   }
-  const int n_distractors =
-      std::min(draws.integer(1, 3), static_cast<int>(pool.size()) - distinct - 1);
-  const int absent = distinct + n_distractors;
+  return target_objects;
+}
 
-  // Scanner: distance, height, spacing, noise.
-  out.distance = draws.between(1.5f, 8.f);
-  const float height = draws.between(1.0f, 1.8f);
-  out.point_spacing = draws.between(0.003f, 0.006f);
-  const NoiseProfile& noise = kNoiseProfiles[draws.integer(0, 2)];
-  out.noise_profile = noise.name;
-  const bool wall = draws.uniform() < 0.5;
-
-  SceneDescription& scene = out.description;
-  scene.name = "generalization_" + std::to_string(seed);
-  scene.base_dir = data_dir;
-  scene.placement_seed = static_cast<std::uint64_t>(seed);
-  const float cx = out.distance;
-  const Eigen::Vector2f region_lo(cx - 0.5f * kRegionDepth, -0.5f * kRegionWidth);
-  const Eigen::Vector2f region_hi(cx + 0.5f * kRegionDepth, 0.5f * kRegionWidth);
-
+/// The floor box under the region around x = `cx` and, when `wall`, a wall behind it.
+void addFloorAndWall(SceneDescription& scene, float cx, bool wall, float wall_x) {
   SceneObjectSpec floor;
   floor.name = "floor";
   floor.model = "box";
@@ -251,56 +222,62 @@ bool makeBenchmarkScene(int seed, const std::string& data_dir, BenchmarkScene& o
   floor.role = "background";
   floor.T_scene_model = poseFromXyzRpy({cx, 0.f, -0.1f}, Eigen::Vector3f::Zero());
   scene.objects.push_back(floor);
-  float top = 0.f;
-  if (wall) {
-    SceneObjectSpec w = floor;
-    w.name = "wall";
-    w.args.size = Eigen::Vector3f(0.1f, kRegionWidth + 1.f, 2.2f);
-    w.T_scene_model = poseFromXyzRpy({region_hi.x() + 0.4f, 0.f, 0.f}, Eigen::Vector3f::Zero());
-    scene.objects.push_back(w);  // seen above the objects only where the window reaches
-  }
+  if (!wall) return;
+  SceneObjectSpec w = floor;
+  w.name = "wall";
+  w.args.size = Eigen::Vector3f(0.1f, kRegionWidth + 1.f, 2.2f);
+  w.T_scene_model = poseFromXyzRpy({wall_x, 0.f, 0.f}, Eigen::Vector3f::Zero());
+  scene.objects.push_back(w);  // seen above the objects only where the window reaches
+}
 
-  std::vector<Box2> taken;
-  std::map<const BenchmarkObject*, TriangleMesh> meshes;
-  std::map<const BenchmarkObject*, float> scales;
-  auto place = [&](const BenchmarkObject& o, const std::string& instance,
-                   const std::string& role) -> int {
-    if (!meshes.count(&o)) {
+/// Places objects on the floor region without overlaps, in the order of the draws.
+class FloorPlacer {
+ public:
+  FloorPlacer(SceneDescription& scene, const std::string& data_dir, Draws& draws,
+              const Eigen::Vector2f& lo, const Eigen::Vector2f& hi)
+      : scene_(scene), data_dir_(data_dir), draws_(draws), lo_(lo), hi_(hi) {}
+
+  /// 1 placed, 0 no room left, -1 the object's mesh did not load (`why`).
+  int place(const BenchmarkObject& o, const std::string& instance, const std::string& role,
+            std::string* why) {
+    if (!meshes_.count(&o)) {
       float scale = 1.f;
       TriangleMesh mesh;
-      if (!loadScaled(o, data_dir, mesh, &scale, why)) return -1;
-      scales[&o] = scale;
-      meshes.emplace(&o, std::move(mesh));
+      if (!loadScaled(o, data_dir_, mesh, &scale, why)) return -1;
+      scales_[&o] = scale;
+      meshes_.emplace(&o, std::move(mesh));
     }
-    SceneObjectSpec s = objectSpec(o, scales[&o], instance, role);
-    float h = 0.f;
-    if (!placeOnFloor(meshes.at(&o), true, region_lo, region_hi, draws, taken, s.T_scene_model, &h))
-      return 0;
-    top = std::max(top, h);
-    scene.objects.push_back(s);
+    SceneObjectSpec s = objectSpec(o, scales_[&o], instance, role);
+    if (!placeMesh(meshes_.at(&o), true, s)) return 0;
+    scene_.objects.push_back(s);
     return 1;
-  };
-
-  std::map<int, int> copies;
-  for (int k : target_objects) {
-    const BenchmarkObject& o = *pool[static_cast<std::size_t>(k)];
-    const int placed = place(o, o.name + "_" + std::to_string(copies[k]), "target");
-    if (placed < 0) return false;
-    if (placed == 0) continue;  // no room left: fewer targets (the same for every run)
-    ++copies[k];
-    out.targets.push_back(o.name);
   }
-  for (int k = distinct; k < absent; ++k) {
-    const BenchmarkObject& o = *pool[static_cast<std::size_t>(k)];
-    const int placed = place(o, o.name + "_distractor", "clutter");
-    if (placed < 0) return false;
-    if (placed == 1) out.distractors.push_back(o.name);
-  }
-  for (int k = 0; k < distinct; ++k)
-    if (copies[k] > 0) out.queries.push_back(pool[static_cast<std::size_t>(k)]->name);
-  out.queries.push_back(pool[static_cast<std::size_t>(absent)]->name);
 
-  // Procedural clutter: boxes and pipes, sometimes a desk or a shelf (which may hide targets).
+  /// Places `spec` (its mesh `mesh`) on the floor, upright or also lying on a side; false
+  /// when there is no room left.
+  bool placeMesh(const TriangleMesh& mesh, bool may_lie, SceneObjectSpec& spec) {
+    float h = 0.f;
+    if (!placeOnFloor(mesh, may_lie, lo_, hi_, draws_, taken_, spec.T_scene_model, &h))
+      return false;
+    top_ = std::max(top_, h);
+    return true;
+  }
+
+  float top() const { return top_; }
+
+ private:
+  SceneDescription& scene_;
+  const std::string& data_dir_;
+  Draws& draws_;
+  const Eigen::Vector2f lo_, hi_;
+  std::vector<Box2> taken_;
+  std::map<const BenchmarkObject*, TriangleMesh> meshes_;
+  std::map<const BenchmarkObject*, float> scales_;
+  float top_ = 0.f;
+};
+
+/// Procedural clutter: boxes and pipes, sometimes a desk or a shelf (which may hide targets).
+bool addClutter(SceneDescription& scene, Draws& draws, FloorPlacer& placer, std::string* why) {
   const int n_clutter = draws.integer(2, 5);
   for (int c = 0; c < n_clutter; ++c) {
     SceneObjectSpec s;
@@ -322,18 +299,18 @@ bool makeBenchmarkScene(int seed, const std::string& data_dir, BenchmarkScene& o
     }
     TriangleMesh mesh;
     if (!makeProceduralModel(s.model, s.args, mesh, why)) return false;
-    float h = 0.f;
     // Large furniture stands upright; boxes and pipes also lie on a side.
-    if (!placeOnFloor(mesh, s.model == "box", region_lo, region_hi, draws, taken, s.T_scene_model,
-                      &h))
-      continue;
-    top = std::max(top, h);
+    if (!placer.placeMesh(mesh, s.model == "box", s)) continue;
     scene.objects.push_back(s);
   }
+  return true;
+}
 
-  // The scanner looks along +x at the region; its window covers the floor region and
-  // everything on it, 1° of margin on each side.
-  ScannerParams& sc = scene.scanner;
+/// The scanner at (0, 0, height) looks along +x at the region; its window covers the floor
+/// region and everything on it up to `top`, 1 degree of margin on each side.
+void aimScanner(ScannerParams& sc, const Eigen::Vector2f& region_lo,
+                const Eigen::Vector2f& region_hi, float top, float height, float point_spacing,
+                float distance) {
   sc.T_scene_scanner = poseFromXyzRpy({0.f, 0.f, height}, Eigen::Vector3f::Zero());
   const float deg = 180.f / kPi;
   float az_lo = 180.f, az_hi = -180.f, el_lo = 90.f, el_hi = -90.f;
@@ -350,8 +327,83 @@ bool makeBenchmarkScene(int seed, const std::string& data_dir, BenchmarkScene& o
   sc.azimuth_max_deg = az_hi + 1.0;
   sc.elevation_min_deg = el_lo - 1.0;
   sc.elevation_max_deg = std::min(el_hi + 1.f, 89.f);
-  sc.azimuth_step_deg = sc.elevation_step_deg = out.point_spacing / out.distance * deg;
+  sc.azimuth_step_deg = sc.elevation_step_deg = point_spacing / distance * deg;
   sc.max_range = 30.0;
+}
+
+/// Places the targets (then the distractors) of `pool`; fills the scene's target, distractor
+/// and query lists.
+bool placeObjects(const std::vector<const BenchmarkObject*>& pool,
+                  const std::vector<int>& target_objects, int distinct, int absent,
+                  FloorPlacer& placer, BenchmarkScene& out, std::string* why) {
+  std::map<int, int> copies;
+  for (int k : target_objects) {
+    const BenchmarkObject& o = *pool[static_cast<std::size_t>(k)];
+    const int placed = placer.place(o, o.name + "_" + std::to_string(copies[k]), "target", why);
+    if (placed < 0) return false;
+    if (placed == 0) continue;  // no room left: fewer targets (the same for every run)
+    ++copies[k];
+    out.targets.push_back(o.name);
+  }
+  for (int k = distinct; k < absent; ++k) {
+    const BenchmarkObject& o = *pool[static_cast<std::size_t>(k)];
+    const int placed = placer.place(o, o.name + "_distractor", "clutter", why);
+    if (placed < 0) return false;
+    if (placed == 1) out.distractors.push_back(o.name);
+  }
+  for (int k = 0; k < distinct; ++k)
+    if (copies[k] > 0) out.queries.push_back(pool[static_cast<std::size_t>(k)]->name);
+  out.queries.push_back(pool[static_cast<std::size_t>(absent)]->name);
+  return true;
+}
+
+}  // namespace
+
+bool makeBenchmarkScene(int seed, const std::string& data_dir, BenchmarkScene& out,
+                        std::string* why) {
+  out = BenchmarkScene();
+  out.seed = seed;
+  out.split = benchmarkSplitOfSeed(seed);
+  if (out.split.empty())
+    return fail(why, "benchmark scene seed " + std::to_string(seed) +
+                         " is outside 1-60 (1-30: tuning split, 31-60: evaluation split)");
+  Draws draws(mix64(0x5eed0b1ec75ULL) ^ static_cast<std::uint64_t>(seed));
+
+  std::vector<const BenchmarkObject*> pool;
+  for (const auto& o : benchmarkObjectPool())
+    if (o.split == out.split) pool.push_back(&o);
+  // Shuffle the split's objects (Fisher-Yates on our own draws): targets come first, then
+  // distractors, then the absent query.
+  for (std::size_t i = pool.size() - 1; i > 0; --i)
+    std::swap(pool[i], pool[static_cast<std::size_t>(draws.integer(0, static_cast<int>(i)))]);
+  int distinct = 0;
+  const std::vector<int> target_objects = chooseTargets(draws, distinct);
+  const int n_distractors =
+      std::min(draws.integer(1, 3), static_cast<int>(pool.size()) - distinct - 1);
+  const int absent = distinct + n_distractors;
+
+  // Scanner: distance, height, spacing, noise.
+  out.distance = draws.between(1.5f, 8.f);
+  const float height = draws.between(1.0f, 1.8f);
+  out.point_spacing = draws.between(0.003f, 0.006f);
+  const NoiseProfile& noise = kNoiseProfiles[draws.integer(0, 2)];
+  out.noise_profile = noise.name;
+  const bool wall = draws.uniform() < 0.5;
+
+  SceneDescription& scene = out.description;
+  scene.name = "generalization_" + std::to_string(seed);
+  scene.base_dir = data_dir;
+  scene.placement_seed = static_cast<std::uint64_t>(seed);
+  const float cx = out.distance;
+  const Eigen::Vector2f region_lo(cx - 0.5f * kRegionDepth, -0.5f * kRegionWidth);
+  const Eigen::Vector2f region_hi(cx + 0.5f * kRegionDepth, 0.5f * kRegionWidth);
+  addFloorAndWall(scene, cx, wall, region_hi.x() + 0.4f);
+  FloorPlacer placer(scene, data_dir, draws, region_lo, region_hi);
+  if (!placeObjects(pool, target_objects, distinct, absent, placer, out, why)) return false;
+  if (!addClutter(scene, draws, placer, why)) return false;
+
+  ScannerParams& sc = scene.scanner;
+  aimScanner(sc, region_lo, region_hi, placer.top(), height, out.point_spacing, out.distance);
   sc.range_noise_sigma = noise.sigma;
   sc.range_noise_per_metre = noise.per_metre;
   sc.incidence_noise_gain = noise.incidence_gain;

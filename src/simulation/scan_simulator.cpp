@@ -269,6 +269,51 @@ void ScanSimulator::instanceBounds(int label, Eigen::Vector3f& lo, Eigen::Vector
   hi = impl_->instances[label].hi;
 }
 
+namespace {
+
+/// Returns of the fired rays against instance `i` alone (its scene `solo`), restricted to the
+/// cells inside the cone that bounds the instance's bounding sphere.
+std::size_t unoccludedReturns(RTCScene solo, const std::vector<Instance>& instances, std::size_t i,
+                              const ScannerParams& params, const RayGrid& rays,
+                              const Eigen::Vector3d& origin, int threads) {
+  const int w = params.width(), h = params.height();
+  const Eigen::Matrix3d R_t = rays.R_scene_scanner.transpose();
+  const Eigen::Vector3d center = ((instances[i].lo + instances[i].hi) / 2.f).cast<double>();
+  const double radius = ((instances[i].hi - instances[i].lo) / 2.f).cast<double>().norm() + 1e-6;
+  const Eigen::Vector3d c_s = R_t * (center - origin);
+  const double dist = c_s.norm();
+  const double margin = 6.0 * params.angular_jitter;
+  const bool inside = dist <= radius;
+  const double alpha = inside ? 3.2 : std::asin(radius / dist) + margin;
+  const double cos_alpha = std::cos(std::min(alpha, 3.14159265358979323846));
+  const Eigen::Vector3d axis = inside ? Eigen::Vector3d::UnitX() : Eigen::Vector3d(c_s / dist);
+  int row_lo = 0, row_hi = h - 1;
+  if (!inside) {
+    const double el_c = std::asin(std::clamp(axis.z(), -1.0, 1.0)) / kDegToRad;
+    const double a_deg = alpha / kDegToRad;
+    row_lo = std::max(0, static_cast<int>(std::floor((params.elevation_max_deg - el_c - a_deg) /
+                                                     params.elevation_step_deg)) -
+                             1);
+    row_hi = std::min(h - 1, static_cast<int>(std::ceil((params.elevation_max_deg - el_c + a_deg) /
+                                                        params.elevation_step_deg)) +
+                                 1);
+  }
+  std::size_t count = 0;
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) reduction(+ : count)
+  for (int row = row_lo; row <= row_hi; ++row) {
+    for (int col = 0; col < w; ++col) {
+      if (!inside && rays.nominal(col, row).dot(axis) < cos_alpha) continue;
+      const std::size_t cell = static_cast<std::size_t>(row) * w + col;
+      if (castRay(solo, instances, params, origin, rays.fired(col, row), cell).outcome ==
+          RayOutcome::kReturn)
+        ++count;
+    }
+  }
+  return count;
+}
+
+}  // namespace
+
 bool ScanSimulator::scan(const ScannerParams& params, ScanGrid& grid,
                          std::vector<InstanceScanStats>* stats, std::string* why,
                          const std::function<void(double)>& progress) {
@@ -335,44 +380,11 @@ bool ScanSimulator::scan(const ScannerParams& params, ScanGrid& grid,
     if (label >= 0) ++(*stats)[label].points;
   // Unoccluded returns: the same fired rays against the instance alone, restricted to the cells
   // inside the cone that bounds the instance's bounding sphere.
-  const Eigen::Matrix3d R_t = rays.R_scene_scanner.transpose();
   for (std::size_t i = 0; i < instances.size(); ++i) {
     if (!impl_->solo[i]) continue;
     (*stats)[i].tracked = true;
-    const Eigen::Vector3d center = ((instances[i].lo + instances[i].hi) / 2.f).cast<double>();
-    const double radius = ((instances[i].hi - instances[i].lo) / 2.f).cast<double>().norm() + 1e-6;
-    const Eigen::Vector3d c_s = R_t * (center - origin);
-    const double dist = c_s.norm();
-    const double margin = 6.0 * params.angular_jitter;
-    const bool inside = dist <= radius;
-    const double alpha = inside ? 3.2 : std::asin(radius / dist) + margin;
-    const double cos_alpha = std::cos(std::min(alpha, 3.14159265358979323846));
-    const Eigen::Vector3d axis = inside ? Eigen::Vector3d::UnitX() : Eigen::Vector3d(c_s / dist);
-    int row_lo = 0, row_hi = h - 1;
-    if (!inside) {
-      const double el_c = std::asin(std::clamp(axis.z(), -1.0, 1.0)) / kDegToRad;
-      const double a_deg = alpha / kDegToRad;
-      row_lo = std::max(0, static_cast<int>(std::floor((params.elevation_max_deg - el_c - a_deg) /
-                                                       params.elevation_step_deg)) -
-                               1);
-      row_hi =
-          std::min(h - 1, static_cast<int>(std::ceil((params.elevation_max_deg - el_c + a_deg) /
-                                                     params.elevation_step_deg)) +
-                              1);
-    }
-    std::size_t count = 0;
-    RTCScene solo = impl_->solo[i];
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) reduction(+ : count)
-    for (int row = row_lo; row <= row_hi; ++row) {
-      for (int col = 0; col < w; ++col) {
-        if (!inside && rays.nominal(col, row).dot(axis) < cos_alpha) continue;
-        const std::size_t cell = static_cast<std::size_t>(row) * w + col;
-        if (castRay(solo, instances, params, origin, rays.fired(col, row), cell).outcome ==
-            RayOutcome::kReturn)
-          ++count;
-      }
-    }
-    (*stats)[i].unoccluded_points = count;
+    (*stats)[i].unoccluded_points =
+        unoccludedReturns(impl_->solo[i], instances, i, params, rays, origin, threads);
   }
   return true;
 }

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -82,102 +83,133 @@ bool ScanMeshParams::validate(std::string* why) const {
   return true;
 }
 
+namespace {
+
+/// Triangulates the cells of a scan grid (meshScanGrid()), collecting the vertices it uses.
+class GridMesher {
+ public:
+  GridMesher(const ScanGrid& grid, const ScanMeshParams& params, ScanMesh& out)
+      : grid_(grid),
+        out_(out),
+        cos_grazing_(std::cos(params.max_grazing_deg * 3.14159265358979323846 / 180.0)),
+        cap_(params.max_edge_length > 0.0 ? static_cast<float>(params.max_edge_length)
+                                          : std::numeric_limits<float>::infinity()),
+        k_(static_cast<float>(params.edge_factor)),
+        d_az_(grid.azimuth_step),
+        d_el_(grid.elevation_step),
+        d_diag_(std::sqrt(d_az_ * d_az_ + d_el_ * d_el_)),
+        cell_vertex_(grid.points.size(), -1) {}
+
+  /// The one or two triangles of the grid cell whose top-left corner is (row, col).
+  void meshCell(int row, int col) {
+    const int w = grid_.width;
+    const int c00 = row * w + col, c10 = c00 + 1, c01 = c00 + w, c11 = c01 + 1;
+    if (!grid_.valid(c00) || !grid_.valid(c10) || !grid_.valid(c01) || !grid_.valid(c11)) {
+      meshThreeCorners({c00, c10, c11, c01});
+      return;
+    }
+    const Eigen::Vector3f p00 = ideal(c00), p10 = ideal(c10), p01 = ideal(c01), p11 = ideal(c11);
+    const bool top = edgeOk(c00, c10, d_az_, p00, p10);
+    const bool bottom = edgeOk(c01, c11, d_az_, p01, p11);
+    const bool left = edgeOk(c00, c01, d_el_, p00, p01);
+    const bool right = edgeOk(c10, c11, d_el_, p10, p11);
+    // Split along the shorter diagonal: it follows the surface better across creases.
+    if ((p00 - p11).squaredNorm() <= (p10 - p01).squaredNorm()) {
+      if (edgeOk(c00, c11, d_diag_, p00, p11)) {
+        if (top && right) addTriangle(c00, c10, c11, p00, p10, p11);
+        if (left && bottom) addTriangle(c00, c11, c01, p00, p11, p01);
+      }
+    } else if (edgeOk(c10, c01, d_diag_, p10, p01)) {
+      if (top && left) addTriangle(c00, c10, c01, p00, p10, p01);
+      if (right && bottom) addTriangle(c10, c11, c01, p10, p11, p01);
+    }
+  }
+
+  TriangleMesh mesh() { return TriangleMesh(std::move(vertices_), std::move(triangles_)); }
+
+ private:
+  /// Noise-free position of a cell: the measured point pulled back to the true range along
+  /// its ray.
+  Eigen::Vector3f ideal(int cell) const {
+    const Eigen::Vector3f ray = grid_.points[cell] - grid_.origin;
+    return grid_.origin + ray * (grid_.true_ranges[cell] / ray.norm());
+  }
+
+  /// Edge test: longer than k * r * delta means the two returns are not neighbours on one
+  /// surface.
+  bool edgeOk(int a, int b, float delta, const Eigen::Vector3f& pa,
+              const Eigen::Vector3f& pb) const {
+    const float r = std::max(grid_.true_ranges[a], grid_.true_ranges[b]);
+    const float len = (pa - pb).norm();
+    return len <= k_ * r * delta && len <= cap_;
+  }
+
+  int vertexOf(int cell) {
+    if (cell_vertex_[cell] < 0) {
+      cell_vertex_[cell] = static_cast<int>(vertices_.size());
+      vertices_.push_back(grid_.points[cell]);
+      out_.vertex_cell.push_back(cell);
+      out_.vertex_label.push_back(grid_.labels[cell]);
+    }
+    return cell_vertex_[cell];
+  }
+
+  /// Keeps triangle (a, b, c) if it faces the scanner at less than the grazing limit; winds it
+  /// so its normal points toward the scanner.
+  void addTriangle(int a, int b, int c, const Eigen::Vector3f& pa, const Eigen::Vector3f& pb,
+                   const Eigen::Vector3f& pc) {
+    const Eigen::Vector3f n = (pb - pa).cross(pc - pa);
+    const Eigen::Vector3f to_scanner = grid_.origin - (pa + pb + pc) / 3.f;
+    const float nn = n.norm() * to_scanner.norm();
+    if (!(nn > 0.f)) return;
+    const float cos_view = n.dot(to_scanner) / nn;
+    if (std::abs(cos_view) < cos_grazing_) return;
+    if (cos_view > 0.f)
+      triangles_.emplace_back(vertexOf(a), vertexOf(b), vertexOf(c));
+    else
+      triangles_.emplace_back(vertexOf(a), vertexOf(c), vertexOf(b));
+  }
+
+  /// A cell with an invalid corner: three valid corners (in cyclic order `cs`) still make one
+  /// triangle, so the borders of holes stay tight.
+  void meshThreeCorners(const std::array<int, 4>& cs) {
+    int missing = -1, count = 0;
+    for (int q = 0; q < 4; ++q) {
+      if (grid_.valid(cs[q]))
+        ++count;
+      else
+        missing = q;
+    }
+    if (count != 3) return;
+    const int a = cs[(missing + 1) % 4], b = cs[(missing + 2) % 4], c = cs[(missing + 3) % 4];
+    const Eigen::Vector3f pa = ideal(a), pb = ideal(b), pc = ideal(c);
+    // a-b and b-c are grid edges; a-c is the diagonal.
+    const float dab = (a - b == 1 || b - a == 1) ? d_az_ : d_el_;
+    const float dbc = (b - c == 1 || c - b == 1) ? d_az_ : d_el_;
+    if (edgeOk(a, b, dab, pa, pb) && edgeOk(b, c, dbc, pb, pc) && edgeOk(a, c, d_diag_, pa, pc))
+      addTriangle(a, b, c, pa, pb, pc);
+  }
+
+  const ScanGrid& grid_;
+  ScanMesh& out_;
+  const double cos_grazing_;
+  const float cap_, k_, d_az_, d_el_, d_diag_;
+  std::vector<int> cell_vertex_;
+  std::vector<Eigen::Vector3f> vertices_;
+  std::vector<Eigen::Vector3i> triangles_;
+};
+
+}  // namespace
+
 ScanMesh meshScanGrid(const ScanGrid& grid, const ScanMeshParams& params) {
   ScanMesh out;
   const int w = grid.width;
   const int h = grid.height;
   if (w < 2 || h < 2 || grid.points.size() != static_cast<std::size_t>(w) * h) return out;
-
-  // Noise-free position of a cell: the measured point pulled back to the true range along its ray.
-  auto ideal = [&](int cell) -> Eigen::Vector3f {
-    const Eigen::Vector3f ray = grid.points[cell] - grid.origin;
-    return grid.origin + ray * (grid.true_ranges[cell] / ray.norm());
-  };
-  const double cos_grazing = std::cos(params.max_grazing_deg * 3.14159265358979323846 / 180.0);
-  const float cap = params.max_edge_length > 0.0 ? static_cast<float>(params.max_edge_length)
-                                                 : std::numeric_limits<float>::infinity();
-  const float k = static_cast<float>(params.edge_factor);
-  const float d_az = grid.azimuth_step;
-  const float d_el = grid.elevation_step;
-  const float d_diag = std::sqrt(d_az * d_az + d_el * d_el);
-
-  // Edge test: longer than k * r * Δ means the two returns are not neighbours on one surface.
-  auto edgeOk = [&](int a, int b, float delta, const Eigen::Vector3f& pa,
-                    const Eigen::Vector3f& pb) {
-    const float r = std::max(grid.true_ranges[a], grid.true_ranges[b]);
-    const float len = (pa - pb).norm();
-    return len <= k * r * delta && len <= cap;
-  };
-
-  std::vector<int> cell_vertex(grid.points.size(), -1);
-  std::vector<Eigen::Vector3f> vertices;
-  std::vector<Eigen::Vector3i> triangles;
-  auto vertexOf = [&](int cell) {
-    if (cell_vertex[cell] < 0) {
-      cell_vertex[cell] = static_cast<int>(vertices.size());
-      vertices.push_back(grid.points[cell]);
-      out.vertex_cell.push_back(cell);
-      out.vertex_label.push_back(grid.labels[cell]);
-    }
-    return cell_vertex[cell];
-  };
-  // Keeps triangle (a, b, c) if it faces the scanner at less than the grazing limit; winds it so
-  // its normal points toward the scanner.
-  auto addTriangle = [&](int a, int b, int c, const Eigen::Vector3f& pa, const Eigen::Vector3f& pb,
-                         const Eigen::Vector3f& pc) {
-    const Eigen::Vector3f n = (pb - pa).cross(pc - pa);
-    const Eigen::Vector3f to_scanner = grid.origin - (pa + pb + pc) / 3.f;
-    const float nn = n.norm() * to_scanner.norm();
-    if (!(nn > 0.f)) return;
-    const float cos_view = n.dot(to_scanner) / nn;
-    if (std::abs(cos_view) < cos_grazing) return;
-    if (cos_view > 0.f)
-      triangles.emplace_back(vertexOf(a), vertexOf(b), vertexOf(c));
-    else
-      triangles.emplace_back(vertexOf(a), vertexOf(c), vertexOf(b));
-  };
-
-  for (int row = 0; row + 1 < h; ++row) {
-    for (int col = 0; col + 1 < w; ++col) {
-      const int c00 = row * w + col, c10 = c00 + 1, c01 = c00 + w, c11 = c01 + 1;
-      if (!grid.valid(c00) || !grid.valid(c10) || !grid.valid(c01) || !grid.valid(c11)) {
-        // Three valid corners still make one triangle (the borders of holes stay tight).
-        const int cs[4] = {c00, c10, c11, c01};
-        int missing = -1, count = 0;
-        for (int q = 0; q < 4; ++q) {
-          if (grid.valid(cs[q]))
-            ++count;
-          else
-            missing = q;
-        }
-        if (count != 3) continue;
-        const int a = cs[(missing + 1) % 4], b = cs[(missing + 2) % 4], c = cs[(missing + 3) % 4];
-        const Eigen::Vector3f pa = ideal(a), pb = ideal(b), pc = ideal(c);
-        // a-b and b-c are grid edges; a-c is the diagonal.
-        const float dab = (a - b == 1 || b - a == 1) ? d_az : d_el;
-        const float dbc = (b - c == 1 || c - b == 1) ? d_az : d_el;
-        if (edgeOk(a, b, dab, pa, pb) && edgeOk(b, c, dbc, pb, pc) && edgeOk(a, c, d_diag, pa, pc))
-          addTriangle(a, b, c, pa, pb, pc);
-        continue;
-      }
-      const Eigen::Vector3f p00 = ideal(c00), p10 = ideal(c10), p01 = ideal(c01), p11 = ideal(c11);
-      const bool top = edgeOk(c00, c10, d_az, p00, p10);
-      const bool bottom = edgeOk(c01, c11, d_az, p01, p11);
-      const bool left = edgeOk(c00, c01, d_el, p00, p01);
-      const bool right = edgeOk(c10, c11, d_el, p10, p11);
-      // Split along the shorter diagonal: it follows the surface better across creases.
-      if ((p00 - p11).squaredNorm() <= (p10 - p01).squaredNorm()) {
-        if (edgeOk(c00, c11, d_diag, p00, p11)) {
-          if (top && right) addTriangle(c00, c10, c11, p00, p10, p11);
-          if (left && bottom) addTriangle(c00, c11, c01, p00, p11, p01);
-        }
-      } else if (edgeOk(c10, c01, d_diag, p10, p01)) {
-        if (top && left) addTriangle(c00, c10, c01, p00, p10, p01);
-        if (right && bottom) addTriangle(c10, c11, c01, p10, p11, p01);
-      }
-    }
-  }
-  out.mesh = TriangleMesh(std::move(vertices), std::move(triangles));
+  GridMesher mesher(grid, params, out);
+  for (int row = 0; row + 1 < h; ++row)
+    for (int col = 0; col + 1 < w; ++col) mesher.meshCell(row, col);
+  out.mesh = mesher.mesh();
   return out;
 }
 
