@@ -91,9 +91,10 @@ Spacing nearestNeighbourSpacing(const std::vector<Eigen::Vector3f>& points) {
 void printResampling(const char* name, const TriangleMesh& mesh, float d, int threads) {
   pcl_spinrec::ResampleParams params;
   params.sampling_interval = d;
-  params.num_threads = threads;
+  pcl_spinrec::ExecutionContext ctx;
+  ctx.num_threads = threads;
   const auto start = std::chrono::steady_clock::now();
-  const pcl_spinrec::ResampleResult r = pcl_spinrec::resampleMesh(mesh, params);
+  const pcl_spinrec::ResampleResult r = pcl_spinrec::resampleMesh(mesh, params, ctx);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!r.ok) {

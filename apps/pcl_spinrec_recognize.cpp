@@ -51,9 +51,9 @@ int simulateDemo(const RecognizerParams& params, const std::string& out_dir,
                  app::Progress& progress, SurfaceInput& model, std::vector<SceneInput>& scenes) {
   progress.line("demo: simulating paper case 1 (four cartons on the floor, clutter) ...");
   SimulationOptions options;
-  options.seed = params.pipeline.seed;
+  options.seed = params.execution.seed;
   options.resolution_factor = 1.0;  // the paper's case 1 at full size (187k scan vertices)
-  options.num_threads = params.pipeline.num_threads;
+  options.num_threads = params.execution.num_threads;
   SimulatedScene simulated;
   std::string why;
   if (!simulatePreset("case1", options, simulated, &why,
@@ -84,7 +84,7 @@ int simulateDemo(const RecognizerParams& params, const std::string& out_dir,
 int loadInputs(const CommandLine& cl, const RecognizerParams& params, SurfaceInput& model,
                std::vector<SceneInput>& scenes) {
   std::string why;
-  if (!loadSurface(cl.model_path, model, &why, params.pipeline.num_threads, params.normal_k,
+  if (!loadSurface(cl.model_path, model, &why, params.execution.num_threads, params.normal_k,
                    SurfaceRole::kModel))
     return inputError("--model: " + why);
   if (model.empty()) return inputError("--model '" + cl.model_path + "' has no surface");
@@ -131,7 +131,7 @@ SceneRun makeSceneRun(const CommandLine& cl, const RecognizerParams& params,
   for (const auto& si : scenes) any_truth = any_truth || !si.truth.empty();
   if (any_truth && model.isMesh()) run.symmetries = evaluation::modelSymmetries(model.mesh);
   if (params.pipeline.planar_filter && model.isMesh()) run.region_model = model.mesh;
-  run.params.pipeline.cancel = &app::interruptFlag();
+  run.params.execution.cancel = &app::interruptFlag();
   return run;
 }
 
@@ -139,7 +139,7 @@ SceneRun makeSceneRun(const CommandLine& cl, const RecognizerParams& params,
 /// Recognizer takes from the scene.
 RecognizerParams paramsUsed(const SceneRun& run, const SceneInput& si) {
   RecognizerParams params_used = run.params;
-  params_used.pipeline.cancel = nullptr;
+  params_used.execution.cancel = nullptr;
   auto& verification = params_used.pipeline.recognition.verification;
   if (si.surface.viewpoint && !verification.has_viewpoint) {
     verification.has_viewpoint = true;

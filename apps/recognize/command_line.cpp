@@ -25,9 +25,9 @@ bool given(const po::variables_map& vm, const char* name) {
 void addOptions(po::options_description& desc, CommandLine& cl) {
   const RecognizerParams defaults;
   cl.interval = defaults.pipeline.sampling_interval;
-  cl.threads = defaults.pipeline.num_threads;
+  cl.threads = defaults.execution.num_threads;
   cl.max_instances = defaults.pipeline.recognition.max_instances;
-  cl.seed_text = std::to_string(defaults.pipeline.seed);  // parsed later: no wrap of -1
+  cl.seed_text = std::to_string(defaults.execution.seed);  // parsed later: no wrap of -1
   // clang-format off
   desc.add_options()
     ("help,h", "print this help")
@@ -152,11 +152,11 @@ int resolveParameters(const CommandLine& cl, RecognizerParams& params) {
   if (!cl.params_path.empty() && !loadParamsFile(cl.params_path, params, &why))
     return inputError(why);
   if (given(vm, "interval")) params.pipeline.sampling_interval = cl.interval;
-  if (given(vm, "threads")) params.pipeline.num_threads = cl.threads;
-  if (given(vm, "seed")) params.pipeline.seed = cl.seed;
+  if (given(vm, "threads")) params.execution.num_threads = cl.threads;
+  if (given(vm, "seed")) params.execution.seed = cl.seed;
   if (given(vm, "max-instances")) params.pipeline.recognition.max_instances = cl.max_instances;
   if (vm.count("planar-filter")) params.pipeline.planar_filter = true;
-  if (given(vm, "max-memory")) params.pipeline.max_memory_bytes = cl.max_memory_bytes;
+  if (given(vm, "max-memory")) params.execution.max_memory_bytes = cl.max_memory_bytes;
   if (!params.validate(&why))
     return inputError(
         "invalid parameters" +

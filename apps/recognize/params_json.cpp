@@ -30,6 +30,7 @@ struct Field {
 /// The one list of keys: reading, writing and the key listing all walk it.
 std::vector<Field> fieldsOf(RecognizerParams& p) {
   PipelineParams& pp = p.pipeline;
+  ExecutionContext& ex = p.execution;
   RecognitionParams& rp = pp.recognition;
   CorrespondenceParams& cp = rp.correspondences;
   GroupingParams& gp = rp.grouping;
@@ -49,9 +50,9 @@ std::vector<Field> fieldsOf(RecognizerParams& p) {
       {"scene_image_fraction", &pp.scene_image_fraction},
       {"planar_filter", &pp.planar_filter},
       {"planar_averaging_iterations", &pp.planar_averaging_iterations},
-      {"threads", &pp.num_threads},
-      {"seed", &pp.seed},
-      {"max_memory_bytes", &pp.max_memory_bytes},
+      {"threads", &ex.num_threads},
+      {"seed", &ex.seed},
+      {"max_memory_bytes", &ex.max_memory_bytes},
       {"recognition.max_hypotheses", &rp.max_hypotheses},
       {"recognition.merge_translation", &rp.merge_translation},
       {"recognition.merge_rotation_deg", &rp.merge_rotation_deg},

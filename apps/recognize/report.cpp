@@ -119,7 +119,7 @@ nlohmann::json resultJson(const SceneRun& run, const SceneInput& si, const Recog
                           const RecognizerParams& params_used, const ModelCache& cache,
                           double total, const nlohmann::json& evaluation) {
   const float d = r.pipeline.sampling_interval;
-  const int num_threads = run.params.pipeline.num_threads;
+  const int num_threads = run.params.execution.num_threads;
   nlohmann::json j;
   j["tool"] = kTool;
   j["version"] = PCL_SPINREC_VERSION_STRING;

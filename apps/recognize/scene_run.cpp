@@ -56,7 +56,7 @@ std::vector<std::string> sceneOutFolders(const std::string& out_dir,
 
 bool loadScene(SceneInput& si, const RecognizerParams& params, std::string* why) {
   if (si.loaded) return true;
-  if (!loadSurface(si.label, si.surface, why, params.pipeline.num_threads, params.normal_k)) {
+  if (!loadSurface(si.label, si.surface, why, params.execution.num_threads, params.normal_k)) {
     *why = "--scene: " + *why;
     return false;
   }

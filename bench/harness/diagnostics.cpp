@@ -207,10 +207,9 @@ void diagnoseGroups(const RecognizerResult& r, const RecognizerParams& p, const 
   if (model.size() < 3 || matches.size() < 3 || truth_features.size() != c.truth.size()) return;
   RecognitionParams rp = p.pipeline.recognition;
   rp.sampling_interval = d;
-  rp.correspondences.similarity.num_threads = p.pipeline.num_threads;
   Hypotheses hyp;
   RecognitionResult scratch;
-  if (!hypothesize(matches, model, scene, rp, hyp, scratch)) return;
+  if (!hypothesize(matches, model, scene, rp, p.execution, hyp, scratch)) return;
   const Verifier verifier(model, scene, verificationOf(r, p, c));
   Eigen::Vector3f centre = Eigen::Vector3f::Zero();
   for (const auto& q : model.points) centre += q;

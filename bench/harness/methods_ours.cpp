@@ -22,8 +22,8 @@ void overrideIf(const json& variant, const char* key, T& field) {
 /// `pcl_spinrec_bench --task '{..., "variant": {"support_angle_deg": 60}}'`.
 RecognizerParams oursParams(const MethodSpec& m) {
   RecognizerParams p;
-  p.pipeline.num_threads = m.threads;
-  p.pipeline.seed = m.seed;
+  p.execution.num_threads = m.threads;
+  p.execution.seed = m.seed;
   const json& v = m.variant;
   PipelineParams& pp = p.pipeline;
   overrideIf(v, "normal_averaging_iterations", pp.normal_averaging_iterations);
@@ -58,7 +58,7 @@ RecognizerParams oursParams(const MethodSpec& m) {
 
 /// Samples of a scene mesh without resampling: its vertices, normals averaged on them as the
 /// pipeline averages its samples.
-SurfaceSamples rawSamples(const TriangleMesh& mesh, float d, const PipelineParams& p) {
+SurfaceSamples rawSamples(const TriangleMesh& mesh, float d, const PipelineParams& p, int threads) {
   TriangleMesh m = mesh;
   if (!m.hasNormals()) m.computeVertexNormals();
   SurfaceSamples s;
@@ -66,26 +66,25 @@ SurfaceSamples rawSamples(const TriangleMesh& mesh, float d, const PipelineParam
   s.normals = m.normals();
   s.triangles.assign(s.points.size(), -1);
   averageSampleNormals(s, p.normal_averaging_radius_factor * d, p.normal_averaging_iterations,
-                       p.num_threads);
+                       threads);
   return s;
 }
 
 /// The model's and the scene's samples at `d` for the core chain: uniform samples of both, or
-/// the scene's raw mesh vertices when `resample` is false.
+/// the scene's raw mesh vertices when `resample` is false; `threads` OpenMP threads.
 std::pair<SurfaceSamples, SurfaceSamples> coreSamples(const Case& c, float d, bool resample,
-                                                      const PipelineParams& p) {
+                                                      const PipelineParams& p, int threads) {
   TriangleMesh model = c.model.mesh;
   if (!model.hasNormals()) {
     model.computeVertexNormals();
     model.orientOutward();
   }
   std::string why;
-  SurfaceSamples ms = sampleMesh(model, d, p.normal_averaging_iterations, p.num_threads, &why,
+  SurfaceSamples ms = sampleMesh(model, d, p.normal_averaging_iterations, threads, &why,
                                  p.normal_averaging_radius_factor * d);
-  SurfaceSamples ss = resample
-                          ? sampleMesh(c.scene.mesh, d, p.normal_averaging_iterations,
-                                       p.num_threads, &why, p.normal_averaging_radius_factor * d)
-                          : rawSamples(c.scene.mesh, d, p);
+  SurfaceSamples ss = resample ? sampleMesh(c.scene.mesh, d, p.normal_averaging_iterations, threads,
+                                            &why, p.normal_averaging_radius_factor * d)
+                               : rawSamples(c.scene.mesh, d, p, threads);
   return {std::move(ms), std::move(ss)};
 }
 
@@ -133,6 +132,7 @@ Found runCore(const MethodSpec& m, const Case& c) {
   Found f;
   RecognizerParams rp = oursParams(m);
   PipelineParams p = rp.pipeline;
+  const ExecutionContext& ctx = rp.execution;
   if (c.scene.viewpoint) {
     p.recognition.verification.has_viewpoint = true;
     p.recognition.verification.viewpoint = *c.scene.viewpoint;
@@ -144,16 +144,16 @@ Found runCore(const MethodSpec& m, const Case& c) {
   const auto t0 = Clock::now();
   const ResolvedParameters resolved =
       resolveParameters(SurfaceRef{&c.model.mesh}, SurfaceRef{&c.scene.mesh},
-                        c.model.mesh.vertices(), c.scene.mesh.vertices(), p, contextOf(p));
+                        c.model.mesh.vertices(), c.scene.mesh.vertices(), p, ctx);
   if (!resolved.ok) {
     f.reason = "not ok: " + resolved.reason;
     return f;
   }
   const float d = resolved.d;
-  auto [ms, ss] = coreSamples(c, d, m.variant.value("resample", true), p);
+  auto [ms, ss] = coreSamples(c, d, m.variant.value("resample", true), p, ctx.num_threads);
   const double t_sample = since(t0);
   const std::size_t n_scene = ss.size(), n_model = ms.size();
-  const PipelineResult r = recognizeSamples(std::move(ms), std::move(ss), d, p);
+  const PipelineResult r = recognizeSamples(std::move(ms), std::move(ss), d, p, ctx);
   const double t_chain = since(t0);
   countTargetCorrespondences(c, r, d, f);
   f.seconds = t_chain;

@@ -81,7 +81,7 @@ const Case3& case3() {
     out.scene.setNormals(averageNormals(out.scene, averaging).normals);
     const PipelineParams defaults;
     out.d = resolveParameters(SurfaceRef{&out.model}, SurfaceRef{&out.scene}, out.model.vertices(),
-                              out.scene.vertices(), defaults, contextOf(defaults))
+                              out.scene.vertices(), defaults, ExecutionContext())
                 .d;
     out.samples = sampleMesh(out.scene, out.d, 0, 0, &why);
     out.prepare_seconds = secondsSince(start);

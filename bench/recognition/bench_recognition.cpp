@@ -51,12 +51,14 @@ void BM_SimilarityAllPairs(benchmark::State& state) {
   const ImageMatrix model = randomImages(1024, 3), scene = randomImages(4096, 4);
   SimilarityParams params;
   params.lambda = 3.f;
-  params.num_threads = static_cast<int>(state.range(0));
+  ExecutionContext ctx;
+  ctx.num_threads = static_cast<int>(state.range(0));
   double flops = 0.0;
   double checksum = 0.0;
   for (auto _ : state) {
     flops = forEachSimilarityTile(
-        model, scene, params, [&](int, int, const ImageMatrix& tile) { checksum += tile(0, 0); });
+        model, scene, params, [&](int, int, const ImageMatrix& tile) { checksum += tile(0, 0); },
+        ctx);
     benchmark::DoNotOptimize(checksum);
   }
   state.counters["GFLOP/s"] =

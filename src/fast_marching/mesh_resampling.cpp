@@ -112,15 +112,13 @@ bool ResampleParams::validate(std::string* why) const {
   if (min_samples_per_component < 0)
     return fail("min_samples_per_component must be >= 0 (got " +
                 std::to_string(min_samples_per_component) + ")");
-  if (num_threads < 0 || num_threads > kMaxThreads)
-    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (got " +
-                std::to_string(num_threads) + ")");
   return true;
 }
 
-ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& params) {
+ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& params,
+                            const ExecutionContext& ctx) {
   ResampleResult result;
-  if (!params.validate(&result.error)) return result;
+  if (!params.validate(&result.error) || !ctx.validate(&result.error)) return result;
   {
     // One sample per d^2 of surface; ~100 bytes each with the per-component buffers and the
     // merged output.
@@ -131,7 +129,7 @@ ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& par
     std::snprintf(detail, sizeof detail, "%.3g samples: %.4g units^2 at sampling_interval d = %g",
                   samples, area, d);
     if (!checkMemoryBudget("fast-marching resampling", 100.0 * samples, detail,
-                           params.max_memory_bytes, &result.error))
+                           ctx.max_memory_bytes, &result.error))
       return result;
   }
   result.ok = true;
@@ -196,7 +194,7 @@ ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& par
   std::vector<detail::ComponentSamples> samples(num_c);
   std::vector<double> extent(num_c, 0.0);
   const double d = params.sampling_interval;
-  const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
+  const int threads = ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
 
 #pragma omp parallel num_threads(threads)
   {

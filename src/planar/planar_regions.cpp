@@ -305,17 +305,14 @@ bool NormalClusteringParams::validate(std::string* why) const {
   if (max_cluster_normals < 0)
     return fail("max_cluster_normals must be >= 0 (got " + std::to_string(max_cluster_normals) +
                 ")");
-  if (num_threads < 0 || num_threads > kMaxThreads)
-    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (got " +
-                std::to_string(num_threads) + ")");
   return true;
 }
 
 NormalClusters clusterNormals(const std::vector<Eigen::Vector3f>& normals,
-                              const NormalClusteringParams& params) {
+                              const NormalClusteringParams& params, const ExecutionContext& ctx) {
   NormalClusters out;
   out.labels.assign(normals.size(), -1);
-  if (!params.validate()) return out;
+  if (!params.validate() || !ctx.validate()) return out;
   std::vector<Eigen::Vector3f> unit(normals.size(), Eigen::Vector3f::Zero());
   std::vector<int> members;
   for (std::size_t i = 0; i < normals.size(); ++i) {
@@ -323,7 +320,7 @@ NormalClusters clusterNormals(const std::vector<Eigen::Vector3f>& normals,
     unit[i] = normals[i].normalized();
     members.push_back(static_cast<int>(i));
   }
-  SubsetClusters c = clusterSubset(unit, members, params, resolveThreads(params.num_threads));
+  SubsetClusters c = clusterSubset(unit, members, params, resolveThreads(ctx.num_threads));
   for (std::size_t i = 0; i < members.size(); ++i) out.labels[members[i]] = c.labels[i];
   out.directions = std::move(c.directions);
   out.sizes = std::move(c.sizes);
@@ -338,16 +335,17 @@ double PlanarRegions::largestRegionArea() const {
   return best;
 }
 
-PlanarRegions extractPlanarRegions(const TriangleMesh& mesh, const PlanarRegionParams& params) {
+PlanarRegions extractPlanarRegions(const TriangleMesh& mesh, const PlanarRegionParams& params,
+                                   const ExecutionContext& ctx) {
   PlanarRegions out;
-  if (!params.validate(&out.error)) return out;
+  if (!params.validate(&out.error) || !ctx.validate(&out.error)) return out;
   out.ok = true;
   const std::size_t nv = mesh.numVertices();
   const std::size_t nt = mesh.numTriangles();
   out.vertex_clusters.assign(nv, -1);
   out.triangle_regions.assign(nt, -1);
   if (nt == 0) return out;
-  const int num_threads = resolveThreads(params.clustering.num_threads);
+  const int num_threads = resolveThreads(ctx.num_threads);
   const std::vector<Eigen::Vector3f> normals = unitVertexNormals(mesh);
 
   // Step 1: the vertices (with a normal, used by a triangle) of each connected component.
@@ -417,9 +415,10 @@ PlanarRegions extractPlanarRegions(const TriangleMesh& mesh, const PlanarRegionP
   return out;
 }
 
-ModelPlanarArea modelPlanarArea(const TriangleMesh& model, const PlanarRegionParams& params) {
+ModelPlanarArea modelPlanarArea(const TriangleMesh& model, const PlanarRegionParams& params,
+                                const ExecutionContext& ctx) {
   ModelPlanarArea out;
-  const PlanarRegions regions = extractPlanarRegions(model, params);
+  const PlanarRegions regions = extractPlanarRegions(model, params, ctx);
   out.region_area = regions.largestRegionArea();
   out.model_regions = regions.numRegions();
   // Flat patches: edge-connected triangles within t of the patch's first face normal.
@@ -585,15 +584,17 @@ PlanarFilterResult filterVerticesByPlanarRegions(const TriangleMesh& scene,
 
 PlanarFilterResult planarRegionFilter(const TriangleMesh& scene,
                                       const std::vector<int>& sample_triangles,
-                                      const TriangleMesh& model, const PlanarRegionParams& params) {
+                                      const TriangleMesh& model, const PlanarRegionParams& params,
+                                      const ExecutionContext& ctx) {
   std::string why;
-  if (!params.validate(&why)) {
+  if (!params.validate(&why) || !ctx.validate(&why)) {
     PlanarFilterResult out;
     keepAll(out, sample_triangles.size(), "invalid params: " + why);
     return out;
   }
-  const double s_m = modelPlanarArea(model, params).area;
-  return filterSamplesByPlanarRegions(extractPlanarRegions(scene, params), sample_triangles, s_m);
+  const double s_m = modelPlanarArea(model, params, ctx).area;
+  return filterSamplesByPlanarRegions(extractPlanarRegions(scene, params, ctx), sample_triangles,
+                                      s_m);
 }
 
 std::vector<Rgb> regionTriangleColors(const PlanarRegions& regions, double max_region_area) {

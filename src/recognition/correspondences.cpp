@@ -100,12 +100,13 @@ float quartileOutlierThreshold(std::vector<float> values, float factor) {
 namespace {
 
 /// The scene images the similarity distributions are estimated on: all, or a seeded sample of
-/// params.distribution_sample of them (ascending).
-std::vector<int> distributionSample(int num_scene, const CorrespondenceParams& params) {
+/// params.distribution_sample of them (ascending), drawn with `seed`.
+std::vector<int> distributionSample(int num_scene, const CorrespondenceParams& params,
+                                    std::uint64_t seed) {
   std::vector<int> sample(num_scene);
   std::iota(sample.begin(), sample.end(), 0);
   if (num_scene > params.distribution_sample) {
-    std::mt19937_64 rng(params.seed);
+    std::mt19937_64 rng(seed);
     std::shuffle(sample.begin(), sample.end(), rng);
     sample.resize(params.distribution_sample);
     std::sort(sample.begin(), sample.end());
@@ -125,16 +126,18 @@ struct ModelBounds {
 ModelBounds modelBounds(const ImageMatrix& model_fine, const ImageMatrix& scene_fine,
                         const ImageMatrix* model_coarse, const ImageMatrix* scene_coarse,
                         bool coarse_to_fine, const CorrespondenceParams& params,
-                        CorrespondenceResult& result) {
+                        const ExecutionContext& ctx, CorrespondenceResult& result) {
   ModelBounds out;
   SimilarityParams& sim = out.sim;
   sim = params.similarity;
-  if (params.auto_lambda) sim.lambda = defaultLambda(model_fine, params.seed);
+  if (params.auto_lambda) sim.lambda = defaultLambda(model_fine, ctx.seed);
   result.lambda = sim.lambda;
   const int num_model = static_cast<int>(model_fine.rows());
   const int bins = static_cast<int>(model_fine.cols());
-  const std::vector<int> sample = distributionSample(static_cast<int>(scene_fine.rows()), params);
-  const ImageMatrix fine_sample = similarityMatrix(model_fine, selectRows(scene_fine, sample), sim);
+  const std::vector<int> sample =
+      distributionSample(static_cast<int>(scene_fine.rows()), params, ctx.seed);
+  const ImageMatrix fine_sample =
+      similarityMatrix(model_fine, selectRows(scene_fine, sample), sim, ctx);
   result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * bins;
   // The coarse images have 4^L times fewer bins than the full ones, and their overlaps N are
   // that much smaller, so the variance term λ/(N − 3) takes a λ of their own: J&H's rule (half
@@ -146,11 +149,12 @@ ModelBounds modelBounds(const ImageMatrix& model_fine, const ImageMatrix& scene_
   coarse_sim = sim;
   ImageMatrix coarse_sample;
   if (coarse_to_fine) {
-    coarse_sim.lambda = params.auto_lambda ? defaultLambda(*model_coarse, params.seed)
+    coarse_sim.lambda = params.auto_lambda ? defaultLambda(*model_coarse, ctx.seed)
                                            : sim.lambda * static_cast<float>(model_coarse->cols()) /
                                                  static_cast<float>(bins);
     result.coarse_lambda = coarse_sim.lambda;
-    coarse_sample = similarityMatrix(*model_coarse, selectRows(*scene_coarse, sample), coarse_sim);
+    coarse_sample =
+        similarityMatrix(*model_coarse, selectRows(*scene_coarse, sample), coarse_sim, ctx);
     result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * model_coarse->cols();
   }
   out.fine.resize(num_model);
@@ -180,7 +184,8 @@ ModelBounds modelBounds(const ImageMatrix& model_fine, const ImageMatrix& scene_
 std::vector<std::vector<SimilarityCorrespondence>> outlierPairs(
     const ImageMatrix& model_fine, const ImageMatrix& scene_fine, const ImageMatrix* model_coarse,
     const ImageMatrix* scene_coarse, bool coarse_to_fine, const ModelBounds& bounds,
-    std::vector<std::size_t>& fine_count, CorrespondenceResult& result) {
+    const ExecutionContext& ctx, std::vector<std::size_t>& fine_count,
+    CorrespondenceResult& result) {
   const int num_model = static_cast<int>(model_fine.rows());
   const int bins = static_cast<int>(model_fine.cols());
   const SimilarityParams &sim = bounds.sim, &coarse_sim = bounds.coarse_sim;
@@ -189,7 +194,8 @@ std::vector<std::vector<SimilarityCorrespondence>> outlierPairs(
   if (coarse_to_fine) {
     const PreparedImages model_prepared(model_fine), scene_prepared(scene_fine);
     result.flops += forEachOverlapSumsTile(
-        *model_coarse, *scene_coarse, coarse_sim, [&](int m0, int s0, const OverlapSums& tile) {
+        *model_coarse, *scene_coarse, coarse_sim,
+        [&](int m0, int s0, const OverlapSums& tile) {
           float f[6];
           for (int i = 0; i < tile.rows(); ++i) {
             const int m = m0 + i;
@@ -208,7 +214,8 @@ std::vector<std::vector<SimilarityCorrespondence>> outlierPairs(
                   {m, s, similarityFromSums(f[0], f[1], f[2], f[3], f[4], f[5], sim)});
             }
           }
-        });
+        },
+        ctx);
     result.coarse_pairs = std::size_t(num_model) * scene_fine.rows();
     std::size_t candidates = 0;
     for (std::size_t c : fine_count) candidates += c;
@@ -216,7 +223,8 @@ std::vector<std::vector<SimilarityCorrespondence>> outlierPairs(
     return per_model;
   }
   result.flops += forEachOverlapSumsTile(
-      model_fine, scene_fine, sim, [&](int m0, int s0, const OverlapSums& tile) {
+      model_fine, scene_fine, sim,
+      [&](int m0, int s0, const OverlapSums& tile) {
         for (int i = 0; i < tile.rows(); ++i) {
           const int m = m0 + i;
           fine_count[m] += tile.cols();
@@ -231,7 +239,8 @@ std::vector<std::vector<SimilarityCorrespondence>> outlierPairs(
                                     tile.sq2(i, j), sim)});
           }
         }
-      });
+      },
+      ctx);
   return per_model;
 }
 
@@ -295,10 +304,11 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
                                          const ImageMatrix& scene_fine,
                                          const ImageMatrix* model_coarse,
                                          const ImageMatrix* scene_coarse,
-                                         const CorrespondenceParams& params) {
+                                         const CorrespondenceParams& params,
+                                         const ExecutionContext& ctx) {
   CorrespondenceResult result;
   std::string why;
-  if (!params.validate(&why)) {
+  if (!params.validate(&why) || !ctx.validate(&why)) {
     result.reason = "invalid correspondence parameters: " + why;
     return result;
   }
@@ -315,10 +325,10 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
     return result;
   }
   const ModelBounds bounds = modelBounds(model_fine, scene_fine, model_coarse, scene_coarse,
-                                         coarse_to_fine, params, result);
+                                         coarse_to_fine, params, ctx, result);
   std::vector<std::size_t> fine_count;
   std::vector<std::vector<SimilarityCorrespondence>> per_model =
-      outlierPairs(model_fine, scene_fine, model_coarse, scene_coarse, coarse_to_fine, bounds,
+      outlierPairs(model_fine, scene_fine, model_coarse, scene_coarse, coarse_to_fine, bounds, ctx,
                    fine_count, result);
   for (int m = 0; m < num_model; ++m) {
     result.fine_pairs += fine_count[m];

@@ -24,9 +24,6 @@ bool GroupingParams::validate(std::string* why) const {
     return fail("min_consistent_fraction must be in [0, 1]");
   if (min_group_size < 3) return fail("min_group_size must be >= 3 (a rigid pose needs 3)");
   if (max_group_size < min_group_size) return fail("max_group_size must be >= min_group_size");
-  if (num_threads < 0 || num_threads > kMaxThreads)
-    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (got " +
-                std::to_string(num_threads) + ")");
   return true;
 }
 
@@ -248,10 +245,10 @@ std::vector<CorrespondenceGroup> posedGroups(
 
 GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>& correspondences,
                                     const OrientedPoints& model, const OrientedPoints& scene,
-                                    const GroupingParams& params) {
+                                    const GroupingParams& params, const ExecutionContext& ctx) {
   GroupingResult result;
   std::string why;
-  if (!params.validate(&why)) {
+  if (!params.validate(&why) || !ctx.validate(&why)) {
     result.reason = "invalid grouping parameters: " + why;
     return result;
   }
@@ -262,7 +259,7 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
     return result;
   }
   const float gamma = params.gamma > 0.f ? params.gamma : 4.f * params.resolution;
-  const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
+  const int threads = ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
   const float tgc = params.consistency_threshold;
 
   // D_gc of every pair (consistency), and the W_gc (distance-weighted) that can matter.

@@ -86,9 +86,6 @@ bool PipelineParams::validate(std::string* why) const {
   if (!(max_planar_fraction > 0.f && max_planar_fraction <= 1.f))
     return fail("max_planar_fraction must be in (0, 1], got " +
                 std::to_string(max_planar_fraction));
-  if (num_threads < 0 || num_threads > kMaxThreads)
-    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) +
-                "] (0 = all cores), got " + std::to_string(num_threads));
   // The stage parameters too, with a placeholder d (the chain sets the real one): a bad value
   // is refused before any work, by name.
   RecognitionParams stages = recognition;
@@ -157,13 +154,13 @@ double estimatePipelineBytes(double model_samples, double scene_samples,
 }
 
 bool checkPipelineMemory(double model_samples, double scene_samples, const PipelineParams& params,
-                         const std::string& detail, std::string* why) {
+                         const ExecutionContext& ctx, const std::string& detail, std::string* why) {
   char counts[128];
   std::snprintf(counts, sizeof counts, "%.3g model and %.3g scene samples", model_samples,
                 scene_samples);
   return checkMemoryBudget(
       "recognition", estimatePipelineBytes(model_samples, scene_samples, params),
-      std::string(counts) + (detail.empty() ? "" : ", " + detail), params.max_memory_bytes, why);
+      std::string(counts) + (detail.empty() ? "" : ", " + detail), ctx.max_memory_bytes, why);
 }
 
 float defaultSamplingInterval(float scene_resolution, const Eigen::Vector3f& model_extent,
@@ -239,8 +236,9 @@ SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_itera
   }
   ResampleParams rp;
   rp.sampling_interval = d;
-  rp.num_threads = num_threads;
-  ResampleResult r = resampleMesh(work, rp);
+  ExecutionContext threads;
+  threads.num_threads = num_threads;
+  ResampleResult r = resampleMesh(work, rp, threads);
   if (!r.ok) {
     if (error) *error = r.error;
     return out;
@@ -260,20 +258,21 @@ SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_itera
 }
 
 SurfaceSamples sampleModelMesh(const TriangleMesh& model, float d, const PipelineParams& params,
-                               std::string* error, std::size_t* enclosed) {
+                               const ExecutionContext& ctx, std::string* error,
+                               std::size_t* enclosed) {
   // Enclosed samples go before the normals are averaged over the samples (their normals would
   // cancel those of the outer face they are pressed against).
   const float averaging_radius = params.normal_averaging_radius_factor * d;
   const bool on_samples = averaging_radius > 0.f && params.normal_averaging_iterations > 0;
   SurfaceSamples samples = sampleMesh(model, d, on_samples ? 0 : params.normal_averaging_iterations,
-                                      params.num_threads, error);
+                                      ctx.num_threads, error);
   const std::size_t removed = params.drop_enclosed_model_samples
-                                  ? removeEnclosedSamples(model, samples, d, params.num_threads)
+                                  ? removeEnclosedSamples(model, samples, d, ctx.num_threads)
                                   : 0;
   if (enclosed) *enclosed = removed;
   if (on_samples)
     averageSampleNormals(samples, averaging_radius, params.normal_averaging_iterations,
-                         params.num_threads);
+                         ctx.num_threads);
   return samples;
 }
 
@@ -387,8 +386,9 @@ Eigen::Vector3f estimateViewDirection(const std::vector<Eigen::Vector3f>& points
   return spread >= 0.0 ? axis : Eigen::Vector3f(-axis);
 }
 
-std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams& params) {
-  std::vector<int> indices = seededPermutation(scene_size, params.seed ^ 0x5CE4Eull);
+std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams& params,
+                                   const ExecutionContext& ctx) {
+  std::vector<int> indices = seededPermutation(scene_size, ctx.seed ^ 0x5CE4Eull);
   const auto keep = static_cast<std::size_t>(
       std::ceil(params.scene_image_fraction * static_cast<double>(scene_size)));
   indices.resize(std::min(scene_size, std::max<std::size_t>(keep, scene_size > 0 ? 1 : 0)));
@@ -534,7 +534,8 @@ bool comparisonImages(const float* descriptors, std::size_t count, int width, bo
 
 bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& indices,
                          const PipelineParams& params, float d, ImageMatrix& fine,
-                         ImageMatrix& coarse, std::vector<int>& kept, std::string* error) {
+                         ImageMatrix& coarse, std::vector<int>& kept, std::string* error,
+                         const ExecutionContext& ctx) {
   SpinImageParams sp;
   sp.layout = SpinImageLayout::kJohnson;
   sp.image_width = params.image_width;
@@ -562,8 +563,6 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
   kept.clear();
   ComparisonScratch scratch;
   SpinImageBatchOptions options;
-  options.num_threads = params.num_threads;
-  options.cancel = params.cancel;
   options.block_size = 1 << 15;
   // Flat supports are skipped before their image is built (most scene samples of a large scan
   // lie on floors and walls); comparisonImage() decides the ones near the fraction.
@@ -572,11 +571,12 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
                          const std::uint8_t*) {
     // Invalid descriptors are NaN rows, which the comparison images skip.
     appendComparisonImages(descriptors, count, first, params.image_width, true, params.coarse_level,
-                           params.max_planar_fraction, params.num_threads, kept_fine, kept_coarse,
+                           params.max_planar_fraction, ctx.num_threads, kept_fine, kept_coarse,
                            kept, scratch);
     return true;
   };
-  SpinImageBatchResult r = computeSpinImages(samples.points, samples.normals, kp, kn, sp, options);
+  SpinImageBatchResult r =
+      computeSpinImages(samples.points, samples.normals, kp, kn, sp, options, ctx);
   if (!r.ok) {
     if (error)
       *error =
@@ -597,7 +597,8 @@ std::vector<int> planarFilterCandidates(const TriangleMesh& scene_mesh,
                                         std::string* note, int num_threads,
                                         int averaging_iterations) {
   PlanarRegionParams prp;
-  prp.clustering.num_threads = num_threads;
+  ExecutionContext threads;
+  threads.num_threads = num_threads;
   // §4.2 before §4.5: scan noise would split every plane into one-vertex clusters.
   TriangleMesh averaged = scene_mesh;
   if (!averaged.hasNormals()) averaged.computeVertexNormals();
@@ -605,7 +606,7 @@ std::vector<int> planarFilterCandidates(const TriangleMesh& scene_mesh,
   na.iterations = averaging_iterations;
   averaged.setNormals(averageNormals(averaged, na, num_threads).normals);
   const PlanarFilterResult f =
-      planarRegionFilter(averaged, scene_samples.triangles, model_mesh, prp);
+      planarRegionFilter(averaged, scene_samples.triangles, model_mesh, prp, threads);
   if (removed_fraction) *removed_fraction = f.filtered ? f.removed_fraction() : 0.0;
   if (note) *note = f.filtered ? std::string() : f.reason;
   if (!f.ok || !f.filtered) {
@@ -617,7 +618,7 @@ std::vector<int> planarFilterCandidates(const TriangleMesh& scene_mesh,
 }
 
 PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, float d,
-                                const PipelineParams& params, const ProgressCallback& progress,
+                                const PipelineParams& params, const ExecutionContext& ctx,
                                 const std::vector<int>* scene_image_candidates) {
   PipelineResult result;
   result.sampling_interval = d;
@@ -634,7 +635,6 @@ PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, floa
   // The stages of stages.h on samples given: d as given, the guards of resolveParameters().
   PipelineParams p = params;
   p.sampling_interval = d;
-  const ExecutionContext ctx = contextOf(params, progress);
   const SurfaceRef model_ref{nullptr, &model.points, &model.normals};
   const SurfaceRef scene_ref{nullptr, &scene.points, &scene.normals};
   const ResolvedParameters resolved =

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "pcl_spinrec/core/resource_guard.h"
+
 namespace pcl_spinrec {
 
 namespace {
@@ -70,15 +72,13 @@ namespace {
 constexpr float kHypothesisClusterD = 1.f;
 constexpr double kHypothesisClusterDeg = 3.0;
 
-/// OpenMP threads of the stages: the similarity's (0 = all cores).
-int stageThreads(const RecognitionParams& params) {
-  return params.correspondences.similarity.num_threads > 0
-             ? params.correspondences.similarity.num_threads
-             : omp_get_max_threads();
+/// OpenMP threads of the stages: the context's (0 = all cores).
+int stageThreads(const ExecutionContext& ctx) {
+  return ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
 }
 
-bool stopIfCancelled(const RecognitionParams& params, RecognitionResult& result) {
-  if (!isCancelled(params.cancel)) return false;
+bool stopIfCancelled(const ExecutionContext& ctx, RecognitionResult& result) {
+  if (!ctx.cancelled()) return false;
   result.reason = cancelledReason();
   result.cancelled = true;
   return true;
@@ -88,6 +88,7 @@ bool stopIfCancelled(const RecognitionParams& params, RecognitionResult& result)
 
 std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const RecognitionInput& input,
                                                                   const RecognitionParams& params,
+                                                                  const ExecutionContext& ctx,
                                                                   RecognitionResult& result) {
   // Their largest buffers: the model x distribution-sample similarity matrices (fine and
   // coarse) and one tile set per thread.
@@ -98,22 +99,21 @@ std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const Recognit
   const auto& sim = params.correspondences.similarity;
   const double bytes =
       4.0 * (2.0 * rows * sampled +
-             8.0 * double(sim.model_tile) * double(sim.scene_tile) * stageThreads(params));
+             8.0 * double(sim.model_tile) * double(sim.scene_tile) * stageThreads(ctx));
   if (!checkMemoryBudget("the spin-image comparison", bytes,
                          std::to_string(input.model_images->rows()) + " model images x " +
                              std::to_string(static_cast<long long>(sampled)) +
                              " sampled scene images",
-                         params.max_memory_bytes, &why)) {
+                         ctx.max_memory_bytes, &why)) {
     result.reason = why;
     result.out_of_memory_budget = true;
     return {};
   }
   const auto t0 = std::chrono::steady_clock::now();
-  CorrespondenceParams cp = params.correspondences;
-  cp.similarity.cancel = params.cancel;
-  const CorrespondenceResult found = findCorrespondences(
-      *input.model_images, *input.scene_images, input.model_coarse, input.scene_coarse, cp);
-  if (stopIfCancelled(params, result)) return {};
+  const CorrespondenceResult found =
+      findCorrespondences(*input.model_images, *input.scene_images, input.model_coarse,
+                          input.scene_coarse, params.correspondences, ctx);
+  if (stopIfCancelled(ctx, result)) return {};
   result.lambda = found.lambda;
   result.coarse_lambda = found.coarse_lambda;
   result.comparison_flops = found.flops;
@@ -134,26 +134,26 @@ std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const Recognit
 
 bool hypothesize(const std::vector<SimilarityCorrespondence>& correspondences,
                  const OrientedPoints& model, const OrientedPoints& scene,
-                 const RecognitionParams& params, Hypotheses& out, RecognitionResult& result) {
+                 const RecognitionParams& params, const ExecutionContext& ctx, Hypotheses& out,
+                 RecognitionResult& result) {
   // Two n x n float matrices: an upper bound (the grouping keeps the consistent pairs only).
   std::string why;
   const double n = static_cast<double>(correspondences.size());
   if (!checkMemoryBudget("the geometric-consistency grouping", 8.0 * n * n,
                          std::to_string(correspondences.size()) +
                              " correspondences (correspondences.max_correspondences)",
-                         params.max_memory_bytes, &why)) {
+                         ctx.max_memory_bytes, &why)) {
     result.reason = why;
     result.out_of_memory_budget = true;
     return false;
   }
   GroupingParams grouping = params.grouping;
   grouping.resolution = params.sampling_interval;
-  grouping.num_threads = params.correspondences.similarity.num_threads;
   const auto t0 = std::chrono::steady_clock::now();
-  out.groups = groupCorrespondences(correspondences, model, scene, grouping);
+  out.groups = groupCorrespondences(correspondences, model, scene, grouping, ctx);
   result.groups = out.groups.groups.size();
   result.seconds_grouping = secondsSince(t0);
-  if (stopIfCancelled(params, result)) return false;
+  if (stopIfCancelled(ctx, result)) return false;
   if (out.groups.groups.empty()) {
     result.reason = out.groups.reason;
     return false;
@@ -188,13 +188,13 @@ bool hypothesize(const std::vector<SimilarityCorrespondence>& correspondences,
 
 std::vector<VerificationResult> verifyHypotheses(const Hypotheses& hypotheses,
                                                  const Verifier& verifier,
-                                                 const RecognitionParams& params,
+                                                 const ExecutionContext& ctx,
                                                  RecognitionResult& result) {
   std::vector<VerificationResult> verified(hypotheses.count);
   const int distinct = static_cast<int>(hypotheses.representatives.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(stageThreads(params))
+#pragma omp parallel for schedule(dynamic, 1) num_threads(stageThreads(ctx))
   for (int k = 0; k < distinct; ++k) {
-    if (isCancelled(params.cancel)) continue;
+    if (ctx.cancelled()) continue;
     const int h = hypotheses.representatives[k];
     verified[h] = verifier.verify(hypotheses.groups.groups[h].T_scene_model, hypotheses.seeds[h]);
   }
@@ -202,11 +202,11 @@ std::vector<VerificationResult> verifyHypotheses(const Hypotheses& hypotheses,
   return verified;
 }
 
-RecognitionResult recognizeInstances(const RecognitionInput& input,
-                                     const RecognitionParams& params) {
+RecognitionResult recognizeInstances(const RecognitionInput& input, const RecognitionParams& params,
+                                     const ExecutionContext& ctx) {
   RecognitionResult result;
   std::string why;
-  if (!params.validate(&why)) {
+  if (!params.validate(&why) || !ctx.validate(&why)) {
     result.reason = "invalid recognition parameters: " + why;
     return result;
   }
@@ -225,23 +225,24 @@ RecognitionResult recognizeInstances(const RecognitionInput& input,
   }
   // 1. Correspondences between spin images (§3.2, §4.4).
   const std::vector<SimilarityCorrespondence> correspondences =
-      findInstanceCorrespondences(input, params, result);
+      findInstanceCorrespondences(input, params, ctx, result);
   if (correspondences.empty()) return result;
   // 2. Geometric-consistency groups with a pose each.
   Hypotheses hypotheses;
-  if (!hypothesize(correspondences, model, scene, params, hypotheses, result)) return result;
+  if (!hypothesize(correspondences, model, scene, params, ctx, hypotheses, result)) return result;
   // 3. Verification, Eq. (2), of the largest groups.
   const auto t0 = std::chrono::steady_clock::now();
   VerificationParams verification = params.verification;
   verification.resolution = params.sampling_interval;
   const Verifier verifier(model, scene, verification);
-  std::vector<VerificationResult> verified = verifyHypotheses(hypotheses, verifier, params, result);
-  if (stopIfCancelled(params, result)) return result;
+  std::vector<VerificationResult> verified = verifyHypotheses(hypotheses, verifier, ctx, result);
+  if (stopIfCancelled(ctx, result)) return result;
   // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
-  selectInstances(verified, hypotheses, correspondences, verifier, model, scene, params, result);
+  selectInstances(verified, hypotheses, correspondences, verifier, model, scene, params, ctx,
+                  result);
   // Verification's time includes the selection (turns and line-of-sight tests).
   result.seconds_verification = secondsSince(t0);
-  if (stopIfCancelled(params, result)) {
+  if (stopIfCancelled(ctx, result)) {
     result.instances.clear();
     return result;
   }

@@ -284,7 +284,7 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error,
 }
 
 bool RecognizerParams::validate(std::string* why) const {
-  if (!pipeline.validate(why)) return false;
+  if (!pipeline.validate(why) || !execution.validate(why)) return false;
   auto fail = [why](const std::string& m) {
     if (why) *why = m;
     return false;
@@ -395,7 +395,7 @@ bool Recognizer::modelFor(const ResolvedParameters& resolved, const ExecutionCon
   ModelPreparationParams mp;
   mp.sparse_model_min_neighbors = params_.sparse_model_min_neighbors;
   mp.reconstruct = reconstructModelSurface;
-  auto record = modelParameterRecord(resolved.d, resolved.pipeline, mp);
+  auto record = modelParameterRecord(resolved.d, resolved.pipeline, mp, ctx);
   if (prepared_ && prepared_record_ == record) {
     result.model_reused = true;
   } else {
@@ -430,8 +430,13 @@ void Recognizer::setPreparedModel(std::shared_ptr<PreparedModel> model,
 std::vector<std::pair<std::string, std::string>> Recognizer::modelRecord(float d) const {
   ModelPreparationParams mp;
   mp.sparse_model_min_neighbors = params_.sparse_model_min_neighbors;
-  PipelineParams p = params_.pipeline;
-  return modelParameterRecord(d, p, mp);
+  return modelParameterRecord(d, params_.pipeline, mp, params_.execution);
+}
+
+ExecutionContext Recognizer::context() const {
+  ExecutionContext ctx = params_.execution;
+  if (progress_) ctx.progress = progress_;
+  return ctx;
 }
 
 ResolvedParameters Recognizer::resolve() const {
@@ -448,7 +453,7 @@ ResolvedParameters Recognizer::resolveFor(const SurfaceRef& scene) const {
   std::vector<Eigen::Vector3f> model_points, model_normals;
   const SurfaceRef model = surfaceRef(model_, model_points, model_normals);
   return resolveParameters(model, scene, model_.positions(), scene_.positions(), pp,
-                           contextOf(params_.pipeline));
+                           params_.execution);
 }
 
 RecognizerResult Recognizer::recognize() const {
@@ -461,7 +466,7 @@ RecognizerResult Recognizer::recognize() const {
   if (model_.empty() || scene_.empty())
     return refuse(model_.empty() ? "no model surface (empty mesh and cloud)"
                                  : "no scene surface (empty mesh and cloud)");
-  const ExecutionContext ctx = contextOf(params_.pipeline, progress_);
+  const ExecutionContext ctx = context();
   std::vector<Eigen::Vector3f> scene_points, scene_normals;
   const SurfaceRef scene = surfaceRef(scene_, scene_points, scene_normals);
   const ResolvedParameters resolved = resolveFor(scene);

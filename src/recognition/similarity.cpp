@@ -73,9 +73,6 @@ bool SimilarityParams::validate(std::string* why) const {
     return fail("model_tile must be in [1, 2^20] (got " + std::to_string(model_tile) + ")");
   if (scene_tile <= 0 || scene_tile > (1 << 20))
     return fail("scene_tile must be in [1, 2^20] (got " + std::to_string(scene_tile) + ")");
-  if (num_threads < 0 || num_threads > kMaxThreads)
-    return fail("num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (got " +
-                std::to_string(num_threads) + ")");
   return true;
 }
 
@@ -96,15 +93,17 @@ float pairSimilarity(const float* p, const float* q, int bins, const SimilarityP
 
 double forEachOverlapSumsTile(
     const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
-    const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit) {
-  if (!params.validate() || model.rows() == 0 || scene.rows() == 0 || model.cols() != scene.cols())
+    const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit,
+    const ExecutionContext& ctx) {
+  if (!params.validate() || !ctx.validate() || model.rows() == 0 || scene.rows() == 0 ||
+      model.cols() != scene.cols())
     return 0.0;
   const int bins = static_cast<int>(model.cols());
   const int num_model = static_cast<int>(model.rows());
   const int num_scene = static_cast<int>(scene.rows());
   const int mt = params.model_tile, st = params.scene_tile;
   const int num_model_tiles = (num_model + mt - 1) / mt;
-  const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
+  const int threads = ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
   double flops = 0.0;
 
 #pragma omp parallel num_threads(threads) reduction(+ : flops)
@@ -118,7 +117,7 @@ double forEachOverlapSumsTile(
         value_products, sq_products;
 #pragma omp for schedule(dynamic, 1)
     for (int mtile = 0; mtile < num_model_tiles; ++mtile) {
-      if (isCancelled(params.cancel)) continue;
+      if (ctx.cancelled()) continue;
       const int m0 = mtile * mt;
       const int rows = std::min(mt, num_model - m0);
       const auto p = model.middleRows(m0, rows);
@@ -133,7 +132,7 @@ double forEachOverlapSumsTile(
       left_value_side.bottomRows(rows) = p_mask;
 
       for (int s0 = 0; s0 < num_scene; s0 += st) {
-        if (isCancelled(params.cancel)) break;
+        if (ctx.cancelled()) break;
         const int cols = std::min(st, num_scene - s0);
         const auto q = scene.middleRows(s0, cols);
         scene_mask = maskOf(q);
@@ -151,26 +150,33 @@ double forEachOverlapSumsTile(
 
 double forEachSimilarityTile(
     const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
-    const std::function<void(int model_begin, int scene_begin, const ImageMatrix& tile)>& visit) {
-  return forEachOverlapSumsTile(model, scene, params, [&](int m0, int s0, const OverlapSums& sums) {
-    // One buffer per thread, reused across tiles.
-    thread_local ImageMatrix tile;
-    tile.resize(sums.rows(), sums.cols());
-    for (int i = 0; i < sums.rows(); ++i)
-      for (int j = 0; j < sums.cols(); ++j)
-        tile(i, j) = similarityFromSums(sums.n(i, j), sums.sp(i, j), sums.sq(i, j), sums.spq(i, j),
-                                        sums.sp2(i, j), sums.sq2(i, j), params);
-    visit(m0, s0, tile);
-  });
+    const std::function<void(int model_begin, int scene_begin, const ImageMatrix& tile)>& visit,
+    const ExecutionContext& ctx) {
+  return forEachOverlapSumsTile(
+      model, scene, params,
+      [&](int m0, int s0, const OverlapSums& sums) {
+        // One buffer per thread, reused across tiles.
+        thread_local ImageMatrix tile;
+        tile.resize(sums.rows(), sums.cols());
+        for (int i = 0; i < sums.rows(); ++i)
+          for (int j = 0; j < sums.cols(); ++j)
+            tile(i, j) = similarityFromSums(sums.n(i, j), sums.sp(i, j), sums.sq(i, j),
+                                            sums.spq(i, j), sums.sp2(i, j), sums.sq2(i, j), params);
+        visit(m0, s0, tile);
+      },
+      ctx);
 }
 
 ImageMatrix similarityMatrix(const ImageMatrix& model, const ImageMatrix& scene,
-                             const SimilarityParams& params) {
+                             const SimilarityParams& params, const ExecutionContext& ctx) {
   ImageMatrix all(model.rows(), scene.rows());
   all.setConstant(kNoSimilarity);
-  forEachSimilarityTile(model, scene, params, [&](int m0, int s0, const ImageMatrix& tile) {
-    all.block(m0, s0, tile.rows(), tile.cols()) = tile;
-  });
+  forEachSimilarityTile(
+      model, scene, params,
+      [&](int m0, int s0, const ImageMatrix& tile) {
+        all.block(m0, s0, tile.rows(), tile.cols()) = tile;
+      },
+      ctx);
   return all;
 }
 

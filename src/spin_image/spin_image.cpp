@@ -89,18 +89,15 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
                                        const std::vector<Eigen::Vector3f>& keypoints,
                                        const std::vector<Eigen::Vector3f>& keypoint_normals,
                                        const SpinImageParams& params,
-                                       const SpinImageBatchOptions& options) {
+                                       const SpinImageBatchOptions& options,
+                                       const ExecutionContext& ctx) {
   SpinImageBatchResult result;
   std::string why;
   if (!params.validate(&why)) {
     result.error = why;
     return result;
   }
-  if (options.num_threads < 0 || options.num_threads > kMaxThreads) {
-    result.error = "num_threads must be in [0, " + std::to_string(kMaxThreads) + "], got " +
-                   std::to_string(options.num_threads);
-    return result;
-  }
+  if (!ctx.validate(&result.error)) return result;
   if (surface_points.size() != surface_normals.size()) {
     result.error = "surface_normals size differs from surface_points size";
     return result;
@@ -192,7 +189,7 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
     valid = result.valid.data();
   }
 #ifdef _OPENMP
-  const int threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+  const int threads = ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
 #endif
   std::size_t num_invalid = 0;
   std::vector<std::pair<std::uint64_t, long>> spatial;
@@ -222,7 +219,7 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
       detail::FlatWeight flat(params);
       // One keypoint's image into `out`; false leaves `out` to be written NaN.
       auto compute = [&](std::size_t i, float* out) {
-        if (isCancelled(options.cancel)) return false;  // the remaining chunks finish at once
+        if (ctx.cancelled()) return false;  // the remaining chunks finish at once
         const Eigen::Vector3f& p = keypoints[i];
         if (!p.allFinite()) return false;
         // The flat pre-test runs first: most scene keypoints of a large scan stop here, before
@@ -263,7 +260,7 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
         if (!ok) std::fill(out, out + size, std::numeric_limits<float>::quiet_NaN());
       }
     }
-    if (isCancelled(options.cancel)) break;
+    if (ctx.cancelled()) break;
     num_invalid += static_cast<std::size_t>(
         std::count(valid + offset, valid + offset + count, std::uint8_t{0}));
     if (streamed && !options.on_block(first, static_cast<std::size_t>(count), descriptors, valid)) {
@@ -271,7 +268,7 @@ SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surfa
       return result;
     }
   }
-  if (isCancelled(options.cancel)) {
+  if (ctx.cancelled()) {
     result.error = cancelledReason();
     return result;
   }

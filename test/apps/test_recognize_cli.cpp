@@ -62,7 +62,7 @@ TEST(ParamsJson, EveryKeyReadsIntoItsOwnField) {
 
 TEST(ParamsJson, AbsentKeysKeepTheirValues) {
   RecognizerParams p;
-  p.pipeline.seed = 42;
+  p.execution.seed = 42;
   p.icp_max_iterations = 7;
   std::string why;
   ASSERT_TRUE(app::applyParamsJson(
@@ -71,7 +71,7 @@ TEST(ParamsJson, AbsentKeysKeepTheirValues) {
       << why;
   EXPECT_EQ(p.pipeline.sampling_interval, 0.5f);
   EXPECT_EQ(p.pipeline.recognition.grouping.gamma, 2.f);
-  EXPECT_EQ(p.pipeline.seed, 42u);
+  EXPECT_EQ(p.execution.seed, 42u);
   EXPECT_EQ(p.icp_max_iterations, 7);
   EXPECT_EQ(p.pipeline.image_width, RecognizerParams{}.pipeline.image_width);
 }

@@ -210,7 +210,7 @@ void expectDemoReport(const std::string& output) {
 /// ground-truth line is checked too (expectDemoReport).
 void expectDeterministic(const std::vector<std::string>& args, const fs::path& dir,
                          bool demo_report = false) {
-  const std::string seed = std::to_string(PipelineParams{}.seed);
+  const std::string seed = std::to_string(ExecutionContext{}.seed);
   const std::vector<std::vector<std::string>> variants = {
       {}, {"--threads", "2", "--seed", seed}, {"--threads", "1", "--seed", seed}};
   std::vector<std::string> runs;

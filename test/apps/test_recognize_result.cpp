@@ -67,8 +67,8 @@ TEST(RecognizeResult, MilkSceneMatchesSchemaLibraryAndPicture) {
   RecognizerParams expected;
   expected.pipeline.sampling_interval = 0.01f;
   expected.pipeline.recognition.max_instances = 3;
-  expected.pipeline.seed = 5;  // --seed overrides the file's 7
-  expected.pipeline.num_threads = 2;
+  expected.execution.seed = 5;  // --seed overrides the file's 7
+  expected.execution.num_threads = 2;
   SurfaceInput model, scene;
   std::string why;
   ASSERT_TRUE(loadSurface(test::dataPath(model_file), model, &why)) << why;

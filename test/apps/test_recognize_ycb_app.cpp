@@ -46,7 +46,7 @@ TEST(RecognizeYcbApp, AppGivesTheLibrarysPosesOnTheFrame) {
        {"004_sugar_box", "019_pitcher_base"}) {  // (the two fastest of the four: CI time)
     const std::string points = test::dataPath(std::string(kDir) + "models/" + name + "/points.xyz");
     RecognizerParams params;
-    params.pipeline.num_threads = 2;
+    params.execution.num_threads = 2;
     Recognizer recognizer(params);
     recognizer.setModel(libraryModel(points));
     recognizer.setScene(scene);

@@ -167,10 +167,11 @@ TEST(ResampleMesh, ComponentsBelowTheIntervalGetTheirMinimumAndAWarning) {
 TEST(ResampleMesh, DeterministicAcrossThreadCounts) {
   const TriangleMesh a = test::jitteredGrid(20, 20, 0.1f, 0.3f, 3);
   const TriangleMesh mesh = test::concatenate(test::concatenate(a, a, {3, 0, 0}), a, {0, 3, 0});
-  ResampleParams one = withInterval(0.07f), two = withInterval(0.07f);
+  const ResampleParams params = withInterval(0.07f);
+  ExecutionContext one, two;
   one.num_threads = 1;
   two.num_threads = 2;
-  const ResampleResult r1 = resampleMesh(mesh, one), r2 = resampleMesh(mesh, two);
+  const ResampleResult r1 = resampleMesh(mesh, params, one), r2 = resampleMesh(mesh, params, two);
   ASSERT_EQ(r1.points.size(), r2.points.size());
   for (std::size_t i = 0; i < r1.points.size(); ++i) {
     EXPECT_EQ(r1.points[i], r2.points[i]);

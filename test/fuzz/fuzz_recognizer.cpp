@@ -47,7 +47,7 @@ pcl_spinrec::RecognizerParams fuzzParams(FuzzedDataProvider& in) {
   if (mask & (1u << 9)) p.coarse_level = in.ConsumeIntegralInRange<int>(-1, 5);
   if (mask & (1u << 10)) p.scene_image_fraction = parameter(in, 0.f, 1.f);
   if (mask & (1u << 11)) p.planar_filter = in.ConsumeBool();
-  if (mask & (1u << 12)) p.seed = in.ConsumeIntegral<std::uint64_t>();
+  if (mask & (1u << 12)) params.execution.seed = in.ConsumeIntegral<std::uint64_t>();
   auto& r = p.recognition;
   if (mask & (1u << 13)) r.max_hypotheses = in.ConsumeIntegralInRange<int>(-1, 20);
   if (mask & (1u << 14)) r.merge_translation = parameter(in, 0.f, 1.f);
@@ -61,7 +61,7 @@ pcl_spinrec::RecognizerParams fuzzParams(FuzzedDataProvider& in) {
   if (mask & (1u << 22)) params.icp_max_distance = parameter(in, 0.f, 0.5f);
   if (mask & (1u << 23)) params.inlier_distance = parameter(in, 0.f, 0.5f);
   if (mask & (1u << 24)) params.normal_k = in.ConsumeIntegralInRange<int>(-1, 20);
-  p.num_threads = in.ConsumeIntegralInRange<int>(1, 2);
+  params.execution.num_threads = in.ConsumeIntegralInRange<int>(1, 2);
   return params;
 }
 

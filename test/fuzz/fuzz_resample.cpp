@@ -66,7 +66,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   params.min_samples_per_component = in.ConsumeIntegralInRange<int>(-2, 4);
   params.unfold_obtuse = flags & 2;
   params.weld_coincident_vertices = flags & 4;
-  params.num_threads = in.ConsumeIntegralInRange<int>(-1, 2);
+  pcl_spinrec::ExecutionContext ctx;
+  ctx.num_threads = in.ConsumeIntegralInRange<int>(-1, 2);
 
   if (!clean) {
     std::vector<Eigen::Vector3i> triangles(num_triangles);
@@ -74,7 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (int k = 0; k < 3; ++k) t[k] = in.ConsumeIntegralInRange<int>(0, num_vertices - 1);
     params.sampling_interval = samplingInterval(in, vertices);
     const pcl_spinrec::TriangleMesh mesh(vertices, triangles);
-    checkSamples(pcl_spinrec::resampleMesh(mesh, params), triangles.size());
+    checkSamples(pcl_spinrec::resampleMesh(mesh, params, ctx), triangles.size());
     return 0;
   }
 
@@ -93,6 +94,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   params.sampling_interval = samplingInterval(in, vertices);
   pcl_spinrec::TriangleMesh mesh(vertices, triangles);
   if (flags & 16) mesh.computeVertexNormals();
-  checkSamples(pcl_spinrec::resampleMesh(mesh, params), triangles.size());
+  checkSamples(pcl_spinrec::resampleMesh(mesh, params, ctx), triangles.size());
   return 0;
 }

@@ -86,7 +86,7 @@ TEST(ResourceGuards, TinyIntervalOnTenMetreSceneIsRefusedBeforeAllocating) {
   const SurfaceRef model_ref{&in.model};
   const SurfaceRef scene_ref{&in.scene};
   const ResolvedParameters p = resolveParameters(model_ref, scene_ref, in.model.vertices(),
-                                                 in.scene.vertices(), pp, contextOf(pp));
+                                                 in.scene.vertices(), pp, ExecutionContext());
   EXPECT_FALSE(p.ok);
   EXPECT_NE(p.reason.find("max_memory_bytes"), std::string::npos) << p.reason;
 }
@@ -107,7 +107,7 @@ TEST(ResourceGuards, SmallBudgetRefusesWhatTheDefaultBudgetRuns) {
   EXPECT_GT(expected, 0.7 * samples);
   EXPECT_LT(expected, 2.0 * samples);
 
-  params.pipeline.max_memory_bytes = 1 << 20;  // 1 MiB
+  params.execution.max_memory_bytes = 1 << 20;  // 1 MiB
   const RecognizerResult refused = recognizeWith(in, params);
   EXPECT_FALSE(refused.ok);
   EXPECT_FALSE(refused.cancelled);
@@ -118,15 +118,16 @@ TEST(ResourceGuards, SmallBudgetRefusesWhatTheDefaultBudgetRuns) {
   const double needed = estimatePipelineBytes(
       static_cast<double>(runs.pipeline.model_samples.size()),
       static_cast<double>(runs.pipeline.scene_samples.size()), params.pipeline);
-  PipelineParams pp = params.pipeline;
-  pp.max_memory_bytes = static_cast<std::uint64_t>(needed / 2);
+  const PipelineParams& pp = params.pipeline;
+  ExecutionContext ctx = params.execution;
+  ctx.max_memory_bytes = static_cast<std::uint64_t>(needed / 2);
   const PipelineResult p =
-      recognizeSamples(runs.pipeline.model_samples, runs.pipeline.scene_samples, kD, pp);
+      recognizeSamples(runs.pipeline.model_samples, runs.pipeline.scene_samples, kD, pp, ctx);
   EXPECT_FALSE(p.ok);
   EXPECT_NE(p.reason.find("memory budget"), std::string::npos) << p.reason;
-  pp.max_memory_bytes = static_cast<std::uint64_t>(needed * 2);
+  ctx.max_memory_bytes = static_cast<std::uint64_t>(needed * 2);
   EXPECT_TRUE(
-      recognizeSamples(runs.pipeline.model_samples, runs.pipeline.scene_samples, kD, pp).ok);
+      recognizeSamples(runs.pipeline.model_samples, runs.pipeline.scene_samples, kD, pp, ctx).ok);
 }
 
 TEST(ResourceGuards, GroupingPairMatricesAreBudgeted) {
@@ -151,7 +152,7 @@ TEST(ResourceGuards, CancelFromProgressCallbackStopsTheChain) {
   params.pipeline.sampling_interval = kD;
   for (const std::string stage : {"resampling", "spin images", "matching", "icp"}) {
     std::atomic<bool> cancel{false};
-    params.pipeline.cancel = &cancel;
+    params.execution.cancel = &cancel;
     std::vector<std::string> seen;
     const RecognizerResult r = recognizeWith(in, params, [&](const std::string& s, double) {
       seen.push_back(s);
@@ -175,7 +176,7 @@ TEST(ResourceGuards, CancelFromProgressCallbackStopsTheChain) {
   }
   // Control: the same run without the flag set finishes.
   std::atomic<bool> never{false};
-  params.pipeline.cancel = &never;
+  params.execution.cancel = &never;
   const RecognizerResult r = recognizeWith(in, params);
   EXPECT_TRUE(r.ok) << r.reason;
   EXPECT_FALSE(r.cancelled);
@@ -187,9 +188,10 @@ TEST(ResourceGuards, CancelFlagStopsSpinImagesAndComparisonMidway) {
   const SurfaceSamples scene = sampleMesh(in.scene, kD, 1, 0);
   ASSERT_GT(scene.size(), 1000u);
   std::atomic<bool> cancel{true};
-  PipelineParams pp;
-  pp.cancel = &cancel;
-  const PipelineResult p = recognizeSamples(model, scene, kD, pp);
+  const PipelineParams pp;
+  ExecutionContext ctx;
+  ctx.cancel = &cancel;
+  const PipelineResult p = recognizeSamples(model, scene, kD, pp, ctx);
   EXPECT_FALSE(p.ok);
   EXPECT_TRUE(p.cancelled);
   // The batch itself: a set flag leaves it !ok with the cancelled reason.
@@ -198,18 +200,20 @@ TEST(ResourceGuards, CancelFlagStopsSpinImagesAndComparisonMidway) {
   ImageMatrix fine, coarse;
   std::vector<int> kept;
   std::string why;
-  EXPECT_FALSE(computeSampleImages(scene, all, pp, kD, fine, coarse, kept, &why));
+  EXPECT_FALSE(computeSampleImages(scene, all, pp, kD, fine, coarse, kept, &why, ctx));
   EXPECT_NE(why.find("cancelled"), std::string::npos) << why;
-  pp.cancel = nullptr;
-  EXPECT_TRUE(computeSampleImages(scene, all, pp, kD, fine, coarse, kept, &why)) << why;
+  ctx.cancel = nullptr;
+  EXPECT_TRUE(computeSampleImages(scene, all, pp, kD, fine, coarse, kept, &why, ctx)) << why;
   // Similarity tiles are skipped once the flag is set.
-  SimilarityParams sp;
-  sp.cancel = &cancel;
+  const SimilarityParams sp;
+  ctx.cancel = &cancel;
   int tiles = 0;
-  forEachSimilarityTile(fine, fine, sp, [&](int, int, const ImageMatrix&) { ++tiles; });
+  forEachSimilarityTile(
+      fine, fine, sp, [&](int, int, const ImageMatrix&) { ++tiles; }, ctx);
   EXPECT_EQ(tiles, 0);
-  sp.cancel = nullptr;
-  forEachSimilarityTile(fine, fine, sp, [&](int, int, const ImageMatrix&) { ++tiles; });
+  ctx.cancel = nullptr;
+  forEachSimilarityTile(
+      fine, fine, sp, [&](int, int, const ImageMatrix&) { ++tiles; }, ctx);
   EXPECT_GT(tiles, 0);
 }
 

@@ -202,7 +202,7 @@ TEST(PlanarRegionFilter, ParametersReachTheCore) {
   EXPECT_EQ(filter.getParams().clustering.num_seeds, 20);
   EXPECT_EQ(filter.getParams().clustering.merge_angle_deg, 2.f);
   EXPECT_EQ(filter.getParams().clustering.max_iterations, 7);
-  EXPECT_EQ(filter.getParams().clustering.num_threads, 1);
+  EXPECT_EQ(filter.getNumberOfThreads(), 1);
   EXPECT_TRUE(std::isnan(filter.getModelPlanarArea()));
 }
 

@@ -297,12 +297,13 @@ TEST(PlanarRegions, DeterministicAndThreadIndependent) {
   std::normal_distribution<float> noise(0.f, 0.05f);
   for (Eigen::Vector3f& v : sphere.mutableVertices())
     v += Eigen::Vector3f(noise(rng), noise(rng), noise(rng));
-  PlanarRegionParams one, two;
-  one.clustering.num_threads = 1;
-  two.clustering.num_threads = 2;
-  const PlanarRegions a = extractPlanarRegions(sphere, one);
-  const PlanarRegions b = extractPlanarRegions(sphere, two);
-  const PlanarRegions c = extractPlanarRegions(sphere, two);
+  const PlanarRegionParams params;
+  ExecutionContext one, two;
+  one.num_threads = 1;
+  two.num_threads = 2;
+  const PlanarRegions a = extractPlanarRegions(sphere, params, one);
+  const PlanarRegions b = extractPlanarRegions(sphere, params, two);
+  const PlanarRegions c = extractPlanarRegions(sphere, params, two);
   EXPECT_EQ(a.vertex_clusters, b.vertex_clusters);
   EXPECT_EQ(a.triangle_regions, b.triangle_regions);
   EXPECT_EQ(a.region_areas, b.region_areas);

@@ -109,7 +109,7 @@ TEST(Grouping, FindsTheTruePoseAndDropsOutliers) {
   EXPECT_LT((a - b).norm(), 1e-5f);
 }
 
-// GroupingParams::num_threads (set from --threads): the groups, their order and poses are the
+// ExecutionContext::num_threads (set from --threads): the groups, their order and poses are the
 // same with 1 and 2 threads, and an out-of-range count is refused by name.
 TEST(Grouping, SameGroupsWithOneAndTwoThreads) {
   std::mt19937 rng(7);
@@ -123,19 +123,21 @@ TEST(Grouping, SameGroupsWithOneAndTwoThreads) {
   }
   GroupingParams params;
   params.resolution = 0.01f;
-  params.num_threads = 1;
-  const GroupingResult one = groupCorrespondences(correspondences, model, scene, params);
-  params.num_threads = 2;
-  const GroupingResult two = groupCorrespondences(correspondences, model, scene, params);
+  ExecutionContext ctx;
+  ctx.num_threads = 1;
+  const GroupingResult one = groupCorrespondences(correspondences, model, scene, params, ctx);
+  ctx.num_threads = 2;
+  const GroupingResult two = groupCorrespondences(correspondences, model, scene, params, ctx);
   ASSERT_FALSE(one.groups.empty()) << one.reason;
   ASSERT_EQ(one.groups.size(), two.groups.size());
   for (std::size_t g = 0; g < one.groups.size(); ++g) {
     EXPECT_EQ(one.groups[g].members, two.groups[g].members) << "group " << g;
     EXPECT_TRUE(one.groups[g].T_scene_model == two.groups[g].T_scene_model) << "group " << g;
   }
-  params.num_threads = -1;
-  EXPECT_NE(groupCorrespondences(correspondences, model, scene, params).reason.find("num_threads"),
-            std::string::npos);
+  ctx.num_threads = -1;
+  EXPECT_NE(
+      groupCorrespondences(correspondences, model, scene, params, ctx).reason.find("num_threads"),
+      std::string::npos);
 }
 
 TEST(Grouping, TooFewCorrespondencesGiveAReason) {

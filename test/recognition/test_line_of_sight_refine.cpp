@@ -32,7 +32,7 @@ Outcome recognizeTarget(const SimulatedScene& sim, const std::string& key, bool 
   scene_surface.mesh = sim.scan_mesh;
   scene_surface.viewpoint = sim.sensor_origin;
   RecognizerParams params;
-  params.pipeline.num_threads = 2;
+  params.execution.num_threads = 2;
   params.pipeline.recognition.line_of_sight_refine = refine;
   Recognizer recognizer(params);
   recognizer.setModel(model_surface);

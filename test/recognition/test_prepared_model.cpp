@@ -39,7 +39,7 @@ SurfaceInput meshSurface(const TriangleMesh& mesh, const std::optional<Eigen::Ve
 
 RecognizerParams testParams() {
   RecognizerParams p;
-  p.pipeline.num_threads = 2;
+  p.execution.num_threads = 2;
   // One d for both scans (derived, it follows each scan's resolution, and a model prepared at
   // another d is prepared anew).
   p.pipeline.sampling_interval = 0.015f;

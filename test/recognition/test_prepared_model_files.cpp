@@ -35,7 +35,7 @@ SurfaceInput meshSurface(const TriangleMesh& mesh) {
 
 RecognizerParams testParams() {
   RecognizerParams p;
-  p.pipeline.num_threads = 2;
+  p.execution.num_threads = 2;
   p.pipeline.sampling_interval = 0.02f;
   return p;
 }

@@ -49,7 +49,7 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
     const evaluation::PoseDistance distance(model.positions(), truth);
 
     RecognizerParams params;
-    params.pipeline.num_threads = 2;
+    params.execution.num_threads = 2;
     Recognizer recognizer(params);
     recognizer.setModel(model);
     recognizer.setScene(scene);

@@ -92,14 +92,16 @@ TEST(Similarity, ResultDoesNotDependOnThreadsAndBarelyOnTiles) {
   std::mt19937 rng(8);
   const ImageMatrix model = randomImages(90, 64, 0.5f, rng);
   const ImageMatrix scene = randomImages(300, 64, 0.5f, rng);
-  SimilarityParams one, two, other_tiles;
+  const SimilarityParams params;
+  SimilarityParams other_tiles;
+  ExecutionContext one, two;
   one.num_threads = 1;
   two.num_threads = 2;
   other_tiles.model_tile = 17;
   other_tiles.scene_tile = 33;
-  const ImageMatrix reference = similarityMatrix(model, scene, one);
+  const ImageMatrix reference = similarityMatrix(model, scene, params, one);
   // Same tiles, other thread count: bit-identical.
-  EXPECT_TRUE((reference.array() == similarityMatrix(model, scene, two).array()).all());
+  EXPECT_TRUE((reference.array() == similarityMatrix(model, scene, params, two).array()).all());
   // Other tiles change the products' summation order only: equal to rounding.
   const ImageMatrix retiled = similarityMatrix(model, scene, other_tiles);
   for (int i = 0; i < reference.rows(); ++i)

@@ -43,7 +43,7 @@ Eigen::Matrix4f somePose() {
 RecognizerParams jigParams(float d, int min_neighbors) {
   RecognizerParams params;
   params.pipeline.sampling_interval = d;
-  params.pipeline.num_threads = 2;
+  params.execution.num_threads = 2;
   params.sparse_model_min_neighbors = min_neighbors;
   return params;
 }
@@ -64,7 +64,7 @@ RecognizerResult recognizeJig(const SurfaceInput& model, RecognizerParams params
   SurfaceInput scene;
   scene.mesh = TriangleMesh(scene_mesh.vertices(), scene_mesh.triangles());
   CancelFlag stop{false};
-  if (preparation_only) params.pipeline.cancel = &stop;
+  if (preparation_only) params.execution.cancel = &stop;
   Recognizer recognizer(params);
   recognizer.setModel(model);
   recognizer.setScene(scene);
@@ -119,7 +119,7 @@ TEST(SparseModelCloud, DenseCloudIsSampledAsGiven) {
     points.push_back(q.getVector3fMap());
     normals.push_back(q.getNormalVector3fMap());
   }
-  const SurfaceSamples expected = sampleCloud(points, normals, d, params.pipeline.seed);
+  const SurfaceSamples expected = sampleCloud(points, normals, d, params.execution.seed);
   ASSERT_EQ(r.pipeline.model_samples.size(), expected.size());
   EXPECT_EQ(r.pipeline.model_samples.points.front(), expected.points.front());
   EXPECT_EQ(r.pipeline.model_samples.points.back(), expected.points.back());

@@ -269,13 +269,13 @@ TEST(SpinImageCore, BatchMatchesBruteForceAndIsThreadIndependent) {
   }
   for (SpinImageParams params : {johnson(16, 0.02f, 60), pclLayout(8, 0.02f, 60)}) {
     params.min_support_points = 16;
-    SpinImageBatchOptions one, two;
+    ExecutionContext one, two;
     one.num_threads = 1;
     two.num_threads = 2;
     const SpinImageBatchResult r1 =
-        computeSpinImages(s.points, s.normals, keys, key_normals, params, one);
+        computeSpinImages(s.points, s.normals, keys, key_normals, params, {}, one);
     const SpinImageBatchResult r2 =
-        computeSpinImages(s.points, s.normals, keys, key_normals, params, two);
+        computeSpinImages(s.points, s.normals, keys, key_normals, params, {}, two);
     ASSERT_TRUE(r1.ok) << r1.error;
     ASSERT_TRUE(r2.ok) << r2.error;
     EXPECT_EQ(r1.valid, r2.valid);
@@ -301,7 +301,7 @@ TEST(SpinImageCore, BatchMatchesBruteForceAndIsThreadIndependent) {
     }
     // Streamed in blocks of 5: the same descriptors and validity, handed over in order, and
     // nothing stored in the result.
-    SpinImageBatchOptions streamed = two;
+    SpinImageBatchOptions streamed;
     streamed.block_size = 5;
     std::vector<float> joined;
     std::vector<std::uint8_t> joined_valid;
@@ -316,7 +316,7 @@ TEST(SpinImageCore, BatchMatchesBruteForceAndIsThreadIndependent) {
       return true;
     };
     const SpinImageBatchResult rs =
-        computeSpinImages(s.points, s.normals, keys, key_normals, params, streamed);
+        computeSpinImages(s.points, s.normals, keys, key_normals, params, streamed, two);
     ASSERT_TRUE(rs.ok) << rs.error;
     EXPECT_TRUE(rs.descriptors.empty());
     EXPECT_EQ(rs.num_invalid, r1.num_invalid);
@@ -330,7 +330,7 @@ TEST(SpinImageCore, BatchMatchesBruteForceAndIsThreadIndependent) {
       return ++calls < 2;
     };
     const SpinImageBatchResult stopped =
-        computeSpinImages(s.points, s.normals, keys, key_normals, params, streamed);
+        computeSpinImages(s.points, s.normals, keys, key_normals, params, streamed, two);
     EXPECT_FALSE(stopped.ok);
     EXPECT_EQ(stopped.error, "stopped by on_block");
     EXPECT_EQ(calls, 2);

@@ -12,7 +12,7 @@
 namespace pcl_spinrec {
 
 struct CorrespondenceParams {
-  SimilarityParams similarity;  ///< λ, minimum overlap, tiles, threads
+  SimilarityParams similarity;  ///< λ, minimum overlap, tiles
   bool auto_lambda = true;      ///< λ = half the median overlap of the model's images (J&H)
   /// §4.4: after comparing coarse (Haar level-L) images, the fraction of scene images kept per
   /// model image as candidates for the full-resolution comparison (paper: 20%). 1 = all.
@@ -37,7 +37,6 @@ struct CorrespondenceParams {
   /// default), every model image gets its best matches in before any gets a fourth: more true
   /// pairs of every object, and more wrong hypotheses for verification to reject.
   float rank_balanced_share = 1.f;
-  std::uint64_t seed = 1;  ///< seed of the distribution sample
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -66,12 +65,14 @@ struct CorrespondenceResult {
 /// overall, at most `max_correspondences` of them (chosen as `rank_balanced_share` says). With
 /// coarse matrices given (same rows as the fine ones; e.g. the level-2 Haar approximations), only
 /// the best `candidate_fraction` of scene images by coarse similarity are compared at full
-/// resolution (§4.4). Deterministic for a seed, whatever the thread count.
+/// resolution (§4.4). Deterministic for a seed (ctx.seed: the distribution sample and λ),
+/// whatever the thread count (ctx.num_threads).
 CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
                                          const ImageMatrix& scene_fine,
                                          const ImageMatrix* model_coarse,
                                          const ImageMatrix* scene_coarse,
-                                         const CorrespondenceParams& params);
+                                         const CorrespondenceParams& params,
+                                         const ExecutionContext& ctx = ExecutionContext());
 
 /// Quartile outlier threshold of a sample: Q3 + factor·(Q3 − Q1) over its finite values
 /// (+inf when fewer than 4 are finite). Quartiles by linear interpolation between order

@@ -43,7 +43,6 @@ struct GroupingParams {
   float min_consistent_fraction = 0.01f;
   int min_group_size = 3;    ///< groups need at least this many correspondences (>= 3)
   int max_group_size = 200;  ///< growing stops here (the pose is determined long before)
-  int num_threads = 0;       ///< 0 = OpenMP default; the groups do not depend on it
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -63,10 +62,12 @@ struct GroupingResult {
 /// Johnson's grouping: drop correspondences consistent with too few others, then seed a group
 /// from every correspondence and greedily add the one with the smallest W_gc to all members while
 /// it stays below T_gc. Identical groups are reported once. Each group gets its rigid pose
-/// (Umeyama / Horn least squares).
+/// (Umeyama / Horn least squares). ctx.num_threads OpenMP threads (0 = OpenMP default); the
+/// groups do not depend on it.
 GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>& correspondences,
                                     const OrientedPoints& model, const OrientedPoints& scene,
-                                    const GroupingParams& params);
+                                    const GroupingParams& params,
+                                    const ExecutionContext& ctx = ExecutionContext());
 
 /// Least-squares rigid transform taking model points onto scene points (≥ 3 non-collinear pairs).
 /// Returns false (and identity) when the points are degenerate.

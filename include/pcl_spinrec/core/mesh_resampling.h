@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pcl_spinrec/core/execution_context.h"
 #include "pcl_spinrec/core/triangle_mesh.h"
 
 namespace pcl_spinrec {
@@ -26,10 +27,6 @@ struct ResampleParams {
   /// Weld exactly coincident vertices before marching when the mesh has several components (STL
   /// style soups would otherwise fall apart into one component per triangle). Default true.
   bool weld_coincident_vertices = true;
-  int num_threads = 0;  ///< OpenMP threads over components; 0 = OpenMP's default
-  /// Memory budget of the samples (bytes; 0 = half of the physical memory, resource_guard.h):
-  /// a mesh whose area / d^2 samples would exceed it is refused before marching.
-  std::uint64_t max_memory_bytes = 0;
 
   /// True when the options are usable; otherwise `why` (if given) says what is wrong.
   bool validate(std::string* why = nullptr) const;
@@ -58,6 +55,10 @@ struct ResampleResult {
 /// vertex normals computed on the side. Expected count ≈ area / d² (one sample per d × d cell
 /// of the iso-line grid). Deterministic: the source of each component is its lowest usable
 /// vertex, and results do not depend on the thread count. Never throws.
-ResampleResult resampleMesh(const TriangleMesh& mesh, const ResampleParams& params);
+/// `ctx`: ctx.num_threads OpenMP threads over components (0 = OpenMP's default); the memory
+/// budget of the samples (ctx.max_memory_bytes): a mesh whose area / d^2 samples would exceed it
+/// is refused before marching.
+ResampleResult resampleMesh(const TriangleMesh& mesh, const ResampleParams& params,
+                            const ExecutionContext& ctx = ExecutionContext());
 
 }  // namespace pcl_spinrec

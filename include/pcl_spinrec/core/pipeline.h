@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "pcl_spinrec/core/execution_context.h"
 #include "pcl_spinrec/core/recognition.h"
 #include "pcl_spinrec/core/resource_guard.h"
 #include "pcl_spinrec/core/triangle_mesh.h"
@@ -25,6 +26,8 @@ struct SurfaceSamples : OrientedPoints {
 };
 
 /// Parameters of the whole chain. Every length default derives from the sampling interval d.
+/// Threads, seed, memory budget and cancellation are the ExecutionContext's
+/// (execution_context.h), passed to the stages beside these.
 struct PipelineParams {
   /// d (input units): spacing of the samples and spin-image bin size. 0 = derived: the larger of
   /// the scene's point spacing (the median distance of a scene point to its nearest neighbour,
@@ -78,17 +81,6 @@ struct PipelineParams {
   /// clusters of single vertices, and more passes let larger planes form.
   int planar_averaging_iterations = 5;
   RecognitionParams recognition;  ///< sampling_interval is set from d
-  int num_threads = 0;            ///< OpenMP threads for every stage (0 = all cores)
-  std::uint64_t seed = 1;         ///< drives every random choice; same seed, same result
-  /// Memory budget in bytes (0 = half of the physical memory): before resampling and before the
-  /// spin images, the chain estimates its buffers (samples ~ surface area / d^2, spin images,
-  /// similarity matrices, grouping pairs) and refuses with a reason naming this parameter, the
-  /// estimate and the budget when they would exceed it (pcl_spinrec/core/resource_guard.h).
-  std::uint64_t max_memory_bytes = 0;
-  /// Cancellation (not a parameter of the file formats): when non-null and set, every long
-  /// stage stops at its next check and the result is !ok, `cancelled`, with a reason saying
-  /// so. May be set from another thread, a progress callback or a signal handler.
-  const CancelFlag* cancel = nullptr;
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -98,9 +90,6 @@ struct StageTime {
   std::string stage;
   double seconds = 0.0;
 };
-
-/// Progress report: stage name and fraction done in [0, 1]. Called from the calling thread.
-using ProgressCallback = std::function<void(const std::string& stage, double fraction)>;
 
 struct PipelineResult {
   bool ok = false;                ///< false: bad parameters or input (see `reason`)
@@ -119,7 +108,7 @@ struct PipelineResult {
   double planar_removed_fraction = 0.0;
   std::string planar_filter_note;
   std::string reason;      ///< why there is no instance / why !ok
-  bool cancelled = false;  ///< stopped by PipelineParams::cancel (ok is false)
+  bool cancelled = false;  ///< stopped by ExecutionContext::cancel (ok is false)
 };
 
 /// Samples that fast marching at interval d gives on `area` of surface (one per d^2; iso-lines
@@ -133,10 +122,10 @@ double estimateMeshSamples(double area, float d);
 double estimatePipelineBytes(double model_samples, double scene_samples,
                              const PipelineParams& params);
 
-/// checkMemoryBudget() of estimatePipelineBytes() against params.max_memory_bytes; `detail`
+/// checkMemoryBudget() of estimatePipelineBytes() against ctx.max_memory_bytes; `detail`
 /// says where the sample counts come from (e.g. "d = 1e-09 on 12 m^2 of scene").
 bool checkPipelineMemory(double model_samples, double scene_samples, const PipelineParams& params,
-                         const std::string& detail, std::string* why);
+                         const ExecutionContext& ctx, const std::string& detail, std::string* why);
 
 /// Default d from the scene resolution and model size (see PipelineParams::sampling_interval).
 float defaultSamplingInterval(float scene_resolution, const Eigen::Vector3f& model_extent,
@@ -162,9 +151,11 @@ SurfaceSamples sampleMesh(const TriangleMesh& mesh, float d, int averaging_itera
 
 /// The model's samples as the chain takes them: sampleMesh() at d, then (when
 /// params.drop_enclosed_model_samples) removeEnclosedSamples(), then the averaging of
-/// params.normal_averaging_*. `enclosed` (optional) receives how many were removed.
+/// params.normal_averaging_*, with ctx.num_threads threads. `enclosed` (optional) receives how
+/// many were removed.
 SurfaceSamples sampleModelMesh(const TriangleMesh& model, float d, const PipelineParams& params,
-                               std::string* error = nullptr, std::size_t* enclosed = nullptr);
+                               const ExecutionContext& ctx, std::string* error = nullptr,
+                               std::size_t* enclosed = nullptr);
 /// Removes the samples that lie inside a closed connected component of `mesh` other than their
 /// own (the point d/4 along the sample's normal is tested, by the parity of three axis rays).
 /// Needs `samples.triangles` (the triangle of `mesh` each sample lies in). Returns how many were
@@ -186,10 +177,12 @@ SurfaceSamples sampleCloud(const std::vector<Eigen::Vector3f>& points,
 
 /// Spin images (Johnson layout) of samples[indices[i]] over all `samples`, as fine (row-major
 /// W×W) and, when coarse_level > 0, coarse (level-L block means) image matrices. `kept`
-/// receives the indices whose image is valid (rows of the matrices, in order).
+/// receives the indices whose image is valid (rows of the matrices, in order). ctx.num_threads
+/// threads; false with cancelledReason() in `error` when ctx.cancel is set.
 bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& indices,
                          const PipelineParams& params, float d, ImageMatrix& fine,
-                         ImageMatrix& coarse, std::vector<int>& kept, std::string* error);
+                         ImageMatrix& coarse, std::vector<int>& kept, std::string* error,
+                         const ExecutionContext& ctx = ExecutionContext());
 
 /// For a single-view scan whose file gives no sensor position (e.g. a PLY of points): the unit
 /// direction toward the sensor, from unoriented normals (any sign). The axis is the principal
@@ -201,9 +194,10 @@ bool computeSampleImages(const OrientedPoints& samples, const std::vector<int>& 
 Eigen::Vector3f estimateViewDirection(const std::vector<Eigen::Vector3f>& points,
                                       const std::vector<Eigen::Vector3f>& normals);
 
-/// The scene samples that get a spin image: a seeded random `scene_image_fraction` of
-/// 0..scene_size-1 (at least one when scene_size > 0), sorted.
-std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams& params);
+/// The scene samples that get a spin image: a random `scene_image_fraction` of 0..scene_size-1
+/// (at least one when scene_size > 0) drawn with ctx.seed, sorted.
+std::vector<int> sceneImageIndices(std::size_t scene_size, const PipelineParams& params,
+                                   const ExecutionContext& ctx);
 
 /// Comparison matrices from stored spin images (`count` descriptors of width² values each,
 /// Haar MRR when `mrr`, else plain row-major images, as SpinImageMRR writes them): row r of
@@ -223,8 +217,10 @@ bool comparisonImages(const float* descriptors, std::size_t count, int width, bo
 /// `result` holds the samples given.
 /// `scene_image_candidates` (optional, ascending sample indices): the scene samples that may get
 /// a spin image (e.g. those the planar filter kept); the seeded fraction is drawn from them.
+/// `ctx`: threads, seed, memory budget, cancel flag and progress of the run.
 PipelineResult recognizeSamples(SurfaceSamples model, SurfaceSamples scene, float d,
-                                const PipelineParams& params, const ProgressCallback& progress = {},
+                                const PipelineParams& params,
+                                const ExecutionContext& ctx = ExecutionContext(),
                                 const std::vector<int>* scene_image_candidates = nullptr);
 
 /// The §4.5 filter for the pipeline: the scene samples (indices) outside planar regions of

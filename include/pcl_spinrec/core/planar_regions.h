@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "pcl_spinrec/core/execution_context.h"
 #include "pcl_spinrec/core/triangle_mesh.h"
 
 namespace pcl_spinrec {
@@ -30,7 +31,6 @@ struct NormalClusteringParams {
   /// once. 0 = all normals (the paper's loop exactly). A 200k-vertex scan component needs ~150
   /// passes; on 32768 normals they cost a seventh.
   int max_cluster_normals = 32768;
-  int num_threads = 0;  ///< OpenMP threads of the assignment step; 0 = OpenMP's default
 
   /// True when the options are usable; otherwise `why` (if given) says what is wrong.
   bool validate(std::string* why = nullptr) const;
@@ -51,11 +51,13 @@ struct NormalClusters {
 /// clusters are dropped and seeds closer than merge_angle_deg are merged (Step 2.4) before the
 /// next assignment (Step 2.5); see max_cluster_normals for large sets. Assignments use exact
 /// bounds on the angles (Hamerly) to skip seeds, so they equal the brute-force loop's.
-/// Deterministic and independent of the thread count. Normals need
-/// not be unit length (they are normalised); non-finite or zero ones get label -1. Invalid
-/// params give an empty result (labels all -1).
+/// Deterministic and independent of the thread count (ctx.num_threads OpenMP threads of the
+/// assignment step; 0 = OpenMP's default). Normals need not be unit length (they are
+/// normalised); non-finite or zero ones get label -1. Invalid params or context give an empty
+/// result (labels all -1).
 NormalClusters clusterNormals(const std::vector<Eigen::Vector3f>& normals,
-                              const NormalClusteringParams& params = {});
+                              const NormalClusteringParams& params = {},
+                              const ExecutionContext& ctx = ExecutionContext());
 
 /// Options of extractPlanarRegions().
 struct PlanarRegionParams {
@@ -90,8 +92,10 @@ struct PlanarRegions {
 /// (TriangleMesh::vertexComponents()), Step 2 clusters each component's vertex normals
 /// (clusterNormals()), Step 3 grows regions over triangles whose three vertices share a cluster,
 /// connected across edges. Uses the mesh's vertex normals when it has them (e.g. averaged, §4.2),
-/// else area-weighted vertex normals. Deterministic. Never throws.
-PlanarRegions extractPlanarRegions(const TriangleMesh& mesh, const PlanarRegionParams& params = {});
+/// else area-weighted vertex normals. Deterministic (ctx.num_threads threads of the clustering).
+/// Never throws.
+PlanarRegions extractPlanarRegions(const TriangleMesh& mesh, const PlanarRegionParams& params = {},
+                                   const ExecutionContext& ctx = ExecutionContext());
 
 /// How the model's S_m was found.
 struct ModelPlanarArea {
@@ -108,7 +112,8 @@ struct ModelPlanarArea {
 /// paper's S_m would be 0 although each face is a plane (nothing smaller than a triangle is
 /// "planar", so S_m is at least the largest triangle). Scene regions can only be compared with an
 /// S_m that does not underestimate the model's planes. 0 only for a model without triangles.
-ModelPlanarArea modelPlanarArea(const TriangleMesh& model, const PlanarRegionParams& params = {});
+ModelPlanarArea modelPlanarArea(const TriangleMesh& model, const PlanarRegionParams& params = {},
+                                const ExecutionContext& ctx = ExecutionContext());
 
 /// Which scene samples the filter keeps.
 struct PlanarFilterResult {
@@ -145,7 +150,8 @@ PlanarFilterResult filterVerticesByPlanarRegions(const TriangleMesh& scene,
 PlanarFilterResult planarRegionFilter(const TriangleMesh& scene,
                                       const std::vector<int>& sample_triangles,
                                       const TriangleMesh& model,
-                                      const PlanarRegionParams& params = {});
+                                      const PlanarRegionParams& params = {},
+                                      const ExecutionContext& ctx = ExecutionContext());
 
 /// An 8-bit RGB colour.
 using Rgb = std::array<std::uint8_t, 3>;

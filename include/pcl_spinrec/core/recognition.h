@@ -68,11 +68,6 @@ struct RecognitionParams {
   /// has more than `symmetry_min_gain` × as many as the hypothesis itself. 0 = off.
   float symmetry_extent_tolerance = 0.3f;
   float symmetry_min_gain = 1.02f;
-  /// Memory budget of the stages (bytes; 0 = half of the physical memory, resource_guard.h):
-  /// the correspondences and the grouping's pair matrices are refused when they would exceed it.
-  std::uint64_t max_memory_bytes = 0;
-  /// Cancellation flag (resource_guard.h); set: stops at the next check, reason says so.
-  const CancelFlag* cancel = nullptr;
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -101,8 +96,8 @@ struct RecognitionResult {
   double comparison_flops = 0.0;
   std::size_t fine_pairs = 0, coarse_pairs = 0;
   std::string reason;                 ///< why there is no instance, when there is none
-  bool cancelled = false;             ///< stopped by RecognitionParams::cancel
-  bool out_of_memory_budget = false;  ///< refused by RecognitionParams::max_memory_bytes
+  bool cancelled = false;             ///< stopped by ExecutionContext::cancel
+  bool out_of_memory_budget = false;  ///< refused by ExecutionContext::max_memory_bytes
   /// Wall time of the stages (seconds).
   double seconds_correspondences = 0.0, seconds_grouping = 0.0, seconds_verification = 0.0;
 };
@@ -122,15 +117,19 @@ struct RecognitionInput {
 };
 
 /// Correspondences -> hypotheses -> verification -> selection: the four stages below in order.
-RecognitionResult recognizeInstances(const RecognitionInput& input,
-                                     const RecognitionParams& params);
+/// `ctx`: the threads of every stage, the seed of the correspondences' random choices, the
+/// memory budget (the correspondences and the grouping's pair matrices are refused when they
+/// would exceed it) and the cancel flag (set: stops at the next check, the reason says so).
+RecognitionResult recognizeInstances(const RecognitionInput& input, const RecognitionParams& params,
+                                     const ExecutionContext& ctx = ExecutionContext());
 
 /// Stage 1 (§3.2, §4.4): correspondences between the model's and the scene's spin images, as
 /// sample indices (model, scene), strongest first. Fills `result`'s comparison statistics,
 /// `matches` and `seconds_correspondences`; empty with `result.reason` when there is none, when
-/// the comparison would exceed params.max_memory_bytes or when cancelled.
+/// the comparison would exceed ctx.max_memory_bytes or when cancelled.
 std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const RecognitionInput& input,
                                                                   const RecognitionParams& params,
+                                                                  const ExecutionContext& ctx,
                                                                   RecognitionResult& result);
 
 /// Pose hypotheses: the geometric-consistency groups (largest first, at most max_hypotheses) and,
@@ -144,16 +143,17 @@ struct Hypotheses {
 };
 
 /// Stage 2: groups the correspondences (§3.2) into Hypotheses. False with `result.reason` when
-/// no group results, the grouping would exceed params.max_memory_bytes, or when cancelled.
+/// no group results, the grouping would exceed ctx.max_memory_bytes, or when cancelled.
 bool hypothesize(const std::vector<SimilarityCorrespondence>& correspondences,
                  const OrientedPoints& model, const OrientedPoints& scene,
-                 const RecognitionParams& params, Hypotheses& out, RecognitionResult& result);
+                 const RecognitionParams& params, const ExecutionContext& ctx, Hypotheses& out,
+                 RecognitionResult& result);
 
 /// Stage 3: verification (Eq. 2) of every representative hypothesis, in parallel; one result per
 /// group (only the representatives' are filled).
 std::vector<VerificationResult> verifyHypotheses(const Hypotheses& hypotheses,
                                                  const Verifier& verifier,
-                                                 const RecognitionParams& params,
+                                                 const ExecutionContext& ctx,
                                                  RecognitionResult& result);
 
 /// Stage 4: the accepted hypotheses, most pairs first, become instances unless they duplicate a
@@ -165,7 +165,7 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
                      const std::vector<SimilarityCorrespondence>& correspondences,
                      const Verifier& verifier, const OrientedPoints& model,
                      const OrientedPoints& scene, const RecognitionParams& params,
-                     RecognitionResult& result);
+                     const ExecutionContext& ctx, RecognitionResult& result);
 
 /// Rotation angle (degrees) and translation distance between two poses.
 double rotationDifferenceDeg(const Eigen::Matrix4f& a, const Eigen::Matrix4f& b);

@@ -5,39 +5,25 @@
 /// Memory: before a stage allocates its large buffers (samples, spin images, similarity
 /// matrices, the grouping's pair matrices) it estimates their size and refuses with a message
 /// naming the parameter, the estimate and the budget when the estimate exceeds the budget
-/// (PipelineParams::max_memory_bytes; 0 = half of the physical memory). The estimates count
+/// (ExecutionContext::max_memory_bytes; 0 = half of the physical memory). The estimates count
 /// the stage's own buffers, not the inputs already in memory.
 ///
-/// Cancellation: a `const std::atomic<bool>*` in the parameters (PipelineParams::cancel and the
-/// stage structs it is copied into). Long loops check it at every chunk of work and stop; the
+/// Cancellation: a `const std::atomic<bool>*` in the execution context (ExecutionContext::cancel,
+/// execution_context.h). Long loops check it at every chunk of work and stop; the
 /// stage then returns a failed result whose reason says it was cancelled. Setting the flag from
 /// another thread, from a progress callback or from a signal handler (std::atomic<bool> is
 /// lock-free) is safe.
 
-#include <atomic>
 #include <cstdint>
 #include <string>
 
-namespace pcl_spinrec {
+#include "pcl_spinrec/core/execution_context.h"
 
-/// Largest thread count the stages accept (num_threads / setNumberOfThreads): more is refused,
-/// not clamped (an OpenMP team of 2^31 threads would abort the process).
-constexpr int kMaxThreads = 1024;
+namespace pcl_spinrec {
 
 /// Largest number of smoothing passes (normal averaging) accepted: beyond a few hundred passes
 /// every normal of a component is the same, and 2^31 passes would never end.
 constexpr int kMaxSmoothingIterations = 1000;
-
-/// The cancellation flag the parameter structs point to.
-using CancelFlag = std::atomic<bool>;
-
-/// True when `flag` is set (a null flag is never set).
-inline bool isCancelled(const CancelFlag* flag) {
-  return flag != nullptr && flag->load(std::memory_order_relaxed);
-}
-
-/// The reason string of a cancelled stage.
-inline const char* cancelledReason() { return "cancelled (the cancel flag was set)"; }
 
 /// Physical memory of the machine in bytes (sysconf); 0 when unknown.
 std::uint64_t physicalMemoryBytes();

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "pcl_spinrec/core/resource_guard.h"
+#include "pcl_spinrec/core/execution_context.h"
 
 namespace pcl_spinrec {
 
@@ -32,9 +32,6 @@ struct SimilarityParams {
   int min_overlap = 4;   ///< pairs with fewer overlapping bins get C = −inf (needs ≥ 4)
   int model_tile = 256;  ///< model rows per block (memory per thread ∝ model_tile·scene_tile)
   int scene_tile = 512;  ///< scene rows per block
-  int num_threads = 0;   ///< OpenMP threads, 0 = all cores
-  /// When set (resource_guard.h), the remaining tiles are skipped; the caller checks the flag.
-  const CancelFlag* cancel = nullptr;
 
   bool validate(std::string* why = nullptr) const;
 };
@@ -48,10 +45,13 @@ float pairSimilarity(const float* p, const float* q, int bins, const SimilarityP
 /// Visits all model × scene similarities tile by tile. `visit(model_begin, scene_begin, C)` gets
 /// the tile's C (rows: model_begin.., columns: scene_begin..). Tiles of one model block are
 /// visited in scene order by one thread, so per-model-row state needs no locks and the result
-/// does not depend on the thread count. Returns the floating-point operations of the products.
+/// does not depend on the thread count (ctx.num_threads OpenMP threads). When ctx.cancel is set,
+/// the remaining tiles are skipped; the caller checks the flag. Returns the floating-point
+/// operations of the products.
 double forEachSimilarityTile(
     const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
-    const std::function<void(int model_begin, int scene_begin, const ImageMatrix& tile)>& visit);
+    const std::function<void(int model_begin, int scene_begin, const ImageMatrix& tile)>& visit,
+    const ExecutionContext& ctx = ExecutionContext());
 
 /// The six overlap sums of one model tile × scene tile, as the products leave them: element
 /// (i, j) is model row i, scene column j of the tile.
@@ -111,11 +111,13 @@ class SimilarityBound {
 /// pairs that pass. Returns the floating-point operations of the products.
 double forEachOverlapSumsTile(
     const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
-    const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit);
+    const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit,
+    const ExecutionContext& ctx = ExecutionContext());
 
 /// The whole model × scene similarity matrix (for tests and small inputs).
 ImageMatrix similarityMatrix(const ImageMatrix& model, const ImageMatrix& scene,
-                             const SimilarityParams& params);
+                             const SimilarityParams& params,
+                             const ExecutionContext& ctx = ExecutionContext());
 
 /// λ default of Johnson & Hebert: half the median overlap N between the model's own images,
 /// estimated on up to `max_pairs` random pairs drawn with `seed`.

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "pcl_spinrec/core/resource_guard.h"
+#include "pcl_spinrec/core/execution_context.h"
 
 namespace pcl_spinrec {
 
@@ -82,12 +82,10 @@ struct SupportSet {
 bool computeSpinImage(const Eigen::Vector3f& p, const Eigen::Vector3f& n, const SupportSet& support,
                       const SpinImageParams& params, float* out);
 
-/// Options of the batch function that are not part of the descriptor.
+/// Options of the batch function that are not part of the descriptor (threads and cancellation
+/// are the ExecutionContext's).
 struct SpinImageBatchOptions {
-  int num_threads = 0;       ///< OpenMP threads; 0 = all cores. Output does not depend on it.
   double search_radius = 0;  ///< input units; 0 = params.supportRadius(); smaller is an error
-  /// When set (resource_guard.h), the remaining keypoints are skipped and the result is !ok.
-  const CancelFlag* cancel = nullptr;
   /// Streaming, for scenes whose descriptors would not fit in memory at once: when set, the
   /// keypoints are processed in consecutive blocks of `block_size` (0 = all at once) and each
   /// block's descriptors (count x descriptor_size, NaN rows where valid[i] is 0) are handed to
@@ -124,12 +122,15 @@ struct SpinImageBatchResult {
 /// (keypoints[i], keypoint_normals[i]) over the surface (surface_points, surface_normals). The
 /// surface is indexed by a uniform grid of cell size = search radius; non-finite surface points
 /// are ignored; surface normals are normalised. Deterministic for any thread count.
+/// `ctx`: ctx.num_threads OpenMP threads (output does not depend on it); when ctx.cancel is set,
+/// the remaining keypoints are skipped and the result is !ok.
 SpinImageBatchResult computeSpinImages(const std::vector<Eigen::Vector3f>& surface_points,
                                        const std::vector<Eigen::Vector3f>& surface_normals,
                                        const std::vector<Eigen::Vector3f>& keypoints,
                                        const std::vector<Eigen::Vector3f>& keypoint_normals,
                                        const SpinImageParams& params,
-                                       const SpinImageBatchOptions& options = {});
+                                       const SpinImageBatchOptions& options = {},
+                                       const ExecutionContext& ctx = ExecutionContext());
 
 /// Median nearest-neighbour distance (input units) over at most `max_samples` evenly spaced
 /// finite points: the sampling interval used as the default bin size (§3.1: b ~ resolution).

@@ -14,6 +14,8 @@
 /// kept for many scenes or saved (savePreparedModel()). The extra model averaging of
 /// RecognizerParams::max_extra_model_averaging depends on the scene's roughness: the prepared
 /// model holds one level per number of extra passes, each built the first time a scene needs it.
+/// Every stage takes the run's ExecutionContext (threads, seed, memory budget, cancel flag,
+/// progress; execution_context.h) beside its parameters, which hold only what a user tunes.
 /// std + Eigen only; pcl_spinrec::Recognizer (recognition/recognizer.h) runs these stages.
 
 #include <Eigen/Core>
@@ -23,31 +25,10 @@
 #include <string>
 #include <vector>
 
+#include "pcl_spinrec/core/execution_context.h"
 #include "pcl_spinrec/core/pipeline.h"
 
 namespace pcl_spinrec {
-
-/// What every stage runs with and no stage tunes: threads, seed, memory budget, cancellation,
-/// progress. Built once per run (contextOf()) and passed to every stage. The defaults are
-/// PipelineParams' (plumbing, not tuned values).
-struct ExecutionContext {
-  int num_threads = 0;                 ///< OpenMP threads (0 = all cores)
-  std::uint64_t seed = 1;              ///< drives every random choice
-  std::uint64_t max_memory_bytes = 0;  ///< 0 = half of the physical memory (resource_guard.h)
-  const CancelFlag* cancel = nullptr;  ///< set: the running stage stops at its next check
-  ProgressCallback progress;           ///< stage name and fraction done, may be empty
-
-  void report(const std::string& stage, double fraction) const {
-    if (progress) progress(stage, fraction);
-  }
-  bool cancelled() const { return isCancelled(cancel); }
-};
-
-/// The context of a run with `params` (its threads, seed, budget and cancel flag).
-ExecutionContext contextOf(const PipelineParams& params, ProgressCallback progress = {});
-/// `params` with the context's threads, seed, budget and cancel flag (for the lower-level
-/// functions that still read them from PipelineParams).
-PipelineParams withContext(PipelineParams params, const ExecutionContext& ctx);
 
 /// A surface as the core stages read it (not owned): a triangle mesh when `mesh` is set and not
 /// empty, else oriented points (`points`, `normals` of the same size).
@@ -88,7 +69,7 @@ struct ResolvedParameters {
 /// against the memory budget (estimatePipelineBytes() of the samples expected at d: surface area /
 /// d^2 of a mesh, the points of a cloud) and the sample grids' extent (2^20 cells of d per axis).
 /// `model_positions` / `scene_positions`: the finite points of the surfaces (mesh vertices or
-/// cloud points).
+/// cloud points). `ctx` is validated here too (its thread count) and gives the memory budget.
 ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& scene,
                                      const std::vector<Eigen::Vector3f>& model_positions,
                                      const std::vector<Eigen::Vector3f>& scene_positions,
@@ -261,10 +242,11 @@ std::vector<RefinedInstance> refineInstances(const PreparedModel& model,
                                              int* rejected_continuation = nullptr);
 
 /// The parameters a prepared model depends on, as `key value` lines (d, the resampling,
-/// averaging and spin-image parameters, the seed and the sparse-cloud threshold): what a model
-/// cache file records and compares.
+/// averaging and spin-image parameters, the seed (ctx.seed) and the sparse-cloud threshold):
+/// what a model cache file records and compares.
 std::vector<std::pair<std::string, std::string>> modelParameterRecord(
-    float d, const PipelineParams& params, const ModelPreparationParams& mp);
+    float d, const PipelineParams& params, const ModelPreparationParams& mp,
+    const ExecutionContext& ctx);
 
 /// Writes `model` to a versioned binary file that records `record` (modelParameterRecord()) and
 /// `source` (e.g. the model file and its content hash). False with `why` on an I/O error.

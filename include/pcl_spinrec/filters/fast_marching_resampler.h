@@ -57,8 +57,8 @@ class FastMarchingResampler : public pcl::Filter<PointT> {
   void setWeldCoincidentVertices(bool weld) { params_.weld_coincident_vertices = weld; }
   bool getWeldCoincidentVertices() const { return params_.weld_coincident_vertices; }
   /// OpenMP threads over components (0 = OpenMP's default).
-  void setNumberOfThreads(int threads) { params_.num_threads = threads; }
-  int getNumberOfThreads() const { return params_.num_threads; }
+  void setNumberOfThreads(int threads) { context_.num_threads = threads; }
+  int getNumberOfThreads() const { return context_.num_threads; }
 
   /// Index (into the input mesh's triangles) of the triangle each output point lies in.
   const std::vector<int>& getSampleTriangles() const { return sample_triangles_; }
@@ -71,6 +71,7 @@ class FastMarchingResampler : public pcl::Filter<PointT> {
 
  private:
   ResampleParams params_;
+  ExecutionContext context_;  ///< threads of resampleMesh()
   std::shared_ptr<const TriangleMesh> mesh_;
   std::vector<int> sample_triangles_;
   ResampleResult last_;

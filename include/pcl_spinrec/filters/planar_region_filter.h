@@ -72,7 +72,7 @@ class PlanarRegionFilter : public pcl::FilterIndices<PointT> {
   int getMaxIterations() const { return params_.clustering.max_iterations; }
   /// OpenMP threads of the clustering (0 = OpenMP's default).
   void setNumberOfThreads(int threads);
-  int getNumberOfThreads() const { return params_.clustering.num_threads; }
+  int getNumberOfThreads() const { return context_.num_threads; }
   const PlanarRegionParams& getParams() const { return params_; }
 
   /// Scene regions of the last filter() call: per-vertex clusters, per-triangle region labels
@@ -90,6 +90,7 @@ class PlanarRegionFilter : public pcl::FilterIndices<PointT> {
   void passThrough(pcl::Indices& indices);
 
   PlanarRegionParams params_;
+  ExecutionContext context_;  ///< threads of the clustering
   std::shared_ptr<const TriangleMesh> scene_;
   std::vector<int> sample_triangles_;
   double model_area_ = std::numeric_limits<double>::quiet_NaN();

@@ -69,7 +69,14 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error 
                  int num_threads = 0, int normal_k = 16, SurfaceRole role = SurfaceRole::kScene);
 
 struct RecognizerParams {
-  PipelineParams pipeline;      ///< sampling, spin images, matching, grouping, verification
+  PipelineParams pipeline;  ///< sampling, spin images, matching, grouping, verification
+  /// How the run executes, set once and passed to every stage: `num_threads` OpenMP threads
+  /// (0 = all cores; at most kMaxThreads; results do not depend on it), `seed` of every random
+  /// choice (same seed, same result; part of a prepared model's record), `max_memory_bytes`
+  /// budget (0 = half of the physical memory; a run that would exceed it is refused with a
+  /// reason naming it), `cancel` flag (set: the run stops at the next check, cancelled). Its
+  /// `progress` is used unless Recognizer::setProgressCallback() gave one.
+  ExecutionContext execution;
   bool icp = true;              ///< refine every verified pose with point-to-plane ICP
   int icp_max_iterations = 30;  ///< at most 10000 (a bound, so that a run always ends)
   /// Pairs farther apart than this are rejected by ICP (input units; 0 = 2 d).
@@ -139,7 +146,7 @@ struct RecognizerResult {
   /// Normal roughness (degrees) of the model samples before those passes and of the scene
   /// samples (-1: not measured, the extra averaging being off).
   double model_roughness_deg = -1.0, scene_roughness_deg = -1.0;
-  bool cancelled = false;  ///< stopped by params.pipeline.cancel (ok is false)
+  bool cancelled = false;  ///< stopped by params.execution.cancel (ok is false)
   /// The prepared model of an earlier recognize() (or of setPreparedModel()) was used: no
   /// model resampling, and only spin images of a level not built before.
   bool model_reused = false;
@@ -153,7 +160,7 @@ struct RecognizerResult {
 /// PCL's Poisson (sparse model clouds) and point-to-plane ICP. The model is prepared once and
 /// kept: a later recognize() with another scene (setScene()) reuses it when the resolved d and
 /// the model's parameters (modelParameterRecord()) are the same. Not thread-safe; recognize()
-/// uses params.pipeline.num_threads threads inside.
+/// uses params.execution.num_threads threads inside.
 class Recognizer {
  public:
   Recognizer() = default;
@@ -167,6 +174,7 @@ class Recognizer {
     prepared_record_.clear();
   }
   void setScene(SurfaceInput scene) { scene_ = std::move(scene); }
+  /// Progress reports of recognize() (replaces params().execution.progress when not empty).
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
   /// Runs everything. Never throws; bad input gives ok = false and a reason.
@@ -186,6 +194,8 @@ class Recognizer {
   std::vector<std::pair<std::string, std::string>> modelRecord(float d) const;
 
  private:
+  /// params_.execution with progress_ (when set).
+  ExecutionContext context() const;
   ResolvedParameters resolveFor(const SurfaceRef& scene) const;
   bool modelFor(const ResolvedParameters& resolved, const ExecutionContext& ctx,
                 RecognizerResult& result, std::string* why) const;

@@ -69,8 +69,12 @@ class SpinImageCorrespondenceEstimation {
   /// Images with more than this fraction of their weight in the three rows around β = 0 (points
   /// in a plane) are not matched (default 0.95; 1 = match all). See PipelineParams.
   void setMaxPlanarFraction(float f) { max_planar_fraction_ = f; }
-  void setNumberOfThreads(int n) { params_.similarity.num_threads = n; }
-  void setSeed(std::uint64_t seed) { params_.seed = seed; }
+  /// OpenMP threads of the comparison (0 = all cores); the correspondences do not depend on it.
+  void setNumberOfThreads(int n) { context_.num_threads = n; }
+  int getNumberOfThreads() const { return context_.num_threads; }
+  /// Seed of the random choices (λ's pairs, the distribution sample).
+  void setSeed(std::uint64_t seed) { context_.seed = seed; }
+  std::uint64_t getSeed() const { return context_.seed; }
   void setParams(const CorrespondenceParams& params) { params_ = params; }
   const CorrespondenceParams& getParams() const { return params_; }
 
@@ -84,7 +88,8 @@ class SpinImageCorrespondenceEstimation {
     if (!model_ || !scene_)
       return fail("set the model (setInputSource) and scene (setInputTarget)");
     std::string why;
-    if (!params_.validate(&why)) return fail("invalid parameters: " + why);
+    if (!params_.validate(&why) || !context_.validate(&why))
+      return fail("invalid parameters: " + why);
     if (model_->empty() || scene_->empty()) {
       reason_ = model_->empty() ? "the model has no spin image" : "the scene has no spin image";
       return true;
@@ -95,9 +100,9 @@ class SpinImageCorrespondenceEstimation {
     ImageMatrix mf, mc, sf, sc;
     std::vector<int> mrows, srows;
     if (!comparisonImages(model_->front().histogram, model_->size(), width, mrr_, coarse_level_,
-                          max_planar_fraction_, mf, mc, mrows, &why) ||
+                          max_planar_fraction_, mf, mc, mrows, &why, context_.num_threads) ||
         !comparisonImages(scene_->front().histogram, scene_->size(), width, mrr_, coarse_level_,
-                          max_planar_fraction_, sf, sc, srows, &why))
+                          max_planar_fraction_, sf, sc, srows, &why, context_.num_threads))
       return fail(why);
     if (mrows.empty() || srows.empty()) {
       reason_ = mrows.empty() ? "no model spin image is usable (all NaN, empty or flat)"
@@ -105,7 +110,8 @@ class SpinImageCorrespondenceEstimation {
       return true;
     }
     const bool coarse = coarse_level_ > 0;
-    stats_ = findCorrespondences(mf, sf, coarse ? &mc : nullptr, coarse ? &sc : nullptr, params_);
+    stats_ = findCorrespondences(mf, sf, coarse ? &mc : nullptr, coarse ? &sc : nullptr, params_,
+                                 context_);
     reason_ = stats_.reason;
     correspondences.reserve(stats_.correspondences.size());
     for (const auto& c : stats_.correspondences)
@@ -128,6 +134,7 @@ class SpinImageCorrespondenceEstimation {
 
   FeatureCloudConstPtr model_, scene_;
   CorrespondenceParams params_;
+  ExecutionContext context_;  ///< threads and seed
   bool mrr_ = true;
   int coarse_level_ = 2;
   float max_planar_fraction_ = 0.95f;

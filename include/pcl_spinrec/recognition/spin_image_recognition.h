@@ -71,8 +71,12 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
   /// Every parameter of the chain (spin images, correspondences, grouping, verification).
   void setParams(const PipelineParams& params) { params_ = params; }
   const PipelineParams& getParams() const { return params_; }
-  void setNumberOfThreads(int n) { params_.num_threads = n; }
-  void setSeed(std::uint64_t seed) { params_.seed = seed; }
+  /// OpenMP threads of every stage (0 = all cores); the result does not depend on it.
+  void setNumberOfThreads(int n) { context_.num_threads = n; }
+  int getNumberOfThreads() const { return context_.num_threads; }
+  /// Seed of every random choice (same seed, same result).
+  void setSeed(std::uint64_t seed) { context_.seed = seed; }
+  std::uint64_t getSeed() const { return context_.seed; }
 
   /// Refinement after the matching (see the file comment); `rp`'s lengths 0 = derived from d
   /// (resolvedRefineParams()). Off by default.
@@ -149,14 +153,14 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
         return fail(std::string(what) + " features: " + why);
       return true;
     }
-    if (!computeSampleImages(samples, indices, params_, d, fine, coarse, rows, &why))
+    if (!computeSampleImages(samples, indices, params_, d, fine, coarse, rows, &why, context_))
       return fail(std::string(what) + " spin images: " + why);
     return true;
   }
 
   void run() {
     std::string why;
-    if (!params_.validate(&why)) {
+    if (!params_.validate(&why) || !context_.validate(&why)) {
       fail("invalid parameters: " + why);
       return;
     }
@@ -168,7 +172,7 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
       return;
     }
     // d, the grid-extent and memory guards: the one place the chain resolves them.
-    const ExecutionContext ctx = contextOf(params_);
+    const ExecutionContext& ctx = context_;
     const SurfaceRef model_ref{nullptr, &model.points, &model.normals};
     const SurfaceRef scene_ref{nullptr, &scene.points, &scene.normals};
     const ResolvedParameters resolved =
@@ -181,7 +185,7 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
     const float d = resolved.d;
     std::vector<int> model_indices(model.size());
     for (std::size_t i = 0; i < model.size(); ++i) model_indices[i] = static_cast<int>(i);
-    std::vector<int> scene_indices = sceneImageIndices(scene.size(), params_);
+    std::vector<int> scene_indices = sceneImageIndices(scene.size(), params_, ctx);
     PreparedModel::Level model_level;
     PreparedScene prepared_scene;
     prepared_scene.d = d;
@@ -252,6 +256,7 @@ class SpinImageRecognition : public pcl::Registration<PointSource, PointTarget, 
 
   static constexpr int kBins = static_cast<int>(sizeof(FeatureT::histogram) / sizeof(float));
   PipelineParams params_;
+  ExecutionContext context_;  ///< threads and seed of the run
   FeatureCloudConstPtr source_features_, target_features_;
   bool features_mrr_ = true;
   bool refine_ = false;

@@ -16,10 +16,6 @@ RecognitionResult matchModel(const PreparedModel::Level& level, const PreparedSc
   }
   RecognitionParams rp = params.recognition;
   rp.sampling_interval = scene.d;
-  rp.correspondences.seed = ctx.seed;
-  rp.correspondences.similarity.num_threads = ctx.num_threads;
-  rp.max_memory_bytes = ctx.max_memory_bytes;
-  rp.cancel = ctx.cancel;
   RecognitionInput input;
   input.model = &level.samples;
   input.scene = &scene.samples;
@@ -31,7 +27,7 @@ RecognitionResult matchModel(const PreparedModel::Level& level, const PreparedSc
   }
   input.model_image_points = level.image_points;
   input.scene_image_points = scene.image_points;
-  return recognizeInstances(input, rp);
+  return recognizeInstances(input, rp, ctx);
 }
 
 }  // namespace pcl_spinrec

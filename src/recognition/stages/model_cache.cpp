@@ -149,7 +149,8 @@ bool readSamples(Reader& r, SurfaceSamples& s) {
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> modelParameterRecord(
-    float d, const PipelineParams& p, const ModelPreparationParams& mp) {
+    float d, const PipelineParams& p, const ModelPreparationParams& mp,
+    const ExecutionContext& ctx) {
   return {{"sampling_interval", number(d)},
           {"normal_averaging_iterations", std::to_string(p.normal_averaging_iterations)},
           {"normal_averaging_radius_factor", number(p.normal_averaging_radius_factor)},
@@ -160,7 +161,7 @@ std::vector<std::pair<std::string, std::string>> modelParameterRecord(
           {"drop_enclosed_model_samples", p.drop_enclosed_model_samples ? "true" : "false"},
           {"max_planar_fraction", number(p.max_planar_fraction)},
           {"coarse_level", std::to_string(p.coarse_level)},
-          {"seed", std::to_string(p.seed)},
+          {"seed", std::to_string(ctx.seed)},
           {"sparse_model_min_neighbors", std::to_string(mp.sparse_model_min_neighbors)}};
 }
 

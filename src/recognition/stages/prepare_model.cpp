@@ -35,11 +35,11 @@ int medianSampleNeighbors(const SurfaceSamples& samples, float d) {
 
 /// Spin images of every sample of `level`.
 bool buildLevelImages(PreparedModel::Level& level, float d, const PipelineParams& params,
-                      std::string* why) {
+                      const ExecutionContext& ctx, std::string* why) {
   std::vector<int> indices(level.samples.size());
   for (std::size_t i = 0; i < indices.size(); ++i) indices[i] = static_cast<int>(i);
   if (!computeSampleImages(level.samples, indices, params, d, level.fine, level.coarse,
-                           level.image_points, why))
+                           level.image_points, why, ctx))
     return false;
   level.has_images = true;
   return true;
@@ -85,18 +85,17 @@ bool prepareModel(const SurfaceRef& model, float d, const PipelineParams& params
                   std::string* why) {
   out = PreparedModel();
   out.d = d;
-  const PipelineParams p = withContext(params, ctx);
   const auto t0 = Clock::now();
   std::string error;
   SurfaceSamples samples;
   if (model.isMesh()) {
-    samples = sampleModelMesh(*model.mesh, d, p, &error, &out.enclosed);
+    samples = sampleModelMesh(*model.mesh, d, params, ctx, &error, &out.enclosed);
   } else {
     if (!model.points || !model.normals || model.points->size() != model.normals->size()) {
       if (why) *why = "the model cloud needs one normal per point";
       return false;
     }
-    samples = sampleCloud(*model.points, *model.normals, d, p.seed);
+    samples = sampleCloud(*model.points, *model.normals, d, ctx.seed);
     // A model cloud with gaps wider than d gets a surface (sparse_model_min_neighbors).
     if (mp.sparse_model_min_neighbors > 0) {
       const int neighbors = medianSampleNeighbors(samples, d);
@@ -110,7 +109,7 @@ bool prepareModel(const SurfaceRef& model, float d, const PipelineParams& params
           out.mesh = std::move(rebuilt);
           out.reconstructed = true;
           out.note = found + ": " + note;
-          samples = sampleModelMesh(out.mesh, d, p, &error, &out.enclosed);
+          samples = sampleModelMesh(out.mesh, d, params, ctx, &error, &out.enclosed);
         } else {
           out.note = found + "; its points are used as they are: " + failure;
           out.warnings.push_back(out.note);
@@ -144,13 +143,12 @@ bool ensureModelLevel(PreparedModel& model, int level, bool with_images,
     if (why) *why = "no such model level";
     return false;
   }
-  const PipelineParams p = withContext(params, ctx);
   while (static_cast<int>(model.levels.size()) <= level) {
     const auto t0 = Clock::now();
     PreparedModel::Level next;
     next.samples = model.levels.back().samples;
-    averageSampleNormals(next.samples, p.normal_averaging_radius_factor * model.d, 1,
-                         p.num_threads);
+    averageSampleNormals(next.samples, params.normal_averaging_radius_factor * model.d, 1,
+                         ctx.num_threads);
     next.roughness_deg = normalRoughnessDeg(next.samples, model.d);
     next.roughness_measured = true;
     next.seconds = secondsSince(t0);
@@ -159,7 +157,7 @@ bool ensureModelLevel(PreparedModel& model, int level, bool with_images,
   PreparedModel::Level& l = model.levels[static_cast<std::size_t>(level)];
   if (with_images && !l.has_images) {
     const auto t0 = Clock::now();
-    if (!buildLevelImages(l, model.d, p, why)) return false;
+    if (!buildLevelImages(l, model.d, params, ctx, why)) return false;
     l.seconds += secondsSince(t0);
   }
   return true;

@@ -63,16 +63,15 @@ bool prepareSceneSamples(const SurfaceRef& scene, const TriangleMesh* model_mesh
 bool buildSceneImages(PreparedScene& scene, const PipelineParams& params,
                       const ExecutionContext& ctx, std::string* why) {
   const auto t0 = Clock::now();
-  const PipelineParams p = withContext(params, ctx);
   std::vector<int> indices;
   if (scene.planar_filter_run) {
-    for (int k : sceneImageIndices(scene.candidates.size(), p))
+    for (int k : sceneImageIndices(scene.candidates.size(), params, ctx))
       indices.push_back(scene.candidates[static_cast<std::size_t>(k)]);
   } else {
-    indices = sceneImageIndices(scene.samples.size(), p);
+    indices = sceneImageIndices(scene.samples.size(), params, ctx);
   }
-  const bool ok = computeSampleImages(scene.samples, indices, p, scene.d, scene.fine, scene.coarse,
-                                      scene.image_points, why);
+  const bool ok = computeSampleImages(scene.samples, indices, params, scene.d, scene.fine,
+                                      scene.coarse, scene.image_points, why, ctx);
   scene.seconds_images = secondsSince(t0);
   return ok;
 }

@@ -6,24 +6,6 @@
 
 namespace pcl_spinrec {
 
-ExecutionContext contextOf(const PipelineParams& params, ProgressCallback progress) {
-  ExecutionContext ctx;
-  ctx.num_threads = params.num_threads;
-  ctx.seed = params.seed;
-  ctx.max_memory_bytes = params.max_memory_bytes;
-  ctx.cancel = params.cancel;
-  ctx.progress = std::move(progress);
-  return ctx;
-}
-
-PipelineParams withContext(PipelineParams p, const ExecutionContext& ctx) {
-  p.num_threads = ctx.num_threads;
-  p.seed = ctx.seed;
-  p.max_memory_bytes = ctx.max_memory_bytes;
-  p.cancel = ctx.cancel;
-  return p;
-}
-
 namespace {
 
 /// Upper estimate of the samples a surface gives at interval d: area / d^2 on a mesh, at most
@@ -48,9 +30,9 @@ ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& 
                                      const std::vector<Eigen::Vector3f>& scene_positions,
                                      const PipelineParams& params, const ExecutionContext& ctx) {
   ResolvedParameters r;
-  r.pipeline = withContext(params, ctx);
+  r.pipeline = params;
   std::string why;
-  if (!params.validate(&why)) {
+  if (!params.validate(&why) || !ctx.validate(&why)) {
     r.reason = "invalid parameters: " + why;
     return r;
   }
@@ -87,7 +69,7 @@ ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& 
   std::string detail;
   const double model_expected = expectedSamples(model, d, &detail);
   const double scene_expected = expectedSamples(scene, d, &detail);
-  if (!checkPipelineMemory(model_expected, scene_expected, r.pipeline, detail, &why)) {
+  if (!checkPipelineMemory(model_expected, scene_expected, r.pipeline, ctx, detail, &why)) {
     r.reason = why;
     return r;
   }

@@ -228,7 +228,7 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
                      const std::vector<SimilarityCorrespondence>& correspondences,
                      const Verifier& verifier, const OrientedPoints& model,
                      const OrientedPoints& scene, const RecognitionParams& params,
-                     RecognitionResult& result) {
+                     const ExecutionContext& ctx, RecognitionResult& result) {
   Selection selection(verifier, model, scene, params, result);
   // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
   std::vector<int> order;
@@ -239,7 +239,7 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
     return verified[a].pairs.size() > verified[b].pairs.size();
   });
   for (int h : order) {
-    if (isCancelled(params.cancel)) break;
+    if (ctx.cancelled()) break;
     VerificationResult& v = verified[h];
     std::unordered_set<int> inliers = sceneInliersOf(v);
     if (selection.duplicatesKept(v, inliers)) continue;

@@ -174,10 +174,11 @@ void SpinImageMRR<PointInT, PointNT, PointOutT>::computeFeature(PointCloudOut& o
   SpinImageBatchResult result;
   if (!tree_) {
     SpinImageBatchOptions options;
-    options.num_threads = static_cast<int>(threads_);
     options.search_radius = resolved_radius_;
+    ExecutionContext ctx;
+    ctx.num_threads = static_cast<int>(threads_);  // at most kMaxThreads (resolveParams())
     result = computeSpinImages(surface_points, surface_normals, keypoints, keypoint_normals,
-                               resolved_, options);
+                               resolved_, options, ctx);
   } else {
     computeWithSearch(surface_points, surface_normals, keypoints, keypoint_normals, &result);
   }

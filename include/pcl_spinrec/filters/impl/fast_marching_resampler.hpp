@@ -40,11 +40,11 @@ void FastMarchingResampler<PointT>::applyFilter(PointCloud& output) {
     PCL_ERROR("%s no input mesh; call setInputMesh() first\n", name);
     return;
   }
-  if (!params_.validate(&why)) {
+  if (!params_.validate(&why) || !context_.validate(&why)) {
     PCL_ERROR("%s %s\n", name, why.c_str());
     return;
   }
-  ResampleResult result = resampleMesh(*mesh_, params_);
+  ResampleResult result = resampleMesh(*mesh_, params_, context_);
   if (!result.ok) {
     PCL_ERROR("%s %s\n", name, result.error.c_str());
     return;

@@ -18,7 +18,7 @@ void PlanarRegionFilter<PointT>::setSceneMesh(const std::shared_ptr<const Triang
 
 template <typename PointT>
 void PlanarRegionFilter<PointT>::setModelMesh(const TriangleMesh& model) {
-  model_area_ = modelPlanarArea(model, params_).area;
+  model_area_ = modelPlanarArea(model, params_, context_).area;
   area_given_ = false;
 }
 
@@ -42,7 +42,7 @@ void PlanarRegionFilter<PointT>::setMaxIterations(int iterations) {
 
 template <typename PointT>
 void PlanarRegionFilter<PointT>::setNumberOfThreads(int threads) {
-  params_.clustering.num_threads = threads;
+  context_.num_threads = threads;
   regions_valid_ = false;
 }
 
@@ -67,7 +67,7 @@ void PlanarRegionFilter<PointT>::applyFilter(pcl::Indices& indices) {
   const std::size_t num_points = this->input_->size();
   point_regions_.assign(num_points, -1);
   std::string why;
-  if (!params_.validate(&why)) {
+  if (!params_.validate(&why) || !context_.validate(&why)) {
     PCL_ERROR("%s %s; passing all points through\n", name, why.c_str());
     last_.reason = why;
     passThrough(indices);
@@ -113,7 +113,7 @@ void PlanarRegionFilter<PointT>::applyFilter(pcl::Indices& indices) {
     return;
   }
   if (!regions_valid_) {
-    regions_ = extractPlanarRegions(*scene_, params_);
+    regions_ = extractPlanarRegions(*scene_, params_, context_);
     regions_valid_ = regions_.ok;
     for (const std::string& warning : regions_.warnings) PCL_WARN("%s %s\n", name, warning.c_str());
   }
