@@ -115,48 +115,39 @@ bool ResampleParams::validate(std::string* why) const {
   return true;
 }
 
-ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& params,
-                            const ExecutionContext& ctx) {
-  ResampleResult result;
-  if (!params.validate(&result.error) || !ctx.validate(&result.error)) return result;
-  {
-    // One sample per d^2 of surface; ~100 bytes each with the per-component buffers and the
-    // merged output.
-    const double d = params.sampling_interval;
-    const double area = input.totalArea();
-    const double samples = area / (d * d) + static_cast<double>(input.numComponents());
-    char detail[160];
-    std::snprintf(detail, sizeof detail, "%.3g samples: %.4g units^2 at sampling_interval d = %g",
-                  samples, area, d);
-    if (!checkMemoryBudget("fast-marching resampling", 100.0 * samples, detail,
-                           ctx.max_memory_bytes, &result.error))
-      return result;
-  }
-  result.ok = true;
-  if (input.empty()) {
-    result.isolated_vertices = input.numVertices();
-    result.warnings.push_back("mesh has no triangles; nothing to sample");
-    return result;
-  }
+namespace {
 
-  // STL-style soups: weld exact duplicates so a surface is one component (triangle indices are
-  // kept, so samples still name triangles of the input mesh).
-  std::unique_ptr<TriangleMesh> welded;
-  if (params.weld_coincident_vertices && input.numComponents() > 1) {
-    std::vector<int> representative;
-    result.welded_vertices = weldMap(input.vertices(), representative);
-    if (result.welded_vertices > 0) {
-      std::vector<Eigen::Vector3i> tris = input.triangles();
-      for (Eigen::Vector3i& tri : tris)
-        for (int k = 0; k < 3; ++k) tri[k] = representative[tri[k]];
-      welded = std::make_unique<TriangleMesh>(input.vertices(), std::move(tris));
-      if (input.hasNormals()) welded->setNormals(input.normals());
-    }
-  }
-  const TriangleMesh& mesh = welded ? *welded : input;
-  const std::vector<Eigen::Vector3f> normals = vertexNormalsOf(mesh);
+/// The resampling's buffers against the memory budget: one sample per d^2 of surface, ~100
+/// bytes each with the per-component buffers and the merged output.
+bool resamplingFitsBudget(const TriangleMesh& input, double d, const ExecutionContext& ctx,
+                          std::string* error) {
+  const double area = input.totalArea();
+  const double samples = area / (d * d) + static_cast<double>(input.numComponents());
+  char detail[160];
+  std::snprintf(detail, sizeof detail, "%.3g samples: %.4g units^2 at sampling_interval d = %g",
+                samples, area, d);
+  return checkMemoryBudget("fast-marching resampling", 100.0 * samples, detail,
+                           ctx.max_memory_bytes, error);
+}
+
+/// STL-style soups: exact duplicates welded so a surface is one component (triangle indices are
+/// kept, so samples still name triangles of the input mesh). Null when nothing was welded.
+std::unique_ptr<TriangleMesh> weldedCopy(const TriangleMesh& input, std::size_t& welded_vertices) {
+  std::vector<int> representative;
+  welded_vertices = weldMap(input.vertices(), representative);
+  if (welded_vertices == 0) return nullptr;
+  std::vector<Eigen::Vector3i> tris = input.triangles();
+  for (Eigen::Vector3i& tri : tris)
+    for (int k = 0; k < 3; ++k) tri[k] = representative[tri[k]];
+  auto welded = std::make_unique<TriangleMesh>(input.vertices(), std::move(tris));
+  if (input.hasNormals()) welded->setNormals(input.normals());
+  return welded;
+}
+
+/// 1 for each triangle that is not degenerate; counts the degenerate triangles and the vertices
+/// of no triangle into `result`.
+std::vector<std::uint8_t> usableTriangles(const TriangleMesh& mesh, ResampleResult& result) {
   const int num_t = static_cast<int>(mesh.numTriangles());
-
   std::vector<std::uint8_t> usable(num_t, 0);
   std::vector<std::uint8_t> used_vertex(mesh.numVertices(), 0);
   for (int t = 0; t < num_t; ++t) {
@@ -166,26 +157,90 @@ ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& par
   }
   result.isolated_vertices =
       static_cast<std::size_t>(std::count(used_vertex.begin(), used_vertex.end(), std::uint8_t{0}));
+  return usable;
+}
 
-  // Triangles bucketed by component; the source is the lowest vertex of a usable triangle.
-  const int num_c = mesh.numComponents();
-  std::vector<std::vector<int>> comp_tris(num_c);
-  std::vector<int> source(num_c, std::numeric_limits<int>::max());
-  for (int t = 0; t < num_t; ++t) {
-    const int c = mesh.triangleComponents()[t];
-    comp_tris[c].push_back(t);
-    if (usable[t]) source[c] = std::min(source[c], mesh.triangles()[t].minCoeff());
-  }
+/// The components to march: triangles bucketed by component, each one's source (the lowest
+/// vertex of a usable triangle), and the order (largest first, so one big component does not
+/// start last on a busy thread).
+struct ComponentPlan {
+  std::vector<std::vector<int>> triangles;
+  std::vector<int> source;
   std::vector<int> order;
-  for (int c = 0; c < num_c; ++c) {
-    if (source[c] != std::numeric_limits<int>::max())
-      order.push_back(c);
-    else if (!comp_tris[c].empty())
-      ++result.skipped_components;
+};
+
+ComponentPlan planComponents(const TriangleMesh& mesh, const std::vector<std::uint8_t>& usable,
+                             std::size_t& skipped_components) {
+  const int num_c = mesh.numComponents();
+  ComponentPlan plan;
+  plan.triangles.resize(num_c);
+  plan.source.assign(num_c, std::numeric_limits<int>::max());
+  for (int t = 0; t < static_cast<int>(mesh.numTriangles()); ++t) {
+    const int c = mesh.triangleComponents()[t];
+    plan.triangles[c].push_back(t);
+    if (usable[t]) plan.source[c] = std::min(plan.source[c], mesh.triangles()[t].minCoeff());
   }
-  // Largest first, so one big component does not start last on a busy thread.
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return comp_tris[a].size() > comp_tris[b].size(); });
+  for (int c = 0; c < num_c; ++c) {
+    if (plan.source[c] != std::numeric_limits<int>::max())
+      plan.order.push_back(c);
+    else if (!plan.triangles[c].empty())
+      ++skipped_components;
+  }
+  std::stable_sort(plan.order.begin(), plan.order.end(), [&](int a, int b) {
+    return plan.triangles[a].size() > plan.triangles[b].size();
+  });
+  return plan;
+}
+
+/// The components' samples concatenated in component order into `result` (and the buffers
+/// released), with the per-component counts.
+void mergeComponentSamples(const ComponentPlan& plan, const std::vector<double>& extent, double d,
+                           std::vector<detail::ComponentSamples>& samples, ResampleResult& result) {
+  std::size_t total = 0;
+  for (const auto& s : samples) total += s.points.size();
+  result.points.reserve(total);
+  result.normals.reserve(total);
+  result.triangles.reserve(total);
+  for (int c : plan.order) {
+    ++result.components_processed;
+    if (extent[c] < d) ++result.components_below_interval;
+    result.max_geodesic_extent = std::max(result.max_geodesic_extent, extent[c]);
+  }
+  for (detail::ComponentSamples& s : samples) {
+    result.points.insert(result.points.end(), s.points.begin(), s.points.end());
+    result.normals.insert(result.normals.end(), s.normals.begin(), s.normals.end());
+    result.triangles.insert(result.triangles.end(), s.triangles.begin(), s.triangles.end());
+    result.iso_lines += s.iso_lines;
+    s = detail::ComponentSamples();
+  }
+}
+
+}  // namespace
+
+ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& params,
+                            const ExecutionContext& ctx) {
+  ResampleResult result;
+  if (!params.validate(&result.error) || !ctx.validate(&result.error)) return result;
+  if (!resamplingFitsBudget(input, params.sampling_interval, ctx, &result.error)) return result;
+  result.ok = true;
+  if (input.empty()) {
+    result.isolated_vertices = input.numVertices();
+    result.warnings.push_back("mesh has no triangles; nothing to sample");
+    return result;
+  }
+  std::unique_ptr<TriangleMesh> welded;
+  if (params.weld_coincident_vertices && input.numComponents() > 1)
+    welded = weldedCopy(input, result.welded_vertices);
+  const TriangleMesh& mesh = welded ? *welded : input;
+  const std::vector<Eigen::Vector3f> normals = vertexNormalsOf(mesh);
+  const int num_t = static_cast<int>(mesh.numTriangles());
+
+  const std::vector<std::uint8_t> usable = usableTriangles(mesh, result);
+  const ComponentPlan plan = planComponents(mesh, usable, result.skipped_components);
+  const auto& comp_tris = plan.triangles;
+  const auto& source = plan.source;
+  const auto& order = plan.order;
+  const int num_c = mesh.numComponents();
 
   FastMarchingParams fm;
   fm.unfold_obtuse = params.unfold_obtuse;
@@ -236,25 +291,7 @@ ResampleResult resampleMesh(const TriangleMesh& input, const ResampleParams& par
                     "). Increase sampling_interval, or check the mesh's units and coordinates";
     return refused;
   }
-
-  std::size_t total = 0;
-  for (const auto& s : samples) total += s.points.size();
-  result.points.reserve(total);
-  result.normals.reserve(total);
-  result.triangles.reserve(total);
-  for (int c : order) {
-    ++result.components_processed;
-    if (extent[c] < d) ++result.components_below_interval;
-    result.max_geodesic_extent = std::max(result.max_geodesic_extent, extent[c]);
-  }
-  for (int c = 0; c < num_c; ++c) {
-    detail::ComponentSamples& s = samples[c];
-    result.points.insert(result.points.end(), s.points.begin(), s.points.end());
-    result.normals.insert(result.normals.end(), s.normals.begin(), s.normals.end());
-    result.triangles.insert(result.triangles.end(), s.triangles.begin(), s.triangles.end());
-    result.iso_lines += s.iso_lines;
-    s = detail::ComponentSamples();
-  }
+  mergeComponentSamples(plan, extent, d, samples, result);
   if (result.components_below_interval > 0) {
     result.warnings.push_back(std::to_string(result.components_below_interval) +
                               " component(s) are smaller than the sampling interval d = " +

@@ -32,97 +32,159 @@ struct SubsetClusters {
   bool converged = false;
 };
 
-SubsetClusters kMeansOnSphere(const std::vector<Eigen::Vector3f>& unit_normals,
-                              const std::vector<int>& members, const NormalClusteringParams& params,
-                              int num_threads) {
-  SubsetClusters out;
-  const int n = static_cast<int>(members.size());
-  out.labels.assign(members.size(), -1);
-  if (n == 0) return out;
-  std::vector<Eigen::Vector3f> seeds = fibonacciSphere(params.num_seeds);  // Step 2.1
-  const double cos_merge = std::cos(params.merge_angle_deg * kPi / 180.0);
-  std::vector<int> previous(members.size(), -1);
-  std::vector<int>& labels = out.labels;
-  // Hamerly-style bounds (angles obey the triangle inequality on the sphere): `upper` bounds the
-  // angle to the own seed, `lower` the angle to every other seed. When they stay apart by more
-  // than the rounding margin the nearest seed cannot have changed and the k dot products are
-  // skipped; the assignment is exactly the brute-force one.
-  constexpr float kMargin = 1e-4f;  // radians, far above the accumulated rounding
-  std::vector<float> upper(members.size(), 0.f), lower(members.size(), 0.f);
-  bool bounds_valid = false;
-  // atan2 form in double: acos of a float dot loses ~3e-4 rad near 0, more than the margin.
-  auto angle = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-    const Eigen::Vector3d ad = a.cast<double>(), bd = b.cast<double>();
-    return std::atan2(ad.cross(bd).norm(), ad.dot(bd));
-  };
+// atan2 form in double: acos of a float dot loses ~3e-4 rad near 0, more than the margin of
+// SphereKMeans' bounds.
+double sphereAngle(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const Eigen::Vector3d ad = a.cast<double>(), bd = b.cast<double>();
+  return std::atan2(ad.cross(bd).norm(), ad.dot(bd));
+}
 
-  for (int iteration = 1; iteration <= params.max_iterations; ++iteration) {
-    out.iterations = iteration;
-    // Step 2.2: each vertex to the seed closest to its normal (first of equals: deterministic).
+// The k-means of Step 2 on the sphere: the seeds, the assignment and its bounds.
+// Hamerly-style bounds (angles obey the triangle inequality on the sphere): `upper` bounds the
+// angle to the own seed, `lower` the angle to every other seed. When they stay apart by more
+// than the rounding margin the nearest seed cannot have changed and the k dot products are
+// skipped; the assignment is exactly the brute-force one.
+class SphereKMeans {
+ public:
+  SphereKMeans(const std::vector<Eigen::Vector3f>& unit_normals, const std::vector<int>& members,
+               const NormalClusteringParams& params, std::vector<int>& labels)
+      : normals_(unit_normals),
+        members_(members),
+        n_(static_cast<int>(members.size())),
+        labels_(labels),
+        seeds_(fibonacciSphere(params.num_seeds)),  // Step 2.1
+        cos_merge_(std::cos(params.merge_angle_deg * kPi / 180.0)),
+        previous_(members.size(), -1),
+        upper_(members.size(), 0.f),
+        lower_(members.size(), 0.f) {}
+
+  /// Step 2.2: each vertex to the seed closest to its normal (first of equals: deterministic);
+  /// Step 2.3: true when no vertex changed cluster.
+  bool assign(int num_threads) {
     // Threads only for large sets: a pass over the capped 32768 normals takes ~2 ms, and a
     // parallel region per pass costs more than it saves on a loaded machine.
-    const int k = static_cast<int>(seeds.size());
+    const int n = n_;
 #pragma omp parallel for schedule(static) num_threads(num_threads) if (n > 100000)
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3f& normal = unit_normals[members[i]];
-      if (bounds_valid) {
-        const int own = previous[i];
-        if (upper[i] + kMargin < lower[i]) {
-          labels[i] = own;
-          continue;
-        }
-        upper[i] = static_cast<float>(angle(seeds[own], normal)) + 1e-6f;
-        if (upper[i] + kMargin < lower[i]) {
-          labels[i] = own;
-          continue;
-        }
-      }
-      int best = -1, second = -1;
-      float best_dot = -std::numeric_limits<float>::infinity();
-      float second_dot = -std::numeric_limits<float>::infinity();
-      for (int s = 0; s < k; ++s) {
-        const float dot = seeds[s].dot(normal);
-        if (dot > best_dot) {
-          second_dot = best_dot;
-          second = best;
-          best_dot = dot;
-          best = s;
-        } else if (dot > second_dot) {
-          second_dot = dot;
-          second = s;
-        }
-      }
-      labels[i] = best;
-      upper[i] = static_cast<float>(angle(seeds[best], normal)) + 1e-6f;
-      // Slightly high / low so float storage never overstates it; 4 > pi: there is no other seed.
-      lower[i] = second >= 0 ? static_cast<float>(angle(seeds[second], normal)) - 1e-6f : 4.f;
-    }
-    bounds_valid = true;
-    // Step 2.3: stop when no vertex changed cluster.
-    if (labels == previous) {
-      out.converged = true;
-      break;
-    }
-    // New seeds: the normalised mean of each cluster's normals (sums in vertex order).
-    std::vector<Eigen::Vector3d> sums(seeds.size(), Eigen::Vector3d::Zero());
-    std::vector<std::size_t> counts(seeds.size(), 0);
-    for (int i = 0; i < n; ++i) {
-      sums[labels[i]] += unit_normals[members[i]].cast<double>();
-      ++counts[labels[i]];
-    }
-    // Step 2.4: merge seeds closer than t into the first earlier surviving seed; drop empty ones.
-    std::vector<int> target(seeds.size(), -1);  // old cluster -> surviving old cluster
+    for (int i = 0; i < n; ++i) assignOne(i);
+    bounds_valid_ = true;
+    return labels_ == previous_;
+  }
+
+  /// New seeds: the normalised mean of each cluster's normals (sums in vertex order), seeds
+  /// closer than t merged (Step 2.4), and the bounds widened by how far the seeds moved
+  /// (Step 2.5: the next assignment is compared with this one expressed in the new clusters).
+  void updateSeeds() {
+    std::vector<Eigen::Vector3d> sums;
+    std::vector<std::size_t> counts;
+    clusterSums(sums, counts);
+    std::vector<int> target(seeds_.size(), -1);  // old cluster -> surviving old cluster
     std::vector<int> survivors;
-    std::vector<Eigen::Vector3d> directions(seeds.size(), Eigen::Vector3d::Zero());
-    for (std::size_t s = 0; s < seeds.size(); ++s) {
+    const std::vector<Eigen::Vector3d> directions =
+        mergedDirections(sums, counts, target, survivors);
+    std::vector<int> compact(seeds_.size(), -1);
+    std::vector<Eigen::Vector3f> next;
+    for (const int s : survivors) {
+      compact[s] = static_cast<int>(next.size());
+      next.push_back(directions[s].cast<float>().normalized());
+    }
+    // How far each old seed moved to its new (possibly merged) seed; the bounds widen by it.
+    std::vector<float> moved(seeds_.size(), 0.f);
+    float max_moved = 0.f;
+    for (std::size_t s = 0; s < seeds_.size(); ++s) {
+      if (target[s] < 0) continue;
+      moved[s] = static_cast<float>(sphereAngle(seeds_[s], next[compact[target[s]]])) + 1e-6f;
+      max_moved = std::max(max_moved, moved[s]);
+    }
+    for (int i = 0; i < n_; ++i) {
+      upper_[i] += moved[labels_[i]];
+      lower_[i] -= max_moved;
+      previous_[i] = compact[target[labels_[i]]];
+    }
+    seeds_ = std::move(next);
+  }
+
+  /// Final clusters: members of the last assignment, empty ones dropped, directions the means.
+  void finish(SubsetClusters& out) const {
+    std::vector<Eigen::Vector3d> sums;
+    std::vector<std::size_t> counts;
+    clusterSums(sums, counts);
+    std::vector<int> compact(seeds_.size(), -1);
+    for (std::size_t s = 0; s < seeds_.size(); ++s) {
+      if (counts[s] == 0) continue;
+      compact[s] = static_cast<int>(out.directions.size());
+      const double norm = sums[s].norm();
+      out.directions.push_back(norm > 1e-9 * static_cast<double>(counts[s])
+                                   ? Eigen::Vector3f((sums[s] / norm).cast<float>())
+                                   : seeds_[s]);
+      out.sizes.push_back(counts[s]);
+    }
+    for (int i = 0; i < n_; ++i) labels_[i] = compact[labels_[i]];
+  }
+
+ private:
+  static constexpr float kMargin = 1e-4f;  // radians, far above the accumulated rounding
+
+  void assignOne(int i) {
+    const Eigen::Vector3f& normal = normals_[members_[i]];
+    if (bounds_valid_) {
+      const int own = previous_[i];
+      if (upper_[i] + kMargin < lower_[i]) {
+        labels_[i] = own;
+        return;
+      }
+      upper_[i] = static_cast<float>(sphereAngle(seeds_[own], normal)) + 1e-6f;
+      if (upper_[i] + kMargin < lower_[i]) {
+        labels_[i] = own;
+        return;
+      }
+    }
+    int best = -1, second = -1;
+    float best_dot = -std::numeric_limits<float>::infinity();
+    float second_dot = -std::numeric_limits<float>::infinity();
+    for (int s = 0; s < static_cast<int>(seeds_.size()); ++s) {
+      const float dot = seeds_[s].dot(normal);
+      if (dot > best_dot) {
+        second_dot = best_dot;
+        second = best;
+        best_dot = dot;
+        best = s;
+      } else if (dot > second_dot) {
+        second_dot = dot;
+        second = s;
+      }
+    }
+    labels_[i] = best;
+    upper_[i] = static_cast<float>(sphereAngle(seeds_[best], normal)) + 1e-6f;
+    // Slightly high / low so float storage never overstates it; 4 > pi: there is no other seed.
+    lower_[i] = second >= 0 ? static_cast<float>(sphereAngle(seeds_[second], normal)) - 1e-6f : 4.f;
+  }
+
+  /// Sum of the normals and count of each cluster of the current labels (in vertex order).
+  void clusterSums(std::vector<Eigen::Vector3d>& sums, std::vector<std::size_t>& counts) const {
+    sums.assign(seeds_.size(), Eigen::Vector3d::Zero());
+    counts.assign(seeds_.size(), 0);
+    for (int i = 0; i < n_; ++i) {
+      sums[labels_[i]] += normals_[members_[i]].cast<double>();
+      ++counts[labels_[i]];
+    }
+  }
+
+  /// Step 2.4: seeds closer than t merge into the first earlier surviving seed; empty ones
+  /// drop. Returns each cluster's direction; fills `target` and `survivors`.
+  std::vector<Eigen::Vector3d> mergedDirections(std::vector<Eigen::Vector3d>& sums,
+                                                std::vector<std::size_t>& counts,
+                                                std::vector<int>& target,
+                                                std::vector<int>& survivors) const {
+    std::vector<Eigen::Vector3d> directions(seeds_.size(), Eigen::Vector3d::Zero());
+    for (std::size_t s = 0; s < seeds_.size(); ++s) {
       if (counts[s] == 0) continue;
       const double norm = sums[s].norm();
       // Opposite normals can cancel: keep the seed where it was rather than divide by ~0.
       directions[s] = norm > 1e-9 * static_cast<double>(counts[s]) ? Eigen::Vector3d(sums[s] / norm)
-                                                                   : seeds[s].cast<double>();
+                                                                   : seeds_[s].cast<double>();
       int into = -1;
       for (const int j : survivors) {
-        if (directions[j].dot(directions[s]) > cos_merge) {
+        if (directions[j].dot(directions[s]) > cos_merge_) {
           into = j;
           break;
         }
@@ -139,47 +201,36 @@ SubsetClusters kMeansOnSphere(const std::vector<Eigen::Vector3f>& unit_normals,
       if (merged_norm > 1e-9 * static_cast<double>(counts[into]))
         directions[into] = sums[into] / merged_norm;
     }
-    std::vector<int> compact(seeds.size(), -1);
-    std::vector<Eigen::Vector3f> next;
-    for (const int s : survivors) {
-      compact[s] = static_cast<int>(next.size());
-      next.push_back(directions[s].cast<float>().normalized());
-    }
-    // How far each old seed moved to its new (possibly merged) seed; the bounds widen by it.
-    std::vector<float> moved(seeds.size(), 0.f);
-    float max_moved = 0.f;
-    for (std::size_t s = 0; s < seeds.size(); ++s) {
-      if (target[s] < 0) continue;
-      moved[s] = static_cast<float>(angle(seeds[s], next[compact[target[s]]])) + 1e-6f;
-      max_moved = std::max(max_moved, moved[s]);
-    }
-    // Step 2.5: the next assignment is compared with this one expressed in the new clusters.
-    for (int i = 0; i < n; ++i) {
-      upper[i] += moved[labels[i]];
-      lower[i] -= max_moved;
-      previous[i] = compact[target[labels[i]]];
-    }
-    seeds = std::move(next);
+    return directions;
   }
 
-  // Final clusters: members of the last assignment, empty ones dropped, directions the means.
-  std::vector<Eigen::Vector3d> sums(seeds.size(), Eigen::Vector3d::Zero());
-  std::vector<std::size_t> counts(seeds.size(), 0);
-  for (int i = 0; i < n; ++i) {
-    sums[labels[i]] += unit_normals[members[i]].cast<double>();
-    ++counts[labels[i]];
+  const std::vector<Eigen::Vector3f>& normals_;
+  const std::vector<int>& members_;
+  const int n_;
+  std::vector<int>& labels_;
+  std::vector<Eigen::Vector3f> seeds_;
+  const double cos_merge_;
+  std::vector<int> previous_;
+  std::vector<float> upper_, lower_;
+  bool bounds_valid_ = false;
+};
+
+SubsetClusters kMeansOnSphere(const std::vector<Eigen::Vector3f>& unit_normals,
+                              const std::vector<int>& members, const NormalClusteringParams& params,
+                              int num_threads) {
+  SubsetClusters out;
+  out.labels.assign(members.size(), -1);
+  if (members.empty()) return out;
+  SphereKMeans kmeans(unit_normals, members, params, out.labels);
+  for (int iteration = 1; iteration <= params.max_iterations; ++iteration) {
+    out.iterations = iteration;
+    if (kmeans.assign(num_threads)) {
+      out.converged = true;
+      break;
+    }
+    kmeans.updateSeeds();
   }
-  std::vector<int> compact(seeds.size(), -1);
-  for (std::size_t s = 0; s < seeds.size(); ++s) {
-    if (counts[s] == 0) continue;
-    compact[s] = static_cast<int>(out.directions.size());
-    const double norm = sums[s].norm();
-    out.directions.push_back(norm > 1e-9 * static_cast<double>(counts[s])
-                                 ? Eigen::Vector3f((sums[s] / norm).cast<float>())
-                                 : seeds[s]);
-    out.sizes.push_back(counts[s]);
-  }
-  for (int i = 0; i < n; ++i) labels[i] = compact[labels[i]];
+  kmeans.finish(out);
   return out;
 }
 
