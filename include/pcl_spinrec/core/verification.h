@@ -33,8 +33,9 @@ struct VerificationParams {
   /// the second eigenvalue of their scatter over the first must reach this (a ratio in [0, 1];
   /// 0 = no check). A pose verified through one flat face alone (a part turned upside down
   /// into the table it stands on) has a spread near 0; one that sees two faces or a curved
-  /// surface has more.
-  float min_normal_spread = 0.15f;
+  /// surface has more. 0.10 was chosen on the generalization benchmark's tuning split
+  /// (docs/results.md): true poses of parts seen mostly from one side reach 0.11-0.15.
+  float min_normal_spread = 0.10f;
   /// Free-space test (needs the scanner position): a model sample that faces the scanner under
   /// the pose but has no match is a violation when the scan shows surface behind it on the
   /// same ray (within `free_space_depth` × d): the scanner saw through where the object would
