@@ -77,6 +77,21 @@ TEST(SpinImageConsistencyGrouping, RecoversThePoseThroughThePclInterface) {
   grouping.cluster(again);
   ASSERT_EQ(again.size(), clusters.size());
   EXPECT_EQ(again.front().size(), clusters.front().size());
+  // The thread count reaches the grouping: one thread gives the same groups, a negative count
+  // is refused with a reason naming it.
+  grouping.setNumberOfThreads(1);
+  EXPECT_EQ(grouping.getNumberOfThreads(), 1);
+  Grouping::Transformations one_thread;
+  std::vector<pcl::Correspondences> one_thread_clusters;
+  ASSERT_TRUE(grouping.recognize(one_thread, one_thread_clusters)) << grouping.getReason();
+  ASSERT_EQ(one_thread.size(), poses.size());
+  EXPECT_TRUE(one_thread.front().isApprox(poses.front(), 0.f));
+  EXPECT_EQ(one_thread_clusters.front().size(), clusters.front().size());
+  grouping.setNumberOfThreads(-1);
+  Grouping::Transformations refused;
+  grouping.recognize(refused);
+  EXPECT_TRUE(refused.empty());
+  EXPECT_NE(grouping.getReason().find("num_threads"), std::string::npos) << grouping.getReason();
 }
 
 TEST(SpinImageConsistencyGrouping, MissingNormalsAndBadIndicesAreErrors) {

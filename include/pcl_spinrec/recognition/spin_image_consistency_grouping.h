@@ -41,6 +41,9 @@ class SpinImageConsistencyGrouping : public pcl::CorrespondenceGrouping<PointMod
   void setMinGroupSize(int n) { params_.min_group_size = n; }
   void setParams(const GroupingParams& params) { params_ = params; }
   const GroupingParams& getParams() const { return params_; }
+  /// OpenMP threads of the grouping (0 = all cores); the groups do not depend on it.
+  void setNumberOfThreads(int threads) { context_.num_threads = threads; }
+  int getNumberOfThreads() const { return context_.num_threads; }
 
   /// Clusters and their least-squares poses (model -> scene), largest group first. False (with
   /// PCL_ERROR) on missing or inconsistent input; true with no groups when none is consistent
@@ -105,7 +108,7 @@ class SpinImageConsistencyGrouping : public pcl::CorrespondenceGrouping<PointMod
       // PCL's distance is a dissimilarity; the core orders by similarity (higher is better).
       corrs.push_back({static_cast<int>(c.index_query), c.index_match, -c.distance});
     }
-    const GroupingResult groups = groupCorrespondences(corrs, m, s, params_);
+    const GroupingResult groups = groupCorrespondences(corrs, m, s, params_, context_);
     reason_ = groups.reason;
     for (const auto& g : groups.groups) {
       pcl::Correspondences cluster;
@@ -118,6 +121,7 @@ class SpinImageConsistencyGrouping : public pcl::CorrespondenceGrouping<PointMod
   }
 
   GroupingParams params_;
+  ExecutionContext context_;
   NormalCloudConstPtr model_normals_, scene_normals_;
   std::string reason_;
 };
