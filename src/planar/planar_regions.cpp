@@ -32,6 +32,31 @@ struct SubsetClusters {
   bool converged = false;
 };
 
+// Final clusters of `out.labels` (indexed like `members`, values index `seeds`): empty ones
+// dropped, directions the means of their normals (sums in vertex order; a seed where opposite
+// normals cancel), labels renumbered to the kept clusters.
+void finishClusters(const std::vector<Eigen::Vector3f>& unit_normals,
+                    const std::vector<int>& members, const std::vector<Eigen::Vector3f>& seeds,
+                    SubsetClusters& out) {
+  std::vector<Eigen::Vector3d> sums(seeds.size(), Eigen::Vector3d::Zero());
+  std::vector<std::size_t> counts(seeds.size(), 0);
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    sums[out.labels[i]] += unit_normals[members[i]].cast<double>();
+    ++counts[out.labels[i]];
+  }
+  std::vector<int> compact(seeds.size(), -1);
+  for (std::size_t s = 0; s < seeds.size(); ++s) {
+    if (counts[s] == 0) continue;
+    compact[s] = static_cast<int>(out.directions.size());
+    const double norm = sums[s].norm();
+    out.directions.push_back(norm > 1e-9 * static_cast<double>(counts[s])
+                                 ? Eigen::Vector3f((sums[s] / norm).cast<float>())
+                                 : seeds[s]);
+    out.sizes.push_back(counts[s]);
+  }
+  for (std::size_t i = 0; i < members.size(); ++i) out.labels[i] = compact[out.labels[i]];
+}
+
 // atan2 form in double: acos of a float dot loses ~3e-4 rad near 0, more than the margin of
 // SphereKMeans' bounds.
 double sphereAngle(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
@@ -103,23 +128,7 @@ class SphereKMeans {
     seeds_ = std::move(next);
   }
 
-  /// Final clusters: members of the last assignment, empty ones dropped, directions the means.
-  void finish(SubsetClusters& out) const {
-    std::vector<Eigen::Vector3d> sums;
-    std::vector<std::size_t> counts;
-    clusterSums(sums, counts);
-    std::vector<int> compact(seeds_.size(), -1);
-    for (std::size_t s = 0; s < seeds_.size(); ++s) {
-      if (counts[s] == 0) continue;
-      compact[s] = static_cast<int>(out.directions.size());
-      const double norm = sums[s].norm();
-      out.directions.push_back(norm > 1e-9 * static_cast<double>(counts[s])
-                                   ? Eigen::Vector3f((sums[s] / norm).cast<float>())
-                                   : seeds_[s]);
-      out.sizes.push_back(counts[s]);
-    }
-    for (int i = 0; i < n_; ++i) labels_[i] = compact[labels_[i]];
-  }
+  const std::vector<Eigen::Vector3f>& seeds() const { return seeds_; }
 
  private:
   static constexpr float kMargin = 1e-4f;  // radians, far above the accumulated rounding
@@ -230,7 +239,7 @@ SubsetClusters kMeansOnSphere(const std::vector<Eigen::Vector3f>& unit_normals,
     }
     kmeans.updateSeeds();
   }
-  kmeans.finish(out);
+  finishClusters(unit_normals, members, kmeans.seeds(), out);
   return out;
 }
 
@@ -278,23 +287,7 @@ SubsetClusters clusterSubset(const std::vector<Eigen::Vector3f>& unit_normals,
       if (seeds[s].dot(normal) > seeds[best].dot(normal)) best = s;
     out.labels[i] = best;
   }
-  std::vector<Eigen::Vector3d> sums(seeds.size(), Eigen::Vector3d::Zero());
-  std::vector<std::size_t> counts(seeds.size(), 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    sums[out.labels[i]] += unit_normals[members[i]].cast<double>();
-    ++counts[out.labels[i]];
-  }
-  std::vector<int> compact(seeds.size(), -1);
-  for (std::size_t s = 0; s < seeds.size(); ++s) {
-    if (counts[s] == 0) continue;
-    compact[s] = static_cast<int>(out.directions.size());
-    const double norm = sums[s].norm();
-    out.directions.push_back(norm > 1e-9 * static_cast<double>(counts[s])
-                                 ? Eigen::Vector3f((sums[s] / norm).cast<float>())
-                                 : seeds[s]);
-    out.sizes.push_back(counts[s]);
-  }
-  for (std::size_t i = 0; i < n; ++i) out.labels[i] = compact[out.labels[i]];
+  finishClusters(unit_normals, members, seeds, out);
   return out;
 }
 
