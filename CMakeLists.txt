@@ -94,6 +94,14 @@ pcl_spinrec_set_warnings(pcl_spinrec)
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/pcl_spinrec/version.h @ONLY)
 target_include_directories(pcl_spinrec_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 target_sources(pcl_spinrec_core PRIVATE src/version.cpp)
+# The grouping's pair loop (pairTerms) is vectorised with `omp simd`; its selects (max(0, q),
+# +inf for a zero scale) only become vector blends when float compares may not trap and sqrt
+# need not set errno. Neither option changes a value: IEEE operations stay exactly rounded, in
+# the order the code gives (no -ffast-math).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/recognition/grouping.cpp
+                              PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+endif()
 install(FILES ${PROJECT_BINARY_DIR}/include/pcl_spinrec/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_spinrec)
 

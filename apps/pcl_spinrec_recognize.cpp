@@ -239,7 +239,9 @@ int recognizeScenes(Recognizer& recognizer, std::vector<SceneInput>& scenes, con
 }  // namespace
 
 int main(int argc, char** argv) {
-  // First, before any thread starts: SIGINT / SIGTERM cancel the run (resources.h).
+  // First, before any thread starts: the allocator keeps freed memory, SIGINT / SIGTERM cancel
+  // the run (resources.h).
+  app::keepFreedMemory();
   app::installInterruptHandling(0.75);
   CommandLine cl;
   if (const int code = parseCommandLine(argc, argv, cl); code != kContinue) return code;

@@ -1,6 +1,9 @@
 #include "resources.h"
 
 #include <fcntl.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
@@ -78,6 +81,15 @@ fs::path g_folder;
 }
 
 }  // namespace
+
+void keepFreedMemory() {
+#if defined(M_MMAP_THRESHOLD) && defined(M_TRIM_THRESHOLD) && defined(M_TOP_PAD)
+  constexpr int kMiB = 1 << 20;
+  if (!std::getenv("MALLOC_MMAP_THRESHOLD_")) mallopt(M_MMAP_THRESHOLD, 64 * kMiB);
+  if (!std::getenv("MALLOC_TRIM_THRESHOLD_")) mallopt(M_TRIM_THRESHOLD, 128 * kMiB);
+  if (!std::getenv("MALLOC_TOP_PAD_")) mallopt(M_TOP_PAD, 16 * kMiB);
+#endif
+}
 
 void installInterruptHandling(double grace_seconds) {
   sigset_t set;

@@ -41,6 +41,13 @@ constexpr int kExitInterrupted = 130;
 /// second signal exits at once the same way.
 void installInterruptHandling(double grace_seconds);
 
+/// Keeps freed memory in the process for the next allocation (glibc: blocks below 64 MiB come
+/// from the heap, which is trimmed only beyond 128 MiB free and grows by 16 MiB): the stages
+/// allocate and free their buffers for every scene, and each first touch of a fresh page is a
+/// page fault (a few microseconds in a virtual machine). Peak memory stays the same. Call first
+/// in main(), before any thread starts; a MALLOC_*_ variable in the environment wins.
+void keepFreedMemory();
+
 /// Set once SIGINT or SIGTERM arrived.
 const std::atomic<bool>& interruptFlag();
 

@@ -1,5 +1,7 @@
 #include "pcl_spinrec/core/correspondences.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -49,12 +51,18 @@ float fineCorrelation(const PreparedImages& model, int m, const PreparedImages& 
   return correlationFromSums(n, sp, sq, spq, sp2, sq2, min_overlap);
 }
 
-float quantile(std::vector<float>& sorted_values, float q) {
-  const float pos = q * static_cast<float>(sorted_values.size() - 1);
+// The q-quantile of `values`, linear between the values of rank floor(q (n - 1)) and the next
+// (the sorted values' entries there), found by selection; `values` is reordered.
+float selectQuantile(std::vector<float>& values, float q) {
+  const float pos = q * static_cast<float>(values.size() - 1);
   const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, sorted_values.size() - 1);
+  const std::size_t hi = std::min(lo + 1, values.size() - 1);
   const float t = pos - static_cast<float>(lo);
-  return sorted_values[lo] * (1.f - t) + sorted_values[hi] * t;
+  const auto at = values.begin() + static_cast<std::ptrdiff_t>(lo);
+  std::nth_element(values.begin(), at, values.end());
+  const float a = *at;
+  const float b = hi > lo ? *std::min_element(at + 1, values.end()) : a;
+  return a * (1.f - t) + b * t;
 }
 
 ImageMatrix selectRows(const ImageMatrix& m, const std::vector<int>& rows) {
@@ -92,8 +100,7 @@ float quartileOutlierThreshold(std::vector<float> values, float factor) {
       std::remove_if(values.begin(), values.end(), [](float v) { return !std::isfinite(v); }),
       values.end());
   if (values.size() < 4) return std::numeric_limits<float>::infinity();
-  std::sort(values.begin(), values.end());
-  const float q1 = quantile(values, 0.25f), q3 = quantile(values, 0.75f);
+  const float q3 = selectQuantile(values, 0.75f), q1 = selectQuantile(values, 0.25f);
   return q3 + factor * (q3 - q1);
 }
 
@@ -159,6 +166,8 @@ ModelBounds modelBounds(const ImageMatrix& model_fine, const ImageMatrix& scene_
   }
   out.fine.resize(num_model);
   out.coarse.resize(coarse_to_fine ? num_model : 0);
+  const int threads = ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
   for (int m = 0; m < num_model; ++m) {
     const Eigen::RowVectorXf row = fine_sample.row(m);
     const float outlier_threshold = quartileOutlierThreshold(
@@ -167,8 +176,7 @@ ModelBounds modelBounds(const ImageMatrix& model_fine, const ImageMatrix& scene_
     if (coarse_to_fine) {
       std::vector<float> coarse(coarse_sample.row(m).data(),
                                 coarse_sample.row(m).data() + coarse_sample.cols());
-      std::sort(coarse.begin(), coarse.end());
-      const float coarse_threshold = quantile(coarse, 1.f - params.candidate_fraction);
+      const float coarse_threshold = selectQuantile(coarse, 1.f - params.candidate_fraction);
       out.coarse[m] =
           SimilarityBound(coarse_threshold, false, coarse_sim.lambda, coarse_sim.min_overlap,
                           static_cast<int>(model_coarse->cols()));

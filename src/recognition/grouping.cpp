@@ -49,48 +49,98 @@ bool estimateRigidTransform(const std::vector<Eigen::Vector3f>& model_points,
 
 namespace {
 
-/// The correspondences' oriented points side by side (the pair loop reads them n^2 times):
-/// model points and normals (mp, mn), scene points and normals (sp, sn).
+/// The correspondences' oriented points as coordinate arrays (the pair loop reads them n^2
+/// times, in a loop the compiler vectorises): xyz[0..2] model points, [3..5] scene points,
+/// [6..8] model normals, [9..11] scene normals.
 struct CorrespondencePoints {
-  std::vector<Eigen::Vector3f> mp, mn, sp, sn;
+  std::vector<float> xyz[12];
 
   CorrespondencePoints(const std::vector<SimilarityCorrespondence>& correspondences,
                        const OrientedPoints& model, const OrientedPoints& scene) {
-    for (const auto& c : correspondences) {
-      mp.push_back(model.points[c.model]);
-      mn.push_back(model.normals[c.model]);
-      sp.push_back(scene.points[c.scene]);
-      sn.push_back(scene.normals[c.scene]);
-    }
+    for (auto& v : xyz) v.reserve(correspondences.size());
+    for (const auto& c : correspondences)
+      for (int k = 0; k < 3; ++k) {
+        xyz[k].push_back(model.points[c.model][k]);
+        xyz[3 + k].push_back(scene.points[c.scene][k]);
+        xyz[6 + k].push_back(model.normals[c.model][k]);
+        xyz[9 + k].push_back(scene.normals[c.scene][k]);
+      }
   }
+  int size() const { return static_cast<int>(xyz[0].size()); }
 };
 
-/// D_gc and W_gc of correspondences a and b of `cp` (the larger of the two directions each). Both
-/// are only compared with `tgc`: where the pair is inconsistent, +inf stands for them.
-std::pair<float, float> pairConsistency(const CorrespondencePoints& cp, int a, int b, float gamma,
-                                        float tgc) {
-  const std::vector<Eigen::Vector3f>&mp = cp.mp, &mn = cp.mn, &sp = cp.sp, &sn = cp.sn;
+/// The terms of the pairs (a, b), b in [a + 1, n), of one correspondence a: whether the pair
+/// passes the distance test, and both directions' D_gc and scale (d1, s1: a in the spin map of
+/// b; d2, s2: b in a's).
+struct PairTerms {
+  std::vector<char> passes;
+  std::vector<float> d1, s1, d2, s2;
+};
+
+/// PairTerms of correspondence a (into `t`, indexed by b). Both directions' |spin coordinates|
+/// are the distances |m_a - m_b| and |s_a - s_b|, and |sm - ss| >= ||sm| - |ss||: a pair whose
+/// two distances differ by more than T_gc of their mean is inconsistent whatever the normals
+/// (the margin, 1e-3 T_gc + 1e-5, covers the float rounding of the norms, a few 1e-7 of D_gc).
+/// D_gc of c1 in the spin map of c2 (point p, normal n): x = c1's point, with
+/// alpha = sqrt(max(0, |x - p|^2 - beta^2)), beta = n . (x - p) (spinMapCoordinates()), for the
+/// model and the scene side, D_gc = |sm - ss| / (0.5 scale), scale = |sm| + |ss|. The same float
+/// operations in the same order as Eigen's on the points, without branches, so that
+/// `omp simd` vectorises the loop and the values stay those of the scalar code.
+void pairTerms(const CorrespondencePoints& cp, int a, float tgc, PairTerms& t) {
+  const int n = cp.size();
+  for (auto* v : {&t.d1, &t.s1, &t.d2, &t.s2}) v->resize(static_cast<std::size_t>(n));
+  t.passes.resize(static_cast<std::size_t>(n));
+  const float* c[12];
+  for (int k = 0; k < 12; ++k) c[k] = cp.xyz[k].data();
+  const float max = ((1.f + 1e-3f) * tgc + 1e-5f) * 0.5f;
   const float inf = std::numeric_limits<float>::infinity();
-  // Both directions' |spin coordinates| are the distances |m_a - m_b| and |s_a - s_b|, and
-  // |sm - ss| >= ||sm| - |ss||: a pair whose two distances differ by more than T_gc of their
-  // mean is inconsistent, whatever the normals (the margin, 1e-3 T_gc + 1e-5, covers the float
-  // rounding of the norms, a few 1e-7 of D_gc).
-  const float rm = (mp[a] - mp[b]).norm(), rs = (sp[a] - sp[b]).norm();
-  if (std::abs(rm - rs) > ((1.f + 1e-3f) * tgc + 1e-5f) * 0.5f * (rm + rs)) return {inf, inf};
-  // D_gc of correspondence c1 in the spin map of c2, and the scale (|spin coordinates|) its
-  // W_gc divides by.
-  auto directed = [&](int c1, int c2, float& d, float& scale) {
-    const Eigen::Vector2f sm = spinMapCoordinates(mp[c2], mn[c2], mp[c1]);
-    const Eigen::Vector2f ss = spinMapCoordinates(sp[c2], sn[c2], sp[c1]);
-    scale = sm.norm() + ss.norm();
-    d = scale > 0.f ? (sm - ss).norm() / (0.5f * scale) : inf;
+  // One side (model: offset 0 / normals 6; scene: 3 / 9) of D_gc of x in the spin map of
+  // (p, n): alpha and beta.
+  auto spin = [](float dx, float dy, float dz, float nx, float ny, float nz, float& alpha,
+                 float& beta) {
+    beta = nx * dx + ny * dy + nz * dz;
+    const float q = dx * dx + dy * dy + dz * dz - beta * beta;
+    alpha = std::sqrt(0.f < q ? q : 0.f);  // std::max(0.f, q)
   };
+  auto directed = [inf](float am, float bm, float as, float bs, float& d, float& scale) {
+    scale = std::sqrt(am * am + bm * bm) + std::sqrt(as * as + bs * bs);
+    const float da = am - as, db = bm - bs;
+    const float ratio = std::sqrt(da * da + db * db) / (0.5f * scale);  // a select, no branch
+    d = scale > 0.f ? ratio : inf;
+  };
+  const float mxa = c[0][a], mya = c[1][a], mza = c[2][a];
+  const float sxa = c[3][a], sya = c[4][a], sza = c[5][a];
+  const float nmxa = c[6][a], nmya = c[7][a], nmza = c[8][a];
+  const float nsxa = c[9][a], nsya = c[10][a], nsza = c[11][a];
+  char* passes = t.passes.data();
+  float *d1 = t.d1.data(), *s1 = t.s1.data(), *d2 = t.d2.data(), *s2 = t.s2.data();
+#pragma omp simd
+  for (int b = a + 1; b < n; ++b) {
+    // a - b and b - a (exact negatives of each other, computed as Eigen does).
+    const float mx = mxa - c[0][b], my = mya - c[1][b], mz = mza - c[2][b];
+    const float sx = sxa - c[3][b], sy = sya - c[4][b], sz = sza - c[5][b];
+    const float rm = std::sqrt(mx * mx + my * my + mz * mz);
+    const float rs = std::sqrt(sx * sx + sy * sy + sz * sz);
+    passes[b] = !(std::abs(rm - rs) > max * (rm + rs));
+    float am, bm, as, bs;
+    spin(mx, my, mz, c[6][b], c[7][b], c[8][b], am, bm);
+    spin(sx, sy, sz, c[9][b], c[10][b], c[11][b], as, bs);
+    directed(am, bm, as, bs, d1[b], s1[b]);
+    spin(c[0][b] - mxa, c[1][b] - mya, c[2][b] - mza, nmxa, nmya, nmza, am, bm);
+    spin(c[3][b] - sxa, c[4][b] - sya, c[5][b] - sza, nsxa, nsya, nsza, as, bs);
+    directed(am, bm, as, bs, d2[b], s2[b]);
+  }
+}
+
+/// D_gc and W_gc of a pair that passed the distance test, from its PairTerms (the larger of
+/// the two directions each). Both are only compared with `tgc`: where W_gc cannot matter,
+/// +inf stands for it.
+std::pair<float, float> pairConsistency(float d1, float s1, float d2, float s2, float gamma,
+                                        float tgc) {
+  const float inf = std::numeric_limits<float>::infinity();
   auto weighted = [&](float d, float scale) {
     return scale > 0.f ? d / (1.f - std::exp(-scale / (2.f * gamma))) : inf;
   };
-  float d1, s1, d2, s2;
-  directed(a, b, d1, s1);
-  directed(b, a, d2, s2);
   const float d = std::max(d1, d2);
   // W_gc >= D_gc (its divisor is in (0, 1]), and growing a group only takes W_gc below T_gc:
   // an inconsistent pair's W_gc is +inf without its two exp(). (With a zero D_gc, W_gc can be
@@ -166,22 +216,26 @@ using LaterPairs = std::vector<WeightedPairs>;
 /// `later`, per correspondence a, the W_gc that can matter of its pairs (a, b > a).
 std::vector<int> countConsistent(const CorrespondencePoints& cp, float gamma, float tgc,
                                  int threads, LaterPairs& later) {
-  const int n = static_cast<int>(cp.mp.size());
+  const int n = cp.size();
   std::vector<int> consistent(n, 0);
   later.assign(n, {});
 #pragma omp parallel num_threads(threads)
   {
     std::vector<int> counted(n, 0);  // this thread's counts, added up below
+    PairTerms t;
 #pragma omp for schedule(dynamic, 16)
-    for (int a = 0; a < n; ++a)
+    for (int a = 0; a < n; ++a) {
+      pairTerms(cp, a, tgc, t);
       for (int b = a + 1; b < n; ++b) {
-        const auto [d, w] = pairConsistency(cp, a, b, gamma, tgc);
+        if (!t.passes[b]) continue;  // inconsistent (+inf, +inf): nothing to count
+        const auto [d, w] = pairConsistency(t.d1[b], t.s1[b], t.d2[b], t.s2[b], gamma, tgc);
         if (d < tgc) {
           ++counted[a];
           ++counted[b];
         }
         if (w < tgc || std::isnan(w)) later[a].emplace_back(b, w);
       }
+    }
 #pragma omp critical
     for (int a = 0; a < n; ++a) consistent[a] += counted[a];
   }
@@ -208,20 +262,25 @@ Eigen::MatrixXf keptWeights(const LaterPairs& later, const std::vector<int>& kep
 }
 
 /// The distinct groups of at least `min_size` members of `seeded`, each with its rigid pose and
-/// RMS (those without a pose left out), largest first (stable).
+/// RMS (those without a pose left out), largest first (stable). The poses are fitted in
+/// parallel, `threads` threads; the order is that of `seeded`.
 std::vector<CorrespondenceGroup> posedGroups(
     const std::vector<std::vector<int>>& seeded,
     const std::vector<SimilarityCorrespondence>& correspondences, const OrientedPoints& model,
-    const OrientedPoints& scene, int min_size) {
-  std::vector<CorrespondenceGroup> groups;
+    const OrientedPoints& scene, int min_size, int threads) {
+  std::vector<CorrespondenceGroup> distinct;
   std::set<std::vector<int>> seen;
   for (const auto& members : seeded) {
     if (static_cast<int>(members.size()) < min_size) continue;
     if (!seen.insert(members).second) continue;
-    CorrespondenceGroup group;
-    group.members = members;
+    distinct.emplace_back().members = members;
+  }
+  std::vector<char> posed(distinct.size(), 0);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  for (std::size_t g = 0; g < distinct.size(); ++g) {
+    CorrespondenceGroup& group = distinct[g];
     std::vector<Eigen::Vector3f> src, dst;
-    for (int m : members) {
+    for (int m : group.members) {
       src.push_back(model.points[correspondences[m].model]);
       dst.push_back(scene.points[correspondences[m].scene]);
     }
@@ -232,8 +291,12 @@ std::vector<CorrespondenceGroup> posedGroups(
               group.T_scene_model.topRightCorner<3, 1>() - dst[i])
                  .squaredNorm();
     group.rms = static_cast<float>(std::sqrt(sum / src.size()));
-    groups.push_back(std::move(group));
+    posed[g] = 1;
   }
+  std::vector<CorrespondenceGroup> groups;
+  groups.reserve(distinct.size());
+  for (std::size_t g = 0; g < distinct.size(); ++g)
+    if (posed[g]) groups.push_back(std::move(distinct[g]));
   std::stable_sort(groups.begin(), groups.end(),
                    [](const CorrespondenceGroup& a, const CorrespondenceGroup& b) {
                      return a.members.size() > b.members.size();
@@ -293,7 +356,8 @@ GroupingResult groupCorrespondences(const std::vector<SimilarityCorrespondence>&
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (int s = 0; s < k; ++s) seeded[s] = growGroup(Wk, kept, s, tgc, params.max_group_size);
 
-  result.groups = posedGroups(seeded, correspondences, model, scene, params.min_group_size);
+  result.groups =
+      posedGroups(seeded, correspondences, model, scene, params.min_group_size, threads);
   if (result.groups.empty()) result.reason = "no group of consistent correspondences has a pose";
   return result;
 }

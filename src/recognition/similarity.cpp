@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bitset>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -188,9 +189,20 @@ float defaultLambda(const ImageMatrix& model, std::uint64_t seed, int max_pairs)
   std::vector<float> overlaps;
   const long long all_pairs = static_cast<long long>(n) * (n - 1) / 2;
   overlaps.reserve(static_cast<std::size_t>(std::min<long long>(all_pairs, max_pairs)));
+  // Each image's occupied bins (value > 0) as bits: an overlap is a popcount of an AND.
+  const int bins = static_cast<int>(model.cols()), words = (bins + 63) / 64;
+  std::vector<std::uint64_t> occupied(static_cast<std::size_t>(n) * words, 0);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < bins; ++b)
+      if (model(a, b) > 0.f)
+        occupied[std::size_t(a) * words + b / 64] |= std::uint64_t(1) << (b % 64);
   auto overlap = [&](int a, int b) {
-    return static_cast<float>(
-        ((model.row(a).array() > 0.f) && (model.row(b).array() > 0.f)).count());
+    int count = 0;
+    for (int w = 0; w < words; ++w)
+      count += std::bitset<64>(occupied[std::size_t(a) * words + w] &
+                               occupied[std::size_t(b) * words + w])
+                   .count();
+    return static_cast<float>(count);
   };
   if (all_pairs <= max_pairs) {
     for (int a = 0; a < n; ++a)

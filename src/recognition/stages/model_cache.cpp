@@ -3,7 +3,8 @@
 // Layout (little-endian as written by this machine; a file from a machine of the other byte
 // order fails the magic check): "PCLSPINRECMODEL\n", u32 format version, the library version,
 // the source and the parameter record, the model (d, surface, notes, levels with their samples
-// and comparison images), and a trailer of the FNV-1a 64 hash of every byte before it.
+// and comparison images), and a trailer of a checksum (FNV-1a 64 in four lanes, checksum())
+// of every byte before it.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -14,12 +15,20 @@
 #include "pcl_spinrec/core/stages.h"
 #include "pcl_spinrec/version.h"
 
+#if __has_include(<sys/mman.h>) && __has_include(<unistd.h>) && __has_include(<fcntl.h>)
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#define PCL_SPINREC_HAVE_MMAP 1
+#endif
+
 namespace pcl_spinrec {
 
 namespace {
 
 constexpr char kMagic[] = "PCLSPINRECMODEL\n";  // 16 bytes without the terminator
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;     // 2: the checksum in four lanes
 
 std::string number(double v) {
   char b[64];
@@ -59,6 +68,63 @@ class Writer {
 
  private:
   std::vector<char> buf_;
+};
+
+/// The bytes of a file, read at once: mapped with its pages populated in one call where POSIX
+/// mmap is there (a copy into fresh heap pages costs a page fault for each 4 KiB, several
+/// microseconds apiece in a virtual machine), read into a buffer otherwise.
+class FileBytes {
+ public:
+  explicit FileBytes(const std::string& path) {
+#ifdef PCL_SPINREC_HAVE_MMAP
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) return;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && st.st_size > 0) {
+      int flags = MAP_PRIVATE;
+#ifdef MAP_POPULATE
+      flags |= MAP_POPULATE;
+#endif
+      void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, flags, fd, 0);
+      if (p != MAP_FAILED) {
+        map_ = p;
+        size_ = static_cast<std::size_t>(st.st_size);
+      }
+    }
+    opened_ = true;
+    ::close(fd);
+    if (map_) return;
+    opened_ = false;  // not mappable (size 0, a pipe): read it below
+#endif
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in) return;
+    opened_ = true;
+    buffer_.resize(static_cast<std::size_t>(std::max<std::streamoff>(in.tellg(), 0)));
+    in.seekg(0);
+    read_ok_ =
+        static_cast<bool>(in.read(buffer_.data(), static_cast<std::streamsize>(buffer_.size())));
+    size_ = buffer_.size();
+  }
+  ~FileBytes() {
+#ifdef PCL_SPINREC_HAVE_MMAP
+    if (map_) ::munmap(map_, size_);
+#endif
+  }
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+
+  bool opened() const { return opened_; }
+  bool readOk() const { return map_ != nullptr || read_ok_; }
+  std::string_view view() const {
+    return map_ ? std::string_view(static_cast<const char*>(map_), size_)
+                : std::string_view(buffer_.data(), buffer_.size());
+  }
+
+ private:
+  void* map_ = nullptr;
+  std::size_t size_ = 0;
+  std::vector<char> buffer_;
+  bool opened_ = false, read_ok_ = false;
 };
 
 class Reader {
@@ -117,21 +183,25 @@ class Reader {
   bool ok_ = true;
 };
 
-/// Checksum of the file: FNV-1a 64 over its 8-byte words (the last one zero-padded), so that
-/// hashing keeps up with reading.
+/// Checksum of the file: FNV-1a 64 over its 8-byte words (the last one zero-padded) in four
+/// interleaved lanes (word k goes to lane k mod 4), the four lane hashes then folded the same
+/// way. Independent lanes let the multiplications overlap, so that hashing keeps up with
+/// reading; a changed word changes its lane's hash and so the result.
 std::uint64_t checksum(const char* p, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
+  constexpr std::uint64_t kBasis = 1469598103934665603ull, kPrime = 1099511628211ull;
+  std::uint64_t lane[4] = {kBasis, kBasis, kBasis, kBasis};
+  const std::size_t words = (n + 7) / 8;
+  auto word = [&](std::size_t k) {
     std::uint64_t w = 0;
-    std::memcpy(&w, p + i, 8);
-    h = (h ^ w) * 1099511628211ull;
-  }
-  if (i < n) {
-    std::uint64_t w = 0;
-    std::memcpy(&w, p + i, n - i);
-    h = (h ^ w) * 1099511628211ull;
-  }
+    std::memcpy(&w, p + 8 * k, std::min<std::size_t>(8, n - 8 * k));
+    return w;
+  };
+  std::size_t k = 0;
+  for (; k + 4 <= words && 8 * (k + 4) <= n; k += 4)
+    for (int l = 0; l < 4; ++l) lane[l] = (lane[l] ^ word(k + l)) * kPrime;
+  for (; k < words; ++k) lane[k % 4] = (lane[k % 4] ^ word(k)) * kPrime;
+  std::uint64_t h = kBasis;
+  for (const std::uint64_t l : lane) h = (h ^ l) * kPrime;
   return h;
 }
 
@@ -328,13 +398,10 @@ bool loadPreparedModel(const std::string& path,
     if (why) *why = path + ": " + what;
     return false;
   };
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return fail("cannot open the prepared-model file");
-  std::vector<char> buffer(static_cast<std::size_t>(std::max<std::streamoff>(in.tellg(), 0)));
-  in.seekg(0);
-  if (!in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())))
-    return fail("cannot read the prepared-model file");
-  const std::string_view data(buffer.data(), buffer.size());
+  const FileBytes file(path);
+  if (!file.opened()) return fail("cannot open the prepared-model file");
+  if (!file.readOk()) return fail("cannot read the prepared-model file");
+  const std::string_view data = file.view();
   if (data.size() < 16 + sizeof(std::uint64_t) || data.compare(0, 16, kMagic) != 0)
     return fail("not a pcl_spinrec prepared-model file");
   const std::size_t body = data.size() - sizeof(std::uint64_t);

@@ -1,8 +1,10 @@
 // selectInstances(): the accepted hypotheses, best first, checked along the scanner's lines of
 // sight, turned to the best near-symmetric pose and merged (stage 4 of recognizeInstances()).
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
-#include <unordered_set>
+#include <vector>
 
 #include <Eigen/LU>
 
@@ -82,17 +84,22 @@ VerificationResult refinedFrom(const Verifier& verifier, const Eigen::Matrix4f& 
 /// their matches it lost.
 void bestTurn(VerificationResult& current, const Turns& turns, const Verifier& verifier,
               const OrientedPoints& model, const OrientedPoints& scene,
-              const RecognitionParams& params) {
+              const RecognitionParams& params, int threads) {
   const float tight = params.sampling_interval / kTightPairDivisor;
   const Eigen::Matrix4f T = current.T_scene_model;
-  const VerificationResult own = refinedFrom(verifier, T);
+  // The pose itself (k = 0) and its turns, refined in parallel; a turned pose starts up to a
+  // box-size difference off.
+  std::vector<VerificationResult> refined(turns.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (std::size_t k = 0; k < turns.size(); ++k)
+    refined[k] = refinedFrom(verifier, k == 0 ? T : Eigen::Matrix4f(T * turns[k]));
+  const VerificationResult& own = refined[0];
   const std::size_t base = std::max(tightPairs(current, model, scene, tight),
                                     own.accepted ? tightPairs(own, model, scene, tight) : 0);
   std::size_t best = base;
   VerificationResult best_alt;
   for (std::size_t k = 1; k < turns.size(); ++k) {
-    // A turned pose starts up to a box-size difference off.
-    VerificationResult alt = refinedFrom(verifier, T * turns[k]);
+    VerificationResult& alt = refined[k];
     const std::size_t n = alt.accepted ? tightPairs(alt, model, scene, tight) : 0;
     if (n > best) {
       best = n;
@@ -114,9 +121,15 @@ bool seenConsistently(const VerificationResult& candidate, const Verifier& verif
                                                   static_cast<float>(candidate.pairs.size()));
 }
 
-std::unordered_set<int> sceneInliersOf(const VerificationResult& v) {
-  std::unordered_set<int> out;
-  for (const auto& pair : v.pairs) out.insert(pair.second);
+/// The distinct scene samples of the pairs of `v`, ascending.
+using SceneInliers = std::vector<int>;
+
+SceneInliers sceneInliersOf(const VerificationResult& v) {
+  SceneInliers out;
+  out.reserve(v.pairs.size());
+  for (const auto& pair : v.pairs) out.push_back(pair.second);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
@@ -128,7 +141,7 @@ enum class Sight { kSeen, kUnseen, kDuplicate };
 class Selection {
  public:
   Selection(const Verifier& verifier, const OrientedPoints& model, const OrientedPoints& scene,
-            const RecognitionParams& params, RecognitionResult& result)
+            const RecognitionParams& params, int threads, RecognitionResult& result)
       : verifier_(verifier),
         model_(model),
         scene_(scene),
@@ -140,7 +153,8 @@ class Selection {
         // those).
         turns_(nearSymmetricTurns(model, params.symmetry_extent_tolerance)),
         merge_t_(params.merge_translation > 0.f ? params.merge_translation
-                                                : 4.f * params.sampling_interval) {
+                                                : 4.f * params.sampling_interval),
+        threads_(threads) {
     verification_.resolution = params.sampling_interval;
   }
 
@@ -154,12 +168,13 @@ class Selection {
   }
 
   /// The pose of a kept instance, or more than merge_shared_fraction of its scene inliers.
-  bool duplicatesKept(const VerificationResult& v, const std::unordered_set<int>& inliers) const {
+  bool duplicatesKept(const VerificationResult& v, const SceneInliers& inliers) const {
     if (samePoseKept(v.T_scene_model)) return true;
-    for (const auto& kept : kept_scene_inliers_) {
+    for (std::size_t k = 0; k < kept_scene_inliers_.size(); ++k) {
+      const std::vector<bool>& kept = kept_scene_inliers_[k];
       std::size_t shared = 0;
-      for (int s : inliers) shared += kept.count(s);
-      const std::size_t smaller = std::min(inliers.size(), kept.size());
+      for (int s : inliers) shared += kept[static_cast<std::size_t>(s)];
+      const std::size_t smaller = std::min(inliers.size(), kept_inlier_counts_[k]);
       if (smaller > 0 && shared > params_.merge_shared_fraction * smaller) return true;
     }
     return false;
@@ -168,7 +183,7 @@ class Selection {
   /// The line-of-sight test of `v`; when it fails and line_of_sight_refine is set, `v` is
   /// refined (and `inliers` with it) when that keeps it accepted with no fewer pairs, and
   /// checked again against the kept instances and the test.
-  Sight sight(VerificationResult& v, std::unordered_set<int>& inliers) const {
+  Sight sight(VerificationResult& v, SceneInliers& inliers) const {
     if (seen(v)) return Sight::kSeen;
     if (!params_.line_of_sight_refine) return Sight::kUnseen;
     VerificationResult refined = refinedFrom(verifier_, v.T_scene_model);
@@ -181,10 +196,10 @@ class Selection {
 
   /// `v` turned to its best near-symmetric pose, when the turn passes the line-of-sight test
   /// (else it stays as it is: it passed). False when the turned pose is a kept instance's.
-  bool turnIfBetter(VerificationResult& v, std::unordered_set<int>& inliers) const {
+  bool turnIfBetter(VerificationResult& v, SceneInliers& inliers) const {
     if (turns_.size() <= 1) return true;
     VerificationResult turned = v;
-    bestTurn(turned, turns_, verifier_, model_, scene_, params_);
+    bestTurn(turned, turns_, verifier_, model_, scene_, params_, threads_);
     if (turned.T_scene_model == v.T_scene_model) return true;
     if (samePoseKept(turned.T_scene_model)) return false;
     if (seen(turned)) {
@@ -194,7 +209,7 @@ class Selection {
     return true;
   }
 
-  void keep(const VerificationResult& v, std::unordered_set<int> inliers,
+  void keep(const VerificationResult& v, const SceneInliers& inliers,
             std::vector<SimilarityCorrespondence> group) {
     RecognizedInstance instance;
     instance.T_scene_model = v.T_scene_model;
@@ -204,7 +219,10 @@ class Selection {
     instance.inlier_pairs = v.pairs;
     instance.correspondences = std::move(group);
     result_.instances.push_back(std::move(instance));
-    kept_scene_inliers_.push_back(std::move(inliers));
+    std::vector<bool> mask(scene_.size(), false);
+    for (int s : inliers) mask[static_cast<std::size_t>(s)] = true;
+    kept_scene_inliers_.push_back(std::move(mask));
+    kept_inlier_counts_.push_back(inliers.size());
   }
 
  private:
@@ -219,7 +237,10 @@ class Selection {
   VerificationParams verification_;
   const Turns turns_;
   const float merge_t_;
-  std::vector<std::unordered_set<int>> kept_scene_inliers_;
+  const int threads_;  // OpenMP threads of the turns' refinement
+  // Per kept instance, its scene inliers as a mask over the scene samples, and their number.
+  std::vector<std::vector<bool>> kept_scene_inliers_;
+  std::vector<std::size_t> kept_inlier_counts_;
 };
 
 }  // namespace
@@ -229,7 +250,8 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
                      const Verifier& verifier, const OrientedPoints& model,
                      const OrientedPoints& scene, const RecognitionParams& params,
                      const ExecutionContext& ctx, RecognitionResult& result) {
-  Selection selection(verifier, model, scene, params, result);
+  Selection selection(verifier, model, scene, params,
+                      ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads(), result);
   // 4. Accepted hypotheses, best first; duplicates of one instance merged into the best.
   std::vector<int> order;
   for (int h = 0; h < hypotheses.count; ++h)
@@ -241,7 +263,7 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
   for (int h : order) {
     if (ctx.cancelled()) break;
     VerificationResult& v = verified[h];
-    std::unordered_set<int> inliers = sceneInliersOf(v);
+    SceneInliers inliers = sceneInliersOf(v);
     if (selection.duplicatesKept(v, inliers)) continue;
     // A pose the scanner would have seen through is no instance: tested before turning, and
     // the turn again after.
@@ -254,7 +276,7 @@ void selectInstances(std::vector<VerificationResult>& verified, const Hypotheses
     if (!selection.turnIfBetter(v, inliers)) continue;
     std::vector<SimilarityCorrespondence> group;
     for (int m : hypotheses.groups.groups[h].members) group.push_back(correspondences[m]);
-    selection.keep(v, std::move(inliers), std::move(group));
+    selection.keep(v, inliers, std::move(group));
     if (params.max_instances > 0 &&
         static_cast<int>(result.instances.size()) >= params.max_instances)
       break;
