@@ -37,12 +37,12 @@ struct GroupingParams {
   /// tightly. 0 = 4 × `resolution`.
   float gamma = 0.f;
   float resolution = 0.f;  ///< sampling interval d of the inputs (input units, > 0)
-  /// Correspondences consistent with fewer than this fraction of the others are dropped before
-  /// grouping. J&H use 1/4 with one object per scene; several instances of the object and clutter
-  /// each hold only a part of the correspondences, so the default is lower: with the 4000
-  /// correspondences of the default cap a correspondence needs 16 consistent others, so a
-  /// target that holds only about 0.5% of the correspondences can still form a group (fewer
-  /// than min_group_size - 1 are never enough).
+  /// Correspondences consistent (D_gc < T_gc) with fewer than this fraction of the others are
+  /// dropped before grouping; the count needed is at least min_group_size - 1. J&H use 1/4 with
+  /// one object per scene; several instances of the object and clutter each hold only a part of
+  /// the correspondences, so the default is lower: of the 4000 correspondences of the default
+  /// cap a correspondence needs 16 consistent others, so an instance with 17 mutually
+  /// consistent correspondences (0.4% of them) still reaches the grouping.
   float min_consistent_fraction = 0.004f;
   int min_group_size = 3;    ///< groups need at least this many correspondences (>= 3)
   int max_group_size = 200;  ///< growing stops here (the pose is determined long before)
