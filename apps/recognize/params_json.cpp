@@ -60,6 +60,7 @@ std::vector<Field> fieldsOf(RecognizerParams& p) {
       {"recognition.max_instances", &rp.max_instances},
       {"recognition.symmetry_extent_tolerance", &rp.symmetry_extent_tolerance},
       {"recognition.symmetry_min_gain", &rp.symmetry_min_gain},
+      {"recognition.symmetry_see_through_check", &rp.symmetry_see_through_check},
       {"recognition.line_of_sight_test", &rp.line_of_sight_test},
       {"recognition.line_of_sight_max_see_through", &rp.line_of_sight_max_see_through},
       {"recognition.line_of_sight_refine", &rp.line_of_sight_refine},

@@ -49,6 +49,7 @@ RecognizerParams oursParams(const MethodSpec& m) {
   overrideIf(v, "line_of_sight_refine", rp.line_of_sight_refine);
   overrideIf(v, "symmetry_extent_tolerance", rp.symmetry_extent_tolerance);
   overrideIf(v, "symmetry_min_gain", rp.symmetry_min_gain);
+  overrideIf(v, "symmetry_see_through_check", rp.symmetry_see_through_check);
   overrideIf(v, "merge_centroid_factor", p.merge_centroid_factor);
   overrideIf(v, "sparse_model_min_neighbors", p.sparse_model_min_neighbors);
   overrideIf(v, "max_surface_continuation", p.max_surface_continuation);

@@ -25,7 +25,9 @@ struct Outcome {
 
 /// Recognizes the pool object of SimulatedScene::models key `key` in `sim` and matches its
 /// instances to the object's targets.
-Outcome recognizeTarget(const SimulatedScene& sim, const std::string& key, bool refine) {
+/// `see_through` is RecognitionParams::line_of_sight_max_see_through (< 0: the default).
+Outcome recognizeTarget(const SimulatedScene& sim, const std::string& key, bool refine,
+                        float see_through = -1.f) {
   const TriangleMesh& model = sim.models.at(key);
   SurfaceInput model_surface, scene_surface;
   model_surface.mesh = model;
@@ -34,6 +36,7 @@ Outcome recognizeTarget(const SimulatedScene& sim, const std::string& key, bool 
   RecognizerParams params;
   params.execution.num_threads = 2;
   params.pipeline.recognition.line_of_sight_refine = refine;
+  if (see_through >= 0.f) params.pipeline.recognition.line_of_sight_max_see_through = see_through;
   Recognizer recognizer(params);
   recognizer.setModel(model_surface);
   recognizer.setScene(scene_surface);
@@ -96,12 +99,16 @@ class LineOfSightRefine : public ::testing::Test {
 SimulatedScene* LineOfSightRefine::sim_ = nullptr;
 std::string LineOfSightRefine::why_;
 
+// The see-through bound is set to 0.015 here: at the default 0.03 this bunny's group pose
+// passes already. (On the tuning split at the default bound the refinement keeps scene 1's
+// gearwheel: 94.5% with it, 93.2% without; docs/results.md.)
 TEST_F(LineOfSightRefine, KeepsATruePoseThatOnlyItsGroupsPoseFails) {
   PCL_SPINREC_REQUIRE_DATA("stanford_bunny_scans/reconstruction/bun_zipper.ply");
   const SimulatedScene* sim = scene("bun_zipper");
   ASSERT_NE(sim, nullptr);
-  const Outcome unrefined = recognizeTarget(*sim, "bun_zipper", false);
-  const Outcome refined = recognizeTarget(*sim, "bun_zipper", true);
+  const float see_through = 0.015f;
+  const Outcome unrefined = recognizeTarget(*sim, "bun_zipper", false, see_through);
+  const Outcome refined = recognizeTarget(*sim, "bun_zipper", true, see_through);
   std::printf(
       "scene 3, bunny: found %d unrefined (%zu rejected by line of sight), %d refined "
       "(%zu rejected); other instances %d and %d\n",

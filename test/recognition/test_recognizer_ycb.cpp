@@ -99,13 +99,63 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
       found, objects, placed, false_instances);
   EXPECT_EQ(objects, 4);
   // Reached: 3 of 4 by ADD (the sugar box, the pitcher; the can by ADD-S), all 4 placed (the
-  // meat can turned by 178 degrees, ADD-S 2 mm); target 3 of 4.
+  // meat can turned by 179 degrees, ADD-S 2 mm); target 3 of 4.
   EXPECT_GE(found, 3);
   EXPECT_GE(placed, 4);
-  // Reached: 1 (an instance 26 cm from the pitcher, score 0.19). A second one, 8 cm from the
-  // meat can (score 0.29), has scan surface continuing beyond it at 4.6% of its inliers and is
-  // dropped (RecognizerParams::max_surface_continuation 0.03; the true sugar box has 1.6%).
+  // Reached: 1 (an instance 27 cm from the pitcher, score 0.19, its scan surface continuing
+  // beyond it at 2.3% of its inliers, under RecognizerParams::max_surface_continuation 0.03);
+  // target 0.
   EXPECT_LE(false_instances, 1);
+}
+
+// The sugar box is a box to spin images: its half turn about the long axis fits the frame's
+// points as well as the right pose, and by the pairs within d / 3 of the scene surface slightly
+// better. The scanner tells them apart: the half turn puts model surface where the camera saw
+// the table behind it. RecognitionParams::symmetry_see_through_check keeps the turn from
+// replacing a pose it sees through more than; without it the box comes out at its half turn.
+TEST(RecognizerYcb, TheSugarBoxHalfTurnSeesThroughMoreAndIsNotTaken) {
+  PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
+  pcl::PointCloud<pcl::PointNormal> grid;
+  ASSERT_TRUE(test::loadYcbFrameGrid(grid));
+  SurfaceInput scene;
+  std::string error;
+  ASSERT_TRUE(surfaceFromCloud(grid, false, scene, &error)) << error;
+  std::vector<evaluation::TruthPose> poses;
+  ASSERT_TRUE(evaluation::readYcbPoses(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"),
+                                       poses, &error))
+      << error;
+  const auto box = std::find_if(poses.begin(), poses.end(), [](const evaluation::TruthPose& p) {
+    return p.name == "004_sugar_box";
+  });
+  ASSERT_NE(box, poses.end());
+  SurfaceInput model;
+  Eigen::Vector3f centroid;
+  ASSERT_TRUE(evaluation::loadYcbModel(
+      test::dataPath(std::string(kDir) + "models/004_sugar_box/points.xyz"), model, centroid,
+      &error, 2))
+      << error;
+  const evaluation::PoseDistance distance(model.positions(), box->T_scene_model);
+  // The smallest ADD (m) of the instances with the check on or off.
+  auto bestAdd = [&](bool check) {
+    RecognizerParams params;
+    params.execution.num_threads = 2;
+    params.pipeline.recognition.symmetry_see_through_check = check;
+    Recognizer recognizer(params);
+    recognizer.setModel(model);
+    recognizer.setScene(scene);
+    const RecognizerResult r = recognizer.recognize();
+    EXPECT_TRUE(r.ok) << r.reason;
+    double best = 1e9;
+    for (const auto& inst : r.instances) {
+      best = std::min(best, distance.add(inst.T_scene_model));
+      std::printf("sugar box, check %d: turned %.1f deg from the truth, ADD %.1f mm\n", check,
+                  rotationDifferenceDeg(inst.T_scene_model, box->T_scene_model),
+                  1000.0 * distance.add(inst.T_scene_model));
+    }
+    return best;
+  };
+  EXPECT_LE(bestAdd(true), 0.01);
+  EXPECT_GT(bestAdd(false), 0.01);
 }
 
 }  // namespace

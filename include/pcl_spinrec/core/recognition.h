@@ -45,11 +45,10 @@ struct RecognitionParams {
   /// nothing are not counted here: behind any real object lies its own shadow. A true pose has
   /// some too: model samples on its silhouette, where the beam grazes past the object's edge
   /// onto what lies behind, and range noise: on the generalization benchmark's tuning split the
-  /// true poses have a median of 0.3%, one in ten more than 1.5% (up to 2.4%), and a bound of
-  /// 0.03-0.05 finds more of them at no more false instances (docs/results.md). It stays 0.015:
-  /// above it, a near-symmetric object turned by a half turn about its long axis (about 1.5-2%
-  /// see-through, from the small asymmetries of its shape) replaces the right pose.
-  float line_of_sight_max_see_through = 0.015f;
+  /// true poses have a median of 0.3%, one in ten more than 1.5%, up to 2.4% (docs/results.md).
+  /// A near-symmetric model's wrong turn typically sees through 1.5-2%, which is why the turns
+  /// are compared by their see-through as well (symmetry_see_through_check).
+  float line_of_sight_max_see_through = 0.03f;
   /// A hypothesis' pose comes from its group's correspondences and the verifier's refinement
   /// from the pairs spread around them; a fraction of d off the true fit, a true pose shows
   /// see-through along its silhouette. With this on, a candidate that fails the line-of-sight
@@ -68,6 +67,12 @@ struct RecognitionParams {
   /// has more than `symmetry_min_gain` × as many as the hypothesis itself. 0 = off.
   float symmetry_extent_tolerance = 0.3f;
   float symmetry_min_gain = 1.02f;
+  /// With the line-of-sight test on and a scanner position known, a turn replaces the
+  /// hypothesis only when the scanner would not have seen through more of it: its samples with
+  /// scan surface behind them on the ray, per valid pair, are no more than the hypothesis' own.
+  /// The shape cannot tell a box from its half turn, the beam can: the turn that puts model
+  /// surface where the scanner looked past it is the wrong one.
+  bool symmetry_see_through_check = true;
 
   bool validate(std::string* why = nullptr) const;
 };

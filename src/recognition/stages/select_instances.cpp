@@ -195,14 +195,16 @@ class Selection {
   }
 
   /// `v` turned to its best near-symmetric pose, when the turn passes the line-of-sight test
-  /// (else it stays as it is: it passed). False when the turned pose is a kept instance's.
+  /// and, with symmetry_see_through_check, the scanner would not have seen through a larger
+  /// fraction of its pairs than of `v`'s (else it stays as it is: it passed). False when the
+  /// turned pose is a kept instance's.
   bool turnIfBetter(VerificationResult& v, SceneInliers& inliers) const {
     if (turns_.size() <= 1) return true;
     VerificationResult turned = v;
     bestTurn(turned, turns_, verifier_, model_, scene_, params_, threads_);
     if (turned.T_scene_model == v.T_scene_model) return true;
     if (samePoseKept(turned.T_scene_model)) return false;
-    if (seen(turned)) {
+    if (seen(turned) && !seesThroughMore(turned, v)) {
       v = std::move(turned);
       inliers = sceneInliersOf(v);
     }
@@ -228,6 +230,19 @@ class Selection {
  private:
   bool seen(const VerificationResult& v) const {
     return seenConsistently(v, verifier_, verification_, params_);
+  }
+
+  /// The see-through of `turned` (its samples with scan surface behind them on the ray, per
+  /// valid pair) exceeds that of `v` (RecognitionParams::symmetry_see_through_check).
+  bool seesThroughMore(const VerificationResult& turned, const VerificationResult& v) const {
+    if (!params_.symmetry_see_through_check || !params_.line_of_sight_test ||
+        !verification_.has_viewpoint || turned.pairs.empty() || v.pairs.empty())
+      return false;
+    const LineOfSight a = verifier_.lineOfSight(turned.T_scene_model, turned.pairs);
+    const LineOfSight b = verifier_.lineOfSight(v.T_scene_model, v.pairs);
+    // a / |turned| > b / |v|, in integers.
+    return static_cast<long long>(a.surface_behind) * static_cast<long long>(v.pairs.size()) >
+           static_cast<long long>(b.surface_behind) * static_cast<long long>(turned.pairs.size());
   }
 
   const Verifier& verifier_;
