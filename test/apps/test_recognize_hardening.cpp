@@ -184,12 +184,10 @@ std::string comparable(const fs::path& result_json) {
   return j.dump(1);
 }
 
-/// The demo's ground-truth line "ground truth: F found, M missed, X false" holds at least three
-/// of the four cartons found (issue 6's level for case 1) and no false instance. The fourth
-/// (carton_1, seen nearly end-on) was found on machines whose Embree picked AVX-512 kernels and
-/// missed on others; since the simulator's kernels are fixed (SSE4.2, scan_simulator.cpp) every
-/// machine gets the same scan, and in it carton_1 is missed (3, 1, 0). The pin stays at 3 until
-/// recognition finds it.
+/// The demo's ground-truth line "ground truth: F found, M missed, X false" is "4 found, 0 missed,
+/// 0 false": all four cartons, no false instance (issue 23). carton_1, seen nearly end-on, was
+/// the one missed until the surface-continuation filter stopped counting the floor under its
+/// bottom face as its surface (refine_instances.cpp, surfaceInliers()).
 void expectDemoReport(const std::string& output) {
   const std::string key = "ground truth: ";
   const std::size_t at = output.find(key);
@@ -199,8 +197,8 @@ void expectDemoReport(const std::string& output) {
                         &missed, &false_),
             3)
       << output.substr(at, 120);
-  EXPECT_GE(found, 3) << output.substr(at, 120);
-  EXPECT_EQ(found + missed, 4) << output.substr(at, 120);
+  EXPECT_EQ(found, 4) << output.substr(at, 120);
+  EXPECT_EQ(missed, 0) << output.substr(at, 120);
   EXPECT_EQ(false_, 0) << output.substr(at, 120);
 }
 
@@ -235,9 +233,8 @@ void expectDeterministic(const std::vector<std::string>& args, const fs::path& d
   EXPECT_EQ(plys[0], plys[2]);
 }
 
-// Also the README's demo command (scripts/demo.sh runs `--demo`): every instance it reports lies
-// within tolerance of a ground-truth carton (no false one), and it finds at least the two it finds
-// today.
+// Also the README's demo command (scripts/demo.sh runs `--demo`): it finds all four cartons and
+// every instance it reports lies within tolerance of one (no false one).
 TEST_F(RecognizeHardening, DemoResultIsIdenticalAcrossRunsAndThreadCounts) {
   expectDeterministic({"--demo"}, dir_, /*demo_report=*/true);
 }

@@ -105,7 +105,7 @@ TEST(RecognizerSim, NoInstanceWhereTheObjectIsNot) {
 // Issue 6: at least 3 of the 4 cartons within 5 mm and 2 degrees (symmetry-aware), none falsely
 // (paper: 2 of 4). At this resolution the fourth, carton_1, gets no correct correspondence
 // group: its spin images are matched to the other cartons' faces. At full resolution all four
-// are found since the correspondence cap goes by rank alone (bench suite paper_table1).
+// are found (the demo, test_recognize_hardening.cpp).
 TEST(RecognizerSim, FindsThreeOfTheFourCartonsInCase1WithoutFalsePoses) {
   SimulationOptions options;
   options.resolution_factor = 0.7;
@@ -116,7 +116,7 @@ TEST(RecognizerSim, FindsThreeOfTheFourCartonsInCase1WithoutFalsePoses) {
   ASSERT_TRUE(r.ok) << r.reason;
   const Matched m = matchTargets(r, scene, "carton", 0.005, 2.0);
   std::printf("case1: %d of 4 cartons, %d false\n", m.found, m.false_positives);
-  EXPECT_GE(m.found, 3);
+  EXPECT_EQ(m.found, 3);  // reached: 3 (carton_1 missed, see above)
   EXPECT_EQ(m.false_positives, 0);
 }
 

@@ -95,7 +95,10 @@ struct RecognizerParams {
   /// An instance is dropped when, at its final pose, more than this fraction of its scene
   /// inliers have scan surface continuing their plane beyond the posed model
   /// (surfaceContinuation(), core/verification.h: the pose lies in a larger surface, e.g. a
-  /// part's flat face laid into a box face, a wall or the floor). 1 = off. Chosen on the
+  /// part's flat face laid into a box face, a wall or the floor). The inliers are the scene
+  /// samples within inlier_distance of a posed model sample whose normals are not opposite
+  /// (more than 135 degrees apart): the floor under a part's bottom face is touched, not
+  /// explained, and goes on beyond it in any scan. 1 = off. Chosen on the
   /// generalization benchmark's tuning split (docs/results.md): the largest true value there was
   /// 2.3%, 90% of the false ones were above 5%; 0.03 keeps every true instance, 0.015 drops one.
   float max_surface_continuation = 0.03f;

@@ -36,6 +36,35 @@ void measureInliers(const OrientedPoints& model, const PointGrid& grid, float di
   inst.rms = count > 0 ? static_cast<float>(std::sqrt(sum2 / count)) : 0.f;
 }
 
+/// The scene samples a posed model surface explains: for each model sample of `model` posed by
+/// T, the nearest scene sample of `grid` within `distance` whose normal is not opposite the
+/// posed sample's (more than 135 degrees apart: a surface the model touches face to face, like
+/// the floor under a part's bottom face or the wall behind its back). Distinct, ascending.
+std::vector<int> surfaceInliers(const OrientedPoints& model, const OrientedPoints& scene,
+                                const PointGrid& grid, float distance, const Eigen::Matrix4f& T) {
+  constexpr float kFacingCos = -0.7071f;  // cos 135 degrees
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  std::vector<int> out;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const Eigen::Vector3f p = R * model.points[i] + t, n = R * model.normals[i];
+    int best = -1;
+    float best_d2 = 0.f;
+    grid.forEachWithin(p, distance, [&](int j, float d2) {
+      if (scene.normals[j].dot(n) < kFacingCos) return;
+      // Ties go to the smaller index (the answer does not depend on cell order).
+      if (best < 0 || d2 < best_d2 || (d2 == best_d2 && j < best)) {
+        best_d2 = d2;
+        best = j;
+      }
+    });
+    if (best >= 0) out.push_back(best);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 /// The model samples verification matched (the visible part of the instance).
 OrientedPoints matchedSamples(const OrientedPoints& model, const RecognizedInstance& ri) {
   std::vector<char> matched(model.size(), 0);
@@ -145,10 +174,15 @@ std::vector<RefinedInstance> refineInstances(
     }
     // A pose laid into a larger surface is matched by a patch of it, and that surface goes on
     // flat beyond the model's outline; before the merge, so that it absorbs no other instance.
+    // Over the scene samples the posed surface explains (surfaceInliers()): the floor a part
+    // stands on goes on beyond its bottom face too, but it is not the part's surface.
     if (rp.max_surface_continuation < 1.f) {
-      inst.surface_continuation = surfaceContinuation(model.points, inst.T_scene_model, scene,
-                                                      scene_grid, inst.scene_inliers, prepared.d)
-                                      .fraction();
+      inst.surface_continuation =
+          surfaceContinuation(
+              model.points, inst.T_scene_model, scene, scene_grid,
+              surfaceInliers(model, scene, scene_grid, rp.inlier_distance, inst.T_scene_model),
+              prepared.d)
+              .fraction();
       if (inst.surface_continuation > rp.max_surface_continuation) {
         if (rejected_continuation) ++*rejected_continuation;
         continue;
