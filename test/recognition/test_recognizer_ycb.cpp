@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "evaluation/ground_truth.h"
@@ -23,17 +24,24 @@ namespace {
 
 const char* const kDir = "ycb_video_rgbd_frame000002/";
 
+/// The frame as a meshed surface and its ground-truth poses; false with `error` otherwise.
+bool loadFrame(SurfaceInput& scene, std::vector<evaluation::TruthPose>& poses, std::string* error) {
+  pcl::PointCloud<pcl::PointNormal> grid;
+  if (!test::loadYcbFrameGrid(grid)) {
+    *error = "the YCB frame grid could not be read";
+    return false;
+  }
+  return surfaceFromCloud(grid, false, scene, error) &&
+         evaluation::readYcbPoses(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"), poses,
+                                  error);
+}
+
 TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
   PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
-  pcl::PointCloud<pcl::PointNormal> grid;
-  ASSERT_TRUE(test::loadYcbFrameGrid(grid));
   SurfaceInput scene;
-  std::string error;
-  ASSERT_TRUE(surfaceFromCloud(grid, false, scene, &error)) << error;
   std::vector<evaluation::TruthPose> poses;
-  ASSERT_TRUE(evaluation::readYcbPoses(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"),
-                                       poses, &error))
-      << error;
+  std::string error;
+  ASSERT_TRUE(loadFrame(scene, poses, &error)) << error;
   int objects = 0, found = 0, placed = 0, false_instances = 0;
   for (const evaluation::TruthPose& object : poses) {
     const std::string& name = object.name;
@@ -115,15 +123,10 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
 // replacing a pose it sees through more than; without it the box comes out at its half turn.
 TEST(RecognizerYcb, TheSugarBoxHalfTurnSeesThroughMoreAndIsNotTaken) {
   PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
-  pcl::PointCloud<pcl::PointNormal> grid;
-  ASSERT_TRUE(test::loadYcbFrameGrid(grid));
   SurfaceInput scene;
-  std::string error;
-  ASSERT_TRUE(surfaceFromCloud(grid, false, scene, &error)) << error;
   std::vector<evaluation::TruthPose> poses;
-  ASSERT_TRUE(evaluation::readYcbPoses(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"),
-                                       poses, &error))
-      << error;
+  std::string error;
+  ASSERT_TRUE(loadFrame(scene, poses, &error)) << error;
   const auto box = std::find_if(poses.begin(), poses.end(), [](const evaluation::TruthPose& p) {
     return p.name == "004_sugar_box";
   });
@@ -135,8 +138,8 @@ TEST(RecognizerYcb, TheSugarBoxHalfTurnSeesThroughMoreAndIsNotTaken) {
       &error, 2))
       << error;
   const evaluation::PoseDistance distance(model.positions(), box->T_scene_model);
-  // The smallest ADD (m) of the instances with the check on or off.
-  auto bestAdd = [&](bool check) {
+  // The smallest ADD and ADD-S (m) over the instances, with the check on or off.
+  auto bestErrors = [&](bool check) {
     RecognizerParams params;
     params.execution.num_threads = 2;
     params.pipeline.recognition.symmetry_see_through_check = check;
@@ -145,17 +148,23 @@ TEST(RecognizerYcb, TheSugarBoxHalfTurnSeesThroughMoreAndIsNotTaken) {
     recognizer.setScene(scene);
     const RecognizerResult r = recognizer.recognize();
     EXPECT_TRUE(r.ok) << r.reason;
-    double best = 1e9;
+    std::pair<double, double> best(1e9, 1e9);
     for (const auto& inst : r.instances) {
-      best = std::min(best, distance.add(inst.T_scene_model));
-      std::printf("sugar box, check %d: turned %.1f deg from the truth, ADD %.1f mm\n", check,
-                  rotationDifferenceDeg(inst.T_scene_model, box->T_scene_model),
-                  1000.0 * distance.add(inst.T_scene_model));
+      const double add = distance.add(inst.T_scene_model), adds = distance.adds(inst.T_scene_model);
+      best = {std::min(best.first, add), std::min(best.second, adds)};
+      std::printf(
+          "sugar box, check %d: turned %.1f deg from the truth, ADD %.1f mm, ADD-S %.1f mm\n",
+          check, rotationDifferenceDeg(inst.T_scene_model, box->T_scene_model), 1000.0 * add,
+          1000.0 * adds);
     }
     return best;
   };
-  EXPECT_LE(bestAdd(true), 0.01);
-  EXPECT_GT(bestAdd(false), 0.01);
+  // With the check: the right pose. Without: the box is still placed on its points (ADD-S within
+  // 1 cm), but turned (ADD beyond it), so the check is what tells the two apart.
+  const auto with = bestErrors(true), without = bestErrors(false);
+  EXPECT_LE(with.first, 0.01);
+  EXPECT_LE(without.second, 0.01);
+  EXPECT_GT(without.first, 0.01);
 }
 
 }  // namespace

@@ -98,9 +98,9 @@ struct RecognizerParams {
   /// part's flat face laid into a box face, a wall or the floor). The inliers are the scene
   /// samples within inlier_distance of a posed model sample whose normals are not opposite
   /// (more than 135 degrees apart): the floor under a part's bottom face is touched, not
-  /// explained, and goes on beyond it in any scan. 1 = off. Chosen on the
-  /// generalization benchmark's tuning split (docs/results.md): the largest true value there was
-  /// 2.3%, 90% of the false ones were above 5%; 0.03 keeps every true instance, 0.015 drops one.
+  /// explained, and goes on beyond it in any scan. 1 = off. Chosen on the generalization
+  /// benchmark's tuning split (docs/results.md): 0.03 keeps every true instance found there,
+  /// 0.02 drops one.
   float max_surface_continuation = 0.03f;
   /// Neighbours for the normals of unorganized clouds without normals: what loadSurface() and
   /// surfaceFromCloud() take (the app passes it on; the Recognizer gets surfaces with normals).
