@@ -18,7 +18,8 @@ pcl_spinrec_set_warnings(pcl_spinrec_recognize_parts)
 # the app only).
 pcl_spinrec_add_app(pcl_spinrec_recognize pcl_spinrec_recognize.cpp recognize/command_line.cpp
                     recognize/exit_codes.cpp recognize/model_cache.cpp
-                    recognize/report.cpp recognize/result_files.cpp recognize/scene_run.cpp)
+                    recognize/parts_run.cpp recognize/report.cpp recognize/result_files.cpp
+                    recognize/scene_run.cpp)
 target_link_libraries(pcl_spinrec_recognize PRIVATE pcl_spinrec_recognize_parts pcl_spinrec_evaluation)
 # Single-source tools owned by the stages; each is built once its source exists.
 foreach(tool spin_images simulate_scan geodesic_accuracy)

@@ -25,6 +25,7 @@
 #include "recognize/command_line.h"
 #include "recognize/exit_codes.h"
 #include "recognize/model_cache.h"
+#include "recognize/parts_run.h"
 #include "recognize/progress.h"
 #include "recognize/report.h"
 #include "recognize/resources.h"
@@ -84,10 +85,11 @@ int simulateDemo(const RecognizerParams& params, const std::string& out_dir,
 int loadInputs(const CommandLine& cl, const RecognizerParams& params, SurfaceInput& model,
                std::vector<SceneInput>& scenes) {
   std::string why;
-  if (!loadSurface(cl.model_path, model, &why, params.execution.num_threads, params.normal_k,
-                   SurfaceRole::kModel))
+  const bool parts = app::isPartsList(cl);  // (the models are read by loadPartsModels())
+  if (!parts && !loadSurface(cl.model_path, model, &why, params.execution.num_threads,
+                             params.normal_k, SurfaceRole::kModel))
     return inputError("--model: " + why);
-  if (model.empty()) return inputError("--model '" + cl.model_path + "' has no surface");
+  if (!parts && model.empty()) return inputError("--model '" + cl.model_path + "' has no surface");
   std::vector<std::string> scene_paths = cl.scene_list;
   if (!cl.scenes_file.empty() && !app::readSceneList(cl.scenes_file, scene_paths, &why))
     return inputError("--scenes: " + why);
@@ -99,7 +101,8 @@ int loadInputs(const CommandLine& cl, const RecognizerParams& params, SurfaceInp
     SceneInput si;
     si.label = scene_paths[k];
     si.out_dir = folders[k];
-    if (!cl.gt_paths.empty() &&
+    if (!cl.gt_paths.empty()) si.gt_path = cl.gt_paths[k];
+    if (!parts && !cl.gt_paths.empty() &&
         !evaluation::loadGroundTruthJson(cl.gt_paths[k], fs::path(cl.model_path).stem().string(),
                                          si.truth, &why))
       return inputError("--gt: " + why);
@@ -251,17 +254,26 @@ int main(int argc, char** argv) {
   if (!cl.vm.count("verbose")) pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   app::Progress progress(stderr, isatty(fileno(stderr)) != 0, cl.vm.count("quiet") > 0);
 
-  // Inputs: the model once; the scenes one at a time (recognizeScenes()).
+  // Inputs: the model (or the parts list's models) once; the scenes one at a time
+  // (recognizeScenes()).
   SurfaceInput model;
   std::vector<SceneInput> scenes;
-  const int code = cl.demo ? simulateDemo(params, cl.out_dir, progress, model, scenes)
-                           : loadInputs(cl, params, model, scenes);
+  std::vector<app::PartsModel> parts;
+  int code = app::isPartsList(cl) ? app::loadPartsModels(cl, params, parts) : kContinue;
+  if (code != kContinue) return code;
+  code = cl.demo ? simulateDemo(params, cl.out_dir, progress, model, scenes)
+                 : loadInputs(cl, params, model, scenes);
   if (code != kContinue) return code;
   // The first scene is read before any work (a bad file stops the run with one message); the
   // others when their turn comes.
   std::string why;
   if (!app::loadScene(scenes.front(), params, &why)) return inputError(why);
   if (app::interruptFlag()) return interrupted();
+  if (!parts.empty()) {
+    SceneRun run = makeSceneRun(cl, params, model, scenes);
+    run.model_path.clear();
+    return app::recognizePartsScenes(parts, scenes, run, progress);
+  }
   progress.line("model: " + model.description);
   const SceneRun run = makeSceneRun(cl, params, model, scenes);
 

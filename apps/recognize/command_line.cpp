@@ -31,9 +31,15 @@ void addOptions(po::options_description& desc, CommandLine& cl) {
   // clang-format off
   desc.add_options()
     ("help,h", "print this help")
-    ("model", po::value(&cl.model_path)->value_name("FILE"),
+    ("model", po::value(&cl.model_list)->composing()->value_name("FILE"),
      "model mesh or cloud (PLY, OBJ, STL, OFF, VTK, PCD, XYZ/PTS/TXT; a cloud without normals is "
-     "taken as a whole object: normals outward)")
+     "taken as a whole object: normals outward); repeat it for a parts list: every model in one "
+     "run, their instances competing for the scan's surface, each model's files in "
+     "DIR/<model name>/ and parts.json beside them")
+    ("models", po::value(&cl.models_file)->value_name("LIST"),
+     "parts list file: one model per line, 'PATH [NAME [SCALE]]' (path relative to the file; "
+     "name default: the file's stem; SCALE multiplies the model's coordinates; # comments), "
+     "after any --model")
     ("scene", po::value(&cl.scene_list)->composing()->value_name("FILE"),
      "scene mesh or cloud (same formats; organized PCD is meshed); repeat it for several "
      "scenes: the model is prepared once, each scene gets its own result (with --out, in "
@@ -84,11 +90,16 @@ void addOptions(po::options_description& desc, CommandLine& cl) {
 /// --interval, --threads, --seed, ...: the values and combinations that make no sense (exit 2).
 int checkOptions(CommandLine& cl) {
   const po::variables_map& vm = cl.vm;
-  if (cl.demo && (vm.count("model") || vm.count("scene") || vm.count("scenes") || vm.count("gt") ||
-                  vm.count("model-cache")))
+  if (cl.demo && (vm.count("model") || vm.count("models") || vm.count("scene") ||
+                  vm.count("scenes") || vm.count("gt") || vm.count("model-cache")))
     return usageError(
         "--demo builds its own model, scene and ground truth: do not combine it "
-        "with --model, --scene, --scenes, --gt or --model-cache");
+        "with --model, --models, --scene, --scenes, --gt or --model-cache");
+  cl.model_path = cl.model_list.empty() ? std::string() : cl.model_list.front();
+  if (isPartsList(cl) && vm.count("model-cache"))
+    return usageError(
+        "--model-cache keeps one prepared model: it does not take a parts list (several --model "
+        "or --models) yet");
   if (vm.count("quiet") && vm.count("verbose"))
     return usageError("--quiet and --verbose contradict each other: give one");
   if (cl.print_params && (cl.demo || vm.count("out")))
@@ -96,8 +107,9 @@ int checkOptions(CommandLine& cl) {
         "--print-params only prints the parameters: do not combine it with "
         "--demo or --out");
   if (!cl.demo && !cl.print_params &&
-      (cl.model_path.empty() || (cl.scene_list.empty() && cl.scenes_file.empty())))
-    return usageError("give --model and --scene (or --demo)");
+      ((cl.model_path.empty() && cl.models_file.empty()) ||
+       (cl.scene_list.empty() && cl.scenes_file.empty())))
+    return usageError("give --model (or --models) and --scene (or --demo)");
   if (!(cl.interval >= 0.f) || !std::isfinite(cl.interval))
     return usageError("--interval must be a finite length >= 0, got " +
                       std::to_string(cl.interval));

@@ -17,6 +17,9 @@ struct CommandLine {
   std::vector<std::string> argv;
   boost::program_options::variables_map vm;
   std::string model_path, scenes_file, out_dir, params_path, model_cache, image_size = "960x720";
+  /// Every --model given (model_path is the first); --models: a parts list file.
+  std::vector<std::string> model_list;
+  std::string models_file;
   std::vector<std::string> scene_list, gt_paths;
   std::string max_memory = "50%";
   float interval = 0.f;
@@ -26,6 +29,11 @@ struct CommandLine {
   std::uint64_t seed = 0, max_memory_bytes = 0;  ///< from seed_text, max_memory
   int width = 0, height = 0;                     ///< from image_size
 };
+
+/// Several models (--model repeated or --models): a parts list (parts_run.h).
+inline bool isPartsList(const CommandLine& cl) {
+  return cl.model_list.size() > 1 || !cl.models_file.empty();
+}
 
 /// Parses and checks the options: kContinue, or the exit code (--help, bad usage).
 int parseCommandLine(int argc, char** argv, CommandLine& cl);

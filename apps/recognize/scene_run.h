@@ -22,6 +22,7 @@ struct SceneInput {
   SurfaceInput surface;
   bool loaded = false;
   std::vector<evaluation::TruthPose> truth;
+  std::string gt_path;  ///< its --gt file ("" = none); a parts list reads it per model
   Eigen::Vector3f eye = Eigen::Vector3f::Zero();  ///< where result.png looks from
 };
 

@@ -6,4 +6,4 @@ target_sources(pcl_spinrec_core PRIVATE similarity.cpp correspondences.cpp group
                                         stages/prepare_scene.cpp stages/match_model.cpp
                                         stages/refine_instances.cpp stages/model_cache.cpp
                                         stages/select_instances.cpp)
-target_sources(pcl_spinrec PRIVATE recognizer.cpp)
+target_sources(pcl_spinrec PRIVATE recognizer.cpp parts_list.cpp)

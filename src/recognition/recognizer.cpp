@@ -441,70 +441,132 @@ ExecutionContext Recognizer::context() const {
 
 ResolvedParameters Recognizer::resolve() const {
   std::vector<Eigen::Vector3f> scene_points, scene_normals;
-  return resolveFor(surfaceRef(scene_, scene_points, scene_normals));
+  return resolveFor(surfaceRef(*scene_, scene_points, scene_normals));
 }
 
 ResolvedParameters Recognizer::resolveFor(const SurfaceRef& scene) const {
   PipelineParams pp = params_.pipeline;
-  if (scene_.viewpoint && !pp.recognition.verification.has_viewpoint) {
+  if (scene_->viewpoint && !pp.recognition.verification.has_viewpoint) {
     pp.recognition.verification.has_viewpoint = true;
-    pp.recognition.verification.viewpoint = *scene_.viewpoint;
+    pp.recognition.verification.viewpoint = *scene_->viewpoint;
   }
   std::vector<Eigen::Vector3f> model_points, model_normals;
   const SurfaceRef model = surfaceRef(model_, model_points, model_normals);
-  return resolveParameters(model, scene, model_.positions(), scene_.positions(), pp,
+  return resolveParameters(model, scene, model_.positions(), scene_->positions(), pp,
                            params_.execution);
+}
+
+namespace {
+
+/// Why the parameters or the surfaces set cannot be recognized ("" when they can).
+std::string inputProblem(const RecognizerParams& params, const SurfaceInput& model,
+                         const SurfaceInput& scene) {
+  std::string why;
+  if (!params.validate(&why)) return "invalid parameters: " + why;
+  if (model.empty()) return "no model surface (empty mesh and cloud)";
+  if (scene.empty()) return "no scene surface (empty mesh and cloud)";
+  return "";
+}
+
+}  // namespace
+
+bool Recognizer::start(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+                       RecognizerResult& result) const {
+  result.pipeline.sampling_interval = resolved.d;
+  result.warnings = resolved.warnings;
+  for (const auto& w : result.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
+  if (!resolved.ok) {
+    result = refuseWith(std::move(result), resolved.reason, false);
+    return false;
+  }
+  if (ctx.cancelled()) {
+    result = refuseWith(std::move(result), cancelledReason(), true);
+    return false;
+  }
+  ctx.report("resampling", 0.0);
+  const auto t0 = Clock::now();
+  std::string why;
+  if (!modelFor(resolved, ctx, result, &why)) {
+    if (ctx.cancelled()) {
+      result = refuseWith(std::move(result), cancelledReason(), true);
+      return false;
+    }
+    result.ok = true;
+    result.reason = why;
+    result.timings.push_back({"resampling", secondsSince(t0)});
+    return false;
+  }
+  return true;
+}
+
+bool Recognizer::prepareScene(const ResolvedParameters& resolved, PreparedScene& out,
+                              std::string* why) const {
+  const ExecutionContext ctx = context();
+  const std::string problem = inputProblem(params_, model_, *scene_);
+  if (!problem.empty() || !resolved.ok) {
+    if (why) *why = problem.empty() ? resolved.reason : problem;
+    return false;
+  }
+  std::vector<Eigen::Vector3f> scene_points, scene_normals;
+  const SurfaceRef scene = surfaceRef(*scene_, scene_points, scene_normals);
+  // The planar filter compares with the model surface that is sampled: the given mesh (a
+  // reconstructed cloud's surface is known only once the model is prepared).
+  const TriangleMesh* model_mesh = model_.isMesh() ? &model_.mesh : nullptr;
+  if (resolved.pipeline.planar_filter && prepared_ && prepared_->reconstructed)
+    model_mesh = &prepared_->mesh;
+  return prepareSceneSamples(scene, model_mesh, resolved.d, resolved.pipeline, ctx, out, why) &&
+         buildSceneImages(out, resolved.pipeline, ctx, why);
+}
+
+RecognizerResult Recognizer::recognizeOnScene(const ResolvedParameters& resolved,
+                                              PreparedScene& scene) const {
+  RecognizerResult result;
+  const std::string problem = inputProblem(params_, model_, *scene_);
+  if (!problem.empty()) return refuseWith(std::move(result), problem, false);
+  if (resolved.ok && scene.d != resolved.d) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "the prepared scene has d = %g, the model's resolved d is %g: prepare the "
+                  "scene at the model's d",
+                  scene.d, resolved.d);
+    return refuseWith(std::move(result), buf, false);
+  }
+  const ExecutionContext ctx = context();
+  if (!start(resolved, ctx, result)) return result;
+  result.ok = true;
+  return finish(resolved, ctx, scene, result.model_preparation_seconds, true, result);
 }
 
 RecognizerResult Recognizer::recognize() const {
   RecognizerResult result;
-  auto refuse = [&](const std::string& reason, bool cancelled = false) {
-    return refuseWith(std::move(result), reason, cancelled);
-  };
-  std::string why;
-  if (!params_.validate(&why)) return refuse("invalid parameters: " + why);
-  if (model_.empty() || scene_.empty())
-    return refuse(model_.empty() ? "no model surface (empty mesh and cloud)"
-                                 : "no scene surface (empty mesh and cloud)");
+  const std::string problem = inputProblem(params_, model_, *scene_);
+  if (!problem.empty()) return refuseWith(std::move(result), problem, false);
   const ExecutionContext ctx = context();
   std::vector<Eigen::Vector3f> scene_points, scene_normals;
-  const SurfaceRef scene = surfaceRef(scene_, scene_points, scene_normals);
+  const SurfaceRef scene = surfaceRef(*scene_, scene_points, scene_normals);
   const ResolvedParameters resolved = resolveFor(scene);
-  result.pipeline.sampling_interval = resolved.d;
-  result.warnings = resolved.warnings;
-  for (const auto& w : result.warnings) PCL_WARN("[pcl_spinrec::Recognizer] %s\n", w.c_str());
-  if (!resolved.ok) return refuse(resolved.reason);
-  if (ctx.cancelled()) return refuse(cancelledReason(), true);
+  if (!start(resolved, ctx, result)) return result;
   const float d = resolved.d;
-
-  ctx.report("resampling", 0.0);
-  const auto t0 = Clock::now();
-  if (!modelFor(resolved, ctx, result, &why)) {
-    if (ctx.cancelled()) return refuse(cancelledReason(), true);
-    result.ok = true;
-    result.reason = why;
-    result.timings.push_back({"resampling", secondsSince(t0)});
-    return result;
-  }
   PreparedModel& prepared = *prepared_;
   ctx.report("resampling", 0.3);
   PreparedScene prepared_scene;
   const TriangleMesh* model_mesh = prepared.reconstructed ? &prepared.mesh
                                    : model_.isMesh()      ? &model_.mesh
                                                           : nullptr;
+  std::string why;
   const bool scene_ok =
       prepareSceneSamples(scene, model_mesh, d, resolved.pipeline, ctx, prepared_scene, &why);
   ctx.report("resampling", 1.0);
   const double resample_seconds =
       result.model_preparation_seconds + prepared_scene.seconds_sampling;
-  if (ctx.cancelled()) return refuse(cancelledReason(), true);
+  if (ctx.cancelled()) return refuseWith(std::move(result), cancelledReason(), true);
   result.ok = true;
   if (!scene_ok) {
     result.reason = why;
     result.timings.push_back({"resampling", resample_seconds});
     return result;
   }
-  return finish(resolved, ctx, prepared_scene, resample_seconds, result);
+  return finish(resolved, ctx, prepared_scene, resample_seconds, false, result);
 }
 
 namespace {
@@ -525,7 +587,8 @@ RefineParams refineParamsOf(const RecognizerParams& params, float d) {
 
 RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
                                      const ExecutionContext& ctx, PreparedScene& scene,
-                                     double resample_seconds, RecognizerResult& result) const {
+                                     double resample_seconds, bool shared,
+                                     RecognizerResult& result) const {
   PreparedModel& prepared = *prepared_;
   const PipelineParams& pp = resolved.pipeline;
   const float d = resolved.d;
@@ -534,7 +597,8 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   int level = 0;
   if (params_.max_extra_model_averaging > 0 && pp.normal_averaging_iterations > 0) {
     const auto ta = Clock::now();
-    scene.roughness_deg = normalRoughnessDeg(scene.samples, d);
+    if (!shared || scene.roughness_deg < 0.0)
+      scene.roughness_deg = normalRoughnessDeg(scene.samples, d);
     level = chooseModelLevel(prepared, scene, params_, ctx, result);
     result.extra_model_averaging = level;
     averaging_seconds = secondsSince(ta);
@@ -546,7 +610,13 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   const auto ti = Clock::now();
   const bool model_images_ok = ensureModelLevel(prepared, level, true, pp, ctx, &why);
   result.model_preparation_seconds += secondsSince(ti);
-  const bool images_ok = model_images_ok && buildSceneImages(scene, pp, ctx, &why);
+  bool images_ok = model_images_ok;
+  if (images_ok && !shared) {
+    images_ok = buildSceneImages(scene, pp, ctx, &why);
+  } else if (images_ok && scene.image_points.empty()) {
+    why = "the prepared scene has no spin image (prepare it with prepareScene())";
+    images_ok = false;
+  }
   const double image_seconds = secondsSince(ti);
   PipelineResult& pr = result.pipeline;
   pr.sampling_interval = d;
@@ -559,7 +629,7 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   const PreparedModel::Level& model_level = prepared.levels[static_cast<std::size_t>(level)];
   pr.model_samples = model_level.samples;
   if (!images_ok) {
-    pr.scene_samples = std::move(scene.samples);
+    if (!shared) pr.scene_samples = std::move(scene.samples);
     if (ctx.cancelled()) return result = refuseWith(std::move(result), cancelledReason(), true);
     return result = refuseWith(std::move(result), "spin images: " + why, false);
   }
@@ -578,7 +648,7 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   pr.ok = !(pr.recognition.cancelled || pr.recognition.out_of_memory_budget);
   pr.cancelled = pr.recognition.cancelled;
   result.timings.insert(result.timings.end(), pr.timings.begin(), pr.timings.end());
-  pr.scene_samples = std::move(scene.samples);
+  if (!shared) pr.scene_samples = std::move(scene.samples);
   result.ok = pr.ok;
   result.reason = pr.reason;
   result.cancelled = pr.cancelled;
@@ -589,7 +659,8 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   // Refinement (ICP) and final inliers.
   const auto tr = Clock::now();
   bool cancelled = false;
-  result.instances = refineInstances(prepared, pr.model_samples, pr.scene_samples, pr.recognition,
+  const SurfaceSamples& scene_samples = shared ? scene.samples : pr.scene_samples;
+  result.instances = refineInstances(prepared, pr.model_samples, scene_samples, pr.recognition,
                                      refineParamsOf(params_, d), refinePoseICP, ctx, &cancelled,
                                      &result.rejected_continuation);
   if (cancelled) return result = refuseWith(std::move(result), cancelledReason(), true);

@@ -38,8 +38,9 @@ pcl_spinrec_add_test(test_recognize_hardening SOURCES test_recognize_hardening.c
                      LABELS "apps,slow")
 pcl_spinrec_add_test(test_recognize_scenes SOURCES test_recognize_scenes.cpp LABELS "apps,slow")
 pcl_spinrec_add_test(test_recognize_ycb_app SOURCES test_recognize_ycb_app.cpp EVALUATION LABELS "apps,slow")
+pcl_spinrec_add_test(test_recognize_parts SOURCES test_recognize_parts.cpp LABELS "apps,slow")
 foreach(t test_recognize_cli test_recognize_result test_recognize_hardening test_recognize_scenes
-        test_recognize_ycb_app)
+        test_recognize_ycb_app test_recognize_parts)
   if(NOT TARGET ${t})  # slow ones, without PCL_SPINREC_FULL_SUITE
     continue()
   endif()

@@ -11,6 +11,8 @@
 
 #include "app_runner.h"
 #include "evaluation/datasets.h"
+#include "evaluation/ground_truth.h"
+#include "evaluation/pose_distance.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
 #include "support/ycb_frame.h"
@@ -30,15 +32,22 @@ SurfaceInput libraryModel(const std::string& xyz) {
   return model;
 }
 
+/// The frame's pixel grid in `grid`, written to dir/frame.pcd as an organized PCD (the app's
+/// input); "" when it cannot be.
+std::string writeFramePcd(const fs::path& dir, pcl::PointCloud<pcl::PointNormal>& grid) {
+  if (!test::loadYcbFrameGrid(grid)) return "";
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::copyPointCloud(grid, xyz);
+  const std::string scene_pcd = (dir / "frame.pcd").string();
+  return pcl::io::savePCDFileBinary(scene_pcd, xyz) == 0 ? scene_pcd : "";
+}
+
 TEST(RecognizeYcbApp, AppGivesTheLibrarysPosesOnTheFrame) {
   PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
   const fs::path dir = test::freshTempDir("RecognizeYcbApp");
   pcl::PointCloud<pcl::PointNormal> grid;
-  ASSERT_TRUE(test::loadYcbFrameGrid(grid));
-  pcl::PointCloud<pcl::PointXYZ> xyz;
-  pcl::copyPointCloud(grid, xyz);
-  const std::string scene_pcd = (dir / "frame.pcd").string();
-  ASSERT_EQ(pcl::io::savePCDFileBinary(scene_pcd, xyz), 0);
+  const std::string scene_pcd = writeFramePcd(dir, grid);
+  ASSERT_FALSE(scene_pcd.empty());
   SurfaceInput scene;
   std::string error;
   ASSERT_TRUE(surfaceFromCloud(grid, false, scene, &error)) << error;
@@ -69,6 +78,62 @@ TEST(RecognizeYcbApp, AppGivesTheLibrarysPosesOnTheFrame) {
     }
     std::printf("%s: %zu instance(s), the same in the app\n", name, r.instances.size());
   }
+  fs::remove_all(dir);
+}
+
+// The four objects as one parts list through the app (--models with the four points.xyz): each
+// object's result.json evaluated against the frame's ground truth as RecognizerYcb does, the
+// issue 23 target of 3 of 4 by ADD (ADD-S for the chef can) with no false instance.
+TEST(RecognizeYcbApp, TheFourObjectsAsOnePartsListFindThreeWithNoFalseInstance) {
+  PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
+  const fs::path dir = test::freshTempDir("RecognizeYcbAppParts");
+  pcl::PointCloud<pcl::PointNormal> grid;
+  const std::string scene_pcd = writeFramePcd(dir, grid);
+  ASSERT_FALSE(scene_pcd.empty());
+  std::vector<evaluation::TruthPose> poses;
+  std::string error;
+  ASSERT_TRUE(evaluation::readYcbPoses(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"),
+                                       poses, &error))
+      << error;
+  std::string list;
+  for (const auto& p : poses)
+    list += test::dataPath(std::string(kDir) + "models/" + p.name + "/points.xyz") + " " + p.name +
+            "\n";
+  test::writeFile(dir / "parts.txt", list);
+  const fs::path out = dir / "out";
+  const test::AppRun run =
+      test::runRecognizeApp({"--models", (dir / "parts.txt").string(), "--scene", scene_pcd,
+                             "--threads", "2", "--quiet", "--out", out.string()},
+                            dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  int found = 0, false_instances = 0;
+  for (const auto& p : poses) {
+    SurfaceInput model;
+    Eigen::Vector3f centroid;
+    ASSERT_TRUE(evaluation::loadYcbModel(
+        test::dataPath(std::string(kDir) + "models/" + p.name + "/points.xyz"), model, centroid,
+        &error))
+        << error;
+    const evaluation::PoseDistance distance(model.positions(), p.T_scene_model);
+    const nlohmann::json j = nlohmann::json::parse(test::readFile(out / p.name / "result.json"));
+    std::vector<Eigen::Matrix4f> found_poses;
+    std::vector<float> scores;
+    for (const auto& inst : j["instances"]) {
+      Eigen::Matrix4f T;
+      for (int row = 0; row < 4; ++row)
+        for (int col = 0; col < 4; ++col)
+          T(row, col) = inst["T_scene_model"][row][col].get<float>();
+      found_poses.push_back(T);
+      scores.push_back(inst["score"].get<float>());
+    }
+    const test::YcbTally t =
+        test::tallyYcbInstances(p.name, found_poses, scores, distance, p.T_scene_model, centroid);
+    found += t.found;
+    false_instances += t.false_instances + std::max(0, t.at_truth - 1);
+  }
+  std::printf("app parts list: %d of %zu found, %d false\n", found, poses.size(), false_instances);
+  EXPECT_EQ(found, 3);
+  EXPECT_EQ(false_instances, 0);
   fs::remove_all(dir);
 }
 

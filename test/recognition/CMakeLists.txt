@@ -18,6 +18,7 @@ pcl_spinrec_add_test(test_planar_recognition SOURCES test_planar_recognition.cpp
 pcl_spinrec_add_test(test_planar_case3_recognition SOURCES test_planar_case3_recognition.cpp LABELS integration slow)
 pcl_spinrec_add_test(test_sparse_model_cloud SOURCES test_sparse_model_cloud.cpp LABELS integration)
 pcl_spinrec_add_test(test_recognizer_ycb SOURCES test_recognizer_ycb.cpp EVALUATION LABELS integration slow)
+pcl_spinrec_add_test(test_parts_list SOURCES test_parts_list.cpp LABELS integration)
 pcl_spinrec_add_test(test_prepared_model SOURCES test_prepared_model.cpp LABELS "integration,slow")
 pcl_spinrec_add_test(test_prepared_model_files SOURCES test_prepared_model_files.cpp
                      LABELS integration)

@@ -15,6 +15,7 @@
 #include "evaluation/ground_truth.h"
 #include "evaluation/pose_distance.h"
 #include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/recognition/parts_list.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
 #include "support/ycb_frame.h"
@@ -34,6 +35,19 @@ bool loadFrame(SurfaceInput& scene, std::vector<evaluation::TruthPose>& poses, s
   return surfaceFromCloud(grid, false, scene, error) &&
          evaluation::readYcbPoses(test::dataPath(std::string(kDir) + "gt_poses_000002.txt"), poses,
                                   error);
+}
+
+/// tallyYcbInstances() of a recognizer's instances.
+test::YcbTally tally(const std::string& name, const std::vector<RecognizerInstance>& instances,
+                     const evaluation::PoseDistance& distance, const Eigen::Matrix4f& truth,
+                     const Eigen::Vector3f& centroid) {
+  std::vector<Eigen::Matrix4f> poses;
+  std::vector<float> scores;
+  for (const auto& inst : instances) {
+    poses.push_back(inst.T_scene_model);
+    scores.push_back(inst.score);
+  }
+  return test::tallyYcbInstances(name, poses, scores, distance, truth, centroid);
 }
 
 TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
@@ -65,38 +79,15 @@ TEST(RecognizerYcb, FindsThreeOfTheFourObjectsInTheClutteredFrame) {
     ASSERT_TRUE(r.ok) << name << ": " << r.reason;
     EXPECT_TRUE(r.model_reconstructed) << name << ": " << r.model_note;
     // Found: ADD (the YCB-Video measure: mean distance of the model's points between the found
-    // and the true pose) within 1 cm; for the can, symmetric about its axis, ADD-S (the distance
-    // of each found model point to the nearest truly posed one), which leaves its turn about the
-    // axis free.
-    // Placed: the model centroid within 1 cm of the true one, whatever the orientation (the
-    // measure this test used before it asked for ADD). Other instances are false, and so is
-    // every instance within 1 cm of the truth but the first (the object found twice: without
+    // and the true pose) within 1 cm, ADD-S for the can (tally()). Every instance within 1 cm
+    // of the truth but the first is false too (the object found twice: without
     // RecognizerParams::merge_centroid_factor the sugar box comes out twice, turned by 108
     // degrees and right).
-    const bool symmetric = name == "002_master_chef_can";
-    const Eigen::Vector3f at = (truth * centroid.homogeneous()).head<3>();
-    bool hit = false, near = false;
-    int at_truth = 0;  // instances within 1 cm: more than one is the object found twice
-    for (const auto& inst : r.instances) {
-      const float e = ((inst.T_scene_model * centroid.homogeneous()).head<3>() - at).norm();
-      const double add = distance.add(inst.T_scene_model);
-      const double adds = distance.adds(inst.T_scene_model);
-      const bool right = (symmetric ? adds : add) <= 0.01;
-      if (right || e <= 0.01f)
-        ++at_truth;
-      else
-        ++false_instances;
-      hit = hit || right;
-      near = near || right || e <= 0.01f;
-      std::printf(
-          "%s: instance %.1f mm from the truth (centroid), turned %.1f deg, ADD %.1f mm, "
-          "ADD-S %.1f mm, score %.3f, surface continuation %.4f\n",
-          name.c_str(), 1000.f * e, rotationDifferenceDeg(inst.T_scene_model, truth), 1000.0 * add,
-          1000.0 * adds, inst.score, inst.surface_continuation);
-    }
+    const test::YcbTally t = tally(name, r.instances, distance, truth, centroid);
+    const bool hit = t.found, near = t.placed;
     found += hit;
     placed += near;
-    false_instances += std::max(0, at_truth - 1);
+    false_instances += t.false_instances + std::max(0, t.at_truth - 1);
     std::printf("%s: %s (%zu instances) %s\n", name.c_str(),
                 hit ? "found" : (near ? "placed, wrong orientation" : "missed"), r.instances.size(),
                 r.reason.c_str());
@@ -165,6 +156,61 @@ TEST(RecognizerYcb, TheSugarBoxHalfTurnSeesThroughMoreAndIsNotTaken) {
   EXPECT_LE(with.first, 0.01);
   EXPECT_LE(without.second, 0.01);
   EXPECT_GT(without.first, 0.01);
+}
+
+// The four objects as one parts list: each keeps its own d unless another's is within
+// PartsListParams::share_d_factor, and the instances of all four compete for the frame's
+// surface, so that one object's points do not also carry an instance of another model.
+TEST(RecognizerYcb, TheFourObjectsAsOnePartsList) {
+  PCL_SPINREC_REQUIRE_DATA("ycb_video_rgbd_frame000002/scene_000002_cloud.ply");
+  SurfaceInput scene;
+  std::vector<evaluation::TruthPose> poses;
+  std::string error;
+  ASSERT_TRUE(loadFrame(scene, poses, &error)) << error;
+  PartsListParams params;
+  params.recognizer.execution.num_threads = 2;
+  PartsList parts(params);
+  std::vector<Eigen::Vector3f> centroids(poses.size());
+  std::vector<evaluation::PoseDistance> distances;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    SurfaceInput model;
+    ASSERT_TRUE(evaluation::loadYcbModel(
+        test::dataPath(std::string(kDir) + "models/" + poses[k].name + "/points.xyz"), model,
+        centroids[k], &error, 2))
+        << error;
+    distances.emplace_back(model.positions(), poses[k].T_scene_model);
+    parts.addModel(poses[k].name, std::move(model));
+  }
+  parts.setScene(scene);
+  const PartsListResult r = parts.recognize();
+  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_EQ(r.models.size(), poses.size());
+  int found = 0, false_instances = 0, dropped = 0;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const PartsListModelResult& m = r.models[k];
+    ASSERT_TRUE(m.result.ok) << m.name << ": " << m.result.reason;
+    ASSERT_EQ(m.shared_fraction.size(), m.result.instances.size());
+    const test::YcbTally t =
+        tally(m.name, m.result.instances, distances[k], poses[k].T_scene_model, centroids[k]);
+    found += t.found;
+    false_instances += t.false_instances + std::max(0, t.at_truth - 1);
+    dropped += m.dropped_by_competition;
+    std::printf(
+        "%s: scene preparation %d (d = %.2f mm), %zu instances, %d dropped by the "
+        "competition\n",
+        m.name.c_str(), m.scene, 1000.f * r.scene_d[static_cast<std::size_t>(m.scene)],
+        m.result.instances.size(), m.dropped_by_competition);
+  }
+  std::printf("parts list: %d of %zu found, %d false, %d dropped, %zu scene preparations\n", found,
+              poses.size(), false_instances, dropped, r.scene_d.size());
+  // Reached: 3 of 4 (as alone: the meat can turned by 179 degrees) and no false instance: the
+  // pitcher's second instance, 27 cm off on the chef can's side, kept alone, lies on surface
+  // that better instances hold. Each object's d is set by its size here (the frame's points are
+  // 1-2 mm apart), four different d: four scene preparations.
+  EXPECT_EQ(found, 3);
+  EXPECT_EQ(false_instances, 0);
+  EXPECT_EQ(dropped, 1);
+  EXPECT_EQ(r.scene_d.size(), 4u);
 }
 
 }  // namespace

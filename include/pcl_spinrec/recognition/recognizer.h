@@ -176,7 +176,13 @@ class Recognizer {
     prepared_.reset();
     prepared_record_.clear();
   }
-  void setScene(SurfaceInput scene) { scene_ = std::move(scene); }
+  void setScene(SurfaceInput scene) {
+    scene_ = std::make_shared<const SurfaceInput>(std::move(scene));
+  }
+  /// The scene shared with other recognizers (e.g. the models of a PartsList): not copied.
+  void setScene(std::shared_ptr<const SurfaceInput> scene) {
+    scene_ = scene ? std::move(scene) : std::make_shared<const SurfaceInput>();
+  }
   /// Progress reports of recognize() (replaces params().execution.progress when not empty).
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
@@ -185,6 +191,18 @@ class Recognizer {
 
   /// resolveParameters() for the model and scene set: the d and guards recognize() will use.
   ResolvedParameters resolve() const;
+
+  /// The scene set, resampled at `resolved.d` with its spin images (prepareSceneSamples(),
+  /// buildSceneImages()): one preparation that recognizeOnScene() runs on, and that several
+  /// models resolved to the same d may share (PartsList). The §4.5 planar filter, when on,
+  /// compares with this recognizer's model, so a scene filtered for one model is not shared.
+  /// False with `why` on cancellation or when fewer than 3 samples or no image result.
+  bool prepareScene(const ResolvedParameters& resolved, PreparedScene& out, std::string* why) const;
+  /// recognize() on a scene of prepareScene() at the same d: the scene is not resampled and its
+  /// images not rebuilt; `scene` is left as it was (its roughness measured when it was not).
+  /// The result's scene samples are empty (they are `scene`'s), its "resampling" time is the
+  /// model's only.
+  RecognizerResult recognizeOnScene(const ResolvedParameters& resolved, PreparedScene& scene) const;
 
   /// The model prepared by the last recognize() (null before), e.g. to save it
   /// (savePreparedModel()) with modelRecord(preparedModel()->d).
@@ -202,14 +220,21 @@ class Recognizer {
   ResolvedParameters resolveFor(const SurfaceRef& scene) const;
   bool modelFor(const ResolvedParameters& resolved, const ExecutionContext& ctx,
                 RecognizerResult& result, std::string* why) const;
+  /// `shared`: the scene's images are built and its samples stay in `scene` (recognizeOnScene());
+  /// otherwise the images are built here and the samples move into the result.
   RecognizerResult& finish(const ResolvedParameters& resolved, const ExecutionContext& ctx,
-                           PreparedScene& scene, double resample_seconds,
+                           PreparedScene& scene, double resample_seconds, bool shared,
                            RecognizerResult& result) const;
+  /// The checks and the model preparation recognize() and recognizeOnScene() start with; false
+  /// with `result` final (refused, or ok without an instance) when there is nothing to match.
+  bool start(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+             RecognizerResult& result) const;
   static RecognizerResult refuseWith(RecognizerResult result, const std::string& reason,
                                      bool cancelled);
 
   RecognizerParams params_;
-  SurfaceInput model_, scene_;
+  SurfaceInput model_;
+  std::shared_ptr<const SurfaceInput> scene_ = std::make_shared<const SurfaceInput>();
   ProgressCallback progress_;
   /// The prepared model and the record it was prepared with (kept across recognize() calls).
   mutable std::shared_ptr<PreparedModel> prepared_;

@@ -1,0 +1,268 @@
+#include "parts_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "evaluation/pose_distance.h"
+#include "exit_codes.h"
+#include "model_cache.h"
+#include "pcl_spinrec/recognition/parts_list.h"
+#include "report.h"
+#include "resources.h"
+#include "result_files.h"
+#include "staged_files.h"
+
+namespace fs = std::filesystem;
+
+namespace pcl_spinrec::app {
+namespace {
+
+/// `s` with every coordinate multiplied by `scale` (> 0; normals stay).
+void scaleSurface(SurfaceInput& s, double scale) {
+  if (scale == 1.0) return;
+  const float f = static_cast<float>(scale);
+  if (s.isMesh()) {
+    std::vector<Eigen::Vector3f> v = s.mesh.vertices();
+    for (auto& p : v) p *= f;
+    std::vector<Eigen::Vector3i> t = s.mesh.triangles();
+    s.mesh = TriangleMesh(std::move(v), std::move(t));
+    s.mesh.computeVertexNormals();
+  } else if (s.cloud) {
+    for (auto& q : *s.cloud) q.getVector3fMap() *= f;
+  }
+}
+
+/// Names made unique in the order given: a second "bracket" becomes "bracket_2".
+void uniqueNames(std::vector<PartsModel>& models) {
+  std::map<std::string, int> seen;
+  for (auto& m : models) {
+    const int n = ++seen[m.name];
+    if (n > 1) m.name += "_" + std::to_string(n);
+  }
+}
+
+}  // namespace
+
+bool readPartsList(const std::string& list, std::vector<PartsModel>& out, std::string* why) {
+  std::ifstream in(list);
+  if (!in) {
+    *why = "--models '" + list + "': cannot be read";
+    return false;
+  }
+  const fs::path base = fs::path(list).parent_path();
+  std::string line;
+  std::size_t before = out.size();
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream fields(line);
+    PartsModel m;
+    std::string scale_text, extra;
+    fields >> m.path >> m.name >> scale_text >> extra;
+    m.where = list + " line " + std::to_string(number);
+    if (!extra.empty()) {
+      *why = m.where + ": more than 'PATH [NAME [SCALE]]' ('" + extra + "')";
+      return false;
+    }
+    if (!scale_text.empty()) {
+      char* end = nullptr;
+      m.scale = std::strtod(scale_text.c_str(), &end);
+      if (end == scale_text.c_str() || *end != '\0' || !std::isfinite(m.scale) || !(m.scale > 0)) {
+        *why = m.where + ": SCALE must be a finite number > 0, got '" + scale_text + "'";
+        return false;
+      }
+    }
+    if (fs::path(m.path).is_relative()) m.path = (base / m.path).string();
+    if (m.name.empty()) m.name = fs::path(m.path).stem().string();
+    out.push_back(std::move(m));
+  }
+  if (out.size() == before) {
+    *why = "--models '" + list + "' lists no model";
+    return false;
+  }
+  return true;
+}
+
+int loadPartsModels(const CommandLine& cl, const RecognizerParams& params,
+                    std::vector<PartsModel>& out) {
+  for (const auto& path : cl.model_list) {
+    PartsModel m;
+    m.path = path;
+    m.name = fs::path(path).stem().string();
+    m.where = "--model";
+    out.push_back(std::move(m));
+  }
+  std::string why;
+  if (!cl.models_file.empty() && !readPartsList(cl.models_file, out, &why)) return inputError(why);
+  uniqueNames(out);
+  // Every file is checked and read before any work: a missing one stops the run here.
+  for (auto& m : out)
+    if (!fs::is_regular_file(m.path))
+      return inputError(m.where + ": model '" + m.path + "': no such file");
+  for (auto& m : out) {
+    if (!loadSurface(m.path, m.surface, &why, params.execution.num_threads, params.normal_k,
+                     SurfaceRole::kModel))
+      return inputError(m.where + ": model '" + m.path + "': " + why);
+    if (m.surface.empty()) return inputError(m.where + ": model '" + m.path + "' has no surface");
+    scaleSurface(m.surface, m.scale);
+  }
+  return kContinue;
+}
+
+namespace {
+
+/// parts.json of one scene: the models (name, file, instances, what the competition dropped,
+/// their result folder) and the scene preparations (d, samples, seconds).
+nlohmann::json partsJson(const std::vector<PartsModel>& models, const PartsListResult& r,
+                         const SceneInput& si, const SceneRun& run, double total) {
+  nlohmann::json j;
+  j["command_line"] = run.argv;
+  j["scene"] = si.label;
+  j["total_seconds"] = total;
+  j["models"] = nlohmann::json::array();
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    const PartsListModelResult& mr = r.models[m];
+    nlohmann::json e;
+    e["name"] = models[m].name;
+    e["file"] = models[m].path;
+    e["scale"] = models[m].scale;
+    e["instances"] = mr.result.instances.size();
+    e["dropped_by_competition"] = mr.dropped_by_competition;
+    e["shared_fraction"] = mr.shared_fraction;
+    e["scene_preparation"] = mr.scene;
+    e["reason"] = mr.result.reason;
+    e["result"] = models[m].name + "/result.json";
+    j["models"].push_back(std::move(e));
+  }
+  j["scene_preparations"] = nlohmann::json::array();
+  for (std::size_t g = 0; g < r.scene_d.size(); ++g)
+    j["scene_preparations"].push_back({{"sampling_interval", r.scene_d[g]},
+                                       {"samples", r.scene_samples[g].size()},
+                                       {"seconds", r.scene_seconds[g]}});
+  return j;
+}
+
+/// One scene with every model: kExitFound / kExitNone, or the exit code that stops the run.
+int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, SceneInput& si,
+                        const SceneRun& run, Progress& progress) {
+  std::string why;
+  const std::optional<Eigen::Vector3f> viewpoint = si.surface.viewpoint;
+  parts.setScene(std::move(si.surface));
+  const auto t0 = std::chrono::steady_clock::now();
+  PartsListResult r;
+  {
+    const QuietStdout quiet;
+    r = parts.recognize();
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.finish();
+  if (r.cancelled || interruptFlag()) return kExitInterrupted;
+  if (!r.ok) return inputError(r.reason);
+  if (run.multi) std::printf("scene %s\n", si.label.c_str());
+  std::printf("parts list: %zu models, %zu scene preparation(s)\n", models.size(),
+              r.scene_d.size());
+  bool found = false;
+  const ModelCache no_cache;
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    PartsListModelResult& mr = r.models[m];
+    RecognizerResult& res = mr.result;
+    for (const auto& w : res.warnings)
+      std::cerr << "warning: " << models[m].name << ": " << w << "\n";
+    if (!res.ok) return inputError("model '" + models[m].name + "': " + res.reason);
+    found = found || !res.instances.empty();
+    if (mr.scene >= 0)
+      res.pipeline.scene_samples = r.scene_samples[static_cast<std::size_t>(mr.scene)];
+    std::printf("model %s (%s): %zu instance(s), %d dropped for another's surface\n",
+                models[m].name.c_str(), models[m].path.c_str(), res.instances.size(),
+                mr.dropped_by_competition);
+    printTable(res, total);
+    SceneRun model_run = run;
+    model_run.model_path = models[m].path;
+    SceneInput model_si;
+    model_si.label = si.label;
+    model_si.eye = si.eye;
+    if (!si.out_dir.empty()) model_si.out_dir = (fs::path(si.out_dir) / models[m].name).string();
+    if (!si.gt_path.empty() &&
+        !evaluation::loadGroundTruthJson(si.gt_path, models[m].name, model_si.truth, &why))
+      return inputError("--gt: " + why);
+    if (!model_si.truth.empty() && models[m].surface.isMesh())
+      model_run.symmetries = evaluation::modelSymmetries(models[m].surface.mesh);
+    nlohmann::json evaluation;
+    if (!model_si.truth.empty())
+      evaluation = evaluateTruth(res, model_si.truth, model_run.symmetries);
+    if (!model_si.out_dir.empty()) {
+      RecognizerParams params_used = run.params;
+      params_used.execution.cancel = nullptr;
+      auto& verification = params_used.pipeline.recognition.verification;
+      if (viewpoint && !verification.has_viewpoint) {
+        verification.has_viewpoint = true;
+        verification.viewpoint = *viewpoint;
+      }
+      params_used.pipeline.sampling_interval = res.pipeline.sampling_interval;
+      const nlohmann::json j =
+          resultJson(model_run, model_si, res, params_used, no_cache, total, evaluation);
+      switch (writeResultFiles(model_run, model_si, res, j, std::nullopt, &why)) {
+        case WriteStatus::kInterrupted:
+          return kExitInterrupted;
+        case WriteStatus::kFailed:
+          return inputError(why);
+        case WriteStatus::kWritten:
+          break;
+      }
+    }
+    res.pipeline.scene_samples = SurfaceSamples();
+  }
+  if (!si.out_dir.empty()) {
+    const std::string file = (fs::path(si.out_dir) / "parts.json").string();
+    StagedFiles files{fs::path(si.out_dir)};
+    if (!files.prepare(&why) ||
+        !files.add("parts.json", partsJson(models, r, si, run, total).dump(2) + "\n", &why) ||
+        !files.commit(&why))
+      return inputError(why);
+    std::printf(
+        "  wrote %s and %s/<model>/{result.json, model_in_scene.ply, scene_labeled.ply, "
+        "result.png}\n",
+        file.c_str(), si.out_dir.c_str());
+  }
+  return found ? kExitFound : kExitNone;
+}
+
+}  // namespace
+
+int recognizePartsScenes(std::vector<PartsModel>& models, std::vector<SceneInput>& scenes,
+                         const SceneRun& run, Progress& progress) {
+  PartsListParams params;
+  params.recognizer = run.params;
+  PartsList parts(params);
+  for (auto& m : models) {
+    progress.line("model " + m.name + ": " + m.surface.description +
+                  (m.scale != 1.0 ? " (scaled by " + std::to_string(m.scale) + ")" : ""));
+    parts.addModel(m.name, m.surface);
+  }
+  parts.setProgressCallback([&](const std::string& s, double f) { progress.update(s, f); });
+  std::string why;
+  int found_any = 0;
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    SceneInput& si = scenes[k];
+    if (!loadScene(si, run.params, &why)) return inputError(why);
+    progress.line((scenes.size() > 1 ? "scene " + std::to_string(k + 1) + " of " +
+                                           std::to_string(scenes.size()) + ": "
+                                     : std::string("scene: ")) +
+                  si.surface.description);
+    const int code = recognizePartsScene(parts, models, si, run, progress);
+    if (code == kExitInterrupted) return interrupted();
+    if (code == kExitUsage) return kExitUsage;
+    found_any += code == kExitFound;
+    si.surface = SurfaceInput();
+  }
+  return found_any > 0 ? kExitFound : kExitNone;
+}
+
+}  // namespace pcl_spinrec::app

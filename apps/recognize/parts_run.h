@@ -1,0 +1,41 @@
+#pragma once
+/// \file parts_run.h
+/// pcl_spinrec_recognize with several models (--model repeated, --models LIST): every model in
+/// one run per scene (pcl_spinrec::PartsList), each model's result files in DIR/<model name>/
+/// (as a one-model run writes them) and DIR/parts.json listing the models and the scene
+/// preparations (docs/app.md).
+
+#include <string>
+#include <vector>
+
+#include "command_line.h"
+#include "progress.h"
+#include "scene_run.h"
+
+namespace pcl_spinrec::app {
+
+/// One model of a parts list.
+struct PartsModel {
+  std::string path;   ///< the file
+  std::string name;   ///< the list's name, or the file's stem (made unique with _2, _3, ...)
+  std::string where;  ///< "--model" or "LIST line N": where it was given, for messages
+  double scale = 1.0;
+  SurfaceInput surface;
+};
+
+/// Models of a --models file: 'PATH [NAME [SCALE]]' per line, paths relative to the file, blank
+/// lines and # comments skipped. False with *why naming the file and line of the first bad one.
+bool readPartsList(const std::string& list, std::vector<PartsModel>& out, std::string* why);
+
+/// Every --model, then the --models list, read (and scaled) before any work: kContinue, or the
+/// exit code of the first missing, unreadable or empty model (named with its file and line).
+int loadPartsModels(const CommandLine& cl, const RecognizerParams& params,
+                    std::vector<PartsModel>& out);
+
+/// Every scene in turn (read when its turn comes) with all models: the table per model on
+/// stdout, the files with --out. The exit code of the run: found (any instance), none, usage,
+/// interrupted.
+int recognizePartsScenes(std::vector<PartsModel>& models, std::vector<SceneInput>& scenes,
+                         const SceneRun& run, Progress& progress);
+
+}  // namespace pcl_spinrec::app

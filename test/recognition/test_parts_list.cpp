@@ -1,0 +1,179 @@
+// PartsList (recognition/parts_list.h): several models against one scan. Models of one d share
+// one scene preparation and then find what they find alone; instances of all models compete for
+// the scan's surface; bad input is refused with a reason.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "pcl_spinrec/recognition/parts_list.h"
+#include "pcl_spinrec/simulation/procedural_models.h"
+#include "pcl_spinrec/simulation/simulated_scene.h"
+
+namespace pcl_spinrec {
+namespace {
+
+SurfaceInput meshSurface(const TriangleMesh& mesh,
+                         const std::optional<Eigen::Vector3f>& eye = std::nullopt) {
+  SurfaceInput s;
+  s.mesh = mesh;
+  s.viewpoint = eye;
+  return s;
+}
+
+/// Samples at x = 0, step, 2 step, ... (n of them) on the x axis, offset by `y` in y.
+SurfaceSamples line(int n, float step, float y = 0.f) {
+  SurfaceSamples s;
+  for (int k = 0; k < n; ++k) {
+    s.points.emplace_back(static_cast<float>(k) * step, y, 0.f);
+    s.normals.emplace_back(0.f, 0.f, 1.f);
+  }
+  return s;
+}
+
+RefinedInstance instance(float score, int first, int last) {
+  RefinedInstance i;
+  i.score = score;
+  for (int s = first; s <= last; ++s) i.scene_inliers.push_back(s);
+  return i;
+}
+
+PartsListModelResult model(const std::string& name, int scene,
+                           std::vector<RefinedInstance> instances) {
+  PartsListModelResult m;
+  m.name = name;
+  m.scene = scene;
+  m.result.ok = true;
+  m.result.instances = std::move(instances);
+  return m;
+}
+
+TEST(CompeteForScanPoints, ASampleOfOnePreparationSupportsOneInstance) {
+  const std::vector<SurfaceSamples> scenes = {line(100, 0.001f)};
+  const std::vector<float> d = {0.001f};
+  // Best first: a1 (0.5) holds 0-9. b lies on 8 of a1's 10 samples: re-scored 0.3 x 2/10 =
+  // 0.06 < 0.1, dropped. c on free samples is kept and holds 40-49. a's second instance, a2, on
+  // 6 of c's: 0.2 x 4/10 = 0.08, dropped although its own model's better instance is elsewhere.
+  std::vector<PartsListModelResult> models = {
+      model("a", 0, {instance(0.5f, 0, 9), instance(0.2f, 44, 53)}),
+      model("b", 0, {instance(0.3f, 2, 11)}), model("c", 0, {instance(0.25f, 40, 49)})};
+  competeForScanPoints(models, scenes, d, 0.1f);
+  ASSERT_EQ(models[0].result.instances.size(), 1u);
+  EXPECT_EQ(models[0].dropped_by_competition, 1);
+  EXPECT_TRUE(models[1].result.instances.empty());
+  EXPECT_EQ(models[1].dropped_by_competition, 1);
+  EXPECT_FALSE(models[1].result.reason.empty());
+  ASSERT_EQ(models[2].result.instances.size(), 1u);
+  ASSERT_EQ(models[2].shared_fraction.size(), 1u);
+  EXPECT_EQ(models[2].shared_fraction[0], 0.f);
+  EXPECT_EQ(models[0].shared_fraction[0], 0.f);
+}
+
+TEST(CompeteForScanPoints, KeepsAnInstanceWhoseFreeShareStillPasses) {
+  const std::vector<SurfaceSamples> scenes = {line(100, 0.001f)};
+  const std::vector<float> d = {0.001f};
+  // b shares 3 of its 10 samples with a: 0.4 x 0.7 = 0.28 >= 0.1, kept with fraction 0.3.
+  std::vector<PartsListModelResult> models = {model("a", 0, {instance(0.5f, 0, 9)}),
+                                              model("b", 0, {instance(0.4f, 7, 16)})};
+  competeForScanPoints(models, scenes, d, 0.1f);
+  ASSERT_EQ(models[1].result.instances.size(), 1u);
+  EXPECT_FLOAT_EQ(models[1].shared_fraction[0], 0.3f);
+  EXPECT_EQ(models[1].dropped_by_competition, 0);
+  // With a higher acceptance it goes: 0.28 < 0.3.
+  models = {model("a", 0, {instance(0.5f, 0, 9)}), model("b", 0, {instance(0.4f, 7, 16)})};
+  competeForScanPoints(models, scenes, d, 0.3f);
+  EXPECT_TRUE(models[1].result.instances.empty());
+}
+
+TEST(CompeteForScanPoints, SamplesOfTwoPreparationsAreSharedWithinTheCoarserSpacing) {
+  // Preparation 0 samples the line every 1 mm, preparation 1 every 2 mm, 0.3 mm beside it.
+  const std::vector<SurfaceSamples> scenes = {line(100, 0.001f), line(50, 0.002f, 0.0003f)};
+  const std::vector<float> d = {0.001f, 0.002f};
+  // a (preparation 0) holds x = 0-19 mm; b (preparation 1) x = 0-38 mm: its samples up to 18 mm
+  // (10 of 20) lie within 2 mm / sqrt(2) of a's, the one at 20 mm too (1.0 mm from a's last).
+  std::vector<PartsListModelResult> models = {model("a", 0, {instance(0.6f, 0, 19)}),
+                                              model("b", 1, {instance(0.5f, 0, 19)})};
+  competeForScanPoints(models, scenes, d, 0.1f);
+  ASSERT_EQ(models[1].result.instances.size(), 1u);
+  EXPECT_FLOAT_EQ(models[1].shared_fraction[0], 11.f / 20.f);
+  // A b wholly on a's samples goes.
+  models = {model("a", 0, {instance(0.6f, 0, 19)}), model("b", 1, {instance(0.5f, 0, 9)})};
+  competeForScanPoints(models, scenes, d, 0.1f);
+  EXPECT_TRUE(models[1].result.instances.empty());
+}
+
+TEST(PartsList, RefusesWhatItCannotRun) {
+  PartsList empty;
+  empty.setScene(meshSurface(makeCarton()));
+  PartsListResult r = empty.recognize();
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.reason.find("no model"), std::string::npos) << r.reason;
+
+  PartsList no_scene;
+  no_scene.addModel("carton", meshSurface(makeCarton()));
+  r = no_scene.recognize();
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.reason.find("no scene"), std::string::npos) << r.reason;
+
+  for (float factor : {0.5f, std::numeric_limits<float>::quiet_NaN()}) {
+    PartsListParams p;
+    p.share_d_factor = factor;
+    PartsList bad(p);
+    bad.addModel("carton", meshSurface(makeCarton()));
+    bad.setScene(meshSurface(makeCarton()));
+    r = bad.recognize();
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.reason.find("share_d_factor"), std::string::npos) << r.reason;
+  }
+}
+
+// Case 1 (a quarter of the angular resolution) with the carton and the jig at one d: one scene
+// preparation, and each model's instances are those it finds alone (no instance of the absent
+// jig is left on a carton's surface).
+TEST(PartsList, ModelsOfOneDShareTheSceneAndFindWhatTheyFindAlone) {
+  SimulationOptions options;
+  options.seed = 3;
+  options.resolution_factor = 0.25;
+  SimulatedScene sim;
+  std::string why;
+  ASSERT_TRUE(simulatePreset("case1", options, sim, &why)) << why;
+  PartsListParams p;
+  p.recognizer.execution.num_threads = 2;
+  p.recognizer.pipeline.sampling_interval = 0.015f;
+  const SurfaceInput scene = meshSurface(sim.scan_mesh, sim.sensor_origin);
+  const TriangleMesh jig = makeJig();
+  PartsList parts(p);
+  parts.addModel("carton", meshSurface(sim.models.at("carton")));
+  parts.addModel("jig", meshSurface(jig));
+  parts.setScene(scene);
+  const PartsListResult r = parts.recognize();
+  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_EQ(r.scene_d.size(), 1u);
+  EXPECT_FLOAT_EQ(r.scene_d[0], 0.015f);
+  ASSERT_EQ(r.scene_samples.size(), 1u);
+  ASSERT_EQ(r.models.size(), 2u);
+  EXPECT_EQ(r.models[0].name, "carton");
+  EXPECT_EQ(r.models[0].scene, 0);
+  EXPECT_EQ(r.models[1].scene, 0);
+  EXPECT_EQ(r.models[0].result.pipeline.scene_samples.size(), 0u);
+
+  Recognizer alone(p.recognizer);
+  alone.setModel(meshSurface(sim.models.at("carton")));
+  alone.setScene(scene);
+  const RecognizerResult a = alone.recognize();
+  ASSERT_TRUE(a.ok) << a.reason;
+  ASSERT_GE(a.instances.size(), 2u);
+  EXPECT_EQ(a.pipeline.scene_samples.size(), r.scene_samples[0].size());
+  const RecognizerResult& c = r.models[0].result;
+  ASSERT_EQ(c.instances.size(), a.instances.size());
+  for (std::size_t k = 0; k < a.instances.size(); ++k) {
+    EXPECT_TRUE(c.instances[k].T_scene_model == a.instances[k].T_scene_model) << k;
+    EXPECT_EQ(c.instances[k].inliers, a.instances[k].inliers) << k;
+  }
+  EXPECT_EQ(c.pipeline.scene_images, a.pipeline.scene_images);
+  EXPECT_TRUE(r.models[1].result.instances.empty())
+      << r.models[1].result.instances.size() << " jig instance(s) in a scan of cartons";
+}
+
+}  // namespace
+}  // namespace pcl_spinrec
