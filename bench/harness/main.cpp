@@ -39,10 +39,11 @@ namespace {
 /// One item of --methods or --seeds into `o`; false (with the message printed) when unknown.
 bool addListItem(const std::string& option, const std::string& item, Options& o) {
   if (option == "--methods") {
-    const std::vector<std::string> known = {"ours", "cg_hough", "cg_gc", "fpfh", "ppf"};
+    const std::vector<std::string> known = {"ours",  "ours_parts", "cg_hough",
+                                            "cg_gc", "fpfh",       "ppf"};
     if (std::find(known.begin(), known.end(), item) == known.end()) {
       std::cerr << "pcl_spinrec_bench: --methods: unknown method '" << item
-                << "' (ours, cg_hough, cg_gc, fpfh, ppf)\n";
+                << "' (ours, ours_parts, cg_hough, cg_gc, fpfh, ppf)\n";
       return false;
     }
     o.methods.push_back(item);

@@ -36,7 +36,7 @@ struct Found {
 };
 
 struct MethodSpec {
-  std::string method;  ///< ours, core, cg_hough, cg_gc, fpfh, ppf, inputs
+  std::string method;  ///< ours, ours_parts, core, cg_hough, cg_gc, fpfh, ppf, inputs
   json variant = json::object();
   int threads = 0;
   std::uint64_t seed = 1;
@@ -48,6 +48,12 @@ Found runMethod(const MethodSpec& m, const Case& c, bool with_features);
 
 /// Ours: the Recognizer with RecognizerParams{} and `m`'s variant (methods_ours.cpp).
 Found runOurs(const MethodSpec& m, const Case& c, bool with_features);
+/// Ours as a parts list (ours_parts): one PartsList run with every case's model against their
+/// common scene (the cases of one generalization scene or of the YCB frame); one Found per case,
+/// its seconds the run's divided by the number of models. False with `why` when the cases do not
+/// share one scene (methods_ours.cpp).
+bool runOursParts(const MethodSpec& m, const std::vector<Case>& cases, std::vector<Found>& out,
+                  std::string* why);
 /// The core chain (no ICP) from samples (methods_ours.cpp).
 Found runCore(const MethodSpec& m, const Case& c);
 /// PCL's correspondence grouping (cg_hough, cg_gc) or FPFH + prerejective RANSAC (fpfh)

@@ -6,6 +6,7 @@
 #include "harness/diagnostics.h"
 #include "harness/methods.h"
 #include "pcl_spinrec/core/pipeline.h"
+#include "pcl_spinrec/recognition/parts_list.h"
 #include "pcl_spinrec/recognition/recognizer.h"
 #include "pcl_spinrec/version.h"
 
@@ -127,6 +128,56 @@ Found runOurs(const MethodSpec& m, const Case& c, bool with_features) {
               {"threads", m.threads}};
   f.reason = r.ok ? r.reason : "not ok: " + r.reason;
   return f;
+}
+
+bool runOursParts(const MethodSpec& m, const std::vector<Case>& cases, std::vector<Found>& out,
+                  std::string* why) {
+  out.clear();
+  if (cases.empty()) return true;
+  const SurfaceInput& scene = cases.front().scene;
+  for (const Case& c : cases)
+    if (c.scene.mesh.numVertices() != scene.mesh.numVertices() ||
+        c.scene.description != scene.description) {
+      *why = "ours_parts needs cases of one scene; " + c.name + " has another";
+      return false;
+    }
+  PartsListParams p;
+  p.recognizer = oursParams(m);
+  if (m.variant.contains("share_d_factor")) p.share_d_factor = m.variant["share_d_factor"];
+  if (m.variant.contains("compete")) p.compete = m.variant["compete"];
+  PartsList parts(p);
+  for (const Case& c : cases) parts.addModel(c.name, c.model);
+  parts.setScene(scene);
+  const auto t0 = Clock::now();
+  const PartsListResult r = parts.recognize();
+  const double seconds = since(t0);
+  if (!r.ok) {
+    *why = "parts list: " + r.reason;
+    return false;
+  }
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const PartsListModelResult& mr = r.models[k];
+    Found f;
+    f.seconds = seconds / static_cast<double>(cases.size());
+    for (const auto& i : mr.result.instances) {
+      f.poses.push_back(i.T_scene_model);
+      f.support.push_back(i.correspondences);
+      f.scores.push_back(i.score);
+    }
+    for (const auto& s : mr.result.timings) f.stages[s.stage] = s.seconds;
+    f.counts = {{"d", mr.result.pipeline.sampling_interval},
+                {"scene_preparations", r.scene_d.size()},
+                {"scene_preparation", mr.scene},
+                {"dropped_by_competition", mr.dropped_by_competition},
+                {"models", cases.size()},
+                {"run_seconds", seconds}};
+    f.params = {{"defaults", "PartsListParams{} (pcl_spinrec " PCL_SPINREC_VERSION_STRING ")"},
+                {"variant", m.variant},
+                {"threads", m.threads}};
+    f.reason = mr.result.ok ? mr.result.reason : "not ok: " + mr.result.reason;
+    out.push_back(std::move(f));
+  }
+  return true;
 }
 
 Found runCore(const MethodSpec& m, const Case& c) {

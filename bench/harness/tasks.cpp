@@ -105,7 +105,21 @@ int runTask(const std::string& text) {
   }
   const MethodSpec m = methodOfTask(task);
   json per_case = json::array();
-  if (m.method != "inputs") {
+  if (m.method == "ours_parts") {
+    // One run with every case's model (runOursParts()); runs > 1 are not repeated.
+    std::vector<Found> found;
+    if (!runOursParts(m, cases, found, &why)) {
+      out["error"] = why;
+      std::cout << out.dump() << std::endl;
+      return 3;
+    }
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      json first = firstRunJson(cases[k], found[k]);
+      first["case"] = cases[k].name;
+      first["runs"] = json::array({{{"seconds", found[k].seconds}, {"stages", found[k].stages}}});
+      per_case.push_back(std::move(first));
+    }
+  } else if (m.method != "inputs") {
     const int runs = task.value("runs", 3);
     for (const auto& c : cases) per_case.push_back(runCase(m, c, runs, out, per_case));
   }
