@@ -36,7 +36,26 @@ bool simCases(const json& task, std::vector<Case>& cases, std::string* why) {
   c.symmetries = evaluation::modelSymmetries(c.model.mesh);
   c.max_t = 0.005;
   c.max_r = 2.0;
+  const std::size_t first = cases.size();
   cases.push_back(std::move(c));
+  // "absent_models": objects of the generalization pool that the scene does not hold, one case
+  // each on the same scan (every instance of theirs is false): a parts list of the preset's
+  // model and those (method ours_parts), or the same models one at a time (ours).
+  for (const auto& name : task.value("absent_models", std::vector<std::string>{})) {
+    const auto it = std::find_if(benchmarkObjectPool().begin(), benchmarkObjectPool().end(),
+                                 [&](const BenchmarkObject& o) { return o.name == name; });
+    if (it == benchmarkObjectPool().end())
+      return fail(why, "absent_models: '" + name + "' is not an object of the generalization pool");
+    Case a;
+    a.name = preset + "/" + name;
+    if (!buildBenchmarkObject(*it, dataDir(), a.model.mesh, why)) return false;
+    a.model.description = name;
+    a.scene = cases[first].scene;
+    a.symmetries = evaluation::modelSymmetries(a.model.mesh);
+    a.max_t = cases[first].max_t;
+    a.max_r = cases[first].max_r;
+    cases.push_back(std::move(a));
+  }
   return true;
 }
 
