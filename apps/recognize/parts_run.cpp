@@ -1,5 +1,7 @@
 #include "parts_run.h"
 
+#include <pcl/io/png_io.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include "exit_codes.h"
 #include "model_cache.h"
 #include "pcl_spinrec/recognition/parts_list.h"
+#include "picture.h"
 #include "report.h"
 #include "resources.h"
 #include "result_files.h"
@@ -149,6 +152,27 @@ nlohmann::json partsJson(const std::vector<PartsModel>& models, const PartsListR
   return j;
 }
 
+/// The parts list's result.png: the scene samples of the finest preparation, each model's
+/// instances in the model's colour (instanceColor() of its index in the list).
+std::vector<unsigned char> partsPicture(const PartsListResult& r, const Eigen::Vector3f& eye,
+                                        int width, int height) {
+  if (r.scene_samples.empty())
+    return std::vector<unsigned char>(
+        static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3, 255);
+  std::size_t finest = 0;
+  for (std::size_t g = 1; g < r.scene_d.size(); ++g)
+    if (r.scene_d[g] < r.scene_d[finest]) finest = g;
+  std::vector<PictureModel> drawn;
+  for (std::size_t m = 0; m < r.models.size(); ++m) {
+    PictureModel pm;
+    pm.samples = &r.models[m].result.pipeline.model_samples;
+    for (const auto& inst : r.models[m].result.instances) pm.poses.push_back(inst.T_scene_model);
+    pm.colour = instanceColor(m);
+    drawn.push_back(std::move(pm));
+  }
+  return renderModels(r.scene_samples[finest], r.scene_d[finest], drawn, eye, width, height);
+}
+
 /// One scene with every model: kExitFound / kExitNone, or the exit code that stops the run.
 int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, SceneInput& si,
                         const SceneRun& run, Progress& progress) {
@@ -220,16 +244,23 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
     res.pipeline.scene_samples = SurfaceSamples();
   }
   if (!si.out_dir.empty()) {
-    const std::string file = (fs::path(si.out_dir) / "parts.json").string();
+    const std::vector<unsigned char> rgb = partsPicture(r, si.eye, run.width, run.height);
     StagedFiles files{fs::path(si.out_dir)};
     if (!files.prepare(&why) ||
+        !files.addWith(
+            "result.png",
+            [&](const std::string& tmp) {
+              pcl::io::saveRgbPNGFile(tmp, rgb.data(), run.width, run.height);
+              return true;  // PCL reports nothing; StagedFiles checks the file is there
+            },
+            &why) ||
         !files.add("parts.json", partsJson(models, r, si, run, total).dump(2) + "\n", &why) ||
         !files.commit(&why))
       return inputError(why);
     std::printf(
-        "  wrote %s and %s/<model>/{result.json, model_in_scene.ply, scene_labeled.ply, "
-        "result.png}\n",
-        file.c_str(), si.out_dir.c_str());
+        "  wrote %s/{parts.json, result.png} and %s/<model>/{result.json, "
+        "model_in_scene.ply, scene_labeled.ply, result.png}\n",
+        si.out_dir.c_str(), si.out_dir.c_str());
   }
   return found ? kExitFound : kExitNone;
 }

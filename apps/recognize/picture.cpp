@@ -36,12 +36,12 @@ Eigen::Vector3i instanceColor(std::size_t k) {
   return {c[0], c[1], c[2]};
 }
 
-std::vector<unsigned char> renderPicture(const RecognizerResult& r, const Eigen::Vector3f& eye,
-                                         int width, int height) {
+std::vector<unsigned char> renderModels(const OrientedPoints& scene, float d,
+                                        const std::vector<PictureModel>& models,
+                                        const Eigen::Vector3f& eye, int width, int height) {
   const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   std::vector<unsigned char> rgb(pixels * 3, 255);
   std::vector<float> depth(pixels, std::numeric_limits<float>::infinity());
-  const auto& scene = r.pipeline.scene_samples;
   if (scene.size() == 0) return rgb;
   Eigen::Vector3f center = Eigen::Vector3f::Zero();
   for (const auto& p : scene.points) center += p;
@@ -71,7 +71,7 @@ std::vector<unsigned char> renderPicture(const RecognizerResult& r, const Eigen:
   const float focal =
       0.94f * std::min(static_cast<float>(width) / span_u, static_cast<float>(height) / span_v);
   const float mid_u = 0.5f * (lo_u + hi_u), mid_v = 0.5f * (lo_v + hi_v);
-  const float spacing = r.pipeline.sampling_interval;
+  const float spacing = d;
   auto splat = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3i& c,
                    float bias) {
     const Eigen::Vector3f v = p - eye;
@@ -97,14 +97,26 @@ std::vector<unsigned char> renderPicture(const RecognizerResult& r, const Eigen:
   };
   for (std::size_t i = 0; i < scene.size(); ++i)
     splat(scene.points[i], scene.normals[i], {200, 200, 200}, 0.f);
-  const auto& model = r.pipeline.model_samples;
-  for (std::size_t k = 0; k < r.instances.size(); ++k) {
-    const Eigen::Matrix3f R = r.instances[k].T_scene_model.topLeftCorner<3, 3>();
-    const Eigen::Vector3f t = r.instances[k].T_scene_model.topRightCorner<3, 1>();
-    for (std::size_t i = 0; i < model.size(); ++i)
-      splat(R * model.points[i] + t, R * model.normals[i], instanceColor(k), 2.f * spacing);
+  for (const PictureModel& m : models) {
+    if (!m.samples) continue;
+    for (const Eigen::Matrix4f& T : m.poses) {
+      const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+      const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+      for (std::size_t i = 0; i < m.samples->size(); ++i)
+        splat(R * m.samples->points[i] + t, R * m.samples->normals[i], m.colour, 2.f * spacing);
+    }
   }
   return rgb;
+}
+
+std::vector<unsigned char> renderPicture(const RecognizerResult& r, const Eigen::Vector3f& eye,
+                                         int width, int height) {
+  // One entry per instance: each in its own colour.
+  std::vector<PictureModel> models;
+  for (std::size_t k = 0; k < r.instances.size(); ++k)
+    models.push_back({&r.pipeline.model_samples, {r.instances[k].T_scene_model}, instanceColor(k)});
+  return renderModels(r.pipeline.scene_samples, r.pipeline.sampling_interval, models, eye, width,
+                      height);
 }
 
 }  // namespace pcl_spinrec::app

@@ -19,8 +19,22 @@ Eigen::Vector3i instanceColor(std::size_t k);
 
 /// RGB pixels (row-major, top row first, 3 bytes per pixel) of the scene samples seen from
 /// `eye` toward their centroid, with every instance's transformed model samples drawn over
-/// them. A white picture when there are no scene samples.
+/// them, instance k in instanceColor(k). A white picture when there are no scene samples.
 std::vector<unsigned char> renderPicture(const RecognizerResult& result, const Eigen::Vector3f& eye,
                                          int width, int height);
+
+/// One model's instances in a picture of several models: its samples, each instance's pose and
+/// the colour it is drawn in.
+struct PictureModel {
+  const OrientedPoints* samples = nullptr;
+  std::vector<Eigen::Matrix4f> poses;
+  Eigen::Vector3i colour = Eigen::Vector3i::Zero();
+};
+
+/// renderPicture() of `scene` samples (spacing `d`) with the instances of several models, each
+/// model in its own colour (a parts list's result.png).
+std::vector<unsigned char> renderModels(const OrientedPoints& scene, float d,
+                                        const std::vector<PictureModel>& models,
+                                        const Eigen::Vector3f& eye, int width, int height);
 
 }  // namespace pcl_spinrec::app

@@ -121,6 +121,8 @@ PartsListResult PartsList::recognize() const {
       if (!scene_ok) {
         mr.result.ok = true;  // as Recognizer::recognize() reports a scene without samples
         mr.result.reason = "scene at d = " + std::to_string(d) + ": " + why;
+        mr.result.pipeline.sampling_interval = d;
+        mr.result.warnings = resolved[static_cast<std::size_t>(m)].warnings;
         continue;
       }
       mr.result = models_[static_cast<std::size_t>(m)]->recognizeOnScene(

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app_runner.h"
+#include "png_decode.h"
 #include "support/test_data.h"
 
 namespace pcl_spinrec {
@@ -92,6 +93,17 @@ TEST_F(RecognizeParts, TheSameModelTwiceSharesTheSceneAndLosesEveryPoint) {
             read(alone / "result.json")["instances"]);
   EXPECT_EQ(read(out / "bun_zipper_2" / "result.json")["instances"].size(), 0u);
   EXPECT_TRUE(fs::is_regular_file(out / "bun_zipper" / "result.png"));
+  // The parts list's own picture: the instances of every model in the model's colour over the
+  // grey scene; the bunny's (the first model's colour) is there.
+  test::DecodedPng png;
+  std::string why;
+  ASSERT_TRUE(test::decodePng((out / "result.png").string(), png, &why)) << why;
+  EXPECT_EQ(png.width, 960);
+  EXPECT_EQ(png.height, 720);
+  std::size_t coloured = 0;
+  for (std::size_t i = 0; i + 2 < png.rgb.size(); i += 3)
+    coloured += png.rgb[i] != png.rgb[i + 1] || png.rgb[i + 1] != png.rgb[i + 2];
+  EXPECT_GT(coloured, 1000u);
 }
 
 }  // namespace

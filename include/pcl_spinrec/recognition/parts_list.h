@@ -90,9 +90,10 @@ class PartsList {
   /// Progress reports of every model's run (see Recognizer::setProgressCallback()).
   void setProgressCallback(ProgressCallback progress) { progress_ = std::move(progress); }
 
-  /// Runs every model. Never throws: bad input gives ok = false and a reason naming the model.
-  /// A model that finds nothing (or whose preparation fails) has ok results with a reason and
-  /// does not stop the others.
+  /// Runs every model. Never throws: bad parameters, no model or no scene give ok = false and a
+  /// reason. A model whose d does not resolve (e.g. over the memory budget) has a result with
+  /// ok = false and the reason naming it; a model that finds nothing, or whose samples fail, an
+  /// ok result with a reason; neither stops the others.
   PartsListResult recognize() const;
 
  private:
