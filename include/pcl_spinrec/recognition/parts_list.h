@@ -34,6 +34,9 @@ struct PartsListParams {
   /// 1 (the default) = only models of the same d share, and each model keeps its own d: its
   /// result is then the one it gets alone, before the competition. Where the scan's point
   /// spacing sets d (a TLS scan of parts much smaller than the scan), all models share it.
+  /// Chosen on the generalization benchmark's tuning split (docs/results.md): 1.25 shares more
+  /// (55 scene preparations for 30 scenes instead of 70) at the same recall with more false
+  /// instances.
   float share_d_factor = 1.f;
   /// Instances compete for the scan's surface, best score first over all models: an instance
   /// is re-scored on the scene inliers that no better instance (of any model) holds, its score
