@@ -138,19 +138,6 @@ SceneRun makeSceneRun(const CommandLine& cl, const RecognizerParams& params,
   return run;
 }
 
-/// The parameters as used for scene `si`, for result.json: with the scanner position the
-/// Recognizer takes from the scene.
-RecognizerParams paramsUsed(const SceneRun& run, const SceneInput& si) {
-  RecognizerParams params_used = run.params;
-  params_used.execution.cancel = nullptr;
-  auto& verification = params_used.pipeline.recognition.verification;
-  if (si.surface.viewpoint && !verification.has_viewpoint) {
-    verification.has_viewpoint = true;
-    verification.viewpoint = *si.surface.viewpoint;
-  }
-  return params_used;
-}
-
 /// The files of one scene (result_files.h) and the line saying so: kContinue, or the exit code.
 int writeSceneFiles(const SceneRun& run, const SceneInput& si, const RecognizerResult& r,
                     const nlohmann::json& j, const std::optional<TriangleMesh>& region_scene) {

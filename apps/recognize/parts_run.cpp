@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "evaluation/pose_distance.h"
 #include "exit_codes.h"
@@ -35,8 +36,9 @@ void scaleSurface(SurfaceInput& s, double scale) {
     std::vector<Eigen::Vector3f> v = s.mesh.vertices();
     for (auto& p : v) p *= f;
     std::vector<Eigen::Vector3i> t = s.mesh.triangles();
+    std::vector<Eigen::Vector3f> normals = s.mesh.normals();  // a uniform scale keeps them
     s.mesh = TriangleMesh(std::move(v), std::move(t));
-    s.mesh.computeVertexNormals();
+    if (normals.empty() || !s.mesh.setNormals(std::move(normals))) s.mesh.computeVertexNormals();
   } else if (s.cloud) {
     for (auto& q : *s.cloud) q.getVector3fMap() *= f;
   }
@@ -177,7 +179,7 @@ std::vector<unsigned char> partsPicture(const PartsListResult& r, const Eigen::V
 int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, SceneInput& si,
                         const SceneRun& run, Progress& progress) {
   std::string why;
-  const std::optional<Eigen::Vector3f> viewpoint = si.surface.viewpoint;
+  RecognizerParams params_used = paramsUsed(run, si);
   parts.setScene(std::move(si.surface));
   const auto t0 = std::chrono::steady_clock::now();
   PartsListResult r;
@@ -201,8 +203,11 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
       std::cerr << "warning: " << models[m].name << ": " << w << "\n";
     if (!res.ok) return inputError("model '" + models[m].name + "': " + res.reason);
     found = found || !res.instances.empty();
-    if (mr.scene >= 0)
-      res.pipeline.scene_samples = r.scene_samples[static_cast<std::size_t>(mr.scene)];
+    // The preparation's samples lent to the model's result for its table and files (swapped
+    // back below, not copied per model).
+    SurfaceSamples* scene_samples =
+        mr.scene >= 0 ? &r.scene_samples[static_cast<std::size_t>(mr.scene)] : nullptr;
+    if (scene_samples) std::swap(res.pipeline.scene_samples, *scene_samples);
     std::printf("model %s (%s): %zu instance(s), %d dropped for another's surface\n",
                 models[m].name.c_str(), models[m].path.c_str(), res.instances.size(),
                 mr.dropped_by_competition);
@@ -222,13 +227,6 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
     if (!model_si.truth.empty())
       evaluation = evaluateTruth(res, model_si.truth, model_run.symmetries);
     if (!model_si.out_dir.empty()) {
-      RecognizerParams params_used = run.params;
-      params_used.execution.cancel = nullptr;
-      auto& verification = params_used.pipeline.recognition.verification;
-      if (viewpoint && !verification.has_viewpoint) {
-        verification.has_viewpoint = true;
-        verification.viewpoint = *viewpoint;
-      }
       params_used.pipeline.sampling_interval = res.pipeline.sampling_interval;
       const nlohmann::json j =
           resultJson(model_run, model_si, res, params_used, no_cache, total, evaluation);
@@ -241,7 +239,7 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
           break;
       }
     }
-    res.pipeline.scene_samples = SurfaceSamples();
+    if (scene_samples) std::swap(res.pipeline.scene_samples, *scene_samples);
   }
   if (!si.out_dir.empty()) {
     const std::vector<unsigned char> rgb = partsPicture(r, si.eye, run.width, run.height);

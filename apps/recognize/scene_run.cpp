@@ -8,6 +8,17 @@ namespace fs = std::filesystem;
 
 namespace pcl_spinrec::app {
 
+RecognizerParams paramsUsed(const SceneRun& run, const SceneInput& si) {
+  RecognizerParams params_used = run.params;
+  params_used.execution.cancel = nullptr;
+  auto& verification = params_used.pipeline.recognition.verification;
+  if (si.surface.viewpoint && !verification.has_viewpoint) {
+    verification.has_viewpoint = true;
+    verification.viewpoint = *si.surface.viewpoint;
+  }
+  return params_used;
+}
+
 bool readSceneList(const std::string& path, std::vector<std::string>& out, std::string* why) {
   std::ifstream in(path);
   if (!in) {

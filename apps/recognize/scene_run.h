@@ -38,6 +38,10 @@ struct SceneRun {
   bool multi = false;                        ///< several scenes: a header line before each
 };
 
+/// The parameters as used for scene `si`, for result.json: with the scanner position the
+/// Recognizer takes from the scene (read before the surface is handed over).
+RecognizerParams paramsUsed(const SceneRun& run, const SceneInput& si);
+
 /// Scene paths of a --scenes file: one per line; blank lines and lines starting with # skipped.
 bool readSceneList(const std::string& path, std::vector<std::string>& out, std::string* why);
 

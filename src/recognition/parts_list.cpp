@@ -161,10 +161,14 @@ void competeForScanPoints(std::vector<PartsListModelResult>& models,
   // (for the instances of other preparations).
   std::vector<std::vector<char>> held(scene_samples.size());
   for (std::size_t g = 0; g < scene_samples.size(); ++g) held[g].assign(scene_samples[g].size(), 0);
+  // Kept instances' points in grids of the largest query radius (max d / sqrt(2)).
   struct Kept {
     int scene;
     PointGrid grid;
   };
+  float largest_d = 0.f;
+  for (float d : scene_d) largest_d = std::max(largest_d, d);
+  const float cell = std::max(largest_d, 1e-9f) / std::sqrt(2.f);
   std::vector<Kept> kept;
   std::vector<std::vector<char>> keep(models.size());
   std::vector<std::vector<float>> shared(models.size());
@@ -204,9 +208,7 @@ void competeForScanPoints(std::vector<PartsListModelResult>& models,
       held[static_cast<std::size_t>(g)][static_cast<std::size_t>(s)] = 1;
       points.push_back(samples.points[static_cast<std::size_t>(s)]);
     }
-    float largest_d = 0.f;
-    for (float d : scene_d) largest_d = std::max(largest_d, d);
-    kept.push_back({g, PointGrid(points, std::max(largest_d, 1e-9f) / std::sqrt(2.f))});
+    kept.push_back({g, PointGrid(points, cell)});
   }
   for (std::size_t m = 0; m < models.size(); ++m) {
     std::vector<RefinedInstance>& instances = models[m].result.instances;

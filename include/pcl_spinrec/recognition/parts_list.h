@@ -42,7 +42,11 @@ struct PartsListParams {
   /// is re-scored on the scene inliers that no better instance (of any model) holds, its score
   /// times the fraction of its inliers still free, and dropped when that falls below the
   /// verification's acceptance (recognizer.pipeline.recognition.verification
-  /// .min_valid_fraction). False: every model's instances are reported as found alone.
+  /// .min_valid_fraction). False: every model's instances are reported as found alone. On the
+  /// generalization benchmark's scenes run as parts lists it drops no instance (tuning and
+  /// evaluation split alike: their false instances lie on clutter, docs/results.md), so the
+  /// split neither argues for nor against it; on by default because two models' instances on
+  /// the same scan points cannot both be there.
   bool compete = true;
 
   bool validate(std::string* why = nullptr) const;
