@@ -14,13 +14,20 @@ add_library(pcl_spinrec_recognize_parts STATIC recognize/params_json.cpp recogni
 target_include_directories(pcl_spinrec_recognize_parts PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pcl_spinrec_recognize_parts PUBLIC pcl_spinrec nlohmann_json::nlohmann_json)
 pcl_spinrec_set_warnings(pcl_spinrec_recognize_parts)
-# The app's own steps: the command line, one scene's report and files, the model cache (used by
-# the app only).
-pcl_spinrec_add_app(pcl_spinrec_recognize pcl_spinrec_recognize.cpp recognize/command_line.cpp
-                    recognize/exit_codes.cpp recognize/model_cache.cpp
-                    recognize/parts_run.cpp recognize/report.cpp recognize/result_files.cpp
-                    recognize/scene_run.cpp)
-target_link_libraries(pcl_spinrec_recognize PRIVATE pcl_spinrec_recognize_parts pcl_spinrec_evaluation)
+# The app's own steps: the command line, one scene's report and files, the model cache, the parts
+# list (used by pcl_spinrec_recognize and pcl_spinrec_prepare_models only).
+add_library(pcl_spinrec_recognize_steps STATIC recognize/command_line.cpp recognize/exit_codes.cpp
+                                               recognize/model_cache.cpp recognize/parts_run.cpp
+                                               recognize/report.cpp recognize/result_files.cpp
+                                               recognize/scene_run.cpp)
+target_link_libraries(pcl_spinrec_recognize_steps PUBLIC pcl_spinrec_recognize_parts
+                                                         pcl_spinrec_evaluation
+                                                         Boost::program_options)
+pcl_spinrec_set_warnings(pcl_spinrec_recognize_steps)
+pcl_spinrec_add_app(pcl_spinrec_recognize pcl_spinrec_recognize.cpp)
+target_link_libraries(pcl_spinrec_recognize PRIVATE pcl_spinrec_recognize_steps)
+pcl_spinrec_add_app(pcl_spinrec_prepare_models pcl_spinrec_prepare_models.cpp)
+target_link_libraries(pcl_spinrec_prepare_models PRIVATE pcl_spinrec_recognize_steps)
 # Single-source tools owned by the stages; each is built once its source exists.
 foreach(tool spin_images simulate_scan geodesic_accuracy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pcl_spinrec_${tool}.cpp)

@@ -102,6 +102,8 @@ int loadInputs(const CommandLine& cl, const RecognizerParams& params, SurfaceInp
     si.label = scene_paths[k];
     si.out_dir = folders[k];
     if (!cl.gt_paths.empty()) si.gt_path = cl.gt_paths[k];
+    si.load.scan = cl.scan;
+    si.load.shift = cl.shift;
     if (!parts && !cl.gt_paths.empty() &&
         !evaluation::loadGroundTruthJson(cl.gt_paths[k], fs::path(cl.model_path).stem().string(),
                                          si.truth, &why))
@@ -190,7 +192,7 @@ int recognizeScene(Recognizer& recognizer, SceneInput& si, const SceneRun& run,
                                       : ""));
   params_used.pipeline.sampling_interval = r.pipeline.sampling_interval;
   if (run.multi) std::printf("scene %s\n", si.label.c_str());
-  app::printTable(r, total);
+  app::printTable(r, total, si.surface.shift);
   nlohmann::json evaluation;
   if (!si.truth.empty()) evaluation = app::evaluateTruth(r, si.truth, run.symmetries);
   if (!si.out_dir.empty()) {
@@ -259,7 +261,7 @@ int main(int argc, char** argv) {
   if (!parts.empty()) {
     SceneRun run = makeSceneRun(cl, params, model, scenes);
     run.model_path.clear();
-    return app::recognizePartsScenes(parts, scenes, run, progress);
+    return app::recognizePartsScenes(parts, scenes, run, progress, cl.model_cache);
   }
   progress.line("model: " + model.description);
   const SceneRun run = makeSceneRun(cl, params, model, scenes);

@@ -83,13 +83,14 @@ void addOptions(po::options_description& desc, Options& o) {
   desc.add_options()
     ("help,h", "this help")
     ("list-presets", "print the compiled-in presets and exit")
-    ("preset", po::value(&o.preset), "compiled-in scene: case1, case2, case3, distance_sweep, room")
+    ("preset", po::value(&o.preset), "compiled-in scene: case1, case2, case3, distance_sweep, room, parts_list")
     ("scene", po::value(&o.scene_file), "scene JSON file (format: scenes/README.md)")
     ("benchmark-scene", po::value(&o.benchmark_seed),
      "scene K (1-60) of the generalization benchmark (1-30 tuning split, 31-60 evaluation; "
      "noise seed K unless --seed is given); its object files are read from --data-dir")
     ("data-dir", po::value(&o.data_dir),
-     "the shared data folder for --benchmark-scene (default: $PCL_SPINREC_DATA_DIR)")
+     "the shared data folder for --benchmark-scene and for scenes whose files are in it "
+     "(\"files_from\": \"data_dir\", e.g. --preset parts_list; default: $PCL_SPINREC_DATA_DIR)")
     ("out", po::value(&o.out_dir), "output folder (created)")
     ("seed", po::value(&o.simulation.seed)->default_value(1), "noise and placement seed")
     ("resolution-factor", po::value(&o.simulation.resolution_factor)->default_value(1.0),
@@ -139,14 +140,14 @@ int parseOptions(int argc, char** argv, Options& o) {
     std::cerr << "error: give exactly one of --preset NAME, --scene FILE or --benchmark-scene K\n";
     return 2;
   }
-  if (o.benchmark && o.data_dir.empty()) {
+  if (o.data_dir.empty()) {
     const char* env = std::getenv("PCL_SPINREC_DATA_DIR");
-    if (!env || !*env) {
-      std::cerr << "error: --benchmark-scene needs --data-dir DIR (the folder with cgal_meshes/, "
-                   "pcl/, ...) or PCL_SPINREC_DATA_DIR\n";
-      return 2;
-    }
-    o.data_dir = env;
+    if (env && *env) o.data_dir = env;
+  }
+  if (o.benchmark && o.data_dir.empty()) {
+    std::cerr << "error: --benchmark-scene needs --data-dir DIR (the folder with cgal_meshes/, "
+                 "pcl/, ...) or PCL_SPINREC_DATA_DIR\n";
+    return 2;
   }
   if (o.out_dir.empty()) {
     std::cerr << "error: --out DIR is required\n";
@@ -197,6 +198,15 @@ int loadScene(Options& o, SceneDescription& scene) {
   if (!loaded) {
     std::cerr << "error: " << why << "\n";
     return 1;
+  }
+  if (scene.files_from_data_dir) {
+    if (o.data_dir.empty()) {
+      std::cerr << "error: scene '" << scene.name
+                << "' reads its meshes from the shared data folder: give --data-dir DIR (the "
+                   "folder with cgal_meshes/, pcl/, ...) or PCL_SPINREC_DATA_DIR\n";
+      return 2;
+    }
+    scene.base_dir = o.data_dir;
   }
   return o.add_models.empty() ? kContinue : addRandomModels(o, scene);
 }

@@ -55,9 +55,9 @@ def main():
     bench = os.path.join(a.build, "bench", "harness", "pcl_spinrec_bench")
     base = {"dataset": "sim", "preset": "case1", "model": "carton", "seed": 1,
             "resolution_factor": a.resolution, "threads": a.threads, "runs": 1}
-    one, parts = [], []
+    one, parts, unstacked = [], [], []
     report = {"runs": a.runs, "threads": a.threads, "absent_models": ABSENT, "one": [],
-              "parts": []}
+              "parts": [], "unstacked": []}
     for r in range(a.runs):  # interleaved, so that machine noise hits both alike
         o = run_task(bench, dict(base, method="ours"))
         one.append(o["cases"][0]["runs"][0]["seconds"])
@@ -65,12 +65,19 @@ def main():
         p = run_task(bench, dict(base, method="ours_parts", absent_models=ABSENT))
         parts.append(p["cases"][0]["counts"]["run_seconds"])
         report["parts"].append(p)
-        print("run %d: carton alone %.2f s, 10 models as a parts list %.2f s" %
-              (r + 1, one[-1], parts[-1]), file=sys.stderr)
+        u = run_task(bench, dict(base, method="ours_parts", absent_models=ABSENT,
+                                 variant={"stack_comparisons": False}))
+        unstacked.append(u["cases"][0]["counts"]["run_seconds"])
+        report["unstacked"].append(u)
+        print("run %d: carton alone %.2f s, 10 models as a parts list %.2f s (%.2f s with one "
+              "comparison per model)" % (r + 1, one[-1], parts[-1], unstacked[-1]),
+              file=sys.stderr)
     separate = run_task(bench, dict(base, method="ours", absent_models=ABSENT))
     report["separate"] = separate
     sep_seconds = sum(c["runs"][0]["seconds"] for c in separate["cases"])
     m1, mp = statistics.median(one), statistics.median(parts)
+    mu = statistics.median(unstacked)
+    u0 = report["unstacked"][0]
     p0 = report["parts"][0]
     preparations = p0["cases"][0]["counts"]["scene_preparations"]
     fp, mp_, xp = tally(p0["cases"])
@@ -88,8 +95,17 @@ def main():
           ((m1,) + tally(report["one"][0]["cases"])),
           "| parts list (ours_parts) | 10 | %.2f | %.2f | %d | %d | %d | %d |" %
           (mp, mp / m1, preparations, fp, mp_, xp),
+          "| parts list, one comparison per model (stack_comparisons false) | 10 | %.2f | %.2f | "
+          "%d | %d | %d | %d |" % ((mu, mu / m1, preparations) + tally(u0["cases"])),
           "| one at a time (ours, 1 run) | 10 | %.2f | %.2f | 10 | %d | %d | %d |" %
           (sep_seconds, sep_seconds / m1, fs_, ms_, xs), ""]
+    md.append("Scene preparations with a stacked comparison (first run): %d, of %s models." % (
+        len({c["counts"]["scene_preparation"] for c in p0["cases"]
+             if c["counts"]["stacked_models"] > 1}),
+        "+".join(str(n) for n in sorted(
+            {c["counts"]["scene_preparation"]: c["counts"]["stacked_models"] for c in p0["cases"]
+             if c["counts"]["stacked_models"] > 1}.values()))))
+    md.append("")
     md.append("Per model (parts list, first run): " + ", ".join(
         "%s %d inst. (%d dropped by the competition)" %
         (c["case"], len(c["poses"]), c["counts"]["dropped_by_competition"]) for c in p0["cases"]))

@@ -24,6 +24,7 @@ tests=(
   test_normal_averaging_core    # normal_averaging.cpp
   test_planar_regions_core      # planar_regions.cpp
   test_similarity               # similarity.cpp
+  test_stacked_correspondences  # similarity.cpp, correspondences.cpp: the stacked pass
   test_grouping_verification    # grouping.cpp, correspondences.cpp, recognition.cpp
 )
 if [ "${1:-}" = "--all" ]; then

@@ -3,10 +3,13 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <locale>
+#include <sstream>
 
 #include "exit_codes.h"
 #include "params_json.h"
 #include "pcl_spinrec/core/resource_guard.h"
+#include "pcl_spinrec/version.h"
 #include "picture.h"
 #include "resources.h"
 
@@ -35,11 +38,11 @@ void addOptions(po::options_description& desc, CommandLine& cl) {
      "model mesh or cloud (PLY, OBJ, STL, OFF, VTK, PCD, XYZ/PTS/TXT; a cloud without normals is "
      "taken as a whole object: normals outward); repeat it for a parts list: every model in one "
      "run, their instances competing for the scan's surface, each model's files in "
-     "DIR/<model name>/ and parts.json beside them")
+     "DIR/<model name>/, result.json (every model's instances) and scene_labeled.ply beside them")
     ("models", po::value(&cl.models_file)->value_name("LIST"),
      "parts list file: one model per line, 'PATH [NAME [SCALE]]' (path relative to the file; "
      "name default: the file's stem; SCALE multiplies the model's coordinates; # comments), "
-     "after any --model")
+     "or a folder (every model file in it, named by its stem), after any --model")
     ("scene", po::value(&cl.scene_list)->composing()->value_name("FILE"),
      "scene mesh or cloud (same formats; organized PCD is meshed); repeat it for several "
      "scenes: the model is prepared once, each scene gets its own result (with --out, in "
@@ -48,7 +51,8 @@ void addOptions(po::options_description& desc, CommandLine& cl) {
      "text file of scene paths, one per line (relative to the file; # comments), after any "
      "--scene")
     ("model-cache", po::value(&cl.model_cache)->value_name("DIR"),
-     "keep the prepared model (samples, spin images) in DIR/<model name>.spinrec-model: read "
+     "keep the prepared model (samples, spin images) in DIR/<model name>.spinrec-model (each "
+     "model of a parts list by its name; pcl_spinrec_prepare_models fills it beforehand): read "
      "it when it is there and fits (same model file, parameters and d; otherwise exit 2 with "
      "what differs), write it after the run when it was built")
     ("demo", "simulate the built-in scene (paper case 1: four cartons with clutter, scanned by "
@@ -82,9 +86,27 @@ void addOptions(po::options_description& desc, CommandLine& cl) {
     ("planar-filter", "skip spin images of scene samples in planar regions larger than the "
      "model's largest (paper 4.5; meshes only); with --out, also writes planar_regions.ply "
      "(regions coloured, removed ones red)")
+    ("scan", po::value(&cl.scan)->value_name("N"),
+     "the scan of a scene file with several (PTX), counted from 0")
+    ("shift", po::value(&cl.shift_text)->value_name("X,Y,Z"),
+     "subtract this from the scene file's coordinates before the float work (default for PTX "
+     "and LAS: the bounding-box centre when a coordinate exceeds 10^4); result.json records "
+     "it as scene_shift and gives poses in the file's frame")
+    ("version", "print the version and exit")
     ("quiet", "no progress on stderr")
     ("verbose", "also show PCL's own console messages");
   // clang-format on
+}
+
+/// "x,y,z": three finite numbers, nothing else.
+bool parseTriple(const std::string& text, Eigen::Vector3d& out) {
+  std::istringstream in(text);
+  in.imbue(std::locale::classic());
+  char comma1 = 0, comma2 = 0;
+  if (!(in >> out.x() >> comma1 >> out.y() >> comma2 >> out.z()) || comma1 != ',' || comma2 != ',')
+    return false;
+  in >> std::ws;
+  return in.eof() && out.allFinite();
 }
 
 /// --interval, --threads, --seed, ...: the values and combinations that make no sense (exit 2).
@@ -96,10 +118,6 @@ int checkOptions(CommandLine& cl) {
         "--demo builds its own model, scene and ground truth: do not combine it "
         "with --model, --models, --scene, --scenes, --gt or --model-cache");
   cl.model_path = cl.model_list.empty() ? std::string() : cl.model_list.front();
-  if (isPartsList(cl) && vm.count("model-cache"))
-    return usageError(
-        "--model-cache keeps one prepared model: it does not take a parts list (several --model "
-        "or --models) yet");
   if (vm.count("quiet") && vm.count("verbose"))
     return usageError("--quiet and --verbose contradict each other: give one");
   if (cl.print_params && (cl.demo || vm.count("out")))
@@ -126,6 +144,16 @@ int checkOptions(CommandLine& cl) {
   if (!parseMemorySize(cl.max_memory, physicalMemoryBytes(), cl.max_memory_bytes, &why))
     return usageError(why);
   if (!parseImageSize(cl.image_size, cl.width, cl.height, &why)) return usageError(why);
+  if (vm.count("scan") && cl.scan < 0)
+    return usageError("--scan must be a scan index >= 0, got " + std::to_string(cl.scan));
+  if (vm.count("shift")) {
+    Eigen::Vector3d shift;
+    if (!parseTriple(cl.shift_text, shift))
+      return usageError("--shift must be three finite numbers X,Y,Z, got '" + cl.shift_text + "'");
+    cl.shift = shift;
+  }
+  if (cl.demo && (vm.count("scan") || vm.count("shift")))
+    return usageError("--demo scans its own scene: --scan and --shift apply to --scene files");
   if (!cl.out_dir.empty() && fs::exists(cl.out_dir) && !fs::is_directory(cl.out_dir))
     return usageError("--out '" + cl.out_dir + "' is a file, not a folder");
   return kContinue;
@@ -150,6 +178,10 @@ int parseCommandLine(int argc, char** argv, CommandLine& cl) {
     std::cout << desc
               << "\nExit codes: 0 instances found, 1 none found, 2 bad usage or input, 130 "
                  "interrupted (SIGINT or SIGTERM: stops within a second, writes no file).\n";
+    return kExitFound;
+  }
+  if (cl.vm.count("version")) {
+    std::cout << "pcl_spinrec_recognize " << PCL_SPINREC_VERSION_STRING << "\n";
     return kExitFound;
   }
   cl.argv = std::vector<std::string>(argv, argv + argc);

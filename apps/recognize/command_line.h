@@ -3,8 +3,10 @@
 /// The options of pcl_spinrec_recognize (docs/app.md): parsed, checked, and turned into the
 /// RecognizerParams of the run.
 
+#include <Eigen/Core>
 #include <boost/program_options.hpp>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,10 @@ struct CommandLine {
   int threads = 0, max_instances = 0;
   std::string seed_text;
   bool demo = false, print_params = false;
+  /// --scan N (the scan of a multi-scan PTX scene; -1 = none given), --shift x,y,z.
+  int scan = -1;
+  std::string shift_text;
+  std::optional<Eigen::Vector3d> shift;          ///< from shift_text
   std::uint64_t seed = 0, max_memory_bytes = 0;  ///< from seed_text, max_memory
   int width = 0, height = 0;                     ///< from image_size
 };

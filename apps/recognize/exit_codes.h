@@ -14,6 +14,9 @@ constexpr int kExitFound = 0, kExitNone = 1, kExitUsage = 2;
 /// Returned by the steps of main() when the run goes on (any other value is the exit code).
 constexpr int kContinue = -1;
 
+/// The name the messages below start with (kTool unless set: pcl_spinrec_prepare_models).
+void setToolName(const std::string& name);
+
 /// Bad usage (an option): one line on stderr, exit 2.
 int usageError(const std::string& message);
 

@@ -36,16 +36,16 @@ bool modelSource(const std::string& path, std::string* source, std::string* why)
   return true;
 }
 
+}  // namespace
+
 std::size_t levelsWithImages(const PreparedModel& m) {
   std::size_t n = 0;
   for (const auto& l : m.levels) n += l.has_images;
   return n;
 }
 
-}  // namespace
-
 bool openModelCache(const std::string& dir, const std::string& model_path, ModelCache& cache,
-                    std::string* why) {
+                    std::string* why, const std::string& name, double scale) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir)) {
@@ -53,7 +53,13 @@ bool openModelCache(const std::string& dir, const std::string& model_path, Model
     return false;
   }
   if (!modelSource(model_path, &cache.source, why)) return false;
-  cache.file = (fs::path(dir) / (fs::path(model_path).stem().string() + ".spinrec-model")).string();
+  if (scale != 1.0) {
+    char text[64];
+    std::snprintf(text, sizeof text, ", scaled by %.17g", scale);
+    cache.source += text;
+  }
+  const std::string stem = name.empty() ? fs::path(model_path).stem().string() : name;
+  cache.file = (fs::path(dir) / (stem + ".spinrec-model")).string();
   cache.enabled = true;
   return true;
 }

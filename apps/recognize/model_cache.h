@@ -17,12 +17,18 @@ struct ModelCache {
   std::string file, source;
   bool tried = false, loaded = false;
   double load_seconds = 0.0;
-  std::size_t levels_with_images = 0;  ///< when loaded
+  bool saved = false;                  ///< written in this run (a parts list: after a scene)
+  std::size_t levels_with_images = 0;  ///< when loaded or saved
 };
 
-/// Creates `dir` and names the cache file of `model_path` in it (enables `cache`).
+/// Creates `dir` and names the cache file of `model_path` in it (enables `cache`): `name` (the
+/// file's stem when empty) + ".spinrec-model". The cache records the file's path and content
+/// hash, and a `scale` other than 1 applied to it.
 bool openModelCache(const std::string& dir, const std::string& model_path, ModelCache& cache,
-                    std::string* why);
+                    std::string* why, const std::string& name = "", double scale = 1.0);
+
+/// Number of the levels of `m` with spin images.
+std::size_t levelsWithImages(const PreparedModel& m);
 
 /// Before the first scene: the cached model, when the file exists (refused with the reason when
 /// it does not fit: truncated, other version, other model or parameters).

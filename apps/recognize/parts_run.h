@@ -2,7 +2,7 @@
 /// \file parts_run.h
 /// pcl_spinrec_recognize with several models (--model repeated, --models LIST): every model in
 /// one run per scene (pcl_spinrec::PartsList), each model's result files in DIR/<model name>/
-/// (as a one-model run writes them) and DIR/parts.json listing the models and the scene
+/// (as a one-model run writes them), DIR/result.json listing every model's instances and the scene
 /// preparations (docs/app.md).
 
 #include <string>
@@ -25,6 +25,7 @@ struct PartsModel {
 
 /// Models of a --models file: 'PATH [NAME [SCALE]]' per line, paths relative to the file, blank
 /// lines and # comments skipped. False with *why naming the file and line of the first bad one.
+/// A folder instead: every model file in it (by extension, in name order), named by its stem.
 bool readPartsList(const std::string& list, std::vector<PartsModel>& out, std::string* why);
 
 /// Every --model, then the --models list, read (and scaled) before any work: kContinue, or the
@@ -35,7 +36,9 @@ int loadPartsModels(const CommandLine& cl, const RecognizerParams& params,
 /// Every scene in turn (read when its turn comes) with all models: the table per model on
 /// stdout, the files with --out. The exit code of the run: found (any instance), none, usage,
 /// interrupted.
+/// With `cache_dir` (--model-cache), each model's prepared model is read from and written to
+/// `cache_dir/<model name>.spinrec-model`.
 int recognizePartsScenes(std::vector<PartsModel>& models, std::vector<SceneInput>& scenes,
-                         const SceneRun& run, Progress& progress);
+                         const SceneRun& run, Progress& progress, const std::string& cache_dir);
 
 }  // namespace pcl_spinrec::app

@@ -13,13 +13,43 @@
 #include "pcl_spinrec/version.h"
 
 namespace pcl_spinrec::app {
-namespace {
 
 nlohmann::json matrixJson(const Eigen::Matrix4f& T) {
   nlohmann::json rows = nlohmann::json::array();
   for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
   return rows;
 }
+
+nlohmann::json matrixJson(const Eigen::Matrix4f& T, const Eigen::Vector3d& shift) {
+  if (shift.isZero(0.0)) return matrixJson(T);
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r)
+    rows.push_back(
+        {T(r, 0), T(r, 1), T(r, 2),
+         r < 3 ? static_cast<double>(T(r, 3)) + shift(r) : static_cast<double>(T(r, 3))});
+  return rows;
+}
+
+nlohmann::json shiftJson(const Eigen::Vector3d& shift) { return {shift.x(), shift.y(), shift.z()}; }
+
+nlohmann::json instanceJson(const RefinedInstance& inst, const Eigen::Vector3d& shift) {
+  const Eigen::AngleAxisf aa(Eigen::Matrix3f(inst.T_scene_model.topLeftCorner<3, 3>()));
+  const Eigen::Vector3d t = inst.T_scene_model.topRightCorner<3, 1>().cast<double>() + shift;
+  return {{"T_scene_model", matrixJson(inst.T_scene_model, shift)},
+          {"T_before_icp", matrixJson(inst.T_before_icp, shift)},
+          {"translation", {t.x(), t.y(), t.z()}},
+          {"rotation_axis", {aa.axis().x(), aa.axis().y(), aa.axis().z()}},
+          {"rotation_angle_deg", aa.angle() * 180.0 / M_PI},
+          {"score", inst.score},
+          {"inliers", inst.inliers},
+          {"inlier_fraction", inst.inlier_fraction},
+          {"rms", inst.rms},
+          {"icp_converged", inst.icp_converged},
+          {"correspondences", inst.correspondences},
+          {"scene_inliers", inst.scene_inliers.size()}};
+}
+
+namespace {
 
 std::string axisAngle(const Eigen::Matrix4f& T) {
   const Eigen::AngleAxisf aa(Eigen::Matrix3f(T.topLeftCorner<3, 3>()));
@@ -50,7 +80,28 @@ nlohmann::json derivedLengths(const RecognizerParams& p, float d) {
 
 }  // namespace
 
-void printTable(const RecognizerResult& r, double total) {
+std::string instancesText(const RecognizerResult& r, const Eigen::Vector3d& shift) {
+  char line[160];
+  std::snprintf(line, sizeof line,
+                "# %zu instance(s): 4x4 poses model -> scene in the scene file's frame\n",
+                r.instances.size());
+  std::string out = line;
+  for (std::size_t k = 0; k < r.instances.size(); ++k) {
+    const Eigen::Matrix4f& T = r.instances[k].T_scene_model;
+    std::snprintf(line, sizeof line, "# instance %zu score %.4f\n", k + 1,
+                  static_cast<double>(r.instances[k].score));
+    out += line;
+    for (int row = 0; row < 4; ++row) {
+      const double t = static_cast<double>(T(row, 3)) + (row < 3 ? shift(row) : 0.0);
+      std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.17g\n", static_cast<double>(T(row, 0)),
+                    static_cast<double>(T(row, 1)), static_cast<double>(T(row, 2)), t);
+      out += line;
+    }
+  }
+  return out;
+}
+
+void printTable(const RecognizerResult& r, double total, const Eigen::Vector3d& shift) {
   const float d = r.pipeline.sampling_interval;
   std::printf(
       "pcl_spinrec %s: %zu instance(s) found (d = %g; %zu model samples, %zu scene "
@@ -61,7 +112,7 @@ void printTable(const RecognizerResult& r, double total) {
   if (r.instances.empty()) std::printf("  reason: %s\n", r.reason.c_str());
   for (std::size_t k = 0; k < r.instances.size(); ++k) {
     const auto& inst = r.instances[k];
-    const Eigen::Vector3f t = inst.T_scene_model.topRightCorner<3, 1>();
+    const Eigen::Vector3d t = inst.T_scene_model.topRightCorner<3, 1>().cast<double>() + shift;
     std::printf("  #%zu  t = (%9.4f %9.4f %9.4f)  R = %s  score %.3f  inliers %d  rms %.4f\n",
                 k + 1, t.x(), t.y(), t.z(), axisAngle(inst.T_scene_model).c_str(), inst.score,
                 inst.inliers, inst.rms);
@@ -134,23 +185,9 @@ nlohmann::json resultJson(const SceneRun& run, const SceneInput& si, const Recog
       num_threads > 0 ? num_threads : static_cast<int>(std::thread::hardware_concurrency());
   j["image_size"] = {run.width, run.height};
   nlohmann::json instances = nlohmann::json::array();
-  for (const auto& inst : r.instances) {
-    const Eigen::AngleAxisf aa(Eigen::Matrix3f(inst.T_scene_model.topLeftCorner<3, 3>()));
-    const Eigen::Vector3f t = inst.T_scene_model.topRightCorner<3, 1>();
-    instances.push_back({{"T_scene_model", matrixJson(inst.T_scene_model)},
-                         {"T_before_icp", matrixJson(inst.T_before_icp)},
-                         {"translation", {t.x(), t.y(), t.z()}},
-                         {"rotation_axis", {aa.axis().x(), aa.axis().y(), aa.axis().z()}},
-                         {"rotation_angle_deg", aa.angle() * 180.0 / M_PI},
-                         {"score", inst.score},
-                         {"inliers", inst.inliers},
-                         {"inlier_fraction", inst.inlier_fraction},
-                         {"rms", inst.rms},
-                         {"icp_converged", inst.icp_converged},
-                         {"correspondences", inst.correspondences},
-                         {"scene_inliers", inst.scene_inliers.size()}});
-  }
+  for (const auto& inst : r.instances) instances.push_back(instanceJson(inst, si.surface.shift));
   j["instances"] = instances;
+  j["scene_shift"] = shiftJson(si.surface.shift);
   j["counts"] = {{"instances", r.instances.size()},
                  {"model_samples", r.pipeline.model_samples.size()},
                  {"scene_samples", r.pipeline.scene_samples.size()},

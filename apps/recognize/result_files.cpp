@@ -10,6 +10,7 @@
 #include "pcl_spinrec/core/normal_averaging.h"
 #include "pcl_spinrec/core/planar_regions.h"
 #include "picture.h"
+#include "report.h"
 #include "resources.h"
 #include "staged_files.h"
 
@@ -88,6 +89,7 @@ WriteStatus writeResultFiles(const SceneRun& run, const SceneInput& si, const Re
   const bool staged =
       files.add("model_in_scene.ply", modelInScenePly(r), why) &&
       files.add("scene_labeled.ply", sceneLabeledPly(r), why) &&
+      files.add("instances.txt", instancesText(r, si.surface.shift), why) &&
       files.addWith(
           "result.png",
           [&](const std::string& tmp) {

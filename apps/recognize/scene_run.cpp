@@ -67,7 +67,8 @@ std::vector<std::string> sceneOutFolders(const std::string& out_dir,
 
 bool loadScene(SceneInput& si, const RecognizerParams& params, std::string* why) {
   if (si.loaded) return true;
-  if (!loadSurface(si.label, si.surface, why, params.execution.num_threads, params.normal_k)) {
+  if (!loadSurface(si.label, si.surface, si.load, why, params.execution.num_threads,
+                   params.normal_k)) {
     *why = "--scene: " + *why;
     return false;
   }
@@ -76,8 +77,15 @@ bool loadScene(SceneInput& si, const RecognizerParams& params, std::string* why)
     return false;
   }
   if (si.surface.viewpoint) si.eye = *si.surface.viewpoint;
+  shiftTruth(si.truth, si.surface.shift);
   si.loaded = true;
   return true;
+}
+
+void shiftTruth(std::vector<evaluation::TruthPose>& truth, const Eigen::Vector3d& shift) {
+  for (auto& t : truth)
+    t.T_scene_model.topRightCorner<3, 1>() =
+        (t.T_scene_model.topRightCorner<3, 1>().cast<double>() - shift).cast<float>();
 }
 
 }  // namespace pcl_spinrec::app

@@ -16,13 +16,18 @@
 namespace pcl_spinrec::app {
 
 /// One scene of the run: its file (or the demo's), where its outputs go, its ground truth.
+/// Ground-truth poses of the scene file's frame moved into the shifted frame the scene was
+/// loaded in (SurfaceInput::shift subtracted from their translations).
+void shiftTruth(std::vector<evaluation::TruthPose>& truth, const Eigen::Vector3d& shift);
+
 struct SceneInput {
   std::string label;    ///< the --scene path, or demo:case1
   std::string out_dir;  ///< "" = no files
   SurfaceInput surface;
   bool loaded = false;
   std::vector<evaluation::TruthPose> truth;
-  std::string gt_path;  ///< its --gt file ("" = none); a parts list reads it per model
+  std::string gt_path;      ///< its --gt file ("" = none); a parts list reads it per model
+  SurfaceLoadOptions load;  ///< --scan, --shift
   Eigen::Vector3f eye = Eigen::Vector3f::Zero();  ///< where result.png looks from
 };
 

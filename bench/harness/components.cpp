@@ -32,7 +32,8 @@ std::vector<Bin> componentBinaries(bool full) {
                 : std::vector<std::string>{"--columns=400", "--rows=300", "--interval=0.023"}},
           {"recognition",
            "bench_recognition",
-           full ? "EigenSgemm|SimilarityAllPairs|Correspondences" : "EigenSgemm|SimilarityAllPairs",
+           full ? "EigenSgemm|SimilarityAllPairs|Correspondences"
+                : "EigenSgemm|SimilarityAllPairs|StackedCorrespondences/threads:2/stacked:1",
            {}}};
 }
 

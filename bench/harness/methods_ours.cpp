@@ -145,6 +145,7 @@ bool runOursParts(const MethodSpec& m, const std::vector<Case>& cases, std::vect
   p.recognizer = oursParams(m);
   if (m.variant.contains("share_d_factor")) p.share_d_factor = m.variant["share_d_factor"];
   if (m.variant.contains("compete")) p.compete = m.variant["compete"];
+  if (m.variant.contains("stack_comparisons")) p.stack_comparisons = m.variant["stack_comparisons"];
   PartsList parts(p);
   for (const Case& c : cases) parts.addModel(c.name, c.model);
   parts.setScene(scene);
@@ -168,6 +169,8 @@ bool runOursParts(const MethodSpec& m, const std::vector<Case>& cases, std::vect
     f.counts = {{"d", mr.result.pipeline.sampling_interval},
                 {"scene_preparations", r.scene_d.size()},
                 {"scene_preparation", mr.scene},
+                {"stacked_models",
+                 mr.scene >= 0 ? r.stacked_models[static_cast<std::size_t>(mr.scene)] : 0},
                 {"dropped_by_competition", mr.dropped_by_competition},
                 {"models", cases.size()},
                 {"run_seconds", seconds}};

@@ -2,6 +2,7 @@
 // - the all-pairs spin-image comparison's achieved GFLOP/s next to Eigen's SGEMM rate on the
 //   same tile shape, measured in the same run (goal: >= 50% of SGEMM);
 // - coarse-to-fine correspondence search (candidate fraction 0.2) against full resolution;
+// - a parts list's ten models compared in one stacked pass against one comparison per model;
 // - end to end on simulated paper case 1 (goal <= 10 s on 2 cores; paper 175 s), per stage.
 // Run: build/bench/recognition/bench_recognition --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -95,6 +96,56 @@ void BM_Correspondences(benchmark::State& state) {
   state.counters["fine_pairs"] = static_cast<double>(fine_pairs);
 }
 BENCHMARK(BM_Correspondences)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A parts list's comparison: ten models of 64 to 694 random 16x16 images against 8192 scene
+// images at full resolution, all ten in one stacked pass (stacked:1, findCorrespondencesStacked())
+// or one findCorrespondences() per model (stacked:0). GFLOP/s over every product of the
+// comparison (the distribution sample's too), next to BM_EigenSgemmTile's.
+void BM_StackedCorrespondences(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const bool stacked = state.range(1) != 0;
+  std::vector<ImageMatrix> models;
+  for (int k = 0; k < 10; ++k)
+    models.push_back(randomImages(64 + 70 * k, 100 + static_cast<std::uint64_t>(k)));
+  const ImageMatrix scene = randomImages(8192, 7);
+  CorrespondenceParams params;
+  params.candidate_fraction = 1.f;
+  ExecutionContext ctx;
+  ctx.num_threads = threads;
+  std::vector<ModelImageSet> sets;
+  for (const ImageMatrix& m : models) sets.push_back({&m, nullptr});
+  double flops = 0.0;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    flops = 0.0;
+    found = 0;
+    if (stacked) {
+      for (const CorrespondenceResult& r :
+           findCorrespondencesStacked(sets, scene, nullptr, params, ctx)) {
+        flops += r.flops;
+        found += r.correspondences.size();
+      }
+    } else {
+      for (const ImageMatrix& m : models) {
+        const CorrespondenceResult r = findCorrespondences(m, scene, nullptr, nullptr, params, ctx);
+        flops += r.flops;
+        found += r.correspondences.size();
+      }
+    }
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["correspondences"] = static_cast<double>(found);
+}
+BENCHMARK(BM_StackedCorrespondences)
+    ->ArgNames({"threads", "stacked"})
+    ->Args({2, 1})
+    ->Args({2, 0})
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // End to end on simulated case 1 (the scan is simulated once, outside the timing).
 void BM_Case1EndToEnd(benchmark::State& state) {

@@ -1,11 +1,14 @@
-# Mesh and point-cloud I/O (PCL adapter library): our own parsers for PLY, OBJ, STL, OFF and
-# legacy VTK; PCL's PCD reader behind a header check; conversions to and from pcl::PolygonMesh.
+# Mesh and point-cloud I/O (PCL adapter library): our own parsers for PLY, OBJ, STL, OFF,
+# legacy VTK and the scanner formats PTX and LAS; PCL's PCD reader behind a header check;
+# conversions to and from pcl::PolygonMesh.
 target_sources(pcl_spinrec PRIVATE
   text_scan.cpp
   read_off_obj.cpp
   read_stl.cpp
   read_ply.cpp
   read_vtk.cpp
+  read_ptx.cpp
+  read_las.cpp
   cloud_fields.cpp
   io_common.cpp
   mesh_conversions.cpp
@@ -13,4 +16,5 @@ target_sources(pcl_spinrec PRIVATE
   organized_mesh.cpp
   mesh_io.cpp
   cloud_io.cpp
-  write_ply.cpp)
+  write_ply.cpp
+  write_scan.cpp)

@@ -1,5 +1,6 @@
 // loadPointCloud(): PCD through PCL's reader (after our header check), PLY vertices through our
-// PLY parser, ASCII XYZ / PTS / TXT clouds through readAsciiCloud().
+// PLY parser, ASCII XYZ / PTS / TXT clouds through readAsciiCloud(), PTX and LAS through
+// readScanFile() (double precision, shifted).
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -11,6 +12,7 @@
 #include "io_common.h"
 #include "mesh_readers.h"
 #include "pcl_spinrec/mesh/mesh_io.h"
+#include "scan_readers.h"
 
 namespace pcl_spinrec {
 namespace {
@@ -122,10 +124,52 @@ bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>&
   return true;
 }
 
+/// PTX / LAS -> cloud: one scan keeps its grid, several are concatenated (unorganized).
+bool readScanCloud(const std::string& format, std::string_view bytes,
+                   const CloudLoadOptions& options, pcl::PointCloud<pcl::PointNormal>& cloud,
+                   CloudLoadReport& report, std::string* why) {
+  std::vector<io_detail::ScanData> scans;
+  if (!io_detail::readScanFile(format, bytes, options.scan, scans, why)) return false;
+  if (format == "ptx") report.scans = scans.size();
+  report.shift = io_detail::chooseShift(scans, options.shift);
+  std::size_t n = 0;
+  for (const auto& scan : scans) n += scan.points.size();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cloud.resize(n);
+  std::size_t i = 0;
+  for (const auto& scan : scans)
+    for (const Eigen::Vector3d& p : scan.points) {
+      cloud[i].getVector3fMap() = io_detail::shiftedPoint(p, report.shift);
+      cloud[i].getNormalVector3fMap() = Eigen::Vector3f::Constant(nan);
+      cloud[i].curvature = 0.f;
+      ++i;
+    }
+  if (scans.size() == 1) {
+    cloud.width = static_cast<std::uint32_t>(scans[0].width);
+    cloud.height = static_cast<std::uint32_t>(scans[0].height);
+  } else {
+    report.warnings.push_back(std::to_string(scans.size()) +
+                              " scans concatenated into one unorganized cloud; the sensor origin "
+                              "is the first scan's position (choose one scan with "
+                              "CloudLoadOptions::scan to keep its grid)");
+  }
+  if (scans[0].scanner) {
+    report.viewpoint = io_detail::shiftedPoint(*scans[0].scanner, report.shift);
+    report.has_viewpoint = true;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
                     CloudLoadReport* report_out, std::string* error) {
+  return loadPointCloud(path, cloud, CloudLoadOptions(), report_out, error);
+}
+
+bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
+                    const CloudLoadOptions& options, CloudLoadReport* report_out,
+                    std::string* error) {
   cloud.clear();
   CloudLoadReport report;
   report.path = path;
@@ -135,16 +179,34 @@ bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& 
     return false;
   };
   report.format = io_detail::lowerExtension(path);
+  if (options.shift && !options.shift->allFinite())
+    return failWith("bad CloudLoadOptions: shift must be finite", "");
+  if (options.scan < -1)
+    return failWith("bad CloudLoadOptions: scan must be a scan index >= 0, or -1 for all (got " +
+                        std::to_string(options.scan) + ")",
+                    "");
   const bool ascii = report.format == "xyz" || report.format == "pts" || report.format == "txt";
-  if (report.format != "pcd" && report.format != "ply" && !ascii)
+  const bool scanner = report.format == "ptx" || report.format == "las";
+  if (report.format == "laz")
+    return failWith("LAZ (compressed LAS) is not read",
+                    "Decompress it first, e.g. `laszip -i scan.laz -o scan.las` or `pdal "
+                    "translate scan.laz scan.las`, and load the .las");
+  if (report.format != "pcd" && report.format != "ply" && !ascii && !scanner)
     return failWith("unknown extension '" + report.format + "'",
-                    "Supported: .pcd .ply .xyz .pts .txt (for meshes use pcl_spinrec::loadMesh())");
+                    "Supported: .pcd .ply .xyz .pts .txt .ptx .las (for meshes use "
+                    "pcl_spinrec::loadMesh())");
   std::string bytes, why;
   if (!io_detail::readFileBytes(path, bytes, &why)) return failWith(why, "Check the path");
   if (bytes.empty()) return failWith("the file is empty (0 bytes)", "");
 
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  if (ascii) {
+  if (scanner) {
+    if (!readScanCloud(report.format, bytes, options, cloud, report, &why))
+      return failWith(why, report.format == "ptx" ? "Re-export the scan as PTX"
+                                                  : "Re-export the file as uncompressed LAS");
+    cloud.sensor_origin_.head<3>() = report.viewpoint;
+    cloud.sensor_origin_[3] = 0.f;
+  } else if (ascii) {
     if (!readAsciiCloud(bytes, cloud, report.has_normals, &why))
       return failWith(why, "One point per line: x y z [intensity] [r g b] [nx ny nz]");
   } else if (report.format == "ply") {
@@ -183,6 +245,7 @@ bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& 
     }
     cloud.sensor_origin_.head<3>() = report.viewpoint;
     cloud.sensor_origin_[3] = 0.f;
+    report.has_viewpoint = true;
   }
   for (const auto& p : cloud)
     if (!p.getVector3fMap().allFinite()) ++report.nonfinite_points;

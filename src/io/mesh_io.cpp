@@ -10,12 +10,26 @@
 #include "io_common.h"
 #include "mesh_readers.h"
 #include "pcl_spinrec/mesh/mesh_winding.h"
+#include "scan_readers.h"
 
 namespace pcl_spinrec {
 namespace {
 
 using Orientation = MeshLoadOptions::NormalOrientation;
-constexpr const char* kFormats = "Supported: .ply .obj .stl .off .vtk .pcd";
+constexpr const char* kFormats = "Supported: .ply .obj .stl .off .vtk .pcd .ptx .las";
+
+// An organized grid (PCD, PTX) as the raw mesh: triangulated, jump edges dropped.
+void meshGrid(const pcl::PointCloud<pcl::PointXYZ>& grid, const MeshLoadOptions& options,
+              io_detail::RawMesh& raw, MeshLoadReport& report) {
+  TriangleMesh mesh = triangulateOrganized(grid, options.organized_max_edge_factor,
+                                           &report.jump_edge_triangles_dropped);
+  raw.vertices = mesh.vertices();
+  raw.triangles = mesh.triangles();
+  raw.variant = "organized";
+  report.from_point_cloud = report.organized = true;
+  report.grid_width = grid.width;
+  report.grid_height = grid.height;
+}
 
 // Organized PCD -> grid mesh. Fails for an unorganized cloud: it has no connectivity.
 bool triangulatePcd(const std::string& path, std::string_view bytes, const MeshLoadOptions& options,
@@ -36,15 +50,40 @@ bool triangulatePcd(const std::string& path, std::string_view bytes, const MeshL
   }
   pcl::PointCloud<pcl::PointXYZ> grid(blob.width, blob.height);
   for (std::size_t i = 0; i < grid.size(); ++i) grid[i].getVector3fMap() << x[i], y[i], z[i];
-  TriangleMesh mesh = triangulateOrganized(grid, options.organized_max_edge_factor,
-                                           &report.jump_edge_triangles_dropped);
-  raw.vertices = mesh.vertices();
-  raw.triangles = mesh.triangles();
-  raw.variant = "organized";
-  report.from_point_cloud = report.organized = true;
-  report.grid_width = blob.width;
-  report.grid_height = blob.height;
+  meshGrid(grid, options, raw, report);
   if (!options.viewpoint) report.viewpoint = viewpoint;
+  return true;
+}
+
+// PTX -> grid mesh of one scan (MeshLoadOptions::scan), shifted; LAS -> a cloud (no faces).
+bool triangulateScan(const std::string& format, std::string_view bytes,
+                     const MeshLoadOptions& options, io_detail::RawMesh& raw,
+                     MeshLoadReport& report, std::string* why) {
+  std::vector<io_detail::ScanData> scans;
+  if (!io_detail::readScanFile(format, bytes, options.scan, scans, why)) return false;
+  if (format == "ptx") report.scans = scans.size();
+  report.shift = io_detail::chooseShift(scans, options.shift);
+  if (format == "las" || scans[0].height <= 1) {
+    raw.has_face_element = false;
+    raw.vertices.resize(scans[0].points.size());
+    raw.variant = "unorganized";
+    return true;
+  }
+  if (scans.size() > 1)
+    return io_detail::fail(why, "the PTX file holds " + std::to_string(scans.size()) +
+                                    " scans, each its own grid: choose one with "
+                                    "MeshLoadOptions::scan (0 to " +
+                                    std::to_string(scans.size() - 1) +
+                                    "; the app's --scan N), or load all of them as one cloud "
+                                    "with pcl_spinrec::loadPointCloud()");
+  const io_detail::ScanData& scan = scans[0];
+  pcl::PointCloud<pcl::PointXYZ> grid(static_cast<std::uint32_t>(scan.width),
+                                      static_cast<std::uint32_t>(scan.height));
+  for (std::size_t i = 0; i < grid.size(); ++i)
+    grid[i].getVector3fMap() = io_detail::shiftedPoint(scan.points[i], report.shift);
+  meshGrid(grid, options, raw, report);
+  if (!options.viewpoint && scan.scanner)
+    report.viewpoint = io_detail::shiftedPoint(*scan.scanner, report.shift);
   return true;
 }
 
@@ -56,6 +95,8 @@ bool parseFile(const std::string& path, const std::string& format, std::string_v
   if (format == "stl") return io_detail::readStl(bytes, raw, why);
   if (format == "off") return io_detail::readOff(bytes, raw, why);
   if (format == "vtk") return io_detail::readVtk(bytes, raw, why);
+  if (format == "ptx" || format == "las")
+    return triangulateScan(format, bytes, options, raw, report, why);
   return triangulatePcd(path, bytes, options, raw, report, why);
 }
 
@@ -189,6 +230,10 @@ bool MeshLoadOptions::validate(std::string* why) const {
   if (!(organized_max_edge_factor > 1.f) || !std::isfinite(organized_max_edge_factor))
     return io_detail::fail(why, "organized_max_edge_factor must be finite and > 1");
   if (viewpoint && !viewpoint->allFinite()) return io_detail::fail(why, "viewpoint must be finite");
+  if (shift && !shift->allFinite()) return io_detail::fail(why, "shift must be finite");
+  if (scan < -1)
+    return io_detail::fail(why, "scan must be a scan index >= 0, or -1 for the only one (got " +
+                                    std::to_string(scan) + ")");
   return true;
 }
 
@@ -206,8 +251,12 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
   if (!options.validate(&why)) return failWith("bad MeshLoadOptions: " + why, "");
   report.format = io_detail::lowerExtension(path);
   const std::string& format = report.format;
+  if (format == "laz")
+    return failWith("LAZ (compressed LAS) is not read",
+                    "Decompress it first, e.g. `laszip -i scan.laz -o scan.las` or `pdal "
+                    "translate scan.laz scan.las`, and load the .las");
   if (format != "ply" && format != "obj" && format != "stl" && format != "off" && format != "vtk" &&
-      format != "pcd")
+      format != "pcd" && format != "ptx" && format != "las")
     return failWith("unknown extension '" + format + "'", kFormats);
   std::string bytes;
   if (!io_detail::readFileBytes(path, bytes, &why)) return failWith(why, "Check the path");
@@ -221,8 +270,12 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
   report.polygons_triangulated = raw.polygons_triangulated;
   report.short_faces_dropped = raw.short_faces;
   if (!raw.has_face_element)
-    return failWith("this " + std::string(format == "pcd" ? "unorganized PCD" : "PLY") + " has " +
-                        std::to_string(raw.vertices.size()) +
+    return failWith("this " +
+                        std::string(format == "pcd"   ? "unorganized PCD"
+                                    : format == "las" ? "LAS file"
+                                    : format == "ptx" ? "PTX scan of one row"
+                                                      : "PLY") +
+                        " has " + std::to_string(raw.vertices.size()) +
                         " points and no faces: it is a point cloud, not a mesh",
                     "Load it with pcl_spinrec::loadPointCloud() and use the recognizer's "
                     "point-cloud path");

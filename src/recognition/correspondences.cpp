@@ -3,12 +3,19 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <random>
 
 namespace pcl_spinrec {
 namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 // Images with their masks and squares precomputed, so that C of one pair is six contiguous dot
 // products (vectorised) instead of masked reductions that recompute the masks.
@@ -130,118 +137,186 @@ struct ModelBounds {
   std::vector<SimilarityBound> fine, coarse;
 };
 
-ModelBounds modelBounds(const ImageMatrix& model_fine, const ImageMatrix& scene_fine,
-                        const ImageMatrix* model_coarse, const ImageMatrix* scene_coarse,
-                        bool coarse_to_fine, const CorrespondenceParams& params,
-                        const ExecutionContext& ctx, CorrespondenceResult& result) {
-  ModelBounds out;
-  SimilarityParams& sim = out.sim;
-  sim = params.similarity;
-  if (params.auto_lambda) sim.lambda = defaultLambda(model_fine, ctx.seed);
-  result.lambda = sim.lambda;
-  const int num_model = static_cast<int>(model_fine.rows());
-  const int bins = static_cast<int>(model_fine.cols());
-  const std::vector<int> sample =
-      distributionSample(static_cast<int>(scene_fine.rows()), params, ctx.seed);
-  const ImageMatrix fine_sample =
-      similarityMatrix(model_fine, selectRows(scene_fine, sample), sim, ctx);
-  result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * bins;
-  // The coarse images have 4^L times fewer bins than the full ones, and their overlaps N are
-  // that much smaller, so the variance term λ/(N − 3) takes a λ of their own: J&H's rule (half
-  // the median overlap of the model's images) applied to the coarse images, or a given λ scaled
-  // by the bin ratio. With the full images' λ, that term outweighed atanh(R)² on every coarse
-  // pair, and the candidates were the scene images of largest overlap rather than the most
-  // alike: a box seen end-on (small overlaps) lost every true pair.
-  SimilarityParams& coarse_sim = out.coarse_sim;
-  coarse_sim = sim;
-  ImageMatrix coarse_sample;
-  if (coarse_to_fine) {
-    coarse_sim.lambda = params.auto_lambda ? defaultLambda(*model_coarse, ctx.seed)
-                                           : sim.lambda * static_cast<float>(model_coarse->cols()) /
-                                                 static_cast<float>(bins);
-    result.coarse_lambda = coarse_sim.lambda;
-    coarse_sample =
-        similarityMatrix(*model_coarse, selectRows(*scene_coarse, sample), coarse_sim, ctx);
-    result.flops += 2.0 * 6.0 * num_model * double(sample.size()) * model_coarse->cols();
+/// The scene images of the distribution sample (distributionSample()), fine and coarse: one
+/// scene side for every model compared with it.
+struct SceneSample {
+  ImageMatrix fine, coarse;
+};
+
+/// One model of a stacked comparison: its images, thresholds and what its comparison found.
+struct StackedModel {
+  int index = -1;  ///< in the caller's list
+  const ImageMatrix* fine = nullptr;
+  const ImageMatrix* coarse = nullptr;
+  ModelBounds bounds;
+  std::vector<std::vector<SimilarityCorrespondence>> per_row;  ///< outlier pairs per image
+  std::vector<std::size_t> fine_count;  ///< pairs compared at full resolution, per image
+};
+
+/// The similarities of every model's images (fine, or `coarse` ones) to the distribution
+/// sample's, each model with its own λ: one stacked pass (the tiles of similarityMatrix() on each
+/// model alone, so the same values).
+std::vector<ImageMatrix> sampleSimilarities(const std::vector<StackedModel*>& models,
+                                            const ImageMatrix& sample, bool coarse,
+                                            const CorrespondenceParams& params,
+                                            const ExecutionContext& ctx) {
+  std::vector<ImageMatrix> out(models.size());
+  std::vector<const ImageMatrix*> left(models.size());
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    left[k] = coarse ? models[k]->coarse : models[k]->fine;
+    out[k].setConstant(left[k]->rows(), sample.rows(), kNoSimilarity);
   }
-  out.fine.resize(num_model);
-  out.coarse.resize(coarse_to_fine ? num_model : 0);
-  const int threads = ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
-  for (int m = 0; m < num_model; ++m) {
-    const Eigen::RowVectorXf row = fine_sample.row(m);
-    const float outlier_threshold = quartileOutlierThreshold(
-        std::vector<float>(row.data(), row.data() + row.size()), params.outlier_iqr_factor);
-    out.fine[m] = SimilarityBound(outlier_threshold, true, sim.lambda, sim.min_overlap, bins);
-    if (coarse_to_fine) {
-      std::vector<float> coarse(coarse_sample.row(m).data(),
-                                coarse_sample.row(m).data() + coarse_sample.cols());
-      const float coarse_threshold = selectQuantile(coarse, 1.f - params.candidate_fraction);
-      out.coarse[m] =
-          SimilarityBound(coarse_threshold, false, coarse_sim.lambda, coarse_sim.min_overlap,
-                          static_cast<int>(model_coarse->cols()));
-    }
-  }
+  forEachStackedOverlapSumsTile(
+      left, sample, params.similarity,
+      [&](int k, int m0, int s0, const OverlapSums& sums) {
+        const SimilarityParams& sim = coarse
+                                          ? models[static_cast<std::size_t>(k)]->bounds.coarse_sim
+                                          : models[static_cast<std::size_t>(k)]->bounds.sim;
+        ImageMatrix& all = out[static_cast<std::size_t>(k)];
+        for (int i = 0; i < sums.rows(); ++i)
+          for (int j = 0; j < sums.cols(); ++j)
+            all(m0 + i, s0 + j) =
+                similarityFromSums(sums.n(i, j), sums.sp(i, j), sums.sq(i, j), sums.spq(i, j),
+                                   sums.sp2(i, j), sums.sq2(i, j), sim);
+      },
+      ctx);
   return out;
 }
 
-/// Per model image, its scene images above the outlier bound (one pass over all pairs; each
-/// model row is owned by one thread, see forEachSimilarityTile): coarse to fine, only the
-/// coarse candidates are compared at full resolution. fine_count[m]: the pairs compared at
-/// full resolution.
-std::vector<std::vector<SimilarityCorrespondence>> outlierPairs(
-    const ImageMatrix& model_fine, const ImageMatrix& scene_fine, const ImageMatrix* model_coarse,
-    const ImageMatrix* scene_coarse, bool coarse_to_fine, const ModelBounds& bounds,
-    const ExecutionContext& ctx, std::vector<std::size_t>& fine_count,
-    CorrespondenceResult& result) {
-  const int num_model = static_cast<int>(model_fine.rows());
-  const int bins = static_cast<int>(model_fine.cols());
-  const SimilarityParams &sim = bounds.sim, &coarse_sim = bounds.coarse_sim;
-  std::vector<std::vector<SimilarityCorrespondence>> per_model(num_model);
-  fine_count.assign(num_model, 0);
+/// Per model image, what a scene image must pass (ModelBounds), for all models: λ per model,
+/// the similarities to the distribution sample in one stacked pass (fine, then coarse), the
+/// thresholds of every image of every model in one parallel loop. Adds each model's
+/// operations to its result.
+void stackedBounds(const std::vector<StackedModel*>& models, const SceneSample& sample,
+                   const CorrespondenceParams& params, const ExecutionContext& ctx,
+                   std::vector<CorrespondenceResult>& results) {
+  std::vector<StackedModel*> two_levels;
+  for (StackedModel* sm : models) {
+    CorrespondenceResult& result = results[static_cast<std::size_t>(sm->index)];
+    SimilarityParams& sim = sm->bounds.sim;
+    sim = params.similarity;
+    if (params.auto_lambda) sim.lambda = defaultLambda(*sm->fine, ctx.seed);
+    result.lambda = sim.lambda;
+    result.flops += 2.0 * 6.0 * double(sm->fine->rows()) * double(sample.fine.rows()) *
+                    double(sm->fine->cols());
+    // The coarse images have 4^L times fewer bins than the full ones, and their overlaps N are
+    // that much smaller, so the variance term λ/(N − 3) takes a λ of their own: J&H's rule
+    // (half the median overlap of the model's images) applied to the coarse images, or a given
+    // λ scaled by the bin ratio. With the full images' λ, that term outweighed atanh(R)² on
+    // every coarse pair, and the candidates were the scene images of largest overlap rather
+    // than the most alike: a box seen end-on (small overlaps) lost every true pair.
+    SimilarityParams& coarse_sim = sm->bounds.coarse_sim;
+    coarse_sim = sim;
+    if (sm->coarse) {
+      coarse_sim.lambda = params.auto_lambda ? defaultLambda(*sm->coarse, ctx.seed)
+                                             : sim.lambda * static_cast<float>(sm->coarse->cols()) /
+                                                   static_cast<float>(sm->fine->cols());
+      result.coarse_lambda = coarse_sim.lambda;
+      result.flops += 2.0 * 6.0 * double(sm->coarse->rows()) * double(sample.coarse.rows()) *
+                      double(sm->coarse->cols());
+      two_levels.push_back(sm);
+    }
+  }
+  const std::vector<ImageMatrix> fine_sample =
+      sampleSimilarities(models, sample.fine, false, params, ctx);
+  const std::vector<ImageMatrix> coarse_sample =
+      sampleSimilarities(two_levels, sample.coarse, true, params, ctx);
+  // Every (model, image) as one loop.
+  std::vector<std::pair<int, int>> rows;
+  std::vector<int> coarse_of(models.size(), -1);  // index in two_levels
+  for (std::size_t k = 0, c = 0; k < models.size(); ++k) {
+    StackedModel& sm = *models[k];
+    const int n = static_cast<int>(sm.fine->rows());
+    sm.bounds.fine.resize(static_cast<std::size_t>(n));
+    sm.bounds.coarse.resize(sm.coarse ? static_cast<std::size_t>(n) : 0);
+    if (sm.coarse) coarse_of[k] = static_cast<int>(c++);
+    for (int m = 0; m < n; ++m) rows.emplace_back(static_cast<int>(k), m);
+  }
+  const int threads = ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto [k, m] = rows[r];
+    StackedModel& sm = *models[static_cast<std::size_t>(k)];
+    const SimilarityParams &sim = sm.bounds.sim, &coarse_sim = sm.bounds.coarse_sim;
+    const ImageMatrix& fine = fine_sample[static_cast<std::size_t>(k)];
+    const float outlier_threshold = quartileOutlierThreshold(
+        std::vector<float>(fine.row(m).data(), fine.row(m).data() + fine.cols()),
+        params.outlier_iqr_factor);
+    sm.bounds.fine[static_cast<std::size_t>(m)] = SimilarityBound(
+        outlier_threshold, true, sim.lambda, sim.min_overlap, static_cast<int>(sm.fine->cols()));
+    if (sm.coarse) {
+      const ImageMatrix& coarse = coarse_sample[static_cast<std::size_t>(coarse_of[k])];
+      std::vector<float> values(coarse.row(m).data(), coarse.row(m).data() + coarse.cols());
+      const float coarse_threshold = selectQuantile(values, 1.f - params.candidate_fraction);
+      sm.bounds.coarse[static_cast<std::size_t>(m)] =
+          SimilarityBound(coarse_threshold, false, coarse_sim.lambda, coarse_sim.min_overlap,
+                          static_cast<int>(sm.coarse->cols()));
+    }
+  }
+}
+
+/// Per model image, its scene images above the outlier bound, for every model of `models` in
+/// one pass over all pairs (each model row is owned by one thread, see
+/// forEachStackedOverlapSumsTile()): coarse to fine, only the coarse candidates are compared at
+/// full resolution. Returns the operations of the products of all models.
+double outlierPairs(std::vector<StackedModel>& models, const ImageMatrix& scene_fine,
+                    const ImageMatrix* scene_coarse, bool coarse_to_fine,
+                    const SimilarityParams& tiles, const ExecutionContext& ctx) {
+  if (models.empty()) return 0.0;
+  for (StackedModel& model : models) {
+    const auto rows = static_cast<std::size_t>(model.fine->rows());
+    model.per_row.assign(rows, {});
+    model.fine_count.assign(rows, 0);
+  }
+  std::vector<const ImageMatrix*> left;
+  for (const StackedModel& model : models)
+    left.push_back(coarse_to_fine ? model.coarse : model.fine);
   if (coarse_to_fine) {
-    const PreparedImages model_prepared(model_fine), scene_prepared(scene_fine);
-    result.flops += forEachOverlapSumsTile(
-        *model_coarse, *scene_coarse, coarse_sim,
-        [&](int m0, int s0, const OverlapSums& tile) {
+    const PreparedImages scene_prepared(scene_fine);
+    std::vector<PreparedImages> model_prepared;
+    model_prepared.reserve(models.size());
+    for (const StackedModel& model : models) model_prepared.emplace_back(*model.fine);
+    return forEachStackedOverlapSumsTile(
+        left, *scene_coarse, tiles,
+        [&](int k, int m0, int s0, const OverlapSums& tile) {
+          StackedModel& model = models[static_cast<std::size_t>(k)];
+          const ModelBounds& bounds = model.bounds;
+          const int min_coarse = bounds.coarse_sim.min_overlap, min_fine = bounds.sim.min_overlap;
           float f[6];
           for (int i = 0; i < tile.rows(); ++i) {
             const int m = m0 + i;
             for (int j = 0; j < tile.cols(); ++j) {
               const float n = tile.n(i, j);
-              const float r =
-                  correlationFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
-                                      tile.sp2(i, j), tile.sq2(i, j), coarse_sim.min_overlap);
+              const float r = correlationFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
+                                                  tile.sp2(i, j), tile.sq2(i, j), min_coarse);
               if (!bounds.coarse[m].passes(n, r)) continue;
               const int s = s0 + j;
-              ++fine_count[m];
-              const float fine_r =
-                  fineCorrelation(model_prepared, m, scene_prepared, s, sim.min_overlap, f);
+              ++model.fine_count[m];
+              const float fine_r = fineCorrelation(model_prepared[static_cast<std::size_t>(k)], m,
+                                                   scene_prepared, s, min_fine, f);
               if (!bounds.fine[m].passes(f[0], fine_r)) continue;
-              per_model[m].push_back(
-                  {m, s, similarityFromSums(f[0], f[1], f[2], f[3], f[4], f[5], sim)});
+              model.per_row[m].push_back(
+                  {m, s, similarityFromSums(f[0], f[1], f[2], f[3], f[4], f[5], bounds.sim)});
             }
           }
         },
         ctx);
-    result.coarse_pairs = std::size_t(num_model) * scene_fine.rows();
-    std::size_t candidates = 0;
-    for (std::size_t c : fine_count) candidates += c;
-    result.flops += 12.0 * bins * double(candidates);  // six dot products per candidate
-    return per_model;
   }
-  result.flops += forEachOverlapSumsTile(
-      model_fine, scene_fine, sim,
-      [&](int m0, int s0, const OverlapSums& tile) {
+  return forEachStackedOverlapSumsTile(
+      left, scene_fine, tiles,
+      [&](int k, int m0, int s0, const OverlapSums& tile) {
+        StackedModel& model = models[static_cast<std::size_t>(k)];
+        const ModelBounds& bounds = model.bounds;
+        const SimilarityParams& sim = bounds.sim;
         for (int i = 0; i < tile.rows(); ++i) {
           const int m = m0 + i;
-          fine_count[m] += tile.cols();
+          model.fine_count[m] += tile.cols();
           for (int j = 0; j < tile.cols(); ++j) {
             const float n = tile.n(i, j);
             const float r = correlationFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j),
                                                 tile.sp2(i, j), tile.sq2(i, j), sim.min_overlap);
             if (!bounds.fine[m].passes(n, r)) continue;
-            per_model[m].push_back(
+            model.per_row[m].push_back(
                 {m, s0 + j,
                  similarityFromSums(n, tile.sp(i, j), tile.sq(i, j), tile.spq(i, j), tile.sp2(i, j),
                                     tile.sq2(i, j), sim)});
@@ -249,7 +324,6 @@ std::vector<std::vector<SimilarityCorrespondence>> outlierPairs(
         }
       },
       ctx);
-  return per_model;
 }
 
 /// The correspondences kept of the outlier pairs: within relative_similarity of the best
@@ -308,44 +382,94 @@ std::vector<SimilarityCorrespondence> strongestCorrespondences(
 
 }  // namespace
 
+std::vector<CorrespondenceResult> findCorrespondencesStacked(
+    const std::vector<ModelImageSet>& models, const ImageMatrix& scene_fine,
+    const ImageMatrix* scene_coarse, const CorrespondenceParams& params,
+    const ExecutionContext& ctx) {
+  const auto t_all = Clock::now();
+  std::vector<CorrespondenceResult> results(models.size());
+  std::string why;
+  if (!params.validate(&why) || !ctx.validate(&why)) {
+    for (CorrespondenceResult& r : results) r.reason = "invalid correspondence parameters: " + why;
+    return results;
+  }
+  const int num_scene = static_cast<int>(scene_fine.rows());
+  // The models that compare coarse to fine and those that compare at full resolution only: one
+  // stacked pass each.
+  std::vector<StackedModel> coarse_to_fine, fine_only;
+  for (int k = 0; k < static_cast<int>(models.size()); ++k) {
+    const ModelImageSet& m = models[static_cast<std::size_t>(k)];
+    CorrespondenceResult& r = results[static_cast<std::size_t>(k)];
+    if (!m.fine || m.fine->rows() == 0 || num_scene == 0 || m.fine->cols() != scene_fine.cols()) {
+      r.reason = "no model or scene spin images to compare";
+      continue;
+    }
+    const bool two_levels = m.coarse && scene_coarse && params.candidate_fraction < 1.f;
+    if (two_levels && (m.coarse->rows() != m.fine->rows() || scene_coarse->rows() != num_scene ||
+                       m.coarse->cols() != scene_coarse->cols())) {
+      r.reason = "coarse image matrices do not match the full-resolution ones";
+      continue;
+    }
+    StackedModel sm;
+    sm.index = k;
+    sm.fine = m.fine;
+    sm.coarse = two_levels ? m.coarse : nullptr;
+    (two_levels ? coarse_to_fine : fine_only).push_back(std::move(sm));
+  }
+  if (coarse_to_fine.empty() && fine_only.empty()) return results;
+  SceneSample sample;
+  {
+    const std::vector<int> rows = distributionSample(num_scene, params, ctx.seed);
+    sample.fine = selectRows(scene_fine, rows);
+    if (!coarse_to_fine.empty()) sample.coarse = selectRows(*scene_coarse, rows);
+  }
+  // The thresholds of all models, then the comparison, in stacked passes; the time is shared
+  // out by the operations of each model's products.
+  std::vector<StackedModel*> all;
+  for (auto* set : {&coarse_to_fine, &fine_only})
+    for (StackedModel& sm : *set) all.push_back(&sm);
+  stackedBounds(all, sample, params, ctx, results);
+
+  for (auto* set : {&coarse_to_fine, &fine_only}) {
+    const bool two_levels = set == &coarse_to_fine;
+    outlierPairs(*set, scene_fine, scene_coarse, two_levels, params.similarity, ctx);
+    for (StackedModel& sm : *set) {
+      CorrespondenceResult& r = results[static_cast<std::size_t>(sm.index)];
+      const ImageMatrix& left = two_levels ? *sm.coarse : *sm.fine;
+      const int bins = static_cast<int>(sm.fine->cols());
+      double flops = 2.0 * 6.0 * double(left.rows()) * num_scene * double(left.cols());
+      std::size_t compared = 0;
+      for (std::size_t c : sm.fine_count) compared += c;
+      if (two_levels) {
+        r.coarse_pairs = std::size_t(sm.fine->rows()) * std::size_t(num_scene);
+        flops += 12.0 * bins * double(compared);  // six dot products per candidate
+      }
+      r.flops += flops;
+      r.fine_pairs = compared;
+      for (const auto& list : sm.per_row) r.outliers += list.size();
+      r.correspondences = strongestCorrespondences(sm.per_row, params);
+      if (r.correspondences.empty())
+        r.reason = "no model spin image has an outlier-similar scene image";
+    }
+  }
+  const double seconds = secondsSince(t_all);
+  double total_flops = 0.0;
+  for (const CorrespondenceResult& r : results) total_flops += r.flops;
+  for (CorrespondenceResult& r : results)
+    r.seconds = total_flops > 0.0 ? seconds * r.flops / total_flops : 0.0;
+  if (results.size() == 1) results[0].seconds = seconds;
+  return results;
+}
+
 CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
                                          const ImageMatrix& scene_fine,
                                          const ImageMatrix* model_coarse,
                                          const ImageMatrix* scene_coarse,
                                          const CorrespondenceParams& params,
                                          const ExecutionContext& ctx) {
-  CorrespondenceResult result;
-  std::string why;
-  if (!params.validate(&why) || !ctx.validate(&why)) {
-    result.reason = "invalid correspondence parameters: " + why;
-    return result;
-  }
-  const int num_model = static_cast<int>(model_fine.rows());
-  const int num_scene = static_cast<int>(scene_fine.rows());
-  if (num_model == 0 || num_scene == 0 || model_fine.cols() != scene_fine.cols()) {
-    result.reason = "no model or scene spin images to compare";
-    return result;
-  }
-  const bool coarse_to_fine = model_coarse && scene_coarse && params.candidate_fraction < 1.f;
-  if (coarse_to_fine && (model_coarse->rows() != num_model || scene_coarse->rows() != num_scene ||
-                         model_coarse->cols() != scene_coarse->cols())) {
-    result.reason = "coarse image matrices do not match the full-resolution ones";
-    return result;
-  }
-  const ModelBounds bounds = modelBounds(model_fine, scene_fine, model_coarse, scene_coarse,
-                                         coarse_to_fine, params, ctx, result);
-  std::vector<std::size_t> fine_count;
-  std::vector<std::vector<SimilarityCorrespondence>> per_model =
-      outlierPairs(model_fine, scene_fine, model_coarse, scene_coarse, coarse_to_fine, bounds, ctx,
-                   fine_count, result);
-  for (int m = 0; m < num_model; ++m) {
-    result.fine_pairs += fine_count[m];
-    result.outliers += per_model[m].size();
-  }
-  result.correspondences = strongestCorrespondences(per_model, params);
-  if (result.correspondences.empty())
-    result.reason = "no model spin image has an outlier-similar scene image";
-  return result;
+  return findCorrespondencesStacked({ModelImageSet{&model_fine, model_coarse}}, scene_fine,
+                                    scene_coarse, params, ctx)
+      .front();
 }
 
 }  // namespace pcl_spinrec

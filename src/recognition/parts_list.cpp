@@ -7,7 +7,10 @@
 #include <cmath>
 #include <numeric>
 
+#include "pcl_spinrec/core/correspondences.h"
 #include "pcl_spinrec/core/point_grid.h"
+#include "pcl_spinrec/core/recognition.h"
+#include "pcl_spinrec/core/resource_guard.h"
 
 namespace pcl_spinrec {
 
@@ -115,7 +118,11 @@ PartsListResult PartsList::recognize() const {
       return refuse(std::move(out), cancelledReason(), true);
     out.scene_d.push_back(d);
     out.scene_seconds.push_back(secondsSince(t0));
-    for (int m : group) {
+    // Each model's level and images, then (stack_comparisons) one comparison of all their
+    // images with the scene's, then the rest of each model's chain.
+    std::vector<int> levels(group.size(), -1);
+    for (std::size_t g = 0; g < group.size(); ++g) {
+      const int m = group[g];
       PartsListModelResult& mr = out.models[static_cast<std::size_t>(m)];
       mr.scene = scene_index;
       if (!scene_ok) {
@@ -125,15 +132,51 @@ PartsListResult PartsList::recognize() const {
         mr.result.warnings = resolved[static_cast<std::size_t>(m)].warnings;
         continue;
       }
-      mr.result = models_[static_cast<std::size_t>(m)]->recognizeOnScene(
-          resolved[static_cast<std::size_t>(m)], scene);
+      Recognizer& model = *models_[static_cast<std::size_t>(m)];
+      const ResolvedParameters& rm = resolved[static_cast<std::size_t>(m)];
+      if (store_.load) {
+        const ModelRecord record = model.modelRecord(rm.d);
+        std::shared_ptr<PreparedModel> kept;
+        if (!store_.load(static_cast<std::size_t>(m), record, kept, &why))
+          return refuse(std::move(out),
+                        "model '" + names_[static_cast<std::size_t>(m)] + "': " + why, false);
+        if (kept) model.setPreparedModel(std::move(kept), record);
+      }
+      levels[g] = model.beginOnScene(rm, scene, mr.result);
       if (mr.result.cancelled) return refuse(std::move(out), cancelledReason(), true);
+    }
+    std::vector<CorrespondenceResult> stacked;
+    std::vector<int> stacked_of(group.size(), -1);  // index into `stacked`
+    const auto ts = Clock::now();
+    if (params_.stack_comparisons && scene_ok &&
+        !stackComparisons(group, levels, scene, resolved, stacked, stacked_of, &why))
+      return refuse(std::move(out), why, params_.recognizer.execution.cancelled());
+    out.stacked_models.push_back(static_cast<int>(stacked.size()));
+    out.stacked_seconds.push_back(stacked.empty() ? 0.0 : secondsSince(ts));
+    for (std::size_t g = 0; g < group.size(); ++g) {
+      if (levels[g] < 0) continue;
+      const int m = group[g];
+      PartsListModelResult& mr = out.models[static_cast<std::size_t>(m)];
+      Recognizer& model = *models_[static_cast<std::size_t>(m)];
+      const ResolvedParameters& rm = resolved[static_cast<std::size_t>(m)];
+      model.finishOnScene(
+          rm, scene, levels[g],
+          stacked_of[g] >= 0 ? &stacked[static_cast<std::size_t>(stacked_of[g])] : nullptr,
+          mr.result);
+      if (mr.result.cancelled) return refuse(std::move(out), cancelledReason(), true);
+      const std::shared_ptr<PreparedModel> prepared = model.preparedModel();
+      if (store_.save && prepared && !prepared->levels.empty() &&
+          !store_.save(static_cast<std::size_t>(m), *prepared, model.modelRecord(rm.d), &why))
+        return refuse(std::move(out), "model '" + names_[static_cast<std::size_t>(m)] + "': " + why,
+                      false);
     }
     out.scene_samples.push_back(std::move(scene.samples));
   }
-  if (params_.compete)
-    competeForScanPoints(out.models, out.scene_samples, out.scene_d,
-                         params_.recognizer.pipeline.recognition.verification.min_valid_fraction);
+  out.reference_scene =
+      params_.compete ? competeForScanPoints(
+                            out.models, out.scene_samples, out.scene_d,
+                            params_.recognizer.pipeline.recognition.verification.min_valid_fraction)
+                      : claimSceneSamples(out.models, out.scene_samples, out.scene_d);
   for (auto& mr : out.models)
     if (mr.shared_fraction.size() != mr.result.instances.size())
       mr.shared_fraction.assign(mr.result.instances.size(), 0.f);
@@ -141,9 +184,105 @@ PartsListResult PartsList::recognize() const {
   return out;
 }
 
-void competeForScanPoints(std::vector<PartsListModelResult>& models,
-                          const std::vector<SurfaceSamples>& scene_samples,
-                          const std::vector<float>& scene_d, float min_score) {
+bool PartsList::stackComparisons(const std::vector<int>& group, const std::vector<int>& levels,
+                                 const PreparedScene& scene,
+                                 const std::vector<ResolvedParameters>& resolved,
+                                 std::vector<CorrespondenceResult>& stacked,
+                                 std::vector<int>& stacked_of, std::string* why) const {
+  std::vector<ModelImageSet> sets;
+  std::vector<std::size_t> members;  // positions in `group`
+  double rows = 0.0;
+  const PipelineParams* pp = nullptr;
+  for (std::size_t g = 0; g < group.size(); ++g) {
+    if (levels[g] < 0) continue;
+    const std::shared_ptr<PreparedModel> prepared =
+        models_[static_cast<std::size_t>(group[g])]->preparedModel();
+    const PreparedModel::Level& level = prepared->levels[static_cast<std::size_t>(levels[g])];
+    if (level.image_points.empty()) continue;  // matchModel() says so on its own
+    pp = &resolved[static_cast<std::size_t>(group[g])].pipeline;
+    sets.push_back({&level.fine, pp->coarse_level > 0 ? &level.coarse : nullptr});
+    members.push_back(g);
+    rows += static_cast<double>(level.fine.rows());
+  }
+  if (sets.size() < 2 || scene.image_points.empty()) return true;  // nothing to share
+  // The comparison's largest buffers, as one model's (findInstanceCorrespondences()) for all
+  // the rows together.
+  const ExecutionContext ctx = params_.recognizer.execution;
+  const CorrespondenceParams& cp = pp->recognition.correspondences;
+  const double bytes = comparisonBytes(rows, static_cast<double>(scene.fine.rows()), cp, ctx);
+  if (!checkMemoryBudget("the stacked spin-image comparison", bytes,
+                         std::to_string(static_cast<long long>(rows)) + " model images of " +
+                             std::to_string(sets.size()) + " models",
+                         ctx.max_memory_bytes, why))
+    return false;
+  stacked = findCorrespondencesStacked(sets, scene.fine,
+                                       pp->coarse_level > 0 ? &scene.coarse : nullptr, cp, ctx);
+  if (ctx.cancelled()) {
+    if (why) *why = cancelledReason();
+    return false;
+  }
+  for (std::size_t i = 0; i < members.size(); ++i) stacked_of[members[i]] = static_cast<int>(i);
+  return true;
+}
+
+int referencePreparation(const std::vector<float>& scene_d) {
+  int ref = -1;
+  for (int g = 0; g < static_cast<int>(scene_d.size()); ++g)
+    if (ref < 0 || scene_d[static_cast<std::size_t>(g)] < scene_d[static_cast<std::size_t>(ref)])
+      ref = g;
+  return ref;
+}
+
+int claimSceneSamples(std::vector<PartsListModelResult>& models,
+                      const std::vector<SurfaceSamples>& scene_samples,
+                      const std::vector<float>& scene_d) {
+  const int ref = referencePreparation(scene_d);
+  for (auto& mr : models) mr.claimed_samples.assign(mr.result.instances.size(), {});
+  if (ref < 0 || static_cast<std::size_t>(ref) >= scene_samples.size()) return -1;
+  const SurfaceSamples& reference = scene_samples[static_cast<std::size_t>(ref)];
+  // Per other preparation, each reference sample's nearest sample there (within its d), built
+  // when an instance of that preparation needs it.
+  std::vector<std::vector<int>> nearest(scene_samples.size());
+  auto nearestIn = [&](int g) -> const std::vector<int>& {
+    std::vector<int>& map = nearest[static_cast<std::size_t>(g)];
+    if (map.empty() && !reference.points.empty()) {
+      const float d = scene_d[static_cast<std::size_t>(g)];
+      const PointGrid grid(scene_samples[static_cast<std::size_t>(g)].points, std::max(d, 1e-9f));
+      map.resize(reference.size());
+      for (std::size_t f = 0; f < reference.size(); ++f)
+        map[f] = grid.nearestWithin(reference.points[f], d);
+    }
+    return map;
+  };
+  for (auto& mr : models) {
+    if (mr.scene < 0 || static_cast<std::size_t>(mr.scene) >= scene_samples.size()) continue;
+    const std::size_t own = scene_samples[static_cast<std::size_t>(mr.scene)].size();
+    std::vector<char> inlier(own, 0);
+    for (std::size_t k = 0; k < mr.result.instances.size(); ++k) {
+      const std::vector<int>& inliers = mr.result.instances[k].scene_inliers;
+      std::vector<int>& claims = mr.claimed_samples[k];
+      if (mr.scene == ref) {  // its own samples (scene_inliers are sorted and unique)
+        for (int s : inliers)
+          if (s >= 0 && static_cast<std::size_t>(s) < own) claims.push_back(s);
+        continue;
+      }
+      for (int s : inliers)
+        if (s >= 0 && static_cast<std::size_t>(s) < own) inlier[static_cast<std::size_t>(s)] = 1;
+      const std::vector<int>& map = nearestIn(mr.scene);
+      for (std::size_t f = 0; f < map.size(); ++f)
+        if (map[f] >= 0 && inlier[static_cast<std::size_t>(map[f])])
+          claims.push_back(static_cast<int>(f));
+      for (int s : inliers)
+        if (s >= 0 && static_cast<std::size_t>(s) < own) inlier[static_cast<std::size_t>(s)] = 0;
+    }
+  }
+  return ref;
+}
+
+int competeForScanPoints(std::vector<PartsListModelResult>& models,
+                         const std::vector<SurfaceSamples>& scene_samples,
+                         const std::vector<float>& scene_d, float min_score) {
+  const int ref = claimSceneSamples(models, scene_samples, scene_d);
   struct Entry {
     int model, instance;
     float score;
@@ -157,19 +296,8 @@ void competeForScanPoints(std::vector<PartsListModelResult>& models,
   }
   std::stable_sort(entries.begin(), entries.end(),
                    [](const Entry& a, const Entry& b) { return a.score > b.score; });
-  // Per preparation, the samples kept instances hold; per kept instance, its samples' points
-  // (for the instances of other preparations).
-  std::vector<std::vector<char>> held(scene_samples.size());
-  for (std::size_t g = 0; g < scene_samples.size(); ++g) held[g].assign(scene_samples[g].size(), 0);
-  // Kept instances' points in grids of the largest query radius (max d / sqrt(2)).
-  struct Kept {
-    int scene;
-    PointGrid grid;
-  };
-  float largest_d = 0.f;
-  for (float d : scene_d) largest_d = std::max(largest_d, d);
-  const float cell = std::max(largest_d, 1e-9f) / std::sqrt(2.f);
-  std::vector<Kept> kept;
+  // The reference samples the kept instances hold.
+  std::vector<char> held(ref >= 0 ? scene_samples[static_cast<std::size_t>(ref)].size() : 0, 0);
   std::vector<std::vector<char>> keep(models.size());
   std::vector<std::vector<float>> shared(models.size());
   for (std::size_t m = 0; m < models.size(); ++m) {
@@ -178,53 +306,46 @@ void competeForScanPoints(std::vector<PartsListModelResult>& models,
   }
   for (const Entry& e : entries) {
     PartsListModelResult& mr = models[static_cast<std::size_t>(e.model)];
-    const RefinedInstance& inst = mr.result.instances[static_cast<std::size_t>(e.instance)];
-    const int g = mr.scene;
-    const SurfaceSamples& samples = scene_samples[static_cast<std::size_t>(g)];
-    std::size_t taken = 0, valid = 0;
-    for (int s : inst.scene_inliers) {
-      if (s < 0 || static_cast<std::size_t>(s) >= samples.size()) continue;
-      ++valid;
-      bool is_held = held[static_cast<std::size_t>(g)][static_cast<std::size_t>(s)] != 0;
-      for (std::size_t k = 0; k < kept.size() && !is_held; ++k) {
-        if (kept[k].scene == g) continue;
-        const float r = std::max(scene_d[static_cast<std::size_t>(g)],
-                                 scene_d[static_cast<std::size_t>(kept[k].scene)]) /
-                        std::sqrt(2.f);
-        is_held = kept[k].grid.nearestWithin(samples.points[static_cast<std::size_t>(s)], r) >= 0;
-      }
-      taken += is_held;
-    }
-    const float fraction = valid > 0 ? static_cast<float>(taken) / static_cast<float>(valid) : 0.f;
+    std::vector<int>& claims = mr.claimed_samples[static_cast<std::size_t>(e.instance)];
+    std::size_t taken = 0;
+    for (int f : claims) taken += held[static_cast<std::size_t>(f)] != 0;
+    const float fraction =
+        claims.empty() ? 0.f : static_cast<float>(taken) / static_cast<float>(claims.size());
     if (e.score * (1.f - fraction) < min_score) {
       ++mr.dropped_by_competition;
       continue;
     }
     keep[static_cast<std::size_t>(e.model)][static_cast<std::size_t>(e.instance)] = 1;
     shared[static_cast<std::size_t>(e.model)][static_cast<std::size_t>(e.instance)] = fraction;
-    std::vector<Eigen::Vector3f> points;
-    for (int s : inst.scene_inliers) {
-      if (s < 0 || static_cast<std::size_t>(s) >= samples.size()) continue;
-      held[static_cast<std::size_t>(g)][static_cast<std::size_t>(s)] = 1;
-      points.push_back(samples.points[static_cast<std::size_t>(s)]);
-    }
-    kept.push_back({g, PointGrid(points, cell)});
+    // It keeps the free samples only: no sample is claimed by two kept instances.
+    std::vector<int> free;
+    free.reserve(claims.size() - taken);
+    for (int f : claims)
+      if (!held[static_cast<std::size_t>(f)]) {
+        held[static_cast<std::size_t>(f)] = 1;
+        free.push_back(f);
+      }
+    claims = std::move(free);
   }
   for (std::size_t m = 0; m < models.size(); ++m) {
     std::vector<RefinedInstance>& instances = models[m].result.instances;
     std::vector<RefinedInstance> remaining;
     std::vector<float> fractions;
+    std::vector<std::vector<int>> claims;
     for (std::size_t k = 0; k < instances.size(); ++k)
       if (keep[m][k]) {
         remaining.push_back(std::move(instances[k]));
         fractions.push_back(shared[m][k]);
+        claims.push_back(std::move(models[m].claimed_samples[k]));
       }
     instances = std::move(remaining);
     models[m].shared_fraction = std::move(fractions);
+    models[m].claimed_samples = std::move(claims);
     if (instances.empty() && models[m].dropped_by_competition > 0 &&
         models[m].result.reason.empty())
       models[m].result.reason = "every instance lay on the scan surface of a better instance";
   }
+  return ref;
 }
 
 }  // namespace pcl_spinrec

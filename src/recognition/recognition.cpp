@@ -84,36 +84,10 @@ bool stopIfCancelled(const ExecutionContext& ctx, RecognitionResult& result) {
   return true;
 }
 
-}  // namespace
-
-std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const RecognitionInput& input,
-                                                                  const RecognitionParams& params,
-                                                                  const ExecutionContext& ctx,
-                                                                  RecognitionResult& result) {
-  // Their largest buffers: the model x distribution-sample similarity matrices (fine and
-  // coarse) and one tile set per thread.
-  std::string why;
-  const double rows = static_cast<double>(input.model_images->rows());
-  const double sampled = std::min<double>(static_cast<double>(input.scene_images->rows()),
-                                          params.correspondences.distribution_sample);
-  const auto& sim = params.correspondences.similarity;
-  const double bytes =
-      4.0 * (2.0 * rows * sampled +
-             8.0 * double(sim.model_tile) * double(sim.scene_tile) * stageThreads(ctx));
-  if (!checkMemoryBudget("the spin-image comparison", bytes,
-                         std::to_string(input.model_images->rows()) + " model images x " +
-                             std::to_string(static_cast<long long>(sampled)) +
-                             " sampled scene images",
-                         ctx.max_memory_bytes, &why)) {
-    result.reason = why;
-    result.out_of_memory_budget = true;
-    return {};
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  const CorrespondenceResult found =
-      findCorrespondences(*input.model_images, *input.scene_images, input.model_coarse,
-                          input.scene_coarse, params.correspondences, ctx);
-  if (stopIfCancelled(ctx, result)) return {};
+/// `found` as the correspondence stage's result: image rows -> sample indices, its statistics.
+std::vector<SimilarityCorrespondence> takeCorrespondences(const RecognitionInput& input,
+                                                          const CorrespondenceResult& found,
+                                                          RecognitionResult& result) {
   result.lambda = found.lambda;
   result.coarse_lambda = found.coarse_lambda;
   result.comparison_flops = found.flops;
@@ -126,10 +100,51 @@ std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const Recognit
   }
   result.correspondences = correspondences.size();
   result.matches = correspondences;
-  result.seconds_correspondences = secondsSince(t0);
+  result.seconds_correspondences = found.seconds;
   if (correspondences.empty())
     result.reason = found.reason.empty() ? "no correspondences" : found.reason;
   return correspondences;
+}
+
+}  // namespace
+
+double comparisonBytes(double model_rows, double scene_rows, const CorrespondenceParams& params,
+                       const ExecutionContext& ctx) {
+  const double sampled =
+      std::min<double>(scene_rows, static_cast<double>(params.distribution_sample));
+  const SimilarityParams& sim = params.similarity;
+  return 4.0 * (2.0 * model_rows * sampled +
+                8.0 * double(sim.model_tile) * double(sim.scene_tile) * stageThreads(ctx));
+}
+
+std::vector<SimilarityCorrespondence> findInstanceCorrespondences(const RecognitionInput& input,
+                                                                  const RecognitionParams& params,
+                                                                  const ExecutionContext& ctx,
+                                                                  RecognitionResult& result) {
+  if (input.found) {
+    if (stopIfCancelled(ctx, result)) return {};
+    return takeCorrespondences(input, *input.found, result);
+  }
+  std::string why;
+  const double sampled = std::min<double>(static_cast<double>(input.scene_images->rows()),
+                                          params.correspondences.distribution_sample);
+  const double bytes =
+      comparisonBytes(static_cast<double>(input.model_images->rows()),
+                      static_cast<double>(input.scene_images->rows()), params.correspondences, ctx);
+  if (!checkMemoryBudget("the spin-image comparison", bytes,
+                         std::to_string(input.model_images->rows()) + " model images x " +
+                             std::to_string(static_cast<long long>(sampled)) +
+                             " sampled scene images",
+                         ctx.max_memory_bytes, &why)) {
+    result.reason = why;
+    result.out_of_memory_budget = true;
+    return {};
+  }
+  const CorrespondenceResult found =
+      findCorrespondences(*input.model_images, *input.scene_images, input.model_coarse,
+                          input.scene_coarse, params.correspondences, ctx);
+  if (stopIfCancelled(ctx, result)) return {};
+  return takeCorrespondences(input, found, result);
 }
 
 bool hypothesize(const std::vector<SimilarityCorrespondence>& correspondences,

@@ -226,13 +226,22 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
 
 bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error, int num_threads,
                  int normal_k, SurfaceRole role) {
+  return loadSurface(path, out, SurfaceLoadOptions(), error, num_threads, normal_k, role);
+}
+
+bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOptions& options,
+                 std::string* error, int num_threads, int normal_k, SurfaceRole role) {
   std::string mesh_error;
   MeshLoadReport report;
   TriangleMesh mesh;
-  if (loadMesh(path, mesh, {}, &report, &mesh_error)) {
+  MeshLoadOptions mesh_options;
+  mesh_options.scan = options.scan;
+  mesh_options.shift = options.shift;
+  if (loadMesh(path, mesh, mesh_options, &report, &mesh_error)) {
     out = SurfaceInput();
     out.mesh = std::move(mesh);
     if (report.organized && report.viewpoint) out.viewpoint = report.viewpoint;
+    out.shift = report.shift;
     out.description = path + ": mesh, " + std::to_string(out.mesh.numVertices()) + " vertices, " +
                       std::to_string(out.mesh.numTriangles()) + " triangles";
     return true;
@@ -240,19 +249,23 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error,
   std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const bool ascii = ext == ".xyz" || ext == ".pts" || ext == ".txt";
-  if (ext != ".pcd" && ext != ".ply" && !ascii) {
+  const bool scanner = ext == ".ptx" || ext == ".las";  // a LAS cloud; a PTX of several scans
+  if (ext != ".pcd" && ext != ".ply" && !ascii && !scanner) {
     if (error) *error = mesh_error;
     return false;
   }
   pcl::PointCloud<pcl::PointNormal> cloud;
   CloudLoadReport cloud_report;
   std::string cloud_error;
-  if (!loadPointCloud(path, cloud, &cloud_report, &cloud_error)) {
+  CloudLoadOptions cloud_options;
+  cloud_options.scan = options.scan;
+  cloud_options.shift = options.shift;
+  if (!loadPointCloud(path, cloud, cloud_options, &cloud_report, &cloud_error)) {
     if (error) *error = cloud_error.empty() ? mesh_error : cloud_error;
     return false;
   }
   // (A PCD records the sensor position: its normals face it, a model scanned from one side.)
-  bool has_viewpoint = cloud_report.format == "pcd";
+  bool has_viewpoint = cloud_report.has_viewpoint;
   const bool whole_object = role == SurfaceRole::kModel && !cloud_report.has_normals &&
                             cloud.height <= 1 && !has_viewpoint;
   if (whole_object) {
@@ -279,6 +292,7 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error,
     out.description = std::to_string(out.cloud->size()) + " points, normals from " +
                       std::to_string(normal_k) + "-NN PCA turned away from the centroid";
   }
+  out.shift = cloud_report.shift;
   out.description = path + ": " + out.description;
   return true;
 }
@@ -403,7 +417,8 @@ bool Recognizer::modelFor(const ResolvedParameters& resolved, const ExecutionCon
     prepared_record_.clear();
     std::vector<Eigen::Vector3f> points, normals;
     const SurfaceRef model = surfaceRef(model_, points, normals);
-    const bool ok = prepareModel(model, resolved.d, resolved.pipeline, mp, ctx, *prepared_, why);
+    const bool ok =
+        pcl_spinrec::prepareModel(model, resolved.d, resolved.pipeline, mp, ctx, *prepared_, why);
     result.model_preparation_seconds = prepared_->seconds_sampling;
     if (!ok) {
       std::shared_ptr<PreparedModel> failed = std::move(prepared_);
@@ -431,6 +446,42 @@ std::vector<std::pair<std::string, std::string>> Recognizer::modelRecord(float d
   ModelPreparationParams mp;
   mp.sparse_model_min_neighbors = params_.sparse_model_min_neighbors;
   return modelParameterRecord(d, params_.pipeline, mp, params_.execution);
+}
+
+bool Recognizer::prepareModel(float d, std::string* why) {
+  if (!params_.validate(why)) return false;
+  if (model_.empty()) {
+    if (why) *why = "no model surface (empty mesh and cloud)";
+    return false;
+  }
+  if (!(d >= 0.f) || !std::isfinite(d)) {
+    if (why)
+      *why = "d must be a finite length >= 0 (0: from the model's size), got " + std::to_string(d);
+    return false;
+  }
+  RecognizerParams p = params_;
+  p.pipeline.sampling_interval = d;
+  const SurfaceInput no_scene;
+  std::vector<Eigen::Vector3f> model_points, model_normals, scene_points, scene_normals;
+  const SurfaceRef model = surfaceRef(model_, model_points, model_normals);
+  const ResolvedParameters resolved =
+      resolveParameters(model, surfaceRef(no_scene, scene_points, scene_normals),
+                        model_.positions(), no_scene.positions(), p.pipeline, p.execution);
+  if (!resolved.ok) {
+    if (why) *why = resolved.reason;
+    return false;
+  }
+  const ExecutionContext ctx = context();
+  RecognizerResult result;
+  if (!modelFor(resolved, ctx, result, why)) return false;
+  for (int level = 0; level <= params_.max_extra_model_averaging; ++level) {
+    if (ctx.cancelled()) {
+      if (why) *why = cancelledReason();
+      return false;
+    }
+    if (!ensureModelLevel(*prepared_, level, true, resolved.pipeline, ctx, why)) return false;
+  }
+  return true;
 }
 
 ExecutionContext Recognizer::context() const {
@@ -518,23 +569,47 @@ bool Recognizer::prepareScene(const ResolvedParameters& resolved, PreparedScene&
          buildSceneImages(out, resolved.pipeline, ctx, why);
 }
 
-RecognizerResult Recognizer::recognizeOnScene(const ResolvedParameters& resolved,
-                                              PreparedScene& scene) const {
-  RecognizerResult result;
+int Recognizer::beginOnScene(const ResolvedParameters& resolved, PreparedScene& scene,
+                             RecognizerResult& result) const {
+  result = RecognizerResult();
   const std::string problem = inputProblem(params_, model_, *scene_);
-  if (!problem.empty()) return refuseWith(std::move(result), problem, false);
+  if (!problem.empty()) {
+    result = refuseWith(std::move(result), problem, false);
+    return -1;
+  }
   if (resolved.ok && scene.d != resolved.d) {
     char buf[160];
     std::snprintf(buf, sizeof buf,
                   "the prepared scene has d = %g, the model's resolved d is %g: prepare the "
                   "scene at the model's d",
                   scene.d, resolved.d);
-    return refuseWith(std::move(result), buf, false);
+    result = refuseWith(std::move(result), buf, false);
+    return -1;
   }
   const ExecutionContext ctx = context();
-  if (!start(resolved, ctx, result)) return result;
+  if (!start(resolved, ctx, result)) return -1;
   result.ok = true;
-  return finish(resolved, ctx, scene, result.model_preparation_seconds, true, result);
+  return prepareMatching(resolved, ctx, scene, result.model_preparation_seconds, true, result);
+}
+
+void Recognizer::finishOnScene(const ResolvedParameters& resolved, PreparedScene& scene, int level,
+                               const CorrespondenceResult* found, RecognizerResult& result) const {
+  if (level < 0) return;
+  if (!prepared_ || level >= static_cast<int>(prepared_->levels.size()) ||
+      !prepared_->levels[static_cast<std::size_t>(level)].has_images) {
+    result = refuseWith(std::move(result),
+                        "finishOnScene() without the model level of beginOnScene()", false);
+    return;
+  }
+  match(resolved, context(), scene, level, true, found, result);
+}
+
+RecognizerResult Recognizer::recognizeOnScene(const ResolvedParameters& resolved,
+                                              PreparedScene& scene) const {
+  RecognizerResult result;
+  const int level = beginOnScene(resolved, scene, result);
+  finishOnScene(resolved, scene, level, nullptr, result);
+  return result;
 }
 
 RecognizerResult Recognizer::recognize() const {
@@ -566,7 +641,9 @@ RecognizerResult Recognizer::recognize() const {
     result.timings.push_back({"resampling", resample_seconds});
     return result;
   }
-  return finish(resolved, ctx, prepared_scene, resample_seconds, false, result);
+  const int level = prepareMatching(resolved, ctx, prepared_scene, resample_seconds, false, result);
+  if (level < 0) return result;
+  return match(resolved, ctx, prepared_scene, level, false, nullptr, result);
 }
 
 namespace {
@@ -585,10 +662,9 @@ RefineParams refineParamsOf(const RecognizerParams& params, float d) {
 
 }  // namespace
 
-RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
-                                     const ExecutionContext& ctx, PreparedScene& scene,
-                                     double resample_seconds, bool shared,
-                                     RecognizerResult& result) const {
+int Recognizer::prepareMatching(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+                                PreparedScene& scene, double resample_seconds, bool shared,
+                                RecognizerResult& result) const {
   PreparedModel& prepared = *prepared_;
   const PipelineParams& pp = resolved.pipeline;
   const float d = resolved.d;
@@ -630,16 +706,29 @@ RecognizerResult& Recognizer::finish(const ResolvedParameters& resolved,
   pr.model_samples = model_level.samples;
   if (!images_ok) {
     if (!shared) pr.scene_samples = std::move(scene.samples);
-    if (ctx.cancelled()) return result = refuseWith(std::move(result), cancelledReason(), true);
-    return result = refuseWith(std::move(result), "spin images: " + why, false);
+    result = ctx.cancelled() ? refuseWith(std::move(result), cancelledReason(), true)
+                             : refuseWith(std::move(result), "spin images: " + why, false);
+    return -1;
   }
   pr.model_images = model_level.image_points.size();
   pr.scene_images = scene.image_points.size();
   pr.timings.push_back({"spin images", image_seconds});
   ctx.report("spin images", 1.0);
+  return level;
+}
+
+RecognizerResult& Recognizer::match(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+                                    PreparedScene& scene, int level, bool shared,
+                                    const CorrespondenceResult* found,
+                                    RecognizerResult& result) const {
+  PreparedModel& prepared = *prepared_;
+  const PipelineParams& pp = resolved.pipeline;
+  const float d = resolved.d;
+  const PreparedModel::Level& model_level = prepared.levels[static_cast<std::size_t>(level)];
+  PipelineResult& pr = result.pipeline;
   // Correspondences, grouping, verification.
   ctx.report("matching", 0.0);
-  pr.recognition = matchModel(model_level, scene, pp, ctx);
+  pr.recognition = matchModel(model_level, scene, pp, ctx, found);
   pr.timings.push_back({"correspondences", pr.recognition.seconds_correspondences});
   pr.timings.push_back({"grouping", pr.recognition.seconds_grouping});
   pr.timings.push_back({"verification", pr.recognition.seconds_verification});

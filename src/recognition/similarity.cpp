@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 namespace pcl_spinrec {
 namespace {
@@ -92,18 +93,24 @@ float pairSimilarity(const float* p, const float* q, int bins, const SimilarityP
                             params);
 }
 
-double forEachOverlapSumsTile(
-    const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
-    const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit,
+double forEachStackedOverlapSumsTile(
+    const std::vector<const ImageMatrix*>& models, const ImageMatrix& scene,
+    const SimilarityParams& params,
+    const std::function<void(int model, int model_begin, int scene_begin, const OverlapSums& sums)>&
+        visit,
     const ExecutionContext& ctx) {
-  if (!params.validate() || !ctx.validate() || model.rows() == 0 || scene.rows() == 0 ||
-      model.cols() != scene.cols())
-    return 0.0;
-  const int bins = static_cast<int>(model.cols());
-  const int num_model = static_cast<int>(model.rows());
+  if (!params.validate() || !ctx.validate() || scene.rows() == 0) return 0.0;
+  const int bins = static_cast<int>(scene.cols());
   const int num_scene = static_cast<int>(scene.rows());
   const int mt = params.model_tile, st = params.scene_tile;
-  const int num_model_tiles = (num_model + mt - 1) / mt;
+  // The work list: (model, first row) of every model block.
+  std::vector<std::pair<int, int>> blocks;
+  for (int k = 0; k < static_cast<int>(models.size()); ++k) {
+    const ImageMatrix* model = models[static_cast<std::size_t>(k)];
+    if (!model || model->rows() == 0 || model->cols() != bins) continue;
+    for (int m0 = 0; m0 < static_cast<int>(model->rows()); m0 += mt) blocks.emplace_back(k, m0);
+  }
+  const int num_blocks = static_cast<int>(blocks.size());
   const int threads = ctx.num_threads > 0 ? ctx.num_threads : omp_get_max_threads();
   double flops = 0.0;
 
@@ -117,10 +124,11 @@ double forEachOverlapSumsTile(
     ImageMatrix left_mask_side, left_value_side, scene_mask, scene_sq, mask_products,
         value_products, sq_products;
 #pragma omp for schedule(dynamic, 1)
-    for (int mtile = 0; mtile < num_model_tiles; ++mtile) {
+    for (int b = 0; b < num_blocks; ++b) {
       if (ctx.cancelled()) continue;
-      const int m0 = mtile * mt;
-      const int rows = std::min(mt, num_model - m0);
+      const auto [k, m0] = blocks[static_cast<std::size_t>(b)];
+      const ImageMatrix& model = *models[static_cast<std::size_t>(k)];
+      const int rows = std::min(mt, static_cast<int>(model.rows()) - m0);
       const auto p = model.middleRows(m0, rows);
       const ImageMatrix p_mask = maskOf(p);
       // Stacked left operands: [P; P∘P; M_P] against M_Q and [P; M_P] against Q.
@@ -142,11 +150,21 @@ double forEachOverlapSumsTile(
         value_products.noalias() = left_value_side * q.transpose();         // Σpq, Σq
         sq_products.noalias() = p_mask * scene_sq.transpose();              // Σq²
         flops += 2.0 * 6.0 * rows * cols * bins;
-        visit(m0, s0, OverlapSums(mask_products, value_products, sq_products));
+        visit(k, m0, s0, OverlapSums(mask_products, value_products, sq_products));
       }
     }
   }
   return flops;
+}
+
+double forEachOverlapSumsTile(
+    const ImageMatrix& model, const ImageMatrix& scene, const SimilarityParams& params,
+    const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit,
+    const ExecutionContext& ctx) {
+  if (model.rows() == 0 || model.cols() != scene.cols()) return 0.0;
+  return forEachStackedOverlapSumsTile(
+      {&model}, scene, params,
+      [&](int, int m0, int s0, const OverlapSums& sums) { visit(m0, s0, sums); }, ctx);
 }
 
 double forEachSimilarityTile(

@@ -151,10 +151,20 @@ bool parseSceneJson(const std::string& scene_text, const std::string& base_dir,
   try {
     const json j = json::parse(scene_text);
     checkKeys(j, "scene",
-              {"name", "units", "description", "scanner", "meshing", "objects", "random_objects",
-               "placement_seed"});
+              {"name", "units", "description", "files_from", "scanner", "meshing", "objects",
+               "random_objects", "placement_seed"});
     SceneDescription d;
     d.base_dir = base_dir;
+    if (j.contains("files_from")) {
+      const std::string from = text(j["files_from"], "files_from");
+      if (from == "data_dir") {
+        d.files_from_data_dir = true;
+        d.base_dir.clear();
+      } else if (from != "scene_file") {
+        failAt("files_from",
+               "expected \"scene_file\" (the default) or \"data_dir\", got \"" + from + "\"");
+      }
+    }
     if (j.contains("units") && text(j["units"], "units") != "m")
       failAt("units", "only \"m\" (metres) is supported; scale mesh files with \"scale\"");
     d.name = j.contains("name") ? text(j["name"], "name") : "scene";

@@ -33,6 +33,11 @@ bool buildModel(const SceneDescription& scene, const SceneObjectSpec& o,
   TriangleMesh mesh;
   if (o.model == "file") {
     std::filesystem::path path(o.file);
+    if (scene.files_from_data_dir && scene.base_dir.empty() && path.is_relative())
+      return fail(why, "scene '" + scene.name + "' reads '" + o.file +
+                           "' from the shared data folder (\"files_from\": \"data_dir\"): set "
+                           "SceneDescription::base_dir to it (pcl_spinrec_simulate_scan "
+                           "--data-dir DIR or PCL_SPINREC_DATA_DIR)");
     if (path.is_relative() && !scene.base_dir.empty())
       path = std::filesystem::path(scene.base_dir) / path;
     if (!loadModelFile(path.string(), o.scale, mesh, why)) return false;
@@ -67,14 +72,19 @@ bool overlaps(const Footprint& a, const Footprint& b, float gap) {
 
 // Upright random poses (yaw only) resting on the region's floor, away from every footprint so
 // far. Deterministic in (placement seed, simulation seed).
+// Each copy's model key is appended to `keys` (parallel to `objects`): a copy is renamed
+// (name_0, name_1, ...), and a procedural model with its own arguments is keyed by the spec's
+// name.
 bool placeRandomObjects(const SceneDescription& scene, const SimulationOptions& options,
                         std::map<std::string, TriangleMesh>& models,
-                        std::vector<SceneObjectSpec>& objects, std::string* why) {
+                        std::vector<SceneObjectSpec>& objects, std::vector<std::string>& keys,
+                        std::string* why) {
   std::vector<Footprint> taken;
-  for (const auto& o : objects) {
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const SceneObjectSpec& o = objects[i];
     if (o.role == "background") continue;
     Eigen::Vector3f lo, hi;
-    footprint(models.at(modelKey(o)), o.T_scene_model, lo, hi);
+    footprint(models.at(keys[i]), o.T_scene_model, lo, hi);
     taken.push_back({lo.head<2>(), hi.head<2>()});
   }
   const std::uint64_t seed = mix64(scene.placement_seed) ^ options.seed;
@@ -82,7 +92,8 @@ bool placeRandomObjects(const SceneDescription& scene, const SimulationOptions& 
   for (std::size_t s = 0; s < scene.random_objects.size(); ++s) {
     const RandomPlacementSpec& spec = scene.random_objects[s];
     if (!buildModel(scene, spec.object, models, why)) return false;
-    const TriangleMesh& mesh = models.at(modelKey(spec.object));
+    const std::string key = modelKey(spec.object);
+    const TriangleMesh& mesh = models.at(key);
     for (int c = 0; c < spec.count; ++c) {
       bool placed = false;
       for (int attempt = 0; attempt < 500 && !placed; ++attempt, ++draw) {
@@ -105,6 +116,7 @@ bool placeRandomObjects(const SceneDescription& scene, const SimulationOptions& 
         o.name = spec.object.name + "_" + std::to_string(c);
         o.T_scene_model = T;
         objects.push_back(o);
+        keys.push_back(key);
         taken.push_back(f);
         placed = true;
       }
@@ -155,14 +167,18 @@ static bool simulateSceneUnguarded(const SceneDescription& scene, const Simulati
   if (!scene.meshing.validate(why)) return false;
 
   std::vector<SceneObjectSpec> objects = scene.objects;
-  for (const auto& o : objects)
+  std::vector<std::string> keys;  // model key per object
+  for (const auto& o : objects) {
     if (!buildModel(scene, o, result.models, why)) return false;
-  if (!placeRandomObjects(scene, options, result.models, objects, why)) return false;
+    keys.push_back(modelKey(o));
+  }
+  if (!placeRandomObjects(scene, options, result.models, objects, keys, why)) return false;
   if (objects.empty()) return fail(why, "scene '" + scene.name + "' has no objects");
 
   ScanSimulator simulator;
-  for (const auto& o : objects)
-    simulator.addInstance(result.models.at(modelKey(o)), o.T_scene_model, o.role == "target");
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    simulator.addInstance(result.models.at(keys[i]), objects[i].T_scene_model,
+                          objects[i].role == "target");
   std::vector<InstanceScanStats> stats;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -191,7 +207,7 @@ static bool simulateSceneUnguarded(const SceneDescription& scene, const Simulati
     InstanceTruth t;
     t.label = static_cast<int>(i);
     t.name = objects[i].name;
-    t.model = modelKey(objects[i]);
+    t.model = keys[i];
     t.role = objects[i].role;
     t.T_scene_model = objects[i].T_scene_model;
     t.scan_points = stats[i].points;

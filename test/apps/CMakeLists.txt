@@ -1,5 +1,9 @@
 # pcl_spinrec_recognize (issue 8): command line, --params, progress, output files, result.json.
 set(recognize $<TARGET_FILE:pcl_spinrec_recognize>)
+set(prepare_models $<TARGET_FILE:pcl_spinrec_prepare_models>)
+add_test(NAME prepare_models_help COMMAND ${prepare_models} --help)
+set_tests_properties(prepare_models_help PROPERTIES PASS_REGULAR_EXPRESSION "--models.*--out.*--interval"
+                                                    LABELS apps)
 add_test(NAME recognize_help COMMAND ${recognize} --help)
 set_tests_properties(recognize_help PROPERTIES PASS_REGULAR_EXPRESSION "--model.*--scene.*--demo"
                                                LABELS apps)
@@ -13,7 +17,9 @@ add_library(pcl_spinrec_app_test_support STATIC app_runner.cpp json_schema_lite.
                                                 png_decode.cpp)
 target_compile_definitions(pcl_spinrec_app_test_support
                            PUBLIC PCL_SPINREC_RECOGNIZE_APP="${recognize}"
-                                  PCL_SPINREC_RESULT_SCHEMA="${PROJECT_SOURCE_DIR}/docs/result_schema.json")
+                                  PCL_SPINREC_PREPARE_MODELS_APP="${prepare_models}"
+                                  PCL_SPINREC_RESULT_SCHEMA="${PROJECT_SOURCE_DIR}/docs/result_schema.json"
+                                  PCL_SPINREC_PARTS_RESULT_SCHEMA="${PROJECT_SOURCE_DIR}/docs/parts_result_schema.json")
 target_link_libraries(pcl_spinrec_app_test_support PUBLIC nlohmann_json::nlohmann_json PRIVATE PNG::PNG)
 pcl_spinrec_set_warnings(pcl_spinrec_app_test_support)
 
@@ -39,11 +45,12 @@ pcl_spinrec_add_test(test_recognize_hardening SOURCES test_recognize_hardening.c
 pcl_spinrec_add_test(test_recognize_scenes SOURCES test_recognize_scenes.cpp LABELS "apps,slow")
 pcl_spinrec_add_test(test_recognize_ycb_app SOURCES test_recognize_ycb_app.cpp EVALUATION LABELS "apps,slow")
 pcl_spinrec_add_test(test_recognize_parts SOURCES test_recognize_parts.cpp LABELS "apps,slow")
+pcl_spinrec_add_test(test_recognize_scanner SOURCES test_recognize_scanner.cpp LABELS "apps,slow")
 foreach(t test_recognize_cli test_recognize_result test_recognize_hardening test_recognize_scenes
-        test_recognize_ycb_app test_recognize_parts)
+        test_recognize_ycb_app test_recognize_parts test_recognize_scanner)
   if(NOT TARGET ${t})  # slow ones, without PCL_SPINREC_FULL_SUITE
     continue()
   endif()
   target_link_libraries(${t} PRIVATE pcl_spinrec_recognize_parts pcl_spinrec_app_test_support)
-  add_dependencies(${t} pcl_spinrec_recognize)
+  add_dependencies(${t} pcl_spinrec_recognize pcl_spinrec_prepare_models)
 endforeach()

@@ -23,7 +23,11 @@ std::vector<std::string> AppRun::errLines() const {
 }
 
 pid_t spawnRecognizeApp(const std::vector<std::string>& args, const fs::path& scratch) {
-  const std::string app = PCL_SPINREC_RECOGNIZE_APP;
+  return spawnApp(PCL_SPINREC_RECOGNIZE_APP, args, scratch);
+}
+
+pid_t spawnApp(const std::string& app, const std::vector<std::string>& args,
+               const fs::path& scratch) {
   const fs::path out_path = scratch / "app.stdout", err_path = scratch / "app.stderr";
   std::vector<std::string> storage{app};
   storage.insert(storage.end(), args.begin(), args.end());
@@ -43,10 +47,15 @@ pid_t spawnRecognizeApp(const std::vector<std::string>& args, const fs::path& sc
 }
 
 AppRun runRecognizeApp(const std::vector<std::string>& args, const fs::path& scratch) {
+  return runApp(PCL_SPINREC_RECOGNIZE_APP, args, scratch);
+}
+
+AppRun runApp(const std::string& app, const std::vector<std::string>& args,
+              const fs::path& scratch) {
   AppRun run;
-  const pid_t pid = spawnRecognizeApp(args, scratch);
+  const pid_t pid = spawnApp(app, args, scratch);
   if (pid < 0) {
-    run.err = std::string("cannot start ") + PCL_SPINREC_RECOGNIZE_APP;
+    run.err = "cannot start " + app;
     return run;
   }
   int status = 0;

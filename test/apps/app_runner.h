@@ -25,6 +25,13 @@ pid_t spawnRecognizeApp(const std::vector<std::string>& args, const std::filesys
 /// Runs the app with `args` to its end (spawnRecognizeApp(), then waits) and collects its output.
 AppRun runRecognizeApp(const std::vector<std::string>& args, const std::filesystem::path& scratch);
 
+/// spawnRecognizeApp() and runRecognizeApp() of another program (e.g.
+/// PCL_SPINREC_PREPARE_MODELS_APP).
+pid_t spawnApp(const std::string& app, const std::vector<std::string>& args,
+               const std::filesystem::path& scratch);
+AppRun runApp(const std::string& app, const std::vector<std::string>& args,
+              const std::filesystem::path& scratch);
+
 /// A fresh empty folder under the system temporary directory, named after the running test.
 std::filesystem::path freshTempDir(const std::string& name);
 

@@ -51,10 +51,11 @@ TEST(RecognizeResult, MilkSceneMatchesSchemaLibraryAndPicture) {
   EXPECT_NE(run.err.find("resampling ..."), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("matching: done in"), std::string::npos) << run.err;
 
-  // Files: all four, nothing temporary left.
-  for (const char* name : {"result.json", "model_in_scene.ply", "scene_labeled.ply", "result.png"})
+  // Files: all five, nothing temporary left.
+  for (const char* name :
+       {"result.json", "model_in_scene.ply", "scene_labeled.ply", "result.png", "instances.txt"})
     EXPECT_TRUE(fs::exists(out / name)) << name;
-  EXPECT_EQ(test::listFolder(out).size(), 4u);
+  EXPECT_EQ(test::listFolder(out).size(), 5u);
 
   // result.json against its schema.
   const Json schema = Json::parse(test::readFile(PCL_SPINREC_RESULT_SCHEMA));

@@ -23,6 +23,7 @@ pcl_spinrec_set_warnings(pcl_spinrec_fuzz_seeds)
 
 pcl_spinrec_add_fuzzer(fuzz_mesh_load SOURCES fuzz_mesh_load.cpp)
 pcl_spinrec_add_fuzzer(fuzz_cloud_load SOURCES fuzz_cloud_load.cpp)
+pcl_spinrec_add_fuzzer(fuzz_scan_load SOURCES fuzz_scan_load.cpp)
 pcl_spinrec_add_fuzzer(fuzz_scene_json SOURCES fuzz_scene_json.cpp)
 pcl_spinrec_add_fuzzer(fuzz_resample CORE_ONLY SOURCES fuzz_resample.cpp)
 pcl_spinrec_add_fuzzer(fuzz_spin_image SOURCES fuzz_spin_image.cpp)

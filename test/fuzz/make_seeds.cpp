@@ -6,6 +6,7 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "pcl_spinrec/mesh/mesh_io.h"
+#include "pcl_spinrec/mesh/scan_io.h"
 #include "pcl_spinrec/simulation/scene_description.h"
 
 namespace fs = std::filesystem;
@@ -192,8 +194,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path root = argv[1];
-  for (const char* target : {"fuzz_mesh_load", "fuzz_cloud_load", "fuzz_scene_json",
-                             "fuzz_resample", "fuzz_spin_image", "fuzz_recognizer"})
+  for (const char* target :
+       {"fuzz_mesh_load", "fuzz_cloud_load", "fuzz_scan_load", "fuzz_scene_json", "fuzz_resample",
+        "fuzz_spin_image", "fuzz_recognizer"})
     fs::create_directories(root / target);
 
   // Meshes: each format of each soup, with the default options (selector high bits 0) and one
@@ -236,6 +239,45 @@ int main(int argc, char** argv) {
   }
   pcdSeeds(cloud_dir, "seed_pcd_", true, 0, &c);
 
+  // Scanner formats: PTX (selector bit 0 clear) of one and of two small scans, LAS (bit 0 set)
+  // at georeferenced coordinates; as clouds (bit 1 clear) and meshes (bit 1 set), shift
+  // automatic (bit 4 clear) and given.
+  const fs::path scan_dir = root / "fuzz_scan_load";
+  int t = 0;
+  {
+    pcl_spinrec::PtxScan grid;
+    grid.columns = 4;
+    grid.rows = 3;
+    for (std::size_t k = 0; k < 12; ++k)
+      grid.points.emplace_back(3.0, 0.01 * double(k / 3), 0.01 * double(k % 3));
+    grid.points[4] = Eigen::Vector3d::Constant(std::nan(""));
+    pcl_spinrec::PtxScan moved = grid;
+    moved.registration.topRightCorner<3, 1>() = Eigen::Vector3d(1, 2, 3);
+    moved.scanner = Eigen::Vector3d(1, 2, 3);
+    for (auto& p : moved.points) p += Eigen::Vector3d(1, 2, 3);
+    std::vector<Eigen::Vector3d> geo;
+    for (int k = 0; k < 6; ++k) geo.emplace_back(6e5 + 0.01 * k, 5e6 - 0.02 * k, 100.0 + k);
+    const fs::path scratch = scan_dir / "scratch";
+    // (PTX?, two scans?)
+    const std::vector<std::pair<bool, bool>> files = {{true, false}, {true, true}, {false, false}};
+    for (const auto& [ptx, two] : files) {
+      std::string error;
+      std::vector<pcl_spinrec::PtxScan> scans = {grid};
+      if (two) scans.push_back(moved);
+      const bool ok = ptx ? pcl_spinrec::savePTX(scratch.string(), scans, &error)
+                          : pcl_spinrec::saveLAS(scratch.string(), geo, 1e-3, nullptr, &error);
+      if (!ok) {
+        std::cerr << error << '\n';
+        return 1;
+      }
+      const std::string bytes = readBack(scratch);
+      const std::uint8_t format = ptx ? 0 : 1;
+      for (std::uint8_t options : {0x00, 0x02, 0x06, 0x12})
+        writeFile(scan_dir / ("seed_" + std::to_string(t++)), format | options, bytes);
+      fs::remove(scratch);
+    }
+  }
+
   // Scenes: the compiled-in presets and a minimal scene.
   const fs::path scene_dir = root / "fuzz_scene_json";
   for (const std::string& name : pcl_spinrec::presetNames()) {
@@ -251,7 +293,7 @@ int main(int argc, char** argv) {
   randomSeeds(root / "fuzz_resample", 16, 200, 1);
   randomSeeds(root / "fuzz_spin_image", 16, 600, 2);
   randomSeeds(root / "fuzz_recognizer", 16, 800, 3);
-  std::cerr << "seeds: " << n << " meshes, " << c << " clouds, "
+  std::cerr << "seeds: " << n << " meshes, " << c << " clouds, " << t << " scans, "
             << pcl_spinrec::presetNames().size() + 1 << " scenes, 48 random\n";
   return 0;
 }

@@ -1,4 +1,6 @@
 pcl_spinrec_add_test(test_similarity CORE_ONLY SOURCES test_similarity.cpp LABELS core)
+pcl_spinrec_add_test(test_stacked_correspondences CORE_ONLY SOURCES test_stacked_correspondences.cpp
+                     LABELS core)
 pcl_spinrec_add_test(test_grouping_verification CORE_ONLY SOURCES test_grouping_verification.cpp
                      LABELS core)
 pcl_spinrec_add_test(test_recognizer_real SOURCES test_recognizer_real.cpp LABELS integration)
@@ -19,9 +21,11 @@ pcl_spinrec_add_test(test_planar_case3_recognition SOURCES test_planar_case3_rec
 pcl_spinrec_add_test(test_sparse_model_cloud SOURCES test_sparse_model_cloud.cpp LABELS integration)
 pcl_spinrec_add_test(test_recognizer_ycb SOURCES test_recognizer_ycb.cpp EVALUATION LABELS integration slow)
 pcl_spinrec_add_test(test_parts_list SOURCES test_parts_list.cpp LABELS integration)
+pcl_spinrec_add_test(test_parts_list_preset SOURCES test_parts_list_preset.cpp EVALUATION LABELS integration slow)
 pcl_spinrec_add_test(test_prepared_model SOURCES test_prepared_model.cpp LABELS "integration,slow")
 pcl_spinrec_add_test(test_prepared_model_files SOURCES test_prepared_model_files.cpp
                      LABELS integration)
 pcl_spinrec_add_test(test_evaluation SOURCES test_evaluation.cpp EVALUATION LABELS core)
 pcl_spinrec_add_test(test_resolve_parameters CORE_ONLY SOURCES test_resolve_parameters.cpp LABELS core)
 pcl_spinrec_add_test(test_line_of_sight_refine SOURCES test_line_of_sight_refine.cpp EVALUATION LABELS integration slow)
+pcl_spinrec_add_test(test_scanner_scenes SOURCES test_scanner_scenes.cpp LABELS integration)

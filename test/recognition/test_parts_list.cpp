@@ -21,11 +21,11 @@ SurfaceInput meshSurface(const TriangleMesh& mesh,
   return s;
 }
 
-/// Samples at x = 0, step, 2 step, ... (n of them) on the x axis, offset by `y` in y.
-SurfaceSamples line(int n, float step, float y = 0.f) {
+/// Samples at x = 0, step, 2 step, ... (n of them) on the x axis, offset by (x, y).
+SurfaceSamples line(int n, float step, float y = 0.f, float x = 0.f) {
   SurfaceSamples s;
   for (int k = 0; k < n; ++k) {
-    s.points.emplace_back(static_cast<float>(k) * step, y, 0.f);
+    s.points.emplace_back(x + static_cast<float>(k) * step, y, 0.f);
     s.normals.emplace_back(0.f, 0.f, 1.f);
   }
   return s;
@@ -78,6 +78,8 @@ TEST(CompeteForScanPoints, KeepsAnInstanceWhoseFreeShareStillPasses) {
   competeForScanPoints(models, scenes, d, 0.1f);
   ASSERT_EQ(models[1].result.instances.size(), 1u);
   EXPECT_FLOAT_EQ(models[1].shared_fraction[0], 0.3f);
+  ASSERT_EQ(models[1].claimed_samples[0].size(), 7u);  // 10-16: a holds 0-9
+  EXPECT_EQ(models[1].claimed_samples[0].front(), 10);
   EXPECT_EQ(models[1].dropped_by_competition, 0);
   // With a higher acceptance it goes: 0.28 < 0.3.
   models = {model("a", 0, {instance(0.5f, 0, 9)}), model("b", 0, {instance(0.4f, 7, 16)})};
@@ -85,21 +87,46 @@ TEST(CompeteForScanPoints, KeepsAnInstanceWhoseFreeShareStillPasses) {
   EXPECT_TRUE(models[1].result.instances.empty());
 }
 
-TEST(CompeteForScanPoints, SamplesOfTwoPreparationsAreSharedWithinTheCoarserSpacing) {
-  // Preparation 0 samples the line every 1 mm, preparation 1 every 2 mm, 0.3 mm beside it.
-  const std::vector<SurfaceSamples> scenes = {line(100, 0.001f), line(50, 0.002f, 0.0003f)};
+TEST(CompeteForScanPoints, ClaimsOfTwoPreparationsAreCountedOnTheFinerSamples) {
+  // Preparation 0 samples the line every 1 mm, preparation 1 every 2 mm from x = 0.3 mm, 0.3 mm
+  // beside it: its sample j is the nearest one of the 1 mm samples 2j and 2j + 1.
+  const std::vector<SurfaceSamples> scenes = {line(100, 0.001f),
+                                              line(50, 0.002f, 0.0003f, 0.0003f)};
   const std::vector<float> d = {0.001f, 0.002f};
-  // a (preparation 0) holds x = 0-19 mm; b (preparation 1) x = 0-38 mm: its samples up to 18 mm
-  // (10 of 20) lie within 2 mm / sqrt(2) of a's, the one at 20 mm too (1.0 mm from a's last).
+  // a (preparation 0) claims x = 0-19 mm; b (preparation 1, samples 0-19) x = 0-39 mm, half of
+  // it a's: 0.5 x 0.5 = 0.25 >= 0.1, kept with the free 20-39 mm.
   std::vector<PartsListModelResult> models = {model("a", 0, {instance(0.6f, 0, 19)}),
                                               model("b", 1, {instance(0.5f, 0, 19)})};
-  competeForScanPoints(models, scenes, d, 0.1f);
+  EXPECT_EQ(competeForScanPoints(models, scenes, d, 0.1f), 0);
   ASSERT_EQ(models[1].result.instances.size(), 1u);
-  EXPECT_FLOAT_EQ(models[1].shared_fraction[0], 11.f / 20.f);
+  EXPECT_FLOAT_EQ(models[1].shared_fraction[0], 0.5f);
+  ASSERT_EQ(models[1].claimed_samples.size(), 1u);
+  ASSERT_EQ(models[1].claimed_samples[0].size(), 20u);
+  EXPECT_EQ(models[1].claimed_samples[0].front(), 20);
+  EXPECT_EQ(models[1].claimed_samples[0].back(), 39);
+  ASSERT_EQ(models[0].claimed_samples[0].size(), 20u);
   // A b wholly on a's samples goes.
   models = {model("a", 0, {instance(0.6f, 0, 19)}), model("b", 1, {instance(0.5f, 0, 9)})};
   competeForScanPoints(models, scenes, d, 0.1f);
   EXPECT_TRUE(models[1].result.instances.empty());
+  // The finer preparation is the reference wherever it comes in the list.
+  const std::vector<SurfaceSamples> swapped = {scenes[1], scenes[0]};
+  models = {model("a", 1, {instance(0.6f, 0, 19)}), model("b", 0, {instance(0.5f, 0, 19)})};
+  EXPECT_EQ(competeForScanPoints(models, swapped, {0.002f, 0.001f}, 0.1f), 1);
+  ASSERT_EQ(models[1].result.instances.size(), 1u);
+  EXPECT_FLOAT_EQ(models[1].shared_fraction[0], 0.5f);
+}
+
+TEST(CompeteForScanPoints, WithoutTheCompetitionClaimsMayOverlap) {
+  const std::vector<SurfaceSamples> scenes = {line(100, 0.001f)};
+  std::vector<PartsListModelResult> models = {model("a", 0, {instance(0.5f, 0, 9)}),
+                                              model("b", 0, {instance(0.3f, 2, 11)})};
+  EXPECT_EQ(claimSceneSamples(models, scenes, {0.001f}), 0);
+  ASSERT_EQ(models[0].claimed_samples[0].size(), 10u);
+  ASSERT_EQ(models[1].claimed_samples[0].size(), 10u);
+  EXPECT_EQ(models[1].claimed_samples[0].front(), 2);
+  EXPECT_EQ(claimSceneSamples(models, {}, {}), -1);
+  EXPECT_TRUE(models[0].claimed_samples[0].empty());
 }
 
 TEST(PartsList, RefusesWhatItCannotRun) {
@@ -174,6 +201,26 @@ TEST(PartsList, ModelsOfOneDShareTheSceneAndFindWhatTheyFindAlone) {
   EXPECT_EQ(c.pipeline.scene_images, a.pipeline.scene_images);
   EXPECT_TRUE(r.models[1].result.instances.empty())
       << r.models[1].result.instances.size() << " jig instance(s) in a scan of cartons";
+  // The two models' images were compared with the scene's in one stacked pass, and one
+  // comparison per model gives the same.
+  ASSERT_EQ(r.stacked_models.size(), 1u);
+  EXPECT_EQ(r.stacked_models[0], 2);
+  EXPECT_GT(r.stacked_seconds[0], 0.0);
+  PartsListParams separate = p;
+  separate.stack_comparisons = false;
+  parts.setParams(separate);
+  const PartsListResult u = parts.recognize();
+  ASSERT_TRUE(u.ok) << u.reason;
+  ASSERT_EQ(u.stacked_models.size(), 1u);
+  EXPECT_EQ(u.stacked_models[0], 0);
+  for (std::size_t m = 0; m < 2; ++m) {
+    const RecognizerResult &x = r.models[m].result, &y = u.models[m].result;
+    EXPECT_EQ(x.pipeline.recognition.correspondences, y.pipeline.recognition.correspondences);
+    EXPECT_EQ(x.pipeline.recognition.fine_pairs, y.pipeline.recognition.fine_pairs);
+    ASSERT_EQ(x.instances.size(), y.instances.size()) << m;
+    for (std::size_t k = 0; k < x.instances.size(); ++k)
+      EXPECT_TRUE(x.instances[k].T_scene_model == y.instances[k].T_scene_model) << m << " " << k;
+  }
 }
 
 }  // namespace

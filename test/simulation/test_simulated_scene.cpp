@@ -203,6 +203,39 @@ TEST(SceneJson, RandomPlacementsDoNotOverlapAndFollowTheSeed) {
   }
 }
 
+// A procedural model with its own arguments placed at random: every copy uses the one mesh
+// (the copies are renamed crate_0, crate_1, ...; the mesh is keyed by the spec's name).
+TEST(SceneJson, RandomCopiesOfASizedProceduralModelShareItsMesh) {
+  const char* text = R"({"scanner": {"position": [-2, 0, 1.2], "azimuth_deg": [-40, 40],
+    "elevation_deg": [-40, 10], "step_deg": 0.5},
+    "objects": [{"name": "floor", "model": "box", "size": [5, 4, 0.1], "position": [0, 0, -0.1],
+      "role": "background"}],
+    "random_objects": [{"name": "crate", "model": "box", "size": [0.3, 0.2, 0.2], "count": 2,
+      "region_min": [-1, -1.5, 0], "region_max": [2, 1.5, 0]}]})";
+  SimulatedScene s;
+  std::string why;
+  ASSERT_TRUE(simulateScene(parse(text), SimulationOptions{}, s, &why)) << why;
+  ASSERT_EQ(s.truth.size(), 3u);
+  EXPECT_EQ(s.truth[1].name, "crate_0");
+  EXPECT_EQ(s.truth[2].name, "crate_1");
+  EXPECT_EQ(s.truth[1].model, s.truth[2].model);
+  EXPECT_EQ(s.models.count(s.truth[1].model), 1u);
+  EXPECT_GT(s.truth[1].scan_points + s.truth[2].scan_points, 0u);
+}
+
+TEST(SceneJson, FilesFromTheDataFolderNeedThatFolder) {
+  SceneDescription d = parse(R"({"files_from": "data_dir",
+    "objects": [{"model": "file", "file": "cgal_meshes/meshes/fandisk.off"}]})");
+  EXPECT_TRUE(d.files_from_data_dir);
+  EXPECT_TRUE(d.base_dir.empty());
+  SimulatedScene s;
+  std::string why;
+  EXPECT_FALSE(simulateScene(d, SimulationOptions{}, s, &why));
+  EXPECT_NE(why.find("shared data folder"), std::string::npos) << why;
+  EXPECT_FALSE(parseSceneJson(R"({"files_from": "elsewhere"})", "", d, &why));
+  EXPECT_NE(why.find("files_from"), std::string::npos) << why;
+}
+
 // Issue 5: any mesh file as a model, at random non-overlapping poses in a preset room.
 TEST(SimulatedScene, ExternalMeshesAtRandomPosesInTheRoomPreset) {
   const std::string part = "cgal_meshes/meshes/fandisk.off";  // unit-box CAD part

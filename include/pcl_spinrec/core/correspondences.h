@@ -57,7 +57,10 @@ struct CorrespondenceResult {
   std::size_t fine_pairs = 0;    ///< pairs compared at full resolution
   std::size_t outliers = 0;      ///< pairs above their model image's quartile threshold
   double flops = 0.0;            ///< floating-point operations in the matrix products
-  std::string reason;            ///< why nothing came out, when nothing did
+  /// Wall time of the comparison (s). Of a stacked one (findCorrespondencesStacked()): this
+  /// model's share of the whole comparison's time, by its products' operations (`flops`).
+  double seconds = 0.0;
+  std::string reason;  ///< why nothing came out, when nothing did
 };
 
 /// For each model image, the scene images whose similarity is an extreme outlier of that model
@@ -73,6 +76,24 @@ CorrespondenceResult findCorrespondences(const ImageMatrix& model_fine,
                                          const ImageMatrix* scene_coarse,
                                          const CorrespondenceParams& params,
                                          const ExecutionContext& ctx = ExecutionContext());
+
+/// One model's images for findCorrespondencesStacked() (not owned).
+struct ModelImageSet {
+  const ImageMatrix* fine = nullptr;
+  const ImageMatrix* coarse = nullptr;  ///< null: compared at full resolution only
+};
+
+/// findCorrespondences() for several models against one scene in one pass (a parts list: every
+/// model whose scene preparation is this one). Each model keeps what is its own: λ, the
+/// quartile outlier test of each of its images, the coarse candidates, the cap on its
+/// correspondences; the scene side (its distribution sample, its prepared images) is built once,
+/// and the products of all models' images with the scene's run as one work list
+/// (forEachStackedOverlapSumsTile()). result[k] is exactly findCorrespondences(*models[k].fine,
+/// scene_fine, models[k].coarse, scene_coarse, params, ctx), `seconds` aside.
+std::vector<CorrespondenceResult> findCorrespondencesStacked(
+    const std::vector<ModelImageSet>& models, const ImageMatrix& scene_fine,
+    const ImageMatrix* scene_coarse, const CorrespondenceParams& params,
+    const ExecutionContext& ctx = ExecutionContext());
 
 /// Quartile outlier threshold of a sample: Q3 + factor·(Q3 − Q1) over its finite values
 /// (+inf when fewer than 4 are finite). Quartiles by linear interpolation between order

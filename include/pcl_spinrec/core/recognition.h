@@ -119,6 +119,10 @@ struct RecognitionInput {
   const ImageMatrix* scene_coarse = nullptr;
   std::vector<int> model_image_points;
   std::vector<int> scene_image_points;
+  /// The comparison of these images done already (a parts list's findCorrespondencesStacked()
+  /// of several models against this scene; rows of model_images / scene_images): used instead
+  /// of comparing again. Null: compared here.
+  const CorrespondenceResult* found = nullptr;
 };
 
 /// Correspondences -> hypotheses -> verification -> selection: the four stages below in order.
@@ -127,6 +131,13 @@ struct RecognitionInput {
 /// would exceed it) and the cancel flag (set: stops at the next check, the reason says so).
 RecognitionResult recognizeInstances(const RecognitionInput& input, const RecognitionParams& params,
                                      const ExecutionContext& ctx = ExecutionContext());
+
+/// The largest buffers of comparing `model_rows` model images with `scene_rows` scene images
+/// (bytes): the model x distribution-sample similarity matrices (fine and coarse) and one tile
+/// set per thread (ctx.num_threads). What the correspondence stage checks against
+/// ctx.max_memory_bytes.
+double comparisonBytes(double model_rows, double scene_rows, const CorrespondenceParams& params,
+                       const ExecutionContext& ctx);
 
 /// Stage 1 (§3.2, §4.4): correspondences between the model's and the scene's spin images, as
 /// sample indices (model, scene), strongest first. Fills `result`'s comparison statistics,

@@ -114,6 +114,22 @@ double forEachOverlapSumsTile(
     const std::function<void(int model_begin, int scene_begin, const OverlapSums& sums)>& visit,
     const ExecutionContext& ctx = ExecutionContext());
 
+/// forEachOverlapSumsTile() for several models' images against one scene in one pass: the model
+/// rows of all of them are one stacked operand, blocked so that no block straddles two models
+/// (each model's rows are tiled from its own first row, as that model alone would be), and the
+/// blocks of every model are one work list for the threads. So each tile's sums are bit for bit
+/// those of forEachOverlapSumsTile() on that model alone, and a small model does not leave a
+/// thread idle while a large one finishes. `visit(model, model_begin, scene_begin, sums)`:
+/// `model` indexes `models`, `model_begin` is a row of that model; every tile of one model block
+/// is visited by one thread, in scene order. Models that are null, empty or whose column count
+/// differs from the scene's are skipped. Returns the floating-point operations of the products.
+double forEachStackedOverlapSumsTile(
+    const std::vector<const ImageMatrix*>& models, const ImageMatrix& scene,
+    const SimilarityParams& params,
+    const std::function<void(int model, int model_begin, int scene_begin, const OverlapSums& sums)>&
+        visit,
+    const ExecutionContext& ctx = ExecutionContext());
+
 /// The whole model × scene similarity matrix (for tests and small inputs).
 ImageMatrix similarityMatrix(const ImageMatrix& model, const ImageMatrix& scene,
                              const SimilarityParams& params,

@@ -175,9 +175,12 @@ bool buildSceneImages(PreparedScene& scene, const PipelineParams& params,
 double normalRoughnessDeg(const OrientedPoints& samples, float d);
 
 /// Correspondences, grouping, verification and the first merge of `level` of the model against
-/// the scene (recognizeInstances()). `params` as resolveParameters() returned them.
+/// the scene (recognizeInstances()). `params` as resolveParameters() returned them. `found`: the
+/// comparison of the level's images with the scene's done already (findCorrespondencesStacked()
+/// of a parts list), used instead of comparing; null: compared here.
 RecognitionResult matchModel(const PreparedModel::Level& level, const PreparedScene& scene,
-                             const PipelineParams& params, const ExecutionContext& ctx);
+                             const PipelineParams& params, const ExecutionContext& ctx,
+                             const CorrespondenceResult* found = nullptr);
 
 /// Refines `initial` by aligning `model` samples to `scene` samples (pairs farther than
 /// `max_distance` rejected, at most `max_iterations`); sets *converged. The PCL adapter gives

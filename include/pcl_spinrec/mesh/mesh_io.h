@@ -2,7 +2,12 @@
 /// \file mesh_io.h
 /// Loading meshes and point clouds from files into TriangleMesh / pcl::PointCloud, and saving
 /// meshes as PLY. Formats: PLY (mesh, or point cloud when it has no faces), OBJ, STL (ASCII and
-/// binary), OFF, legacy VTK POLYDATA (ASCII), PCD (organized clouds are triangulated as a grid).
+/// binary), OFF, legacy VTK POLYDATA (ASCII), PCD (organized clouds are triangulated as a grid),
+/// and the scanner formats PTX (Leica's ASCII grids with the scanner pose, triangulated as a
+/// grid) and LAS 1.0-1.4 (uncompressed; a point cloud). The scanner formats are read in double
+/// precision and one global shift is subtracted before coordinates become floats
+/// (MeshLoadOptions::shift, CloudLoadOptions::shift): a georeferenced scan at 10^5-10^6 m keeps
+/// its millimetres, and the report says what was subtracted so results can be moved back.
 ///
 /// Nothing here prints or throws: a file that cannot be loaded gives `false` and a message naming
 /// the file, the problem and what to do. Repairs that keep the file usable (non-finite vertices,
@@ -49,6 +54,16 @@ struct MeshLoadOptions {
   /// face list is then corrupt; true = drop those faces and count them.
   bool drop_out_of_range_faces = false;
 
+  /// Scanner formats (PTX, LAS): subtracted from every coordinate, in double precision, before
+  /// it becomes a float (input units). Unset: automatic, the centre of the points' bounding box
+  /// rounded to whole units when some coordinate's magnitude exceeds 10^4 units (where float's
+  /// spacing reaches 1e-3), else none. MeshLoadReport::shift says what was subtracted.
+  std::optional<Eigen::Vector3d> shift;
+  /// PTX files with several scans: the scan to load (0 = the first). -1 (default): the only
+  /// one; a file with several is then refused for a mesh (each scan is its own grid) with how
+  /// to choose.
+  int scan = -1;
+
   /// False with the reason when a value is unusable.
   bool validate(std::string* why = nullptr) const;
 };
@@ -56,7 +71,7 @@ struct MeshLoadOptions {
 /// What loadMesh() found and did.
 struct MeshLoadReport {
   std::string path;
-  std::string format;             ///< "ply", "obj", "stl", "off", "vtk" or "pcd"
+  std::string format;             ///< "ply", "obj", "stl", "off", "vtk", "pcd", "ptx" or "las"
   std::string variant;            ///< e.g. "binary", "ascii", "binary_little_endian", "COFF"
   MeshCleanReport clean;          ///< what cleaning dropped, merged and found
   bool from_point_cloud = false;  ///< triangulated from a cloud (organized PCD)
@@ -71,8 +86,12 @@ struct MeshLoadReport {
   std::size_t components_flipped = 0;         ///< whole components reversed by the orientation
   std::size_t open_components = 0;            ///< components with a boundary
   std::optional<Eigen::Vector3f> viewpoint;   ///< the viewpoint normals were oriented toward
-  std::string normal_orientation;             ///< what was done, in words
-  std::vector<std::string> warnings;          ///< repairs and oddities, one line each
+  /// Subtracted from the file's coordinates (scanner formats; zero otherwise): a point of the
+  /// file is vertex + shift, in double precision.
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  std::size_t scans = 0;              ///< scans in a PTX file (0 for the other formats)
+  std::string normal_orientation;     ///< what was done, in words
+  std::vector<std::string> warnings;  ///< repairs and oddities, one line each
 };
 
 /// Loads a triangle mesh (see the file comment for formats) and computes area-weighted vertex
@@ -85,13 +104,29 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
 /// What loadPointCloud() found.
 struct CloudLoadReport {
   std::string path;
-  std::string format;  ///< "pcd", "ply", "xyz", "pts" or "txt"
+  std::string format;  ///< "pcd", "ply", "xyz", "pts", "txt", "ptx" or "las"
   std::size_t width = 0, height = 0;
   bool organized = false;
   bool has_normals = false;          ///< the file has normals (normalised on loading)
   std::size_t nonfinite_points = 0;  ///< points with a NaN/Inf coordinate (kept, e.g. in grids)
-  Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();  ///< PCD VIEWPOINT (sensor origin)
+  /// PCD VIEWPOINT or the PTX scanner position (sensor origin, after the shift).
+  Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();
+  bool has_viewpoint = false;  ///< the file gives the sensor position (PCD, PTX)
+  /// Subtracted from the file's coordinates (scanner formats; zero otherwise): a point of the
+  /// file is cloud point + shift, in double precision.
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  std::size_t scans = 0;  ///< scans in a PTX file (0 for the other formats)
   std::vector<std::string> warnings;
+};
+
+/// How loadPointCloud() reads the scanner formats.
+struct CloudLoadOptions {
+  /// As MeshLoadOptions::shift: subtracted in double precision; unset = automatic.
+  std::optional<Eigen::Vector3d> shift;
+  /// PTX files with several scans: the scan to load (0 = the first); -1 (default): all of them,
+  /// concatenated into one unorganized cloud in the file's common frame (the first scan's
+  /// position as the sensor origin, with a warning).
+  int scan = -1;
 };
 
 /// Loads a point cloud (PCD, the vertices of a PLY, or an ASCII .xyz / .pts / .txt cloud: one
@@ -102,6 +137,12 @@ struct CloudLoadReport {
 /// Organized clouds keep their grid and their NaN points (is_dense = false).
 bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
                     CloudLoadReport* report = nullptr, std::string* error = nullptr);
+/// loadPointCloud() with options for the scanner formats (PTX: the grid of one scan, organized,
+/// with the scanner position as sensor origin; LAS: unorganized, no sensor position; both
+/// shifted as `options` says).
+bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
+                    const CloudLoadOptions& options, CloudLoadReport* report = nullptr,
+                    std::string* error = nullptr);
 
 /// Writes the mesh as PLY (x y z, nx ny nz when it has normals, faces as uchar/int lists),
 /// binary little-endian or ASCII. Atomic: the file is written under a temporary name beside

@@ -36,6 +36,11 @@ struct SurfaceInput {
   /// Scanner position (scene frame) when known: normals face it, and verification rejects poses
   /// that the scanner saw through (free-space test). Set from a PCD VIEWPOINT.
   std::optional<Eigen::Vector3f> viewpoint;
+  /// What was subtracted from the file's coordinates to make them floats (loadSurface() of a
+  /// scanner format, MeshLoadReport::shift; zero otherwise): a point of the file's frame is a
+  /// point of this surface + shift, in double precision. Poses found in this surface's frame
+  /// move back by adding it to their translation.
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
 
   bool isMesh() const { return !mesh.empty(); }
   bool empty() const { return mesh.empty() && (!cloud || cloud->empty()); }
@@ -67,6 +72,20 @@ enum class SurfaceRole { kScene, kModel };
 /// from its centroid (a whole object seen from all sides); a PCD's face its VIEWPOINT.
 bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error = nullptr,
                  int num_threads = 0, int normal_k = 16, SurfaceRole role = SurfaceRole::kScene);
+
+/// How loadSurface() reads a scanner format (PTX, LAS): MeshLoadOptions::scan / shift and
+/// CloudLoadOptions::scan / shift (mesh_io.h).
+struct SurfaceLoadOptions {
+  /// The scan of a PTX file with several (0 = the first); -1: the only one, or (a cloud) all.
+  int scan = -1;
+  /// Subtracted from the file's coordinates in double precision (unset: automatic).
+  std::optional<Eigen::Vector3d> shift;
+};
+
+/// loadSurface() with `options` for the scanner formats.
+bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOptions& options,
+                 std::string* error = nullptr, int num_threads = 0, int normal_k = 16,
+                 SurfaceRole role = SurfaceRole::kScene);
 
 struct RecognizerParams {
   PipelineParams pipeline;  ///< sampling, spin images, matching, grouping, verification
@@ -203,6 +222,17 @@ class Recognizer {
   /// The result's scene samples are empty (they are `scene`'s), its "resampling" time is the
   /// model's only.
   RecognizerResult recognizeOnScene(const ResolvedParameters& resolved, PreparedScene& scene) const;
+  /// recognizeOnScene() in two steps, so that several models' images can be compared with the
+  /// scene in one pass (PartsList, findCorrespondencesStacked()). beginOnScene() prepares the
+  /// model and the level of it the scene asks for, with that level's spin images, and returns
+  /// the level's index in preparedModel()->levels; -1 when `result` is final already (refused,
+  /// or ok without anything to match). finishOnScene() runs the rest on that level with
+  /// `found`, the comparison of its images (rows of the level's `fine`) with the scene's (null:
+  /// compared there), and completes `result`.
+  int beginOnScene(const ResolvedParameters& resolved, PreparedScene& scene,
+                   RecognizerResult& result) const;
+  void finishOnScene(const ResolvedParameters& resolved, PreparedScene& scene, int level,
+                     const CorrespondenceResult* found, RecognizerResult& result) const;
 
   /// The model prepared by the last recognize() (null before), e.g. to save it
   /// (savePreparedModel()) with modelRecord(preparedModel()->d).
@@ -213,6 +243,13 @@ class Recognizer {
                         std::vector<std::pair<std::string, std::string>> record);
   /// The parameter record of a model prepared at interval d with these parameters.
   std::vector<std::pair<std::string, std::string>> modelRecord(float d) const;
+  /// Prepares the model set with setModel() before any scene, to save it (preparedModel(),
+  /// modelRecord(preparedModel()->d)): resampled at `d` (0: the d the model alone resolves to,
+  /// from its size; a scan whose point spacing is larger resolves to that instead, and then
+  /// prepares the model anew) with every level a scene can ask for (0 to
+  /// max_extra_model_averaging extra averaging passes) and their spin images. False with `why`
+  /// for bad parameters, a model without samples or on cancellation.
+  bool prepareModel(float d, std::string* why);
 
  private:
   /// params_.execution with progress_ (when set).
@@ -220,11 +257,17 @@ class Recognizer {
   ResolvedParameters resolveFor(const SurfaceRef& scene) const;
   bool modelFor(const ResolvedParameters& resolved, const ExecutionContext& ctx,
                 RecognizerResult& result, std::string* why) const;
-  /// `shared`: the scene's images are built and its samples stay in `scene` (recognizeOnScene());
-  /// otherwise the images are built here and the samples move into the result.
-  RecognizerResult& finish(const ResolvedParameters& resolved, const ExecutionContext& ctx,
-                           PreparedScene& scene, double resample_seconds, bool shared,
-                           RecognizerResult& result) const;
+  /// The model level the scene asks for, with its spin images (and the scene's when not
+  /// `shared`); -1 with `result` final when there is nothing to match. `shared`: the scene's
+  /// images are built and its samples stay in `scene` (recognizeOnScene()); otherwise the
+  /// images are built here and the samples move into the result (in match()).
+  int prepareMatching(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+                      PreparedScene& scene, double resample_seconds, bool shared,
+                      RecognizerResult& result) const;
+  /// Correspondences (or `found`), grouping, verification and refinement on `level`.
+  RecognizerResult& match(const ResolvedParameters& resolved, const ExecutionContext& ctx,
+                          PreparedScene& scene, int level, bool shared,
+                          const CorrespondenceResult* found, RecognizerResult& result) const;
   /// The checks and the model preparation recognize() and recognizeOnScene() start with; false
   /// with `result` final (refused, or ok without an instance) when there is nothing to match.
   bool start(const ResolvedParameters& resolved, const ExecutionContext& ctx,

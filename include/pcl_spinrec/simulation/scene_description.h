@@ -2,7 +2,8 @@
 /// \file scene_description.h
 /// A scene as data: scanner, meshing and the objects with their poses, read from a small JSON
 /// file (format in scenes/README.md). Presets case1, case2, case3 and distance_sweep (paper §5,
-/// Table 1 and Table 2) are compiled in from scenes/*.json. std + Eigen only.
+/// Table 1 and Table 2), room and parts_list (ten instances of eight models; its meshes come
+/// from the shared data folder) are compiled in from scenes/*.json. std + Eigen only.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -40,6 +41,10 @@ struct RandomPlacementSpec {
 struct SceneDescription {
   std::string name;
   std::string base_dir;  ///< folder that relative file paths are resolved against
+  /// The scene's mesh files are paths in the shared data folder ("files_from": "data_dir"), not
+  /// beside the scene file: base_dir is left empty by the parser and must be set to that
+  /// folder (pcl_spinrec_simulate_scan --data-dir) before simulateScene().
+  bool files_from_data_dir = false;
   ScannerParams scanner;
   ScanMeshParams meshing;
   std::vector<SceneObjectSpec> objects;

@@ -4,7 +4,8 @@
 namespace pcl_spinrec {
 
 RecognitionResult matchModel(const PreparedModel::Level& level, const PreparedScene& scene,
-                             const PipelineParams& params, const ExecutionContext& ctx) {
+                             const PipelineParams& params, const ExecutionContext& ctx,
+                             const CorrespondenceResult* found) {
   RecognitionResult result;
   if (level.image_points.empty()) {
     result.reason = "no model sample has a valid spin image";
@@ -27,6 +28,7 @@ RecognitionResult matchModel(const PreparedModel::Level& level, const PreparedSc
   }
   input.model_image_points = level.image_points;
   input.scene_image_points = scene.image_points;
+  input.found = found;
   return recognizeInstances(input, rp, ctx);
 }
 

@@ -1,0 +1,152 @@
+// pcl_spinrec_recognize on the scanner formats (issue 26): a scan as LAS at georeferenced
+// coordinates gives the poses of the same scan near the origin, moved back into the file's
+// frame, with scene_shift in result.json; --shift, --scan and --version; bad values refused.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app_runner.h"
+#include "json_schema_lite.h"
+#include "pcl_spinrec/mesh/mesh_io.h"
+#include "pcl_spinrec/mesh/scan_io.h"
+#include "pcl_spinrec/version.h"
+#include "support/test_data.h"
+
+namespace pcl_spinrec {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class RecognizeScanner : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::freshTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static json result(const fs::path& folder) {
+    return json::parse(test::readFile(folder / "result.json"));
+  }
+  fs::path dir_;
+};
+
+TEST_F(RecognizeScanner, VersionShiftAndScanOptions) {
+  const test::AppRun version = test::runRecognizeApp({"--version"}, dir_);
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_EQ(version.out, std::string("pcl_spinrec_recognize ") + PCL_SPINREC_VERSION_STRING + "\n");
+  for (const std::string bad : {"1,2", "1,2,3,4", "a,b,c", "1,nan,3", "1;2;3"}) {
+    const test::AppRun run =
+        test::runRecognizeApp({"--model", "m.ply", "--scene", "s.las", "--shift", bad}, dir_);
+    EXPECT_EQ(run.exit_code, 2) << bad;
+    EXPECT_NE(run.err.find("--shift must be three finite numbers X,Y,Z, got '" + bad + "'"),
+              std::string::npos)
+        << run.err;
+  }
+  const test::AppRun negative =
+      test::runRecognizeApp({"--model", "m.ply", "--scene", "s.ptx", "--scan", "-2"}, dir_);
+  EXPECT_EQ(negative.exit_code, 2);
+  EXPECT_NE(negative.err.find("--scan must be a scan index >= 0, got -2"), std::string::npos)
+      << negative.err;
+  const test::AppRun demo = test::runRecognizeApp({"--demo", "--shift", "1,2,3"}, dir_);
+  EXPECT_EQ(demo.exit_code, 2);
+  EXPECT_NE(demo.err.find("--scan and --shift apply to --scene files"), std::string::npos)
+      << demo.err;
+}
+
+TEST_F(RecognizeScanner, AGeoreferencedLasScanGivesThePosesOfTheScanAtTheOrigin) {
+  const std::string model = test::dataPath("stanford_bunny_scans/reconstruction/bun_zipper.ply");
+  const std::string scan = test::dataPath("stanford_bunny_scans/data/bun000.ply");
+  PCL_SPINREC_REQUIRE_DATA("stanford_bunny_scans/data/bun000.ply");
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  std::string error;
+  ASSERT_TRUE(loadPointCloud(scan, cloud, nullptr, &error)) << error;
+  // The same points as LAS near the origin and at (6e5, 5e6, 300) m, at 0.1 mm.
+  const Eigen::Vector3d geo(600000.0, 5000000.0, 300.0);
+  std::vector<Eigen::Vector3d> here, there;
+  for (const auto& p : cloud) {
+    here.push_back(p.getVector3fMap().cast<double>());
+    there.push_back(here.back() + geo);
+  }
+  const fs::path near = dir_ / "near.las", far = dir_ / "far.las";
+  ASSERT_TRUE(saveLAS(near.string(), here, 1e-4, nullptr, &error)) << error;
+  ASSERT_TRUE(saveLAS(far.string(), there, 1e-4, nullptr, &error)) << error;
+  const test::AppRun a = test::runRecognizeApp(
+      {"--model", model, "--scene", near.string(), "--quiet", "--out", (dir_ / "a").string()},
+      dir_);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const test::AppRun b = test::runRecognizeApp(
+      {"--model", model, "--scene", far.string(), "--quiet", "--out", (dir_ / "b").string()}, dir_);
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const json ra = result(dir_ / "a"), rb = result(dir_ / "b");
+  const std::vector<std::string> violations =
+      test::validateJson(rb, json::parse(test::readFile(PCL_SPINREC_RESULT_SCHEMA)));
+  EXPECT_TRUE(violations.empty()) << violations.front();
+  EXPECT_EQ(ra["scene_shift"], json::array({0.0, 0.0, 0.0}));
+  // The shift: the bounding-box centre rounded to whole metres.
+  for (int k = 0; k < 3; ++k) {
+    const double s = rb["scene_shift"][k].get<double>();
+    EXPECT_EQ(s, std::round(s));
+    EXPECT_NEAR(s, geo(k), 1.0) << k;
+  }
+  ASSERT_EQ(ra["instances"].size(), rb["instances"].size());
+  ASSERT_GE(ra["instances"].size(), 1u);
+  double largest = 0.0;
+  for (std::size_t i = 0; i < ra["instances"].size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const double ta = ra["instances"][i]["translation"][k].get<double>();
+      const double tb = rb["instances"][i]["translation"][k].get<double>();
+      const double moved = rb["instances"][i]["T_scene_model"][k][3].get<double>();
+      EXPECT_NEAR(tb - geo(k), ta, 1e-3) << "instance " << i << " axis " << k;  // within 1 mm
+      EXPECT_EQ(moved, tb);  // the matrix and the translation agree, in the file's frame
+      largest = std::max(largest, std::abs(tb - geo(k) - ta));
+    }
+  std::printf("%zu instance(s) each way; largest translation difference %.3g mm\n",
+              ra["instances"].size(), largest * 1e3);
+  // instances.txt: per instance a comment line and the 4x4 pose of result.json, in the file's
+  // frame.
+  std::istringstream text(test::readFile(dir_ / "b" / "instances.txt"));
+  std::string line;
+  ASSERT_TRUE(std::getline(text, line));
+  EXPECT_EQ(line, "# " + std::to_string(rb["instances"].size()) +
+                      " instance(s): 4x4 poses model -> scene in the scene file's frame")
+      << line;
+  std::size_t matrices = 0;
+  while (std::getline(text, line)) {
+    ASSERT_EQ(line.rfind("# instance " + std::to_string(matrices + 1) + " score ", 0), 0u) << line;
+    const json& T = rb["instances"][matrices]["T_scene_model"];
+    for (int row = 0; row < 4; ++row) {
+      ASSERT_TRUE(std::getline(text, line));
+      std::istringstream values(line);
+      for (int col = 0; col < 4; ++col) {
+        double v = 0.0;
+        ASSERT_TRUE(values >> v) << line;
+        EXPECT_NEAR(v, T[row][col].get<double>(), col == 3 ? 1e-6 : 1e-7) << row << " " << col;
+      }
+    }
+    ++matrices;
+  }
+  EXPECT_EQ(matrices, rb["instances"].size());
+  // --shift given: recorded as given, the poses the same in the file's frame; --scan 1 of a
+  // LAS file (one scan) refused with the file named.
+  const test::AppRun c =
+      test::runRecognizeApp({"--model", model, "--scene", far.string(), "--quiet", "--shift",
+                             "600000,5000000,300", "--out", (dir_ / "c").string()},
+                            dir_);
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const json rc = result(dir_ / "c");
+  EXPECT_EQ(rc["scene_shift"], json::array({600000.0, 5000000.0, 300.0}));
+  ASSERT_EQ(rc["instances"].size(), rb["instances"].size());
+  EXPECT_NEAR(rc["instances"][0]["translation"][0].get<double>(),
+              rb["instances"][0]["translation"][0].get<double>(), 1e-3);
+  const test::AppRun d = test::runRecognizeApp(
+      {"--model", model, "--scene", far.string(), "--quiet", "--scan", "1"}, dir_);
+  EXPECT_EQ(d.exit_code, 2);
+  EXPECT_NE(d.err.find("scan 1 asked for, but the file holds 1 scan(s)"), std::string::npos)
+      << d.err;
+  EXPECT_NE(d.err.find("far.las"), std::string::npos) << d.err;
+}
+
+}  // namespace
+}  // namespace pcl_spinrec
