@@ -41,6 +41,9 @@ find_package(FLANN QUIET)
 # pcl::KdTreeFLANN fails with "DSO missing from command line".
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET GLOBAL liblz4)
+# E57's XML section (src/io/read_e57.cpp): Debian's libpugixml-dev, a small, maintained DOM
+# parser; linked privately (the shared library carries it, consumers do not see it).
+find_package(pugixml 1.11 REQUIRED)
 find_package(PCL 1.13 REQUIRED
              COMPONENTS common io kdtree search features filters surface registration
                         recognition sample_consensus)
@@ -85,7 +88,8 @@ target_include_directories(pcl_spinrec PUBLIC
 set(PCL_SPINREC_PCL_TARGETS pcl_common pcl_io pcl_kdtree pcl_search pcl_features pcl_filters
                             pcl_surface pcl_registration pcl_recognition pcl_sample_consensus)
 target_link_libraries(pcl_spinrec PUBLIC pcl_spinrec_core ${PCL_SPINREC_PCL_TARGETS}
-                                         PkgConfig::LZ4 OpenMP::OpenMP_CXX)
+                                         PkgConfig::LZ4 OpenMP::OpenMP_CXX
+                                  PRIVATE pugixml::pugixml)
 target_compile_definitions(pcl_spinrec PUBLIC ${PCL_DEFINITIONS})
 set_target_properties(pcl_spinrec PROPERTIES VERSION ${PROJECT_VERSION}
                                              SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})

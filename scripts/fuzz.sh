@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs one libFuzzer target on its corpus for SECONDS:
 #   scripts/fuzz.sh TARGET SECONDS [extra libFuzzer flags...]
-# TARGET: fuzz_mesh_load fuzz_cloud_load fuzz_scan_load fuzz_scene_json fuzz_resample
+# TARGET: fuzz_mesh_load fuzz_cloud_load fuzz_scan_load fuzz_e57_load fuzz_scene_json fuzz_resample
 #         fuzz_spin_image fuzz_recognizer. The fuzz build (clang, ASan+UBSan+libFuzzer) is in
 # $PCL_SPINREC_FUZZ_BUILD (default build-fuzz/, configured and built here when needed). The
 # corpus grows in <build>/corpus/TARGET (seeded by pcl_spinrec_fuzz_seeds on first use; never
@@ -17,8 +17,8 @@ target=$1
 seconds=$2
 shift 2
 case $target in
-  fuzz_mesh_load | fuzz_cloud_load | fuzz_scan_load | fuzz_scene_json | fuzz_resample | \
-    fuzz_spin_image | fuzz_recognizer) ;;
+  fuzz_mesh_load | fuzz_cloud_load | fuzz_scan_load | fuzz_e57_load | fuzz_scene_json | \
+    fuzz_resample | fuzz_spin_image | fuzz_recognizer) ;;
   *)
     echo "$0: unknown target '$target'" >&2
     exit 2

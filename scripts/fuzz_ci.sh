@@ -8,8 +8,8 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${PCL_SPINREC_FUZZ_BUILD:-$here/build-fuzz}
 jobs=${PCL_SPINREC_JOBS:-$(nproc)}
 seconds=${PCL_SPINREC_FUZZ_SECONDS:-20}
-targets=(fuzz_mesh_load fuzz_cloud_load fuzz_scan_load fuzz_scene_json fuzz_resample
-         fuzz_spin_image fuzz_recognizer)
+targets=(fuzz_mesh_load fuzz_cloud_load fuzz_scan_load fuzz_e57_load fuzz_scene_json
+         fuzz_resample fuzz_spin_image fuzz_recognizer)
 start=$(date +%s)
 step() { echo "=== [fuzz_ci.sh $(( $(date +%s) - start ))s] $*" >&2; }
 

@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev   # scene preset JSON (simulator) and result.json
   libembree-dev        # ray casting for the TLS scan simulator
+  libpugixml-dev       # E57's XML section (the E57 reader)
   clang-format
   clang libclang-rt-14-dev   # libFuzzer + sanitizer runtimes (scripts/fuzz_ci.sh, scripts/tsan.sh)
   libomp-14-dev        # clang's OpenMP runtime with Archer, for ThreadSanitizer (scripts/tsan.sh)

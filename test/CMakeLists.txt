@@ -104,10 +104,11 @@ if(PCL_SPINREC_FUZZ_REPLAY AND NOT PCL_SPINREC_BUILD_FUZZERS)
   pcl_spinrec_set_warnings(pcl_spinrec_fuzz_replay_seeds)
   add_test(NAME FuzzReplay.WriteSeeds COMMAND pcl_spinrec_fuzz_replay_seeds ${seed_dir})
   set_tests_properties(FuzzReplay.WriteSeeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS fuzz)
-  foreach(target fuzz_mesh_load fuzz_cloud_load fuzz_scan_load fuzz_scene_json fuzz_resample
-                 fuzz_spin_image fuzz_recognizer)
+  foreach(target fuzz_mesh_load fuzz_cloud_load fuzz_scan_load fuzz_e57_load fuzz_scene_json
+                 fuzz_resample fuzz_spin_image fuzz_recognizer)
     add_executable(${target}_replay ${fuzz_dir}/${target}.cpp ${fuzz_dir}/replay_main.cpp)
-    target_include_directories(${target}_replay PRIVATE ${fuzz_dir})
+    # (fuzz_e57_load reseals pages with the reader's private CRC: src/io/e57_format.h)
+    target_include_directories(${target}_replay PRIVATE ${fuzz_dir} ${PROJECT_SOURCE_DIR}/src/io)
     target_include_directories(${target}_replay SYSTEM PRIVATE
                                ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include)
     target_link_libraries(${target}_replay PRIVATE pcl_spinrec)

@@ -87,9 +87,9 @@ void addOptions(po::options_description& desc, CommandLine& cl) {
      "model's largest (paper 4.5; meshes only); with --out, also writes planar_regions.ply "
      "(regions coloured, removed ones red)")
     ("scan", po::value(&cl.scan)->value_name("N"),
-     "the scan of a scene file with several (PTX), counted from 0")
+     "the scan of a scene file with several (PTX, E57), counted from 0")
     ("shift", po::value(&cl.shift_text)->value_name("X,Y,Z"),
-     "subtract this from the scene file's coordinates before the float work (default for PTX "
+     "subtract this from the scene file's coordinates before the float work (default for PTX, E57 "
      "and LAS: the bounding-box centre when a coordinate exceeds 10^4); result.json records "
      "it as scene_shift and gives poses in the file's frame")
     ("version", "print the version and exit")

@@ -1,5 +1,5 @@
 // loadPointCloud(): PCD through PCL's reader (after our header check), PLY vertices through our
-// PLY parser, ASCII XYZ / PTS / TXT clouds through readAsciiCloud(), PTX and LAS through
+// PLY parser, ASCII XYZ / PTS / TXT clouds through readAsciiCloud(), PTX, E57 and LAS through
 // readScanFile() (double precision, shifted).
 #include <cmath>
 #include <cstdlib>
@@ -124,13 +124,13 @@ bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>&
   return true;
 }
 
-/// PTX / LAS -> cloud: one scan keeps its grid, several are concatenated (unorganized).
+/// PTX / E57 / LAS -> cloud: one scan keeps its grid, several are concatenated (unorganized).
 bool readScanCloud(const std::string& format, std::string_view bytes,
                    const CloudLoadOptions& options, pcl::PointCloud<pcl::PointNormal>& cloud,
                    CloudLoadReport& report, std::string* why) {
   std::vector<io_detail::ScanData> scans;
   if (!io_detail::readScanFile(format, bytes, options.scan, scans, why)) return false;
-  if (format == "ptx") report.scans = scans.size();
+  if (format == "ptx" || format == "e57") report.scans = scans.size();
   report.shift = io_detail::chooseShift(scans, options.shift);
   std::size_t n = 0;
   for (const auto& scan : scans) n += scan.points.size();
@@ -186,14 +186,14 @@ bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& 
                         std::to_string(options.scan) + ")",
                     "");
   const bool ascii = report.format == "xyz" || report.format == "pts" || report.format == "txt";
-  const bool scanner = report.format == "ptx" || report.format == "las";
+  const bool scanner = report.format == "ptx" || report.format == "las" || report.format == "e57";
   if (report.format == "laz")
     return failWith("LAZ (compressed LAS) is not read",
                     "Decompress it first, e.g. `laszip -i scan.laz -o scan.las` or `pdal "
                     "translate scan.laz scan.las`, and load the .las");
   if (report.format != "pcd" && report.format != "ply" && !ascii && !scanner)
     return failWith("unknown extension '" + report.format + "'",
-                    "Supported: .pcd .ply .xyz .pts .txt .ptx .las (for meshes use "
+                    "Supported: .pcd .ply .xyz .pts .txt .ptx .e57 .las (for meshes use "
                     "pcl_spinrec::loadMesh())");
   std::string bytes, why;
   if (!io_detail::readFileBytes(path, bytes, &why)) return failWith(why, "Check the path");
@@ -202,8 +202,9 @@ bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& 
   const float nan = std::numeric_limits<float>::quiet_NaN();
   if (scanner) {
     if (!readScanCloud(report.format, bytes, options, cloud, report, &why))
-      return failWith(why, report.format == "ptx" ? "Re-export the scan as PTX"
-                                                  : "Re-export the file as uncompressed LAS");
+      return failWith(why, report.format == "ptx"   ? "Re-export the scan as PTX"
+                           : report.format == "e57" ? "Re-export the scan as E57"
+                                                    : "Re-export the file as uncompressed LAS");
     cloud.sensor_origin_.head<3>() = report.viewpoint;
     cloud.sensor_origin_[3] = 0.f;
   } else if (ascii) {

@@ -1,9 +1,12 @@
 #include "io_common.h"
 
+#include <unistd.h>
+
 #include <pcl/io/pcd_io.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -243,6 +246,26 @@ std::string errorMessage(const char* function, const std::string& path, const st
   std::string message = std::string("pcl_spinrec::") + function + ": '" + path + "': " + problem;
   if (hint && *hint) message += ". " + std::string(hint);
   return message;
+}
+
+bool writeFileAtomically(const char* function, const std::string& path, const std::string& bytes,
+                         std::string* error) {
+  const std::string temp = path + ".tmp" + std::to_string(::getpid());
+  auto failWith = [&](const std::string& problem) {
+    std::remove(temp.c_str());
+    if (error) *error = errorMessage(function, path, problem, "");
+    return false;
+  };
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) return failWith("cannot create '" + temp + "' (does the folder exist? permissions?)");
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) return failWith("writing failed (disk full?)");
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0)
+    return failWith("cannot rename '" + temp + "' to the final name");
+  return true;
 }
 
 }  // namespace pcl_spinrec::io_detail

@@ -23,6 +23,12 @@ bool checkPcdHeader(std::string_view bytes, std::string* why);
 bool readPcd(const std::string& path, std::string_view bytes, pcl::PCLPointCloud2& blob,
              Eigen::Vector3f& viewpoint, std::string* why);
 
+/// Writes `bytes` to a temporary name beside `path`, then renames it, so a crash or a full disk
+/// never leaves a half-written file under the final name. False with *error ("<function>:
+/// '<path>': ...") when the file cannot be created, written or renamed.
+bool writeFileAtomically(const char* function, const std::string& path, const std::string& bytes,
+                         std::string* error);
+
 /// "<function>: '<path>': <problem>. <hint>" — the shape of every error message.
 std::string errorMessage(const char* function, const std::string& path, const std::string& problem,
                          const char* hint);

@@ -16,9 +16,9 @@ namespace pcl_spinrec {
 namespace {
 
 using Orientation = MeshLoadOptions::NormalOrientation;
-constexpr const char* kFormats = "Supported: .ply .obj .stl .off .vtk .pcd .ptx .las";
+constexpr const char* kFormats = "Supported: .ply .obj .stl .off .vtk .pcd .ptx .e57 .las";
 
-// An organized grid (PCD, PTX) as the raw mesh: triangulated, jump edges dropped.
+// An organized grid (PCD, PTX, E57) as the raw mesh: triangulated, jump edges dropped.
 void meshGrid(const pcl::PointCloud<pcl::PointXYZ>& grid, const MeshLoadOptions& options,
               io_detail::RawMesh& raw, MeshLoadReport& report) {
   TriangleMesh mesh = triangulateOrganized(grid, options.organized_max_edge_factor,
@@ -55,13 +55,14 @@ bool triangulatePcd(const std::string& path, std::string_view bytes, const MeshL
   return true;
 }
 
-// PTX -> grid mesh of one scan (MeshLoadOptions::scan), shifted; LAS -> a cloud (no faces).
+// PTX, E57 -> grid mesh of one scan (MeshLoadOptions::scan), shifted; LAS, an unorganized E57
+// scan -> a cloud (no faces).
 bool triangulateScan(const std::string& format, std::string_view bytes,
                      const MeshLoadOptions& options, io_detail::RawMesh& raw,
                      MeshLoadReport& report, std::string* why) {
   std::vector<io_detail::ScanData> scans;
   if (!io_detail::readScanFile(format, bytes, options.scan, scans, why)) return false;
-  if (format == "ptx") report.scans = scans.size();
+  if (format == "ptx" || format == "e57") report.scans = scans.size();
   report.shift = io_detail::chooseShift(scans, options.shift);
   if (format == "las" || scans[0].height <= 1) {
     raw.has_face_element = false;
@@ -70,7 +71,8 @@ bool triangulateScan(const std::string& format, std::string_view bytes,
     return true;
   }
   if (scans.size() > 1)
-    return io_detail::fail(why, "the PTX file holds " + std::to_string(scans.size()) +
+    return io_detail::fail(why, "the " + std::string(format == "e57" ? "E57" : "PTX") +
+                                    " file holds " + std::to_string(scans.size()) +
                                     " scans, each its own grid: choose one with "
                                     "MeshLoadOptions::scan (0 to " +
                                     std::to_string(scans.size() - 1) +
@@ -95,7 +97,7 @@ bool parseFile(const std::string& path, const std::string& format, std::string_v
   if (format == "stl") return io_detail::readStl(bytes, raw, why);
   if (format == "off") return io_detail::readOff(bytes, raw, why);
   if (format == "vtk") return io_detail::readVtk(bytes, raw, why);
-  if (format == "ptx" || format == "las")
+  if (format == "ptx" || format == "las" || format == "e57")
     return triangulateScan(format, bytes, options, raw, report, why);
   return triangulatePcd(path, bytes, options, raw, report, why);
 }
@@ -256,7 +258,7 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
                     "Decompress it first, e.g. `laszip -i scan.laz -o scan.las` or `pdal "
                     "translate scan.laz scan.las`, and load the .las");
   if (format != "ply" && format != "obj" && format != "stl" && format != "off" && format != "vtk" &&
-      format != "pcd" && format != "ptx" && format != "las")
+      format != "pcd" && format != "ptx" && format != "las" && format != "e57")
     return failWith("unknown extension '" + format + "'", kFormats);
   std::string bytes;
   if (!io_detail::readFileBytes(path, bytes, &why)) return failWith(why, "Check the path");
@@ -274,6 +276,7 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
                         std::string(format == "pcd"   ? "unorganized PCD"
                                     : format == "las" ? "LAS file"
                                     : format == "ptx" ? "PTX scan of one row"
+                                    : format == "e57" ? "E57 scan without a grid"
                                                       : "PLY") +
                         " has " + std::to_string(raw.vertices.size()) +
                         " points and no faces: it is a point cloud, not a mesh",

@@ -141,6 +141,8 @@ bool readScanFile(const std::string& format, std::string_view bytes, int scan,
   if (format == "las") {
     scans.emplace_back();
     if (!readLas(bytes, scans[0], why)) return false;
+  } else if (format == "e57") {
+    if (!readE57(bytes, scans, why)) return false;
   } else if (!readPtx(bytes, scans, why)) {
     return false;
   }

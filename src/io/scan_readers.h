@@ -1,9 +1,9 @@
 #pragma once
-// Private: parsers of the scanner formats (PTX, LAS) into double-precision scans, and the global
-// shift that turns their coordinates into floats without losing millimetres. Each parser returns
-// false with the problem (without the path; the loader adds it) in *why, naming the line, record
-// or byte offset and what was expected. None prints, none throws, none trusts a count in a header
-// before checking it against the bytes that are left.
+// Private: parsers of the scanner formats (PTX, LAS, E57) into double-precision scans, and the
+// global shift that turns their coordinates into floats without losing millimetres. Each parser
+// returns false with the problem (without the path; the loader adds it) in *why, naming the line,
+// record or byte offset and what was expected. None prints, none throws, none trusts a count in a
+// header before checking it against the bytes that are left.
 
 #include <Eigen/Core>
 #include <array>
@@ -39,8 +39,16 @@ bool readPtx(std::string_view bytes, std::vector<ScanData>& scans, std::string* 
 /// decompress it.
 bool readLas(std::string_view bytes, ScanData& scan, std::string* why);
 
-/// The scans of a PTX ("ptx") or LAS ("las") file: all of them, or scan `scan` (>= 0) alone.
-/// False with `why` for a bad file or a scan the file does not have.
+/// ASTM E57 1.0 (E2807): every data3D scan, Cartesian or spherical coordinates as Float
+/// (single, double), Integer or ScaledInteger fields, the invalid state (no return -> NaN),
+/// intensity, colour (scaled from colorLimits to 0-255), rowIndex/columnIndex (an organized grid
+/// when the indices fill at least 1/16 of their rows x columns; else the list as stored) and the
+/// pose (points mapped into the common frame; the scanner at the pose's translation, or at the
+/// origin of a spherical scan without one). Every page a read touches has its CRC-32C checked.
+bool readE57(std::string_view bytes, std::vector<ScanData>& scans, std::string* why);
+
+/// The scans of a PTX ("ptx"), LAS ("las") or E57 ("e57") file: all of them, or scan `scan` (>= 0)
+/// alone. False with `why` for a bad file or a scan the file does not have.
 bool readScanFile(const std::string& format, std::string_view bytes, int scan,
                   std::vector<ScanData>& scans, std::string* why);
 

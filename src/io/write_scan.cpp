@@ -1,13 +1,10 @@
 // savePTX(), saveLAS(): the scanner formats written from double-precision points, atomically
 // (a temporary name beside the file, then rename).
-#include <unistd.h>
-
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <limits>
 
 #include "io_common.h"
@@ -15,26 +12,6 @@
 
 namespace pcl_spinrec {
 namespace {
-
-bool writeAtomically(const char* function, const std::string& path, const std::string& bytes,
-                     std::string* error) {
-  const std::string temp = path + ".tmp" + std::to_string(::getpid());
-  auto failWith = [&](const std::string& problem) {
-    std::remove(temp.c_str());
-    if (error) *error = io_detail::errorMessage(function, path, problem, "");
-    return false;
-  };
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) return failWith("cannot create '" + temp + "' (does the folder exist? permissions?)");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) return failWith("writing failed (disk full?)");
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0)
-    return failWith("cannot rename '" + temp + "' to the final name");
-  return true;
-}
 
 void appendLine(std::string& out, const char* format, double a, double b, double c) {
   char line[160];
@@ -94,7 +71,7 @@ bool savePTX(const std::string& path, const std::vector<PtxScan>& scans, std::st
       appendLine(text, " %.6f\n", value, 0.0, 0.0);
     }
   }
-  return writeAtomically("savePTX", path, text, error);
+  return io_detail::writeFileAtomically("savePTX", path, text, error);
 }
 
 bool saveLAS(const std::string& path, const std::vector<Eigen::Vector3d>& points, double scale,
@@ -154,7 +131,7 @@ bool saveLAS(const std::string& path, const std::vector<Eigen::Vector3d>& points
       put<std::uint16_t>(bytes, r + 12, static_cast<std::uint16_t>(std::lround((*intensity)[i])));
     put<std::uint8_t>(bytes, r + 14, 0x09);  // return 1 of 1
   }
-  return writeAtomically("saveLAS", path, bytes, error);
+  return io_detail::writeFileAtomically("saveLAS", path, bytes, error);
 }
 
 }  // namespace pcl_spinrec

@@ -249,7 +249,8 @@ bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOp
   std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const bool ascii = ext == ".xyz" || ext == ".pts" || ext == ".txt";
-  const bool scanner = ext == ".ptx" || ext == ".las";  // a LAS cloud; a PTX of several scans
+  // A LAS cloud; a PTX or E57 of several scans, or an E57 scan without grid.
+  const bool scanner = ext == ".ptx" || ext == ".las" || ext == ".e57";
   if (ext != ".pcd" && ext != ".ply" && !ascii && !scanner) {
     if (error) *error = mesh_error;
     return false;

@@ -24,6 +24,8 @@ pcl_spinrec_set_warnings(pcl_spinrec_fuzz_seeds)
 pcl_spinrec_add_fuzzer(fuzz_mesh_load SOURCES fuzz_mesh_load.cpp)
 pcl_spinrec_add_fuzzer(fuzz_cloud_load SOURCES fuzz_cloud_load.cpp)
 pcl_spinrec_add_fuzzer(fuzz_scan_load SOURCES fuzz_scan_load.cpp)
+pcl_spinrec_add_fuzzer(fuzz_e57_load SOURCES fuzz_e57_load.cpp)
+target_include_directories(fuzz_e57_load PRIVATE ${PROJECT_SOURCE_DIR}/src/io)  # e57_format.h
 pcl_spinrec_add_fuzzer(fuzz_scene_json SOURCES fuzz_scene_json.cpp)
 pcl_spinrec_add_fuzzer(fuzz_resample CORE_ONLY SOURCES fuzz_resample.cpp)
 pcl_spinrec_add_fuzzer(fuzz_spin_image SOURCES fuzz_spin_image.cpp)

@@ -6,7 +6,6 @@
 #include <string>
 
 #include "fuzz_pcl_util.h"
-#include "pcl_spinrec/mesh/mesh_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
@@ -18,33 +17,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int scan = static_cast<int>((selector >> 2) & 3) - 1;
   std::optional<Eigen::Vector3d> shift;
   if (selector & 16) shift = Eigen::Vector3d(1e5, -2e5, 3.5);
-  std::string error;
-  if (selector & 2) {
-    pcl_spinrec::TriangleMesh mesh;
-    pcl_spinrec::MeshLoadOptions options;
-    options.scan = scan;
-    options.shift = shift;
-    pcl_spinrec::MeshLoadReport report;
-    const bool ok = pcl_spinrec::loadMesh(path, mesh, options, &report, &error);
-    if (!ok && error.empty()) __builtin_trap();
-    if (ok) {
-      if (mesh.numTriangles() == 0 || !report.shift.allFinite()) __builtin_trap();
-      for (const auto& v : mesh.vertices())
-        if (!v.allFinite()) __builtin_trap();
-    }
-    return 0;
-  }
-  pcl::PointCloud<pcl::PointNormal> cloud;
-  pcl_spinrec::CloudLoadOptions options;
-  options.scan = scan;
-  options.shift = shift;
-  pcl_spinrec::CloudLoadReport report;
-  const bool ok = pcl_spinrec::loadPointCloud(path, cloud, options, &report, &error);
-  if (!ok && error.empty()) __builtin_trap();
-  if (ok) {
-    if (cloud.empty() || cloud.size() != static_cast<std::size_t>(cloud.width) * cloud.height)
-      __builtin_trap();
-    if (!report.shift.allFinite()) __builtin_trap();
-  }
+  pcl_spinrec::fuzz::loadScanChecked(path, (selector & 2) != 0, scan, shift);
   return 0;
 }

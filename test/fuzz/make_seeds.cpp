@@ -195,8 +195,8 @@ int main(int argc, char** argv) {
   }
   const fs::path root = argv[1];
   for (const char* target :
-       {"fuzz_mesh_load", "fuzz_cloud_load", "fuzz_scan_load", "fuzz_scene_json", "fuzz_resample",
-        "fuzz_spin_image", "fuzz_recognizer"})
+       {"fuzz_mesh_load", "fuzz_cloud_load", "fuzz_scan_load", "fuzz_e57_load", "fuzz_scene_json",
+        "fuzz_resample", "fuzz_spin_image", "fuzz_recognizer"})
     fs::create_directories(root / target);
 
   // Meshes: each format of each soup, with the default options (selector high bits 0) and one
@@ -274,6 +274,41 @@ int main(int argc, char** argv) {
       const std::uint8_t format = ptx ? 0 : 1;
       for (std::uint8_t options : {0x00, 0x02, 0x06, 0x12})
         writeFile(scan_dir / ("seed_" + std::to_string(t++)), format | options, bytes);
+      fs::remove(scratch);
+    }
+  }
+
+  // E57: a grid scan with a pose (double coordinates), and two scans with scaled-integer
+  // coordinates and intensity; selector bit 0 set (pages resealed after a mutation) and clear,
+  // as clouds and meshes, all scans and one.
+  const fs::path e57_dir = root / "fuzz_e57_load";
+  {
+    pcl_spinrec::E57Scan grid;
+    grid.columns = 4;
+    grid.rows = 3;
+    for (std::size_t k = 0; k < 12; ++k)
+      grid.points.emplace_back(3.0, 0.01 * double(k % 4), 0.01 * double(k / 4));
+    grid.points[5] = Eigen::Vector3d::Constant(std::nan(""));
+    grid.pose.topRightCorner<3, 1>() = Eigen::Vector3d(1, 2, 3);
+    for (auto& p : grid.points) p += Eigen::Vector3d(1, 2, 3);
+    pcl_spinrec::E57Scan list;
+    for (int k = 0; k < 6; ++k) list.points.emplace_back(6e5 + 0.01 * k, 5e6 - 0.02 * k, 1.0 * k);
+    list.intensity.assign(6, 0.5f);
+    const fs::path scratch = e57_dir / "scratch";
+    int e = 0;
+    for (const bool two : {false, true}) {
+      pcl_spinrec::E57WriteOptions options;
+      options.scaled_integer_step = two ? 1e-3 : 0.0;
+      std::vector<pcl_spinrec::E57Scan> scans = {grid};
+      if (two) scans.push_back(list);
+      std::string error;
+      if (!pcl_spinrec::saveE57(scratch.string(), scans, options, &error)) {
+        std::cerr << error << '\n';
+        return 1;
+      }
+      const std::string bytes = readBack(scratch);
+      for (std::uint8_t selector : {0x01, 0x00, 0x03, 0x05, 0x09})
+        writeFile(e57_dir / ("seed_" + std::to_string(e++)), selector, bytes);
       fs::remove(scratch);
     }
   }

@@ -1,6 +1,7 @@
-// Recognition from the scanner formats: a simulated scan written as PCD and as PTX (savePTX())
-// gives the same instances; the same scan as LAS at georeferenced coordinates (~6e5, 5e6 m, shifted
-// on loading) gives the poses of the same points near the origin, once the shift is added back.
+// Recognition from the scanner formats: a simulated scan written as PCD, as PTX (savePTX()) and
+// as E57 (saveE57(), double and scaled-integer coordinates) gives the same instances; the same scan
+// as LAS at georeferenced coordinates (~6e5, 5e6 m, shifted on loading) gives the poses of the same
+// points near the origin, once the shift is added back.
 #include <gtest/gtest.h>
 
 #include <pcl/io/pcd_io.h>
@@ -114,6 +115,40 @@ TEST_F(ScannerScenes, PtxAndPcdOfOneScanGiveTheSameInstances) {
   EXPECT_EQ(from_ptx.poses.size(), from_pcd.poses.size()) << from_ptx.reason;
   EXPECT_LT(dt, 1e-3);
   EXPECT_LT(dr, 0.1);
+}
+
+TEST_F(ScannerScenes, E57AndPcdOfOneScanGiveTheSameInstances) {
+  const pcl::PointCloud<pcl::PointXYZ>& grid = *sim_->organized;
+  const std::string pcd = ::testing::TempDir() + "/pcl_spinrec_scan_case1_e57.pcd";
+  ASSERT_EQ(pcl::io::savePCDFileBinary(pcd, grid), 0);
+  // E57: the same grid, the scanner's frame turned and moved as a registered scan is (the
+  // points in the file are in the scanner's frame; the pose maps them back).
+  E57Scan scan;
+  scan.columns = grid.width;
+  scan.rows = grid.height;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = sim_->sensor_origin.cast<double>();
+  scan.pose = pose.matrix();
+  for (const auto& q : grid) scan.points.push_back(q.getVector3fMap().cast<double>());
+  const TriangleMesh& carton = sim_->models.at("carton");
+  const Found from_pcd = recognizeFile(pcd, carton, 0.015f);
+  ASSERT_GE(from_pcd.poses.size(), 1u) << from_pcd.reason;
+  for (const double step : {0.0, 1e-5}) {
+    const std::string e57 = ::testing::TempDir() + "/pcl_spinrec_scan_case1.e57";
+    E57WriteOptions options;
+    options.scaled_integer_step = step;
+    std::string error;
+    ASSERT_TRUE(saveE57(e57, {scan}, options, &error)) << error;
+    const Found from_e57 = recognizeFile(e57, carton, 0.015f);
+    const auto [dt, dr] =
+        largestDifference(from_pcd.poses, from_e57.poses, Eigen::Vector3d::Zero());
+    std::printf("PCD %zu instances, E57 (step %g) %zu; largest pose difference %.3g mm, %.3g deg\n",
+                from_pcd.poses.size(), step, from_e57.poses.size(), dt * 1e3, dr);
+    EXPECT_EQ(from_e57.poses.size(), from_pcd.poses.size()) << from_e57.reason;
+    EXPECT_LT(dt, 1e-3);
+    EXPECT_LT(dr, 0.1);
+  }
 }
 
 TEST_F(ScannerScenes, AGeoreferencedLasSceneGivesThePosesOfTheSceneAtTheOrigin) {

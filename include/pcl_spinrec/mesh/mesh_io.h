@@ -4,7 +4,8 @@
 /// meshes as PLY. Formats: PLY (mesh, or point cloud when it has no faces), OBJ, STL (ASCII and
 /// binary), OFF, legacy VTK POLYDATA (ASCII), PCD (organized clouds are triangulated as a grid),
 /// and the scanner formats PTX (Leica's ASCII grids with the scanner pose, triangulated as a
-/// grid) and LAS 1.0-1.4 (uncompressed; a point cloud). The scanner formats are read in double
+/// grid), ASTM E57 (binary; one or more scans with their poses, organized scans triangulated as
+/// a grid) and LAS 1.0-1.4 (uncompressed; a point cloud). The scanner formats are read in double
 /// precision and one global shift is subtracted before coordinates become floats
 /// (MeshLoadOptions::shift, CloudLoadOptions::shift): a georeferenced scan at 10^5-10^6 m keeps
 /// its millimetres, and the report says what was subtracted so results can be moved back.
@@ -54,12 +55,12 @@ struct MeshLoadOptions {
   /// face list is then corrupt; true = drop those faces and count them.
   bool drop_out_of_range_faces = false;
 
-  /// Scanner formats (PTX, LAS): subtracted from every coordinate, in double precision, before
+  /// Scanner formats (PTX, E57, LAS): subtracted from every coordinate, in double precision, before
   /// it becomes a float (input units). Unset: automatic, the centre of the points' bounding box
   /// rounded to whole units when some coordinate's magnitude exceeds 10^4 units (where float's
   /// spacing reaches 1e-3), else none. MeshLoadReport::shift says what was subtracted.
   std::optional<Eigen::Vector3d> shift;
-  /// PTX files with several scans: the scan to load (0 = the first). -1 (default): the only
+  /// PTX and E57 files with several scans: the scan to load (0 = the first). -1 (default): the only
   /// one; a file with several is then refused for a mesh (each scan is its own grid) with how
   /// to choose.
   int scan = -1;
@@ -71,9 +72,9 @@ struct MeshLoadOptions {
 /// What loadMesh() found and did.
 struct MeshLoadReport {
   std::string path;
-  std::string format;             ///< "ply", "obj", "stl", "off", "vtk", "pcd", "ptx" or "las"
-  std::string variant;            ///< e.g. "binary", "ascii", "binary_little_endian", "COFF"
-  MeshCleanReport clean;          ///< what cleaning dropped, merged and found
+  std::string format;     ///< "ply", "obj", "stl", "off", "vtk", "pcd", "ptx", "e57" or "las"
+  std::string variant;    ///< e.g. "binary", "ascii", "binary_little_endian", "COFF"
+  MeshCleanReport clean;  ///< what cleaning dropped, merged and found
   bool from_point_cloud = false;  ///< triangulated from a cloud (organized PCD)
   bool organized = false;
   std::size_t grid_width = 0, grid_height = 0;  ///< organized clouds only
@@ -89,7 +90,7 @@ struct MeshLoadReport {
   /// Subtracted from the file's coordinates (scanner formats; zero otherwise): a point of the
   /// file is vertex + shift, in double precision.
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-  std::size_t scans = 0;              ///< scans in a PTX file (0 for the other formats)
+  std::size_t scans = 0;              ///< scans in a PTX or E57 file (0 for the other formats)
   std::string normal_orientation;     ///< what was done, in words
   std::vector<std::string> warnings;  ///< repairs and oddities, one line each
 };
@@ -104,18 +105,18 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
 /// What loadPointCloud() found.
 struct CloudLoadReport {
   std::string path;
-  std::string format;  ///< "pcd", "ply", "xyz", "pts", "txt", "ptx" or "las"
+  std::string format;  ///< "pcd", "ply", "xyz", "pts", "txt", "ptx", "e57" or "las"
   std::size_t width = 0, height = 0;
   bool organized = false;
   bool has_normals = false;          ///< the file has normals (normalised on loading)
   std::size_t nonfinite_points = 0;  ///< points with a NaN/Inf coordinate (kept, e.g. in grids)
-  /// PCD VIEWPOINT or the PTX scanner position (sensor origin, after the shift).
+  /// PCD VIEWPOINT, or the PTX or E57 scanner position (sensor origin, after the shift).
   Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();
-  bool has_viewpoint = false;  ///< the file gives the sensor position (PCD, PTX)
+  bool has_viewpoint = false;  ///< the file gives the sensor position (PCD, PTX, E57 pose)
   /// Subtracted from the file's coordinates (scanner formats; zero otherwise): a point of the
   /// file is cloud point + shift, in double precision.
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-  std::size_t scans = 0;  ///< scans in a PTX file (0 for the other formats)
+  std::size_t scans = 0;  ///< scans in a PTX or E57 file (0 for the other formats)
   std::vector<std::string> warnings;
 };
 
@@ -123,7 +124,7 @@ struct CloudLoadReport {
 struct CloudLoadOptions {
   /// As MeshLoadOptions::shift: subtracted in double precision; unset = automatic.
   std::optional<Eigen::Vector3d> shift;
-  /// PTX files with several scans: the scan to load (0 = the first); -1 (default): all of them,
+  /// PTX and E57 files with several scans: the scan to load (0 = the first); -1 (default): all,
   /// concatenated into one unorganized cloud in the file's common frame (the first scan's
   /// position as the sensor origin, with a warning).
   int scan = -1;
@@ -137,8 +138,8 @@ struct CloudLoadOptions {
 /// Organized clouds keep their grid and their NaN points (is_dense = false).
 bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
                     CloudLoadReport* report = nullptr, std::string* error = nullptr);
-/// loadPointCloud() with options for the scanner formats (PTX: the grid of one scan, organized,
-/// with the scanner position as sensor origin; LAS: unorganized, no sensor position; both
+/// loadPointCloud() with options for the scanner formats (PTX, E57: the grid of one scan,
+/// organized, with the scanner position as sensor origin; LAS: unorganized, no sensor position; all
 /// shifted as `options` says).
 bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
                     const CloudLoadOptions& options, CloudLoadReport* report = nullptr,

@@ -73,10 +73,11 @@ enum class SurfaceRole { kScene, kModel };
 bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error = nullptr,
                  int num_threads = 0, int normal_k = 16, SurfaceRole role = SurfaceRole::kScene);
 
-/// How loadSurface() reads a scanner format (PTX, LAS): MeshLoadOptions::scan / shift and
+/// How loadSurface() reads a scanner format (PTX, E57, LAS): MeshLoadOptions::scan / shift and
 /// CloudLoadOptions::scan / shift (mesh_io.h).
 struct SurfaceLoadOptions {
-  /// The scan of a PTX file with several (0 = the first); -1: the only one, or (a cloud) all.
+  /// The scan of a PTX or E57 file with several (0 = the first); -1: the only one, or (a cloud)
+  /// all.
   int scan = -1;
   /// Subtracted from the file's coordinates in double precision (unset: automatic).
   std::optional<Eigen::Vector3d> shift;
