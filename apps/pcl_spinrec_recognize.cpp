@@ -104,6 +104,7 @@ int loadInputs(const CommandLine& cl, const RecognizerParams& params, SurfaceInp
     if (!cl.gt_paths.empty()) si.gt_path = cl.gt_paths[k];
     si.load.scan = cl.scan;
     si.load.shift = cl.shift;
+    si.load.viewpoint = cl.viewpoint;
     if (!parts && !cl.gt_paths.empty() &&
         !evaluation::loadGroundTruthJson(cl.gt_paths[k], fs::path(cl.model_path).stem().string(),
                                          si.truth, &why))
@@ -152,8 +153,10 @@ int writeSceneFiles(const SceneRun& run, const SceneInput& si, const RecognizerR
     case app::WriteStatus::kWritten:
       break;
   }
-  std::printf("  wrote %s/{result.json, model_in_scene.ply, scene_labeled.ply, result.png%s}\n",
-              si.out_dir.c_str(), region_scene ? ", planar_regions.ply" : "");
+  std::printf(
+      "  wrote %s/{result.json, model_in_scene.ply, scene_labeled.ply, instances.txt, "
+      "instances/%s_<k>.ply, result.png%s}\n",
+      si.out_dir.c_str(), run.model_name.c_str(), region_scene ? ", planar_regions.ply" : "");
   return kContinue;
 }
 
@@ -264,7 +267,11 @@ int main(int argc, char** argv) {
     return app::recognizePartsScenes(parts, scenes, run, progress, cl.model_cache);
   }
   progress.line("model: " + model.description);
-  const SceneRun run = makeSceneRun(cl, params, model, scenes);
+  SceneRun run = makeSceneRun(cl, params, model, scenes);
+  // The model as read stays for instances/<model>_<k>.ply; the recognizer takes its own copy.
+  const SurfaceInput model_as_read = model;
+  run.model = &model_as_read;
+  run.model_name = cl.demo ? "carton" : fs::path(cl.model_path).stem().string();
 
   Recognizer recognizer(run.params);
   recognizer.setModel(std::move(model));

@@ -92,6 +92,10 @@ void addOptions(po::options_description& desc, CommandLine& cl) {
      "subtract this from the scene file's coordinates before the float work (default for PTX, E57 "
      "and LAS: the bounding-box centre when a coordinate exceeds 10^4); result.json records "
      "it as scene_shift and gives poses in the file's frame")
+    ("viewpoint", po::value(&cl.viewpoint_text)->value_name("X,Y,Z"),
+     "the scanner position in the scene file's coordinates, overriding the file's (PCD "
+     "VIEWPOINT, PTX or E57 scanner) or giving one it lacks: normals face it and the "
+     "verification's line of sight starts there")
     ("version", "print the version and exit")
     ("quiet", "no progress on stderr")
     ("verbose", "also show PCL's own console messages");
@@ -152,8 +156,16 @@ int checkOptions(CommandLine& cl) {
       return usageError("--shift must be three finite numbers X,Y,Z, got '" + cl.shift_text + "'");
     cl.shift = shift;
   }
-  if (cl.demo && (vm.count("scan") || vm.count("shift")))
-    return usageError("--demo scans its own scene: --scan and --shift apply to --scene files");
+  if (vm.count("viewpoint")) {
+    Eigen::Vector3d viewpoint;
+    if (!parseTriple(cl.viewpoint_text, viewpoint))
+      return usageError("--viewpoint must be three finite numbers X,Y,Z, got '" +
+                        cl.viewpoint_text + "'");
+    cl.viewpoint = viewpoint;
+  }
+  if (cl.demo && (vm.count("scan") || vm.count("shift") || vm.count("viewpoint")))
+    return usageError(
+        "--demo scans its own scene: --scan, --shift and --viewpoint apply to --scene files");
   if (!cl.out_dir.empty() && fs::exists(cl.out_dir) && !fs::is_directory(cl.out_dir))
     return usageError("--out '" + cl.out_dir + "' is a file, not a folder");
   return kContinue;

@@ -31,7 +31,10 @@ struct CommandLine {
   /// --scan N (the scan of a multi-scan PTX scene; -1 = none given), --shift x,y,z.
   int scan = -1;
   std::string shift_text;
-  std::optional<Eigen::Vector3d> shift;          ///< from shift_text
+  std::optional<Eigen::Vector3d> shift;  ///< from shift_text
+  /// --viewpoint x,y,z: the scanner position in the scene file's coordinates.
+  std::string viewpoint_text;
+  std::optional<Eigen::Vector3d> viewpoint;      ///< from viewpoint_text
   std::uint64_t seed = 0, max_memory_bytes = 0;  ///< from seed_text, max_memory
   int width = 0, height = 0;                     ///< from image_size
 };

@@ -319,6 +319,8 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
     printTable(res, total, si.surface.shift);
     SceneRun model_run = run;
     model_run.model_path = models[m].path;
+    model_run.model = &models[m].surface;
+    model_run.model_name = models[m].name;
     SceneInput model_si;
     model_si.label = si.label;
     model_si.eye = si.eye;
@@ -367,7 +369,8 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
       return inputError(why);
     std::printf(
         "  wrote %s/{result.json, scene_labeled.ply, result.png} and %s/<model>/{result.json, "
-        "model_in_scene.ply, scene_labeled.ply, result.png}\n",
+        "model_in_scene.ply, scene_labeled.ply, instances.txt, instances/<model>_<k>.ply, "
+        "result.png}\n",
         si.out_dir.c_str(), si.out_dir.c_str());
   }
   return found ? kExitFound : kExitNone;

@@ -3,6 +3,8 @@
 #include <pcl/io/png_io.h>
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <vector>
@@ -57,6 +59,88 @@ std::string sceneLabeledPly(const RecognizerResult& r) {
   return coloredPly(ss.points, scene_colors);
 }
 
+template <typename T>
+void append(std::string& out, T value) {
+  char bytes[sizeof value];
+  std::memcpy(bytes, &value, sizeof value);
+  out.append(bytes, sizeof value);
+}
+
+/// instances/<model>_<k>.ply: the model as read (mesh with its normals and faces, or its points)
+/// moved to the instance's pose, in the scene file's frame (the shift added back in double
+/// precision; coordinates as doubles then, floats when there is no shift). Binary little endian.
+std::string instanceMeshPly(const SurfaceInput& model, const Eigen::Matrix4f& pose,
+                            const Eigen::Vector3d& shift) {
+  const Eigen::Matrix3d R = pose.topLeftCorner<3, 3>().cast<double>();
+  const Eigen::Vector3d t = pose.topRightCorner<3, 1>().cast<double>() + shift;
+  std::vector<Eigen::Vector3f> points, normals;
+  if (model.isMesh()) {
+    points = model.mesh.vertices();
+    if (model.mesh.hasNormals()) normals = model.mesh.normals();
+  } else if (model.cloud) {
+    for (const auto& q : *model.cloud)
+      if (q.getVector3fMap().allFinite()) {
+        points.push_back(q.getVector3fMap());
+        if (q.getNormalVector3fMap().allFinite()) normals.push_back(q.getNormalVector3fMap());
+      }
+    if (normals.size() != points.size()) normals.clear();
+  }
+  const bool wide = !shift.isZero();
+  const char* type = wide ? "double" : "float";
+  const std::size_t faces = model.isMesh() ? model.mesh.numTriangles() : 0;
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment pcl_spinrec instance\n";
+  out += "element vertex " + std::to_string(points.size()) + "\n";
+  for (const char* axis : {"x", "y", "z"})
+    out += std::string("property ") + type + " " + axis + "\n";
+  if (!normals.empty()) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  if (faces > 0)
+    out += "element face " + std::to_string(faces) + "\nproperty list uchar int vertex_indices\n";
+  out += "end_header\n";
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d p = R * points[i].cast<double>() + t;
+    for (int a = 0; a < 3; ++a) {
+      if (wide)
+        append(out, p[a]);
+      else
+        append(out, static_cast<float>(p[a]));
+    }
+    if (!normals.empty()) {
+      const Eigen::Vector3f n = (R * normals[i].cast<double>()).cast<float>();
+      for (int a = 0; a < 3; ++a) append(out, n[a]);
+    }
+  }
+  for (std::size_t f = 0; f < faces; ++f) {
+    append(out, static_cast<std::uint8_t>(3));
+    for (int c = 0; c < 3; ++c)
+      append(out, static_cast<std::int32_t>(model.mesh.triangles()[f][c]));
+  }
+  return out;
+}
+
+std::string instanceFileName(const std::string& model, std::size_t k) {
+  return "instances/" + model + "_" + std::to_string(k) + ".ply";
+}
+
+/// Stages instances/<model>_<k>.ply for every instance (k from 1, as instances.txt counts).
+bool stageInstanceMeshes(StagedFiles& files, const SceneRun& run, const RecognizerResult& r,
+                         const Eigen::Vector3d& shift, std::string* why) {
+  if (!run.model) return true;
+  for (std::size_t k = 0; k < r.instances.size(); ++k)
+    if (!files.add(instanceFileName(run.model_name, k + 1),
+                   instanceMeshPly(*run.model, r.instances[k].T_scene_model, shift), why))
+      return false;
+  return true;
+}
+
+/// Removes instances/<model>_<k>.ply left by an earlier run that found more instances.
+void removeStaleInstanceMeshes(const fs::path& folder, const SceneRun& run, std::size_t found) {
+  if (!run.model) return;
+  for (std::size_t k = found + 1;; ++k) {
+    std::error_code ec;
+    if (!fs::remove(folder / instanceFileName(run.model_name, k), ec)) break;
+  }
+}
+
 /// planar_regions.ply (paper Fig. 8): the scene's planar regions as the pipeline sees them
 /// (scene normals averaged first, PipelineParams).
 bool stagePlanarRegions(StagedFiles& files, const SceneRun& run, const TriangleMesh& region_scene,
@@ -90,6 +174,7 @@ WriteStatus writeResultFiles(const SceneRun& run, const SceneInput& si, const Re
       files.add("model_in_scene.ply", modelInScenePly(r), why) &&
       files.add("scene_labeled.ply", sceneLabeledPly(r), why) &&
       files.add("instances.txt", instancesText(r, si.surface.shift), why) &&
+      stageInstanceMeshes(files, run, r, si.surface.shift, why) &&
       files.addWith(
           "result.png",
           [&](const std::string& tmp) {
@@ -103,6 +188,7 @@ WriteStatus writeResultFiles(const SceneRun& run, const SceneInput& si, const Re
     regions_ok = stagePlanarRegions(files, run, *region_scene, why);
   if (interruptFlag()) return WriteStatus::kInterrupted;  // the staged files remove themselves
   if (!staged || !regions_ok || !files.commit(why)) return WriteStatus::kFailed;
+  removeStaleInstanceMeshes(fs::path(si.out_dir), run, r.instances.size());
   return WriteStatus::kWritten;
 }
 

@@ -40,7 +40,11 @@ struct SceneRun {
   int width = 0, height = 0;
   Poses symmetries;
   std::optional<TriangleMesh> region_model;  ///< for planar_regions.ply
-  bool multi = false;                        ///< several scenes: a header line before each
+  /// The model as read (its mesh, or its points), placed at each instance in
+  /// instances/<model_name>_<k>.ply; null: those files are not written. Not owned.
+  const SurfaceInput* model = nullptr;
+  std::string model_name;
+  bool multi = false;  ///< several scenes: a header line before each
 };
 
 /// The parameters as used for scene `si`, for result.json: with the scanner position the

@@ -11,8 +11,9 @@ namespace pcl_spinrec::app {
 
 fs::path StagedFiles::temporaryPath(const std::string& name) const {
   // The extension stays last so that writers choosing a format by extension still work.
+  // A name may have a subfolder ("instances/carton_1.ply"): the temporary goes beside it.
   const fs::path p(name);
-  return folder_ /
+  return folder_ / p.parent_path() /
          (p.stem().string() + ".part-" + std::to_string(getpid()) + p.extension().string());
 }
 
@@ -46,6 +47,7 @@ bool StagedFiles::addWith(const std::string& name,
   const fs::path tmp = temporaryPath(name);
   names_.push_back(name);
   std::error_code ec;
+  if (tmp.parent_path() != folder_) fs::create_directories(tmp.parent_path(), ec);
   const bool wrote = write(tmp.string());
   const auto size = fs::file_size(tmp, ec);
   if (!wrote || ec || size == 0) {

@@ -21,7 +21,8 @@ class StagedFiles {
 
   /// Creates the folder (and parents) if needed.
   bool prepare(std::string* why);
-  /// Stages `name` with `content`.
+  /// Stages `name` (a file name, or a path below the folder such as "instances/a.ply", whose
+  /// subfolder is created) with `content`.
   bool add(const std::string& name, const std::string& content, std::string* why);
   /// Stages `name` written by `write(temporary_path)` (e.g. a PNG encoder); the temporary must
   /// exist and be non-empty afterwards.

@@ -271,7 +271,10 @@ void store(const Field& f, std::uint64_t record, double value, std::int64_t inte
       c.invalid[record] = integer == 0 ? 0 : 1;
       break;
     case Role::kIntensity:
-      c.intensity[record] = static_cast<float>(value);
+      // (beyond float's range: infinite, as IEEE rounds it, without the undefined cast)
+      c.intensity[record] = std::abs(value) <= std::numeric_limits<float>::max()
+                                ? static_cast<float>(value)
+                                : static_cast<float>(std::copysign(HUGE_VAL, value));
       break;
     case Role::kRed:
     case Role::kGreen:
@@ -390,10 +393,6 @@ bool readScan(PagedFile& file, const pugi::xml_node& node, std::size_t index, Sc
     return failScan(
         "its points have neither cartesianX/Y/Z nor sphericalRange/Azimuth/"
         "Elevation fields");
-  if (cartesian && spherical)  // the cartesian fields are used; the spherical ones are skipped
-    for (Field& f : fields)
-      if (f.role == Role::kRange || f.role == Role::kAzimuth || f.role == Role::kElevation)
-        f.role = Role::kSkip;
 
   // The section header, then its data packets.
   const std::uint64_t section_start = e57::logicalOffset(static_cast<std::uint64_t>(file_offset));
@@ -434,13 +433,22 @@ bool readScan(PagedFile& file, const pugi::xml_node& node, std::size_t index, Sc
   const bool colour = has[static_cast<int>(Role::kRed)] && has[static_cast<int>(Role::kGreen)] &&
                       has[static_cast<int>(Role::kBlue)];
   if (colour) c.colour.assign(records, {0.0, 0.0, 0.0});
-  for (Field& f : fields)
-    if (!colour && (f.role == Role::kRed || f.role == Role::kGreen || f.role == Role::kBlue))
-      f.role = Role::kSkip;
   const bool grid = has[static_cast<int>(Role::kRow)] && has[static_cast<int>(Role::kColumn)];
   if (grid) {
     c.row.assign(records, 0);
     c.column.assign(records, 0);
+  }
+  // Fields of an incomplete set (a row index without the column index, a colour channel
+  // without the others) or of the set not used (spherical beside Cartesian) are skipped.
+  for (Field& f : fields) {
+    const bool used =
+        f.role == Role::kX || f.role == Role::kY || f.role == Role::kZ ? cartesian
+        : f.role == Role::kRange || f.role == Role::kAzimuth || f.role == Role::kElevation
+            ? !cartesian
+        : f.role == Role::kRed || f.role == Role::kGreen || f.role == Role::kBlue ? colour
+        : f.role == Role::kRow || f.role == Role::kColumn                         ? grid
+                                                                                  : true;
+    if (!used) f.role = Role::kSkip;
   }
   for (Field& f : fields)
     if (f.bits == 0) fillConstant(f, records, c);
@@ -527,7 +535,8 @@ bool readScan(PagedFile& file, const pugi::xml_node& node, std::size_t index, Sc
     scan.rgb.resize(records);
     for (std::size_t i = 0; i < records; ++i)
       for (int k = 0; k < 3; ++k) {
-        const double v = std::clamp((c.colour[i][k] - lo[k]) / (hi[k] - lo[k]), 0.0, 1.0);
+        double v = (c.colour[i][k] - lo[k]) / (hi[k] - lo[k]);
+        v = v >= 0.0 ? std::min(v, 1.0) : 0.0;  // (NaN -> 0) the limits bound the channel
         scan.rgb[i][k] = static_cast<std::uint8_t>(std::lround(v * 255.0));
       }
   }
@@ -535,16 +544,20 @@ bool readScan(PagedFile& file, const pugi::xml_node& node, std::size_t index, Sc
   scan.height = 1;
   if (grid && records > 0) {
     std::int64_t rows = 0, cols = 0;
+    // Indices beyond 2^32 make no scanner grid (and rows x columns could not be counted).
+    constexpr std::int64_t kMaxIndex = std::int64_t{1} << 32;
+    bool indexable = true;
     for (std::size_t i = 0; i < records; ++i) {
       if (c.row[i] < 0 || c.column[i] < 0)
         return failScan("record " + std::to_string(i) + " has a negative row or column index");
-      rows = std::max(rows, c.row[i] + 1);
-      cols = std::max(cols, c.column[i] + 1);
+      indexable = indexable && c.row[i] < kMaxIndex && c.column[i] < kMaxIndex;
+      rows = std::max(rows, std::min(c.row[i], kMaxIndex) + 1);
+      cols = std::max(cols, std::min(c.column[i], kMaxIndex) + 1);
     }
     // A grid is kept when it is not mostly empty (a sparse index set lists points, it does not
     // mesh); otherwise the points stay an unorganized list, as they are in the file.
     const double cells = static_cast<double>(rows) * static_cast<double>(cols);
-    if (rows > 1 && cols > 1 && cells <= 16.0 * static_cast<double>(records)) {
+    if (indexable && rows > 1 && cols > 1 && cells <= 16.0 * static_cast<double>(records)) {
       std::vector<Eigen::Vector3d> gridded(static_cast<std::size_t>(cells),
                                            Eigen::Vector3d::Constant(nan));
       std::vector<float> intensity(scan.intensity.empty() ? 0 : gridded.size(), 0.f);

@@ -229,28 +229,50 @@ bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error,
   return loadSurface(path, out, SurfaceLoadOptions(), error, num_threads, normal_k, role);
 }
 
-bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOptions& options,
+bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOptions& given,
                  std::string* error, int num_threads, int normal_k, SurfaceRole role) {
+  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  // A LAS cloud; a PTX or E57 of several scans, or an E57 scan without grid.
+  const bool scanner = ext == ".ptx" || ext == ".las" || ext == ".e57";
+  SurfaceLoadOptions options = given;
+  std::optional<Eigen::Vector3f> viewpoint;  // options.viewpoint in the shifted frame
+  if (options.viewpoint) {
+    if (!options.viewpoint->allFinite()) {
+      if (error) *error = path + ": the viewpoint given must be finite";
+      return false;
+    }
+    // Only the scanner formats are shifted; their automatic shift is known once the points are
+    // read (without normals, so the file is parsed twice but the surface built once).
+    if (!options.shift && scanner) {
+      pcl::PointCloud<pcl::PointNormal> probe;
+      CloudLoadOptions probe_options;
+      probe_options.scan = options.scan;
+      CloudLoadReport probe_report;
+      if (!loadPointCloud(path, probe, probe_options, &probe_report, error)) return false;
+      options.shift = probe_report.shift;
+    }
+    const Eigen::Vector3d shift = options.shift.value_or(Eigen::Vector3d::Zero());
+    viewpoint = (*options.viewpoint - shift).cast<float>();
+  }
   std::string mesh_error;
   MeshLoadReport report;
   TriangleMesh mesh;
   MeshLoadOptions mesh_options;
   mesh_options.scan = options.scan;
   mesh_options.shift = options.shift;
+  mesh_options.viewpoint = viewpoint;
   if (loadMesh(path, mesh, mesh_options, &report, &mesh_error)) {
     out = SurfaceInput();
     out.mesh = std::move(mesh);
     if (report.organized && report.viewpoint) out.viewpoint = report.viewpoint;
+    if (viewpoint) out.viewpoint = viewpoint;
     out.shift = report.shift;
     out.description = path + ": mesh, " + std::to_string(out.mesh.numVertices()) + " vertices, " +
                       std::to_string(out.mesh.numTriangles()) + " triangles";
     return true;
   }
-  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const bool ascii = ext == ".xyz" || ext == ".pts" || ext == ".txt";
-  // A LAS cloud; a PTX or E57 of several scans, or an E57 scan without grid.
-  const bool scanner = ext == ".ptx" || ext == ".las" || ext == ".e57";
   if (ext != ".pcd" && ext != ".ply" && !ascii && !scanner) {
     if (error) *error = mesh_error;
     return false;
@@ -267,6 +289,10 @@ bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOp
   }
   // (A PCD records the sensor position: its normals face it, a model scanned from one side.)
   bool has_viewpoint = cloud_report.has_viewpoint;
+  if (viewpoint) {
+    cloud.sensor_origin_ = Eigen::Vector4f(viewpoint->x(), viewpoint->y(), viewpoint->z(), 0.f);
+    has_viewpoint = true;
+  }
   const bool whole_object = role == SurfaceRole::kModel && !cloud_report.has_normals &&
                             cloud.height <= 1 && !has_viewpoint;
   if (whole_object) {

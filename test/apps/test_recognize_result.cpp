@@ -4,6 +4,7 @@
 // poses for the same inputs and parameters; result.png has the requested size and shows the
 // scene and the recognized carton; no temporary file is left.
 #include <gtest/gtest.h>
+#include <pcl/io/ply_io.h>
 
 #include <cmath>
 #include <fstream>
@@ -51,11 +52,12 @@ TEST(RecognizeResult, MilkSceneMatchesSchemaLibraryAndPicture) {
   EXPECT_NE(run.err.find("resampling ..."), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("matching: done in"), std::string::npos) << run.err;
 
-  // Files: all five, nothing temporary left.
-  for (const char* name :
-       {"result.json", "model_in_scene.ply", "scene_labeled.ply", "result.png", "instances.txt"})
+  // Files: all five and the instances folder, nothing temporary left.
+  for (const char* name : {"result.json", "model_in_scene.ply", "scene_labeled.ply", "result.png",
+                           "instances.txt", "instances"})
     EXPECT_TRUE(fs::exists(out / name)) << name;
-  EXPECT_EQ(test::listFolder(out).size(), 5u);
+  EXPECT_EQ(test::listFolder(out).size(), 6u);
+  EXPECT_EQ(test::listFolder(out / "instances"), std::vector<std::string>{"milk_1.ply"});
 
   // result.json against its schema.
   const Json schema = Json::parse(test::readFile(PCL_SPINREC_RESULT_SCHEMA));
@@ -113,6 +115,22 @@ TEST(RecognizeResult, MilkSceneMatchesSchemaLibraryAndPicture) {
             static_cast<long>(r.pipeline.scene_samples.size()));
   EXPECT_EQ(plyVertexCount(out / "model_in_scene.ply"),
             static_cast<long>(r.instances.size() * r.pipeline.model_samples.size()));
+  // instances/milk_1.ply: the model's own points (a cloud model: no faces) moved to the pose.
+  pcl::PointCloud<pcl::PointNormal> placed;
+  ASSERT_EQ(pcl::io::loadPLYFile((out / "instances" / "milk_1.ply").string(), placed), 0);
+  std::vector<Eigen::Vector3f> finite;
+  for (const auto& q : *model.cloud)
+    if (q.getVector3fMap().allFinite()) finite.push_back(q.getVector3fMap());
+  ASSERT_EQ(placed.size(), finite.size());
+  const Eigen::Matrix4f& T = r.instances[0].T_scene_model;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < finite.size(); ++i) {
+    const Eigen::Vector3f expected_point =
+        T.topLeftCorner<3, 3>() * finite[i] + T.topRightCorner<3, 1>();
+    worst = std::max(worst, double((placed[i].getVector3fMap() - expected_point).norm()));
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_TRUE(placed[0].getNormalVector3fMap().allFinite());  // the model's normals, turned
 
   // result.png: the requested size, not blank, and the carton drawn in its colour.
   test::DecodedPng png;

@@ -2,6 +2,9 @@
 // coordinates gives the poses of the same scan near the origin, moved back into the file's
 // frame, with scene_shift in result.json; --shift, --scan and --version; bad values refused.
 #include <gtest/gtest.h>
+#include <pcl/io/ply_io.h>
+
+#include <cstring>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -51,8 +54,15 @@ TEST_F(RecognizeScanner, VersionShiftAndScanOptions) {
       << negative.err;
   const test::AppRun demo = test::runRecognizeApp({"--demo", "--shift", "1,2,3"}, dir_);
   EXPECT_EQ(demo.exit_code, 2);
-  EXPECT_NE(demo.err.find("--scan and --shift apply to --scene files"), std::string::npos)
+  EXPECT_NE(demo.err.find("--scan, --shift and --viewpoint apply to --scene files"),
+            std::string::npos)
       << demo.err;
+  const test::AppRun viewpoint =
+      test::runRecognizeApp({"--model", "m.ply", "--scene", "s.las", "--viewpoint", "1,2"}, dir_);
+  EXPECT_EQ(viewpoint.exit_code, 2);
+  EXPECT_NE(viewpoint.err.find("--viewpoint must be three finite numbers X,Y,Z, got '1,2'"),
+            std::string::npos)
+      << viewpoint.err;
 }
 
 TEST_F(RecognizeScanner, AGeoreferencedLasScanGivesThePosesOfTheScanAtTheOrigin) {
@@ -128,6 +138,35 @@ TEST_F(RecognizeScanner, AGeoreferencedLasScanGivesThePosesOfTheScanAtTheOrigin)
     ++matrices;
   }
   EXPECT_EQ(matrices, rb["instances"].size());
+  // instances/bun_zipper_<k>.ply: the model mesh placed by each pose in the file's frame, as
+  // doubles (float would round 5e6 m to 0.5 m).
+  TriangleMesh bunny;
+  ASSERT_TRUE(loadMesh(model, bunny, {}, nullptr, &error)) << error;
+  for (std::size_t i = 0; i < rb["instances"].size(); ++i) {
+    const fs::path ply =
+        dir_ / "b" / "instances" / ("bun_zipper_" + std::to_string(i + 1) + ".ply");
+    pcl::PolygonMesh placed;
+    ASSERT_EQ(pcl::io::loadPLYFile(ply.string(), placed), 0) << ply;
+    ASSERT_EQ(placed.cloud.width * placed.cloud.height, bunny.numVertices());
+    ASSERT_EQ(placed.polygons.size(), bunny.numTriangles());
+    ASSERT_GE(placed.cloud.fields.size(), 3u);
+    ASSERT_EQ(placed.cloud.fields[0].name, "x");
+    ASSERT_EQ(placed.cloud.fields[0].datatype, pcl::PCLPointField::FLOAT64);
+    const json& T = rb["instances"][i]["T_scene_model"];
+    Eigen::Matrix4d pose;
+    for (int row = 0; row < 4; ++row)
+      for (int col = 0; col < 4; ++col) pose(row, col) = T[row][col].get<double>();
+    double worst = 0.0;
+    for (std::size_t v = 0; v < bunny.numVertices(); v += 97) {
+      double xyz[3];
+      std::memcpy(xyz, &placed.cloud.data[v * placed.cloud.point_step], sizeof xyz);
+      const Eigen::Vector3d expected_point =
+          pose.topLeftCorner<3, 3>() * bunny.vertices()[v].cast<double>() +
+          pose.topRightCorner<3, 1>();
+      worst = std::max(worst, (Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) - expected_point).norm());
+    }
+    EXPECT_LT(worst, 1e-6) << ply;  // the same placement as result.json's pose
+  }
   // --shift given: recorded as given, the poses the same in the file's frame; --scan 1 of a
   // LAS file (one scan) refused with the file named.
   const test::AppRun c =
@@ -135,6 +174,21 @@ TEST_F(RecognizeScanner, AGeoreferencedLasScanGivesThePosesOfTheScanAtTheOrigin)
                              "600000,5000000,300", "--out", (dir_ / "c").string()},
                             dir_);
   ASSERT_EQ(c.exit_code, 0) << c.err;
+  // --viewpoint in the file's frame: recorded shifted, as the verification uses it (a LAS file
+  // has no scanner position of its own).
+  const Eigen::Vector3d scanner = geo + Eigen::Vector3d(0.0, 0.0, 0.5);
+  const test::AppRun v =
+      test::runRecognizeApp({"--model", model, "--scene", far.string(), "--quiet", "--viewpoint",
+                             "600000,5000000,300.5", "--out", (dir_ / "v").string()},
+                            dir_);
+  ASSERT_NE(v.exit_code, 2) << v.err;
+  const json rd = result(dir_ / "v");
+  const json& recorded = rd["parameters"]["recognition"]["verification"]["viewpoint"];
+  ASSERT_TRUE(recorded.is_array()) << rd["parameters"].dump();
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(recorded[k].get<double>() + rd["scene_shift"][k].get<double>(), scanner(k), 1e-3)
+        << k;
+  EXPECT_TRUE(ra["parameters"]["recognition"]["verification"]["viewpoint"].is_null());
   const json rc = result(dir_ / "c");
   EXPECT_EQ(rc["scene_shift"], json::array({600000.0, 5000000.0, 300.0}));
   ASSERT_EQ(rc["instances"].size(), rb["instances"].size());

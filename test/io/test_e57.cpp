@@ -10,6 +10,7 @@
 #include "io/io_test_util.h"
 #include "pcl_spinrec/mesh/mesh_io.h"
 #include "pcl_spinrec/mesh/scan_io.h"
+#include "pcl_spinrec/recognition/recognizer.h"
 #include "support/test_data.h"
 
 namespace pcl_spinrec {
@@ -190,6 +191,47 @@ TEST(E57Format, WrittenScansReadBackWithGridPoseAndGeoreference) {
     const Eigen::Vector3f facing = -(geo.linear() * Eigen::Vector3d::UnitX()).cast<float>();
     for (const Eigen::Vector3f& n : mesh.normals()) ASSERT_GT(n.dot(facing), 0.99f);
   }
+}
+
+TEST(E57Format, AViewpointGivenInTheFilesFrameOverridesTheScanners) {
+  Eigen::Isometry3d geo = Eigen::Isometry3d::Identity();
+  geo.linear() = Eigen::AngleAxisd(-0.9, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  geo.translation() = Eigen::Vector3d(600000.0, 5000000.0, 12.0);
+  E57Scan wall = wallScan(30, 20, geo);
+  const std::string path = ::testing::TempDir() + "/pcl_spinrec_io_viewpoint.e57";
+  std::string error;
+  ASSERT_TRUE(saveE57(path, {wall}, {}, &error)) << error;
+  const Eigen::Vector3d forward = geo.linear() * Eigen::Vector3d::UnitX();
+  // Behind the wall (3 m in front of the scanner): 6 m along the scanner's x axis.
+  const Eigen::Vector3d behind = geo * Eigen::Vector3d(6.0, 0.0, 0.0);
+  for (const bool given : {false, true}) {
+    SCOPED_TRACE(given);
+    SurfaceLoadOptions options;
+    if (given) options.viewpoint = behind;
+    SurfaceInput surface;
+    ASSERT_TRUE(loadSurface(path, surface, options, &error)) << error;
+    ASSERT_TRUE(surface.isMesh());
+    EXPECT_GT(surface.shift.x(), 5e5);
+    ASSERT_TRUE(surface.viewpoint.has_value());
+    const Eigen::Vector3d expected = given ? behind : geo.translation();
+    EXPECT_LT((surface.viewpoint->cast<double>() + surface.shift - expected).norm(), 1e-3);
+    const float sign = given ? 1.f : -1.f;  // the faces turn toward the viewpoint
+    for (const Eigen::Vector3f& n : surface.mesh.normals())
+      ASSERT_GT(sign * n.dot(forward.cast<float>()), 0.99f);
+  }
+  // A cloud (both scans of a file as one unorganized cloud) gets it as its sensor position.
+  E57Scan second = wallScan(10, 10, geo);
+  ASSERT_TRUE(saveE57(path, {wall, second}, {}, &error)) << error;
+  SurfaceLoadOptions options;
+  options.viewpoint = behind;
+  SurfaceInput cloud;
+  ASSERT_TRUE(loadSurface(path, cloud, options, &error)) << error;
+  ASSERT_TRUE(cloud.cloud);
+  ASSERT_TRUE(cloud.viewpoint.has_value());
+  EXPECT_LT((cloud.viewpoint->cast<double>() + cloud.shift - behind).norm(), 1e-3);
+  options.viewpoint = Eigen::Vector3d(std::nan(""), 0, 0);
+  EXPECT_FALSE(loadSurface(path, cloud, options, &error));
+  EXPECT_NE(error.find("the viewpoint given must be finite"), std::string::npos) << error;
 }
 
 TEST(E57Format, WriterRefusesWhatE57CannotHoldAsGiven) {

@@ -81,6 +81,10 @@ struct SurfaceLoadOptions {
   int scan = -1;
   /// Subtracted from the file's coordinates in double precision (unset: automatic).
   std::optional<Eigen::Vector3d> shift;
+  /// The sensor position in the file's coordinates (before the shift), overriding the file's
+  /// (PCD VIEWPOINT, PTX or E57 scanner position) or giving one it lacks (LAS, PLY, ASCII):
+  /// normals are oriented toward it and SurfaceInput::viewpoint is set to it (shifted).
+  std::optional<Eigen::Vector3d> viewpoint;
 };
 
 /// loadSurface() with `options` for the scanner formats.
