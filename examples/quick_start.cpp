@@ -45,7 +45,7 @@ Features::Ptr spinImages(const Cloud::Ptr& samples, float d) {
   spin.setSearchMethod(
       pcl::search::KdTree<pcl::PointNormal>::Ptr(new pcl::search::KdTree<pcl::PointNormal>));
   spin.setBinSize(d);
-  spin.setSupportAngle(100.f);
+  spin.setSupportAngleDegrees(100.f);
   Features::Ptr features(new Features);
   spin.compute(*features);
   return features;

@@ -7,3 +7,4 @@ template class pcl_spinrec::FastMarchingResampler<pcl::PointNormal>;
 template class pcl_spinrec::FastMarchingResampler<pcl::PointXYZRGBNormal>;
 template class pcl_spinrec::FastMarchingResampler<pcl::PointXYZINormal>;
 template class pcl_spinrec::FastMarchingResampler<pcl::PointXYZ>;
+template class pcl_spinrec::FastMarchingResampler<pcl::PointXYZI>;  // the usual TLS point type

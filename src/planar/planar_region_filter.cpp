@@ -7,3 +7,4 @@ template class pcl_spinrec::PlanarRegionFilter<pcl::PointNormal>;
 template class pcl_spinrec::PlanarRegionFilter<pcl::PointXYZRGBNormal>;
 template class pcl_spinrec::PlanarRegionFilter<pcl::PointXYZINormal>;
 template class pcl_spinrec::PlanarRegionFilter<pcl::PointXYZ>;
+template class pcl_spinrec::PlanarRegionFilter<pcl::PointXYZI>;  // the usual TLS point type

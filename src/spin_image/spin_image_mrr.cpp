@@ -11,8 +11,8 @@
 #ifndef PCL_NO_PRECOMPILE
 // PCL_INSTANTIATE_PRODUCT expands PCL_INSTANTIATE_<name>(...) for every combination.
 #define PCL_INSTANTIATE_SpinImageMRR(T, NT, OutT) PCL_SPINREC_INSTANTIATE_SpinImageMRR(T, NT, OutT)
-PCL_INSTANTIATE_PRODUCT(
-    SpinImageMRR,
-    ((pcl::PointXYZ)(pcl::PointNormal)(pcl::PointXYZRGBNormal))((pcl::Normal)(pcl::PointNormal))(
-        (pcl_spinrec::SpinImageMRR256)(pcl_spinrec::SpinImageMRR64)(pcl_spinrec::SpinImage153)))
+PCL_INSTANTIATE_PRODUCT(SpinImageMRR,
+                        ((pcl::PointXYZ)(pcl::PointXYZI)(pcl::PointNormal)(pcl::PointXYZRGBNormal))(
+                            (pcl::Normal)(pcl::PointNormal))((pcl_spinrec::SpinImageMRR256)(
+                            pcl_spinrec::SpinImageMRR64)(pcl_spinrec::SpinImage153)))
 #endif

@@ -99,6 +99,15 @@ TEST(FastMarchingResampler, AcceptsPolygonMeshAndPointXYZ) {
   for (std::size_t i = 0; i < out.size(); ++i)
     EXPECT_LT((out[i].getVector3fMap() - expected[i].getVector3fMap()).norm(), 1e-6f);
   EXPECT_EQ(out.header.frame_id, "scanner");
+  // pcl::PointXYZI (the usual TLS point type) is instantiated like pcl::PointXYZ.
+  FastMarchingResampler<pcl::PointXYZI> with_intensity;
+  with_intensity.setInputMesh(polygons);
+  with_intensity.setSamplingInterval(0.07f);
+  pcl::PointCloud<pcl::PointXYZI> out_i;
+  with_intensity.filter(out_i);
+  ASSERT_EQ(out_i.size(), expected.size());
+  for (std::size_t i = 0; i < out_i.size(); ++i)
+    EXPECT_LT((out_i[i].getVector3fMap() - expected[i].getVector3fMap()).norm(), 1e-6f);
 }
 
 TEST(FastMarchingResampler, BadInputGivesAnEmptyCloud) {

@@ -59,7 +59,7 @@ void run(FuzzedDataProvider& in, std::uint8_t flags) {
   if (which & 1) estimator.setImageWidth(in.ConsumeIntegralInRange<int>(-2, 33));
   if (which & 2) estimator.setBinSize(pcl_spinrec::fuzz::parameter(in, 0.005f, 1.f));
   if (which & 4) estimator.setRadiusSearch(pcl_spinrec::fuzz::parameter(in, 0.01f, 2.f));
-  if (which & 8) estimator.setSupportAngle(pcl_spinrec::fuzz::parameter(in, 0.f, 200.f));
+  if (which & 8) estimator.setSupportAngleDegrees(pcl_spinrec::fuzz::parameter(in, 0.f, 200.f));
   if (which & 16) estimator.setSupportAngleCos(pcl_spinrec::fuzz::parameter(in, -1.5f, 1.5f));
   if (which & 32)
     estimator.setMinPointCountInNeighbourhood(in.ConsumeIntegralInRange<unsigned>(0, 64));

@@ -242,7 +242,7 @@ TEST(HostileParameters, SpinImageMRR) {
        {"bin_size", false, [](E& e, double v) { e.setBinSize(float(v)); },
         // 0: derived from the spacing; 1e-30: refused (the grid would need 2^100 cells).
         [](double v) { return v == 0 || (positive(v) && v > 1e-20); }},
-       {"support_angle_deg", false, [](E& e, double v) { e.setSupportAngle(float(v)); },
+       {"support_angle_deg", false, [](E& e, double v) { e.setSupportAngleDegrees(float(v)); },
         [](double v) { return v > 0 && v <= 180; }},
        {"setSupportAngleCos", false, [](E& e, double v) { e.setSupportAngleCos(v); },
         [](double v) { return v >= -1 && v <= 1; }},

@@ -72,11 +72,19 @@ TEST(SpinImageConsistencyGrouping, RecoversThePoseThroughThePclInterface) {
   for (const auto& corr : clusters.front()) wrong += corr.index_query != corr.index_match;
   EXPECT_EQ(wrong, 0);
   EXPECT_GE(clusters.front().size(), 60u);
+  // PCL's meaning of the characteristic scales (model / scene: 1 for a rigid pose); the RMS
+  // residual of each cluster apart (exact correspondences: ~0).
+  ASSERT_EQ(grouping.getCharacteristicScales().size(), clusters.size());
+  for (const double scale : grouping.getCharacteristicScales()) EXPECT_EQ(scale, 1.0);
+  ASSERT_EQ(grouping.getRmsErrors().size(), clusters.size());
+  EXPECT_LT(grouping.getRmsErrors().front(), 1e-4);
+  EXPECT_GE(grouping.getRmsErrors().front(), 0.0);
   // cluster() (the base-class entry point) gives the same groups.
   std::vector<pcl::Correspondences> again;
   grouping.cluster(again);
   ASSERT_EQ(again.size(), clusters.size());
   EXPECT_EQ(again.front().size(), clusters.front().size());
+  EXPECT_EQ(grouping.getRmsErrors().size(), again.size());
   // The thread count reaches the grouping: one thread gives the same groups, a negative count
   // is refused with a reason naming it.
   grouping.setNumberOfThreads(1);

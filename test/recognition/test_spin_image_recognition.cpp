@@ -79,7 +79,7 @@ Features::Ptr spinImages(const Cloud::Ptr& cloud) {
   est.setInputCloud(cloud);
   est.setInputNormals(cloud);
   est.setBinSize(kD);
-  est.setSupportAngle(100.f);
+  est.setSupportAngleDegrees(100.f);
   est.setMinPointCountInNeighbourhood(8);
   Features::Ptr out(new Features);
   est.compute(*out);

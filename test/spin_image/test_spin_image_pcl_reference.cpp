@@ -89,7 +89,8 @@ TEST_F(PclReference, ReproducesPclsOwnTestValues) {
   ours.setInputCloud(cloud_);
   ours.setInputNormals(normals_);
   ours.setRadiusSearch(0.08);
-  ours.setSupportAngleCos(0.5);
+  ours.setSupportAngle(0.5);  // PCL's call, PCL's meaning: the cosine
+  EXPECT_NEAR(ours.getSupportAngleDegrees(), 60.f, 1e-4f);
   ours.setMinPointCountInNeighbourhood(16);
   pcl::PointCloud<SpinImage153> out;
   ours.compute(out);
@@ -101,6 +102,37 @@ TEST_F(PclReference, ReproducesPclsOwnTestValues) {
   EXPECT_NEAR(out[300].histogram[24], 0.0267132, 1e-4);
   EXPECT_NEAR(out[300].histogram[108], 0.0209709, 1e-4);
   EXPECT_NEAR(out[300].histogram[144], 0.029372, 1e-4);
+}
+
+TEST_F(PclReference, PointXYZIScansGiveThePointXYZImages) {
+  // pcl::PointXYZI, the usual TLS point type, is instantiated like pcl::PointXYZ: the intensity
+  // does not change the images.
+  pcl::PointCloud<pcl::PointXYZI>::Ptr with_intensity(new pcl::PointCloud<pcl::PointXYZI>);
+  for (std::size_t i = 0; i < cloud_->size(); ++i) {
+    pcl::PointXYZI q;
+    q.getVector3fMap() = (*cloud_)[i].getVector3fMap();
+    q.intensity = static_cast<float>(i % 7);
+    with_intensity->push_back(q);
+  }
+  SpinImageMRR<pcl::PointXYZ, pcl::Normal, SpinImage153> xyz;
+  SpinImageMRR<pcl::PointXYZI, pcl::Normal, SpinImage153> xyzi;
+  xyz.setInputCloud(cloud_);
+  xyzi.setInputCloud(with_intensity);
+  xyz.setInputNormals(normals_);
+  xyzi.setInputNormals(normals_);
+  xyz.setRadiusSearch(0.08);
+  xyzi.setRadiusSearch(0.08);
+  xyz.setSupportAngle(0.5);
+  xyzi.setSupportAngle(0.5);
+  pcl::PointCloud<SpinImage153> a, b;
+  xyz.compute(a);
+  xyzi.compute(b);
+  ASSERT_EQ(a.size(), 397u);
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 153; ++k)
+      ASSERT_EQ(std::isnan(a[i].histogram[k]) ? 0.f : a[i].histogram[k],
+                std::isnan(b[i].histogram[k]) ? 0.f : b[i].histogram[k]);
 }
 
 TEST_F(PclReference, KeypointSubsetEqualsFullComputation) {

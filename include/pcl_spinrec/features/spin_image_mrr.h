@@ -58,11 +58,19 @@ class SpinImageMRR : public pcl::FeatureFromNormals<PointInT, PointNT, PointOutT
   /// Bin size b in input units (0 = derive).
   void setBinSize(float bin_size) { params_.bin_size = bin_size; }
   float getBinSize() const { return params_.bin_size; }
-  /// Support angle in degrees (see SpinImageParams::support_angle_deg).
-  void setSupportAngle(float degrees) { params_.support_angle_deg = degrees; }
-  float getSupportAngle() const { return params_.support_angle_deg; }
-  /// PCL-style support angle cosine in [0, 1] (0 = off), mapped to degrees.
+  /// As pcl::SpinImageEstimation::setSupportAngle(): the cosine of the support angle, in
+  /// [-1, 1] (PCL's 0 = no support angle test; SpinImageParams::support_angle_deg says how each
+  /// layout applies it), so that code ported from PCL means the same. A value outside [-1, 1]
+  /// is not clamped: compute() refuses it by name.
+  void setSupportAngle(double support_angle_cos) { setSupportAngleCos(support_angle_cos); }
+  /// The same as setSupportAngle(cosine).
   void setSupportAngleCos(double cos_angle);
+  /// Support angle in degrees (SpinImageParams::support_angle_deg).
+  void setSupportAngleDegrees(float degrees) {
+    params_.support_angle_deg = degrees;
+    bad_support_angle_cos_ = false;
+  }
+  float getSupportAngleDegrees() const { return params_.support_angle_deg; }
   void setMinPointCountInNeighbourhood(unsigned count) {
     params_.min_support_points = static_cast<int>(count);
   }

@@ -64,6 +64,10 @@ class SpinImageConsistencyGrouping : public pcl::CorrespondenceGrouping<PointMod
   }
   /// Why the last run gave no group.
   const std::string& getReason() const { return reason_; }
+  /// Per cluster of the last run, the RMS residual (input units) of its correspondences under
+  /// its pose. (getCharacteristicScales() keeps PCL's meaning, the model / scene scale of each
+  /// cluster: 1, the grouping being rigid.)
+  const std::vector<double>& getRmsErrors() const { return rms_; }
 
  protected:
   void clusterCorrespondences(std::vector<pcl::Correspondences>& clustered_corrs) override {
@@ -73,6 +77,7 @@ class SpinImageConsistencyGrouping : public pcl::CorrespondenceGrouping<PointMod
  private:
   bool run(std::vector<pcl::Correspondences>& clustered, Transformations* transformations) {
     reason_.clear();
+    rms_.clear();
     const auto& model = *this->input_;
     const auto& scene = *this->scene_;
     if (!model_normals_ || !scene_normals_ || model_normals_->size() != model.size() ||
@@ -115,7 +120,8 @@ class SpinImageConsistencyGrouping : public pcl::CorrespondenceGrouping<PointMod
       for (int k : g.members) cluster.push_back(input[static_cast<std::size_t>(k)]);
       clustered.push_back(std::move(cluster));
       if (transformations) transformations->push_back(g.T_scene_model);
-      this->corr_group_scale_.push_back(g.rms);
+      this->corr_group_scale_.push_back(1.0);  // model / scene scale: a rigid pose
+      rms_.push_back(g.rms);
     }
     return true;
   }
@@ -124,6 +130,7 @@ class SpinImageConsistencyGrouping : public pcl::CorrespondenceGrouping<PointMod
   ExecutionContext context_;
   NormalCloudConstPtr model_normals_, scene_normals_;
   std::string reason_;
+  std::vector<double> rms_;
 };
 
 }  // namespace pcl_spinrec
