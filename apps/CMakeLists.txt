@@ -19,7 +19,7 @@ pcl_spinrec_set_warnings(pcl_spinrec_recognize_parts)
 add_library(pcl_spinrec_recognize_steps STATIC recognize/command_line.cpp recognize/exit_codes.cpp
                                                recognize/model_cache.cpp recognize/parts_run.cpp
                                                recognize/report.cpp recognize/result_files.cpp
-                                               recognize/scene_run.cpp)
+                                               recognize/scan_points.cpp recognize/scene_run.cpp)
 target_link_libraries(pcl_spinrec_recognize_steps PUBLIC pcl_spinrec_recognize_parts
                                                          pcl_spinrec_evaluation
                                                          Boost::program_options)

@@ -154,8 +154,8 @@ int writeSceneFiles(const SceneRun& run, const SceneInput& si, const RecognizerR
       break;
   }
   std::printf(
-      "  wrote %s/{result.json, model_in_scene.ply, scene_labeled.ply, instances.txt, "
-      "instances/%s_<k>.ply, result.png%s}\n",
+      "  wrote %s/{result.json, model_in_scene.ply, scene_labeled.ply, scan_points.ply, "
+      "instances.txt, instances/%s_<k>.ply, result.png%s}\n",
       si.out_dir.c_str(), run.model_name.c_str(), region_scene ? ", planar_regions.ply" : "");
   return kContinue;
 }
@@ -172,6 +172,7 @@ int recognizeScene(Recognizer& recognizer, SceneInput& si, const SceneRun& run,
   if (run.params.pipeline.planar_filter && !si.out_dir.empty() && si.surface.isMesh() &&
       run.region_model)
     region_scene = si.surface.mesh;
+  if (!si.out_dir.empty()) si.scan_points = si.surface.positions();
   recognizer.setScene(std::move(si.surface));
   if (cache.enabled && !cache.tried && !app::loadModelCache(recognizer, cache, &why))
     return inputError("--model-cache: " + why);

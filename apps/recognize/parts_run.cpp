@@ -26,6 +26,7 @@
 #include "report.h"
 #include "resources.h"
 #include "result_files.h"
+#include "scan_points.h"
 #include "staged_files.h"
 
 namespace fs = std::filesystem;
@@ -254,6 +255,21 @@ std::string partsLabeledPly(const PartsListResult& r) {
   return out;
 }
 
+/// The parts list's scan_points.ply: the scene's own points with the model and the instance
+/// whose placed surface each lies on.
+std::string partsScanPointsPly(const PartsListResult& r, const SceneInput& si) {
+  std::vector<PlacedInstance> placed;
+  for (std::size_t m = 0; m < r.models.size(); ++m) {
+    const RecognizerResult& res = r.models[m].result;
+    for (std::size_t k = 0; k < res.instances.size(); ++k)
+      placed.push_back({static_cast<int>(m), static_cast<int>(k), &res.pipeline.model_samples,
+                        res.instances[k].T_scene_model, res.pipeline.sampling_interval});
+  }
+  std::vector<int> model, instance;
+  labelScanPoints(si.scan_points, placed, model, instance);
+  return scanPointsPly(si.scan_points, model, instance, si.surface.shift);
+}
+
 /// The parts list's result.png: the scene samples of the finest preparation, each model's
 /// instances in the model's colour (instanceColor() of its index in the list).
 std::vector<unsigned char> partsPicture(const PartsListResult& r, const Eigen::Vector3f& eye,
@@ -281,6 +297,7 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
                         const std::vector<ModelCache>& caches) {
   std::string why;
   RecognizerParams params_used = paramsUsed(run, si);
+  if (!si.out_dir.empty()) si.scan_points = si.surface.positions();
   parts.setScene(std::move(si.surface));
   const auto t0 = std::chrono::steady_clock::now();
   PartsListResult r;
@@ -363,12 +380,14 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
             },
             &why) ||
         !files.add("scene_labeled.ply", partsLabeledPly(r), &why) ||
+        !files.add("scan_points.ply", partsScanPointsPly(r, si), &why) ||
         !files.add("result.json",
                    partsResultJson(models, r, si, run, total, evaluations).dump(2) + "\n", &why) ||
         !files.commit(&why))
       return inputError(why);
     std::printf(
-        "  wrote %s/{result.json, scene_labeled.ply, result.png} and %s/<model>/{result.json, "
+        "  wrote %s/{result.json, scene_labeled.ply, scan_points.ply, result.png} and "
+        "%s/<model>/{result.json, "
         "model_in_scene.ply, scene_labeled.ply, instances.txt, instances/<model>_<k>.ply, "
         "result.png}\n",
         si.out_dir.c_str(), si.out_dir.c_str());

@@ -36,6 +36,57 @@ Eigen::Vector3i instanceColor(std::size_t k) {
   return {c[0], c[1], c[2]};
 }
 
+PictureView pictureView(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& center,
+                        const Eigen::Vector3f& eye) {
+  PictureView v;
+  v.eye = eye;
+  Eigen::Vector3f forward = center - eye;
+  if (forward.norm() < 1e-9f) forward = Eigen::Vector3f::UnitX();
+  forward.normalize();
+  Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
+  // Looking along z: a camera frame (depth sensors, PCL scenes), where y points down.
+  const bool along_z = std::abs(forward.dot(up)) > 0.95f;
+  if (along_z) up = -Eigen::Vector3f::UnitY();
+  Eigen::Vector3f right = forward.cross(up).normalized();
+  up = right.cross(forward);
+  // A floor scan seen from a tripod: the scene is flat (its height well under its width) and
+  // fills a band of the scanner's view far wider than high (at most a third of the height a
+  // picture of its width would have), the rest of the picture white. Looked at from above
+  // instead (x to the right, y up), from high enough to hold the whole floor.
+  if (!along_z && !points.empty()) {
+    Eigen::Vector3f lo = points.front(), hi = points.front();
+    float lo_u = std::numeric_limits<float>::infinity(), hi_u = -lo_u, lo_v = lo_u, hi_v = -lo_u;
+    for (const auto& p : points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      const Eigen::Vector3f q = p - eye;
+      const float z = q.dot(forward);
+      if (!(z > 0.f)) continue;
+      lo_u = std::min(lo_u, q.dot(right) / z);
+      hi_u = std::max(hi_u, q.dot(right) / z);
+      lo_v = std::min(lo_v, q.dot(up) / z);
+      hi_v = std::max(hi_v, q.dot(up) / z);
+    }
+    const Eigen::Vector3f extent = hi - lo;
+    const float width = std::max(extent.x(), extent.y());
+    const bool flat = extent.z() < 0.25f * width;
+    const bool band = hi_u > lo_u && (hi_v - lo_v) < (hi_u - lo_u) / 3.f;
+    if (flat && band && width > 0.f) {
+      v.eye = Eigen::Vector3f(0.5f * (lo.x() + hi.x()), 0.5f * (lo.y() + hi.y()),
+                              hi.z() + 1.5f * width);
+      v.forward = -Eigen::Vector3f::UnitZ();
+      v.up = Eigen::Vector3f::UnitY();
+      v.right = Eigen::Vector3f::UnitX();
+      v.from_above = true;
+      return v;
+    }
+  }
+  v.forward = forward;
+  v.up = up;
+  v.right = right;
+  return v;
+}
+
 std::vector<unsigned char> renderModels(const OrientedPoints& scene, float d,
                                         const std::vector<PictureModel>& models,
                                         const Eigen::Vector3f& eye, int width, int height) {
@@ -46,18 +97,15 @@ std::vector<unsigned char> renderModels(const OrientedPoints& scene, float d,
   Eigen::Vector3f center = Eigen::Vector3f::Zero();
   for (const auto& p : scene.points) center += p;
   center /= static_cast<float>(scene.size());
-  Eigen::Vector3f forward = center - eye;
-  if (forward.norm() < 1e-9f) forward = Eigen::Vector3f::UnitX();
-  forward.normalize();
-  Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
-  // Looking along z: a camera frame (depth sensors, PCL scenes), where y points down.
-  if (std::abs(forward.dot(up)) > 0.95f) up = -Eigen::Vector3f::UnitY();
-  const Eigen::Vector3f right = forward.cross(up).normalized();
-  up = right.cross(forward);
+  const PictureView view = pictureView(scene.points, center, eye);
+  const Eigen::Vector3f& forward = view.forward;
+  const Eigen::Vector3f& right = view.right;
+  const Eigen::Vector3f& up = view.up;
+  const Eigen::Vector3f& camera = view.eye;
   // Focal length and image centre so that the scene's angular extent fills the picture.
   float lo_u = std::numeric_limits<float>::infinity(), hi_u = -lo_u, lo_v = lo_u, hi_v = -lo_u;
   for (const auto& p : scene.points) {
-    const Eigen::Vector3f v = p - eye;
+    const Eigen::Vector3f v = p - camera;
     const float z = v.dot(forward);
     if (!(z > 0.f)) continue;
     const float tu = v.dot(right) / z, tv = v.dot(up) / z;
@@ -74,7 +122,7 @@ std::vector<unsigned char> renderModels(const OrientedPoints& scene, float d,
   const float spacing = d;
   auto splat = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3i& c,
                    float bias) {
-    const Eigen::Vector3f v = p - eye;
+    const Eigen::Vector3f v = p - camera;
     const float z = v.dot(forward);
     if (!(z > 0.f)) return;
     const float u = static_cast<float>(width) / 2.f + focal * (v.dot(right) / z - mid_u);

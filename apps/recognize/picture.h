@@ -17,9 +17,25 @@ bool parseImageSize(const std::string& text, int& width, int& height, std::strin
 /// Colour of instance k (cycles through a 7-colour palette), RGB 0..255.
 Eigen::Vector3i instanceColor(std::size_t k);
 
-/// RGB pixels (row-major, top row first, 3 bytes per pixel) of the scene samples seen from
-/// `eye` toward their centroid, with every instance's transformed model samples drawn over
-/// them, instance k in instanceColor(k). A white picture when there are no scene samples.
+/// Where result.png looks from and along which axes.
+struct PictureView {
+  Eigen::Vector3f eye = Eigen::Vector3f::Zero();
+  Eigen::Vector3f forward = Eigen::Vector3f::UnitX(), right = -Eigen::Vector3f::UnitY(),
+                  up = Eigen::Vector3f::UnitZ();
+  bool from_above = false;  ///< a floor scan: looked at from above, x right, y up
+};
+
+/// The view of a scene: from `eye` (the scanner, or the origin) toward `center`, z up (y down
+/// when looking along z, a camera frame); but from above when the scene is flat (its height
+/// under a quarter of its width) and fills only a thin band of the scanner's view (less than a
+/// third as high as wide, as a floor seen at a grazing angle).
+PictureView pictureView(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& center,
+                        const Eigen::Vector3f& eye);
+
+/// RGB pixels (row-major, top row first, 3 bytes per pixel) of the scene samples seen as
+/// pictureView() says (from `eye` toward their centroid, or from above a floor scan), with every
+/// instance's transformed model samples drawn over them, instance k in instanceColor(k). A white
+/// picture when there are no scene samples.
 std::vector<unsigned char> renderPicture(const RecognizerResult& result, const Eigen::Vector3f& eye,
                                          int width, int height);
 

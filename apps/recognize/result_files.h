@@ -1,8 +1,9 @@
 #pragma once
 /// \file result_files.h
 /// The files pcl_spinrec_recognize writes for one scene: result.json, model_in_scene.ply,
-/// scene_labeled.ply, instances.txt, instances/<model>_<k>.ply (the model placed at each
-/// instance), result.png (and planar_regions.ply with --planar-filter), all or none
+/// scene_labeled.ply, scan_points.ply (the scene's own points with their instance, when
+/// si.scan_points holds them), instances.txt, instances/<model>_<k>.ply (the model placed at
+/// each instance), result.png (and planar_regions.ply with --planar-filter), all or none
 /// (staged_files.h).
 
 #include <nlohmann/json.hpp>

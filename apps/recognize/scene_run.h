@@ -29,6 +29,9 @@ struct SceneInput {
   std::string gt_path;      ///< its --gt file ("" = none); a parts list reads it per model
   SurfaceLoadOptions load;  ///< --scan, --shift
   Eigen::Vector3f eye = Eigen::Vector3f::Zero();  ///< where result.png looks from
+  /// The scene's points as read (finite mesh vertices or cloud points, shifted frame), kept for
+  /// scan_points.ply when the surface is handed to the recognizer; empty without --out.
+  std::vector<Eigen::Vector3f> scan_points;
 };
 
 /// What every scene of a run shares.

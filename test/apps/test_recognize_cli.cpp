@@ -276,6 +276,56 @@ TEST(StagedFiles, NothingAppearsUntilEverythingIsWritten) {
   EXPECT_EQ(test::listFolder(dir).size(), 2u);
 }
 
+TEST(StagedFiles, NamesInASubfolderAreStagedAndRenamedThere) {
+  const fs::path dir = test::freshTempDir("staged_sub") / "out";
+  std::string why;
+  app::StagedFiles files(dir);
+  ASSERT_TRUE(files.prepare(&why)) << why;
+  ASSERT_TRUE(files.add("instances/a_1.ply", "one", &why)) << why;
+  EXPECT_FALSE(fs::exists(dir / "instances" / "a_1.ply"));  // staged beside it, not yet there
+  ASSERT_TRUE(files.commit(&why)) << why;
+  EXPECT_EQ(test::readFile(dir / "instances" / "a_1.ply"), "one");
+  EXPECT_EQ(test::listFolder(dir / "instances").size(), 1u);
+}
+
+/// Fraction of the picture's pixels that are not the white background.
+double coveredFraction(const std::vector<unsigned char>& rgb) {
+  std::size_t covered = 0;
+  for (std::size_t k = 0; k + 2 < rgb.size(); k += 3)
+    covered += !(rgb[k] == 255 && rgb[k + 1] == 255 && rgb[k + 2] == 255);
+  return static_cast<double>(covered) / static_cast<double>(rgb.size() / 3);
+}
+
+TEST(Picture, AFloorScanIsSeenFromAboveNotAsAThinBand) {
+  // A 12 x 8 m floor (samples every 5 cm, normals up) scanned from a tripod 1.5 m above, 3 m
+  // beyond one end: seen from there it is a band far wider than high.
+  OrientedPoints floor;
+  for (int i = 0; i < 240; ++i)
+    for (int j = 0; j < 160; ++j) {
+      floor.points.emplace_back(0.05f * i, 0.05f * j - 4.f, 0.f);
+      floor.normals.emplace_back(0.f, 0.f, 1.f);
+    }
+  const Eigen::Vector3f tripod(-3.f, 0.f, 1.5f);
+  Eigen::Vector3f center = Eigen::Vector3f::Zero();
+  for (const auto& p : floor.points) center += p;
+  center /= static_cast<float>(floor.size());
+  const app::PictureView view = app::pictureView(floor.points, center, tripod);
+  EXPECT_TRUE(view.from_above);
+  EXPECT_EQ(view.forward, -Eigen::Vector3f::UnitZ());
+  const std::vector<unsigned char> picture = app::renderModels(floor, 0.05f, {}, tripod, 320, 240);
+  EXPECT_GT(coveredFraction(picture), 0.5);  // the floor fills the picture (12 x 8 m in 4:3)
+  // A room of the same floor with walls 3 m high is not flat: seen from the scanner.
+  OrientedPoints room = floor;
+  for (int i = 0; i < 240; ++i)
+    for (int k = 0; k < 60; ++k) {
+      room.points.emplace_back(0.05f * i, 4.f, 0.05f * k);
+      room.normals.emplace_back(0.f, -1.f, 0.f);
+    }
+  EXPECT_FALSE(app::pictureView(room.points, center, tripod).from_above);
+  // A scanner looking down steeply at the floor (from 10 m up) keeps its own view.
+  EXPECT_FALSE(app::pictureView(floor.points, center, Eigen::Vector3f(6.f, 0.f, 10.f)).from_above);
+}
+
 TEST(ImageSize, ParsesWidthByHeight) {
   int w = 0, h = 0;
   std::string why;

@@ -7,6 +7,7 @@
 #include <pcl/io/ply_io.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 #include "app_runner.h"
@@ -54,9 +55,9 @@ TEST(RecognizeResult, MilkSceneMatchesSchemaLibraryAndPicture) {
 
   // Files: all five and the instances folder, nothing temporary left.
   for (const char* name : {"result.json", "model_in_scene.ply", "scene_labeled.ply", "result.png",
-                           "instances.txt", "instances"})
+                           "instances.txt", "instances", "scan_points.ply"})
     EXPECT_TRUE(fs::exists(out / name)) << name;
-  EXPECT_EQ(test::listFolder(out).size(), 6u);
+  EXPECT_EQ(test::listFolder(out).size(), 7u);
   EXPECT_EQ(test::listFolder(out / "instances"), std::vector<std::string>{"milk_1.ply"});
 
   // result.json against its schema.
@@ -131,6 +132,39 @@ TEST(RecognizeResult, MilkSceneMatchesSchemaLibraryAndPicture) {
   }
   EXPECT_LT(worst, 1e-5);
   EXPECT_TRUE(placed[0].getNormalVector3fMap().allFinite());  // the model's normals, turned
+
+  // scan_points.ply: every finite scene point as read, with the model (0) and instance (0) of
+  // the placed model samples it lies within d of, -1 elsewhere.
+  pcl::PCLPointCloud2 labeled;
+  ASSERT_EQ(pcl::io::loadPLYFile((out / "scan_points.ply").string(), labeled), 0);
+  std::vector<std::string> fields;
+  for (const auto& f : labeled.fields) fields.push_back(f.name);
+  EXPECT_EQ(fields, (std::vector<std::string>{"x", "y", "z", "model", "instance"}));
+  const std::vector<Eigen::Vector3f> scene_points = scene.positions();
+  ASSERT_EQ(labeled.width * labeled.height, scene_points.size());
+  const float d = r.pipeline.sampling_interval;
+  std::vector<Eigen::Vector3f> model_placed;
+  for (const Eigen::Vector3f& p : r.pipeline.model_samples.points)
+    model_placed.push_back(T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>());
+  std::size_t on_instance = 0, checked = 0;
+  for (std::size_t i = 0; i < scene_points.size(); ++i) {
+    float xyz[3];
+    std::int32_t ids[2];
+    std::memcpy(xyz, &labeled.data[i * labeled.point_step], sizeof xyz);
+    std::memcpy(ids, &labeled.data[i * labeled.point_step + 12], sizeof ids);
+    ASSERT_EQ(Eigen::Vector3f(xyz[0], xyz[1], xyz[2]), scene_points[i]) << i;
+    ASSERT_EQ(ids[0], ids[1]) << i;  // (0, 0) or (-1, -1): one model, one instance
+    on_instance += ids[1] == 0;
+    if (i % 50 != 0) continue;  // the nearest placed sample, by brute force, on every 50th
+    float nearest = INFINITY;
+    for (const Eigen::Vector3f& q : model_placed)
+      nearest = std::min(nearest, (q - scene_points[i]).norm());
+    EXPECT_EQ(ids[1] == 0, nearest <= d) << i << " at " << nearest;
+    ++checked;
+  }
+  EXPECT_GT(on_instance, 200u);  // the carton's side facing the camera
+  EXPECT_LT(on_instance, scene_points.size() / 2);
+  EXPECT_GT(checked, 100u);
 
   // result.png: the requested size, not blank, and the carton drawn in its colour.
   test::DecodedPng png;

@@ -1,0 +1,82 @@
+#include "scan_points.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+
+#include <cstdint>
+#include <cstring>
+
+namespace pcl_spinrec::app {
+
+void labelScanPoints(const std::vector<Eigen::Vector3f>& points,
+                     const std::vector<PlacedInstance>& placed, std::vector<int>& model,
+                     std::vector<int>& instance) {
+  model.assign(points.size(), -1);
+  instance.assign(points.size(), -1);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  std::vector<std::size_t> owner;  // placed[] index of each cloud point
+  for (std::size_t k = 0; k < placed.size(); ++k) {
+    if (!placed[k].samples) continue;
+    const Eigen::Matrix3f R = placed[k].pose.topLeftCorner<3, 3>();
+    const Eigen::Vector3f t = placed[k].pose.topRightCorner<3, 1>();
+    for (const Eigen::Vector3f& p : placed[k].samples->points) {
+      pcl::PointXYZ q;
+      q.getVector3fMap() = R * p + t;
+      cloud->push_back(q);
+      owner.push_back(k);
+    }
+  }
+  if (cloud->empty()) return;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  const auto n = static_cast<std::int64_t>(points.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    pcl::PointXYZ q;
+    q.getVector3fMap() = points[static_cast<std::size_t>(i)];
+    pcl::Indices nearest(1);
+    std::vector<float> squared(1);
+    if (tree.nearestKSearch(q, 1, nearest, squared) < 1) continue;
+    const PlacedInstance& p = placed[owner[static_cast<std::size_t>(nearest[0])]];
+    if (!(squared[0] <= p.tolerance * p.tolerance)) continue;
+    model[static_cast<std::size_t>(i)] = p.model;
+    instance[static_cast<std::size_t>(i)] = p.instance;
+  }
+}
+
+std::string scanPointsPly(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& model,
+                          const std::vector<int>& instance, const Eigen::Vector3d& shift) {
+  const bool wide = !shift.isZero();
+  const char* type = wide ? "double" : "float";
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\n"
+      "comment the scene's points in the scene file's frame\n"
+      "comment model: index in the parts list (result.json models[].model; 0 for one model), "
+      "-1 for none\n"
+      "comment instance: index in that model's instances (result.json instances[], from 0; "
+      "instances.txt and instances/ count from 1), -1 for none\n"
+      "element vertex " +
+      std::to_string(points.size()) + "\n";
+  for (const char* axis : {"x", "y", "z"})
+    out += std::string("property ") + type + " " + axis + "\n";
+  out += "property int model\nproperty int instance\nend_header\n";
+  const std::size_t header = out.size(), coordinate = wide ? 8 : 4, record = 3 * coordinate + 8;
+  out.resize(header + record * points.size());
+  char* p = out.data() + header;
+  for (std::size_t i = 0; i < points.size(); ++i, p += record) {
+    for (int a = 0; a < 3; ++a) {
+      const double v = static_cast<double>(points[i][a]) + shift[a];
+      if (wide) {
+        std::memcpy(p + 8 * a, &v, 8);  // little endian: the platforms we build on
+      } else {
+        const float f = points[i][a];
+        std::memcpy(p + 4 * a, &f, 4);
+      }
+    }
+    const std::int32_t labels[2] = {model[i], instance[i]};
+    std::memcpy(p + 3 * coordinate, labels, sizeof labels);
+  }
+  return out;
+}
+
+}  // namespace pcl_spinrec::app
