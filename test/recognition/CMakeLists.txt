@@ -28,4 +28,6 @@ pcl_spinrec_add_test(test_prepared_model_files SOURCES test_prepared_model_files
 pcl_spinrec_add_test(test_evaluation SOURCES test_evaluation.cpp EVALUATION LABELS core)
 pcl_spinrec_add_test(test_resolve_parameters CORE_ONLY SOURCES test_resolve_parameters.cpp LABELS core)
 pcl_spinrec_add_test(test_line_of_sight_refine SOURCES test_line_of_sight_refine.cpp EVALUATION LABELS integration slow)
-pcl_spinrec_add_test(test_scanner_scenes SOURCES test_scanner_scenes.cpp LABELS integration)
+# Three recognitions of simulated case 1 (slow: Release only; the readers themselves run under
+# the sanitizers in test_scanner_formats, test_e57 and the fuzz replays).
+pcl_spinrec_add_test(test_scanner_scenes SOURCES test_scanner_scenes.cpp LABELS integration slow)
