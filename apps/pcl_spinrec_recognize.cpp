@@ -90,6 +90,7 @@ int loadInputs(const CommandLine& cl, const RecognizerParams& params, SurfaceInp
                              params.normal_k, SurfaceRole::kModel))
     return inputError("--model: " + why);
   if (!parts && model.empty()) return inputError("--model '" + cl.model_path + "' has no surface");
+  if (!parts) app::scaleSurface(model, cl.model_factor);  // --model-scale, --model-units
   std::vector<std::string> scene_paths = cl.scene_list;
   if (!cl.scenes_file.empty() && !app::readSceneList(cl.scenes_file, scene_paths, &why))
     return inputError("--scenes: " + why);
@@ -105,6 +106,7 @@ int loadInputs(const CommandLine& cl, const RecognizerParams& params, SurfaceInp
     si.load.scan = cl.scan;
     si.load.shift = cl.shift;
     si.load.viewpoint = cl.viewpoint;
+    si.crop = cl.crop;
     if (!parts && !cl.gt_paths.empty() &&
         !evaluation::loadGroundTruthJson(cl.gt_paths[k], fs::path(cl.model_path).stem().string(),
                                          si.truth, &why))
@@ -273,13 +275,14 @@ int main(int argc, char** argv) {
   const SurfaceInput model_as_read = model;
   run.model = &model_as_read;
   run.model_name = cl.demo ? "carton" : fs::path(cl.model_path).stem().string();
+  run.model_scale = cl.model_factor;
 
   Recognizer recognizer(run.params);
   recognizer.setModel(std::move(model));
   recognizer.setProgressCallback([&](const std::string& s, double f) { progress.update(s, f); });
   app::ModelCache cache;
   if (!cl.model_cache.empty() && !cl.demo &&
-      !app::openModelCache(cl.model_cache, cl.model_path, cache, &why))
+      !app::openModelCache(cl.model_cache, cl.model_path, cache, &why, "", cl.model_factor))
     return inputError("--model-cache: " + why);
   return recognizeScenes(recognizer, scenes, run, cache, progress);
 }

@@ -96,6 +96,17 @@ void addOptions(po::options_description& desc, CommandLine& cl) {
      "the scanner position in the scene file's coordinates, overriding the file's (PCD "
      "VIEWPOINT, PTX or E57 scanner) or giving one it lacks: normals face it and the "
      "verification's line of sight starts there")
+    ("model-scale", po::value(&cl.model_scale_text)->value_name("S"),
+     "multiply the model's coordinates by S (> 0), e.g. 0.001 for a model in mm and a scene in "
+     "m; with a parts list, every model (times its own SCALE)")
+    ("model-units", po::value(&cl.model_units)->value_name("U"),
+     "the model's units (mm, cm, m, in, ft); with --scene-units the model is scaled into the "
+     "scene's (times --model-scale)")
+    ("scene-units", po::value(&cl.scene_units)->value_name("U"),
+     "the scene's units (mm, cm, m, in, ft), with --model-units")
+    ("crop", po::value(&cl.crop_text)->value_name("XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX"),
+     "use only the part of the scene inside this box (the scene file's coordinates, before any "
+     "shift): mesh triangles with all three corners inside, cloud points inside")
     ("version", "print the version and exit")
     ("quiet", "no progress on stderr")
     ("verbose", "also show PCL's own console messages");
@@ -111,6 +122,72 @@ bool parseTriple(const std::string& text, Eigen::Vector3d& out) {
     return false;
   in >> std::ws;
   return in.eof() && out.allFinite();
+}
+
+/// Metres per unit of mm, cm, m, in, ft; 0 for anything else.
+double metresPerUnit(const std::string& unit) {
+  if (unit == "mm") return 0.001;
+  if (unit == "cm") return 0.01;
+  if (unit == "m") return 1.0;
+  if (unit == "in") return 0.0254;
+  if (unit == "ft") return 0.3048;
+  return 0.0;
+}
+
+/// "a,b,c,d,e,f": six finite numbers, nothing else.
+bool parseSix(const std::string& text, std::array<double, 6>& out) {
+  std::istringstream in(text);
+  in.imbue(std::locale::classic());
+  for (std::size_t k = 0; k < 6; ++k) {
+    char comma = ',';
+    if ((k > 0 && !(in >> comma)) || comma != ',' || !(in >> out[k]) || !std::isfinite(out[k]))
+      return false;
+  }
+  in >> std::ws;
+  return in.eof();
+}
+
+/// --model-scale, --model-units / --scene-units, --crop: kContinue or the usage error.
+int checkScaleAndCrop(CommandLine& cl) {
+  const po::variables_map& vm = cl.vm;
+  if (cl.demo && (vm.count("model-scale") || vm.count("model-units") || vm.count("scene-units") ||
+                  vm.count("crop")))
+    return usageError(
+        "--demo builds its own model and scene: --model-scale, --model-units, --scene-units and "
+        "--crop apply to --model and --scene files");
+  double scale = 1.0;
+  if (vm.count("model-scale")) {
+    std::istringstream in(cl.model_scale_text);
+    in.imbue(std::locale::classic());
+    if (!(in >> scale) || !(in >> std::ws).eof() || !std::isfinite(scale) || !(scale > 0.0))
+      return usageError("--model-scale must be a finite number > 0, got '" + cl.model_scale_text +
+                        "'");
+  }
+  if (vm.count("model-units") != vm.count("scene-units"))
+    return usageError(
+        "give --model-units and --scene-units together (the model is scaled from "
+        "its units into the scene's)");
+  double units = 1.0;
+  if (vm.count("model-units")) {
+    for (const std::string* u : {&cl.model_units, &cl.scene_units})
+      if (metresPerUnit(*u) == 0.0)
+        return usageError("--model-units / --scene-units must be mm, cm, m, in or ft, got '" + *u +
+                          "'");
+    units = metresPerUnit(cl.model_units) / metresPerUnit(cl.scene_units);
+  }
+  cl.model_factor = scale * units;
+  if (vm.count("crop")) {
+    std::array<double, 6> box{};
+    if (!parseSix(cl.crop_text, box))
+      return usageError("--crop must be six finite numbers XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX, got '" +
+                        cl.crop_text + "'");
+    for (int a = 0; a < 3; ++a)
+      if (!(box[static_cast<std::size_t>(a)] < box[static_cast<std::size_t>(a + 3)]))
+        return usageError("--crop: each minimum must be below its maximum, got '" + cl.crop_text +
+                          "'");
+    cl.crop = box;
+  }
+  return kContinue;
 }
 
 /// --interval, --threads, --seed, ...: the values and combinations that make no sense (exit 2).
@@ -163,6 +240,7 @@ int checkOptions(CommandLine& cl) {
                         cl.viewpoint_text + "'");
     cl.viewpoint = viewpoint;
   }
+  if (const int code = checkScaleAndCrop(cl); code != kContinue) return code;
   if (cl.demo && (vm.count("scan") || vm.count("shift") || vm.count("viewpoint")))
     return usageError(
         "--demo scans its own scene: --scan, --shift and --viewpoint apply to --scene files");

@@ -4,6 +4,7 @@
 /// RecognizerParams of the run.
 
 #include <Eigen/Core>
+#include <array>
 #include <boost/program_options.hpp>
 #include <cstdint>
 #include <optional>
@@ -34,7 +35,14 @@ struct CommandLine {
   std::optional<Eigen::Vector3d> shift;  ///< from shift_text
   /// --viewpoint x,y,z: the scanner position in the scene file's coordinates.
   std::string viewpoint_text;
-  std::optional<Eigen::Vector3d> viewpoint;      ///< from viewpoint_text
+  std::optional<Eigen::Vector3d> viewpoint;  ///< from viewpoint_text
+  /// --model-scale S, --model-units U, --scene-units U (mm, cm, m, in, ft): the model's
+  /// coordinates are multiplied by model_factor = S x (U_model / U_scene) (1 when none given).
+  std::string model_scale_text, model_units, scene_units;
+  double model_factor = 1.0;
+  /// --crop xmin,ymin,zmin,xmax,ymax,zmax: the box of the scene kept, in the file's coordinates.
+  std::string crop_text;
+  std::optional<std::array<double, 6>> crop;
   std::uint64_t seed = 0, max_memory_bytes = 0;  ///< from seed_text, max_memory
   int width = 0, height = 0;                     ///< from image_size
 };

@@ -32,9 +32,7 @@
 namespace fs = std::filesystem;
 
 namespace pcl_spinrec::app {
-namespace {
 
-/// `s` with every coordinate multiplied by `scale` (> 0; normals stay).
 void scaleSurface(SurfaceInput& s, double scale) {
   if (scale == 1.0) return;
   const float f = static_cast<float>(scale);
@@ -49,6 +47,8 @@ void scaleSurface(SurfaceInput& s, double scale) {
     for (auto& q : *s.cloud) q.getVector3fMap() *= f;
   }
 }
+
+namespace {
 
 /// Names made unique in the order given: a second "bracket" becomes "bracket_2".
 void uniqueNames(std::vector<PartsModel>& models) {
@@ -155,6 +155,7 @@ int loadPartsModels(const CommandLine& cl, const RecognizerParams& params,
                      SurfaceRole::kModel))
       return inputError(m.where + ": model '" + m.path + "': " + why);
     if (m.surface.empty()) return inputError(m.where + ": model '" + m.path + "' has no surface");
+    m.scale *= cl.model_factor;  // --model-scale, --model-units / --scene-units
     scaleSurface(m.surface, m.scale);
   }
   return kContinue;
@@ -337,6 +338,7 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
     SceneRun model_run = run;
     model_run.model_path = models[m].path;
     model_run.model = &models[m].surface;
+    model_run.model_scale = models[m].scale;
     model_run.model_name = models[m].name;
     SceneInput model_si;
     model_si.label = si.label;

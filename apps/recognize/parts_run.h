@@ -23,6 +23,9 @@ struct PartsModel {
   SurfaceInput surface;
 };
 
+/// `s` with every coordinate multiplied by `scale` (> 0; a uniform scale keeps the normals).
+void scaleSurface(SurfaceInput& s, double scale);
+
 /// Models of a --models file: 'PATH [NAME [SCALE]]' per line, paths relative to the file, blank
 /// lines and # comments skipped. False with *why naming the file and line of the first bad one.
 /// A folder instead: every model file in it (by extension, in name order), named by its stem.

@@ -188,6 +188,7 @@ nlohmann::json resultJson(const SceneRun& run, const SceneInput& si, const Recog
   for (const auto& inst : r.instances) instances.push_back(instanceJson(inst, si.surface.shift));
   j["instances"] = instances;
   j["scene_shift"] = shiftJson(si.surface.shift);
+  j["model_scale"] = run.model_scale;
   j["counts"] = {{"instances", r.instances.size()},
                  {"model_samples", r.pipeline.model_samples.size()},
                  {"scene_samples", r.pipeline.scene_samples.size()},

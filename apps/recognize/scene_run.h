@@ -4,6 +4,7 @@
 /// ground truth), what all of them share, and the --scenes list.
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,7 +28,9 @@ struct SceneInput {
   bool loaded = false;
   std::vector<evaluation::TruthPose> truth;
   std::string gt_path;      ///< its --gt file ("" = none); a parts list reads it per model
-  SurfaceLoadOptions load;  ///< --scan, --shift
+  SurfaceLoadOptions load;  ///< --scan, --shift, --viewpoint
+  /// --crop: the box of the scene kept (xmin, ymin, zmin, xmax, ymax, zmax; file coordinates).
+  std::optional<std::array<double, 6>> crop;
   Eigen::Vector3f eye = Eigen::Vector3f::Zero();  ///< where result.png looks from
   /// The scene's points as read (finite mesh vertices or cloud points, shifted frame), kept for
   /// scan_points.ply when the surface is handed to the recognizer; empty without --out.
@@ -47,7 +50,8 @@ struct SceneRun {
   /// instances/<model_name>_<k>.ply; null: those files are not written. Not owned.
   const SurfaceInput* model = nullptr;
   std::string model_name;
-  bool multi = false;  ///< several scenes: a header line before each
+  double model_scale = 1.0;  ///< what the model's coordinates were multiplied by (result.json)
+  bool multi = false;        ///< several scenes: a header line before each
 };
 
 /// The parameters as used for scene `si`, for result.json: with the scanner position the
@@ -61,6 +65,10 @@ bool readSceneList(const std::string& path, std::vector<std::string>& out, std::
 /// named after its file (with _2, _3, ... when two files share a name).
 std::vector<std::string> sceneOutFolders(const std::string& out_dir,
                                          const std::vector<std::string>& scenes);
+
+/// Keeps the part of `s` inside the box [lo, hi] (the surface's own, shifted frame): triangles
+/// with all three corners inside (and the vertices they use), or the points inside.
+void cropSurface(SurfaceInput& s, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi);
 
 /// Reads the scene's file unless it is already loaded (the demo's); false with *why (naming
 /// --scene) when it cannot be read or has no surface.

@@ -113,13 +113,17 @@ std::vector<std::string> unitWarnings(const Eigen::Vector3f& model_extent,
   if (model_extent.norm() > 5.f * scene_extent.norm()) {
     std::ostringstream w;
     w << "the model (" << model_extent.norm() << " across) is larger than the whole scene ("
-      << scene_extent.norm() << "): are model and scene in the same units (mm vs m)?";
+      << scene_extent.norm() << "): are model and scene in the same units (mm vs m)? A model in "
+      << "mm against a scene in m needs its coordinates times 0.001 (pcl_spinrec_recognize: "
+      << "--model-scale 0.001, or --model-units mm --scene-units m)";
     warnings.push_back(w.str());
   }
   if (model_extent.norm() < 4.f * d) {
     std::ostringstream w;
     w << "the model (" << model_extent.norm() << " across) spans fewer than 4 sampling intervals ("
-      << d << "): are model and scene in the same units?";
+      << d << "): are model and scene in the same units? A model in m against a scene in mm "
+      << "needs its coordinates times 1000 (pcl_spinrec_recognize: --model-scale 1000, or "
+      << "--model-units m --scene-units mm)";
     warnings.push_back(w.str());
   }
   return warnings;

@@ -57,6 +57,27 @@ TEST_F(RecognizeScanner, VersionShiftAndScanOptions) {
   EXPECT_NE(demo.err.find("--scan, --shift and --viewpoint apply to --scene files"),
             std::string::npos)
       << demo.err;
+  // --model-scale, --model-units / --scene-units and --crop: bad values named.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> refused = {
+      {{"--model-scale", "0"}, "--model-scale must be a finite number > 0, got '0'"},
+      {{"--model-scale", "-2"}, "--model-scale must be a finite number > 0, got '-2'"},
+      {{"--model-scale", "1e400"}, "--model-scale must be a finite number > 0"},
+      {{"--model-scale", "2x"}, "--model-scale must be a finite number > 0, got '2x'"},
+      {{"--model-units", "mm"}, "give --model-units and --scene-units together"},
+      {{"--model-units", "yd", "--scene-units", "m"}, "must be mm, cm, m, in or ft, got 'yd'"},
+      {{"--crop", "0,0,0,1,1"}, "--crop must be six finite numbers"},
+      {{"--crop", "0,0,0,1,1,1,1"}, "--crop must be six finite numbers"},
+      {{"--crop", "0,0,2,1,1,1"}, "--crop: each minimum must be below its maximum"},
+  };
+  for (const auto& [options, message] : refused) {
+    std::vector<std::string> args = {"--model", "m.ply", "--scene", "s.las"};
+    args.insert(args.end(), options.begin(), options.end());
+    const test::AppRun run = test::runRecognizeApp(args, dir_);
+    EXPECT_EQ(run.exit_code, 2) << options.front();
+    EXPECT_NE(run.err.find(message), std::string::npos) << run.err;
+  }
+  const test::AppRun demo_scale = test::runRecognizeApp({"--demo", "--model-scale", "2"}, dir_);
+  EXPECT_EQ(demo_scale.exit_code, 2);
   const test::AppRun viewpoint =
       test::runRecognizeApp({"--model", "m.ply", "--scene", "s.las", "--viewpoint", "1,2"}, dir_);
   EXPECT_EQ(viewpoint.exit_code, 2);
@@ -189,6 +210,41 @@ TEST_F(RecognizeScanner, AGeoreferencedLasScanGivesThePosesOfTheScanAtTheOrigin)
     EXPECT_NEAR(recorded[k].get<double>() + rd["scene_shift"][k].get<double>(), scanner(k), 1e-3)
         << k;
   EXPECT_TRUE(ra["parameters"]["recognition"]["verification"]["viewpoint"].is_null());
+  // The model in mm: --model-scale 0.001 and --model-units mm --scene-units m give the
+  // instances of the model in metres; --crop to a box around the scan in the file's
+  // coordinates gives them too, a box beside it nothing to recognize in.
+  TriangleMesh bunny_mm = bunny;
+  {
+    std::vector<Eigen::Vector3f> scaled = bunny.vertices();
+    for (auto& p : scaled) p *= 1000.f;
+    bunny_mm = TriangleMesh(std::move(scaled), std::vector<Eigen::Vector3i>(bunny.triangles()));
+  }
+  const fs::path model_mm = dir_ / "bunny_mm.ply";
+  ASSERT_TRUE(saveMeshPLY(model_mm.string(), bunny_mm, true, &error)) << error;
+  const std::vector<std::vector<std::string>> same_runs = {
+      {"--model", model_mm.string(), "--model-scale", "0.001"},
+      {"--model", model_mm.string(), "--model-units", "mm", "--scene-units", "m"},
+      {"--model", model, "--crop", "599999,4999999,299,600001,5000001,301"},
+  };
+  for (std::size_t k = 0; k < same_runs.size(); ++k) {
+    std::vector<std::string> args = same_runs[k];
+    const std::string out = (dir_ / ("same_" + std::to_string(k))).string();
+    args.insert(args.end(), {"--scene", far.string(), "--quiet", "--out", out});
+    const test::AppRun run = test::runRecognizeApp(args, dir_);
+    ASSERT_EQ(run.exit_code, 0) << args[2] << ": " << run.err;
+    const json rs = result(out);
+    EXPECT_DOUBLE_EQ(rs["model_scale"].get<double>(), k < 2 ? 0.001 : 1.0);
+    ASSERT_EQ(rs["instances"].size(), rb["instances"].size()) << args[2];
+    for (int axis = 0; axis < 3; ++axis)
+      EXPECT_NEAR(rs["instances"][0]["translation"][axis].get<double>(),
+                  rb["instances"][0]["translation"][axis].get<double>(), 1e-3)
+          << args[2] << " axis " << axis;
+  }
+  EXPECT_DOUBLE_EQ(rb["model_scale"].get<double>(), 1.0);
+  const test::AppRun empty = test::runRecognizeApp(
+      {"--model", model, "--scene", far.string(), "--quiet", "--crop", "0,0,0,1,1,1"}, dir_);
+  EXPECT_EQ(empty.exit_code, 2);
+  EXPECT_NE(empty.err.find("--crop leaves nothing of the scene"), std::string::npos) << empty.err;
   const json rc = result(dir_ / "c");
   EXPECT_EQ(rc["scene_shift"], json::array({600000.0, 5000000.0, 300.0}));
   ASSERT_EQ(rc["instances"].size(), rb["instances"].size());

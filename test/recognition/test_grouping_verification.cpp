@@ -398,8 +398,14 @@ TEST(UnitWarnings, NameTheLikelyUnitMixUp) {
   const auto too_large = unitWarnings(mm_model, metre_scene, 0.01f);
   ASSERT_EQ(too_large.size(), 1u);
   EXPECT_NE(too_large[0].find("same units"), std::string::npos);
+  // ... with what to do, naming the app's options.
+  EXPECT_NE(too_large[0].find("--model-scale 0.001, or --model-units mm --scene-units m"),
+            std::string::npos)
+      << too_large[0];
   // A model in metres in a scene whose interval d came from millimetres.
-  EXPECT_EQ(unitWarnings(Eigen::Vector3f(0.5f, 0.13f, 0.15f), mm_model, 4.f).size(), 1u);
+  const auto too_small = unitWarnings(Eigen::Vector3f(0.5f, 0.13f, 0.15f), mm_model, 4.f);
+  ASSERT_EQ(too_small.size(), 1u);
+  EXPECT_NE(too_small[0].find("--model-scale 1000"), std::string::npos) << too_small[0];
   const std::vector<Eigen::Vector3f> points = {
       {0, 0, 0}, {1, 2, 3}, {std::nanf(""), 0, 0}, {-1, 0, 1}};
   EXPECT_TRUE(boundingExtent(points).isApprox(Eigen::Vector3f(2, 2, 3)));
