@@ -178,7 +178,7 @@ TEST_F(RecognizeScanner, AGeoreferencedLasScanGivesThePosesOfTheScanAtTheOrigin)
     for (int row = 0; row < 4; ++row)
       for (int col = 0; col < 4; ++col) pose(row, col) = T[row][col].get<double>();
     double worst = 0.0;
-    for (std::size_t v = 0; v < bunny.numVertices(); v += 97) {
+    for (std::size_t v = 0; v < bunny.numVertices(); ++v) {
       double xyz[3];
       std::memcpy(xyz, &placed.cloud.data[v * placed.cloud.point_step], sizeof xyz);
       const Eigen::Vector3d expected_point =
