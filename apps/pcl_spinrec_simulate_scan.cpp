@@ -64,7 +64,8 @@ class Progress {
 
 /// The command line.
 struct Options {
-  std::string preset, scene_file, out_dir, region_text, data_dir;
+  std::string preset, scene_file, out_dir, region_text, data_dir, scan_formats_text;
+  std::vector<std::string> scan_formats;  ///< --scan-formats, split
   int benchmark_seed = 0;
   bool benchmark = false;      ///< --benchmark-scene given
   bool seed_defaulted = true;  ///< no --seed
@@ -92,6 +93,10 @@ void addOptions(po::options_description& desc, Options& o) {
      "the shared data folder for --benchmark-scene and for scenes whose files are in it "
      "(\"files_from\": \"data_dir\", e.g. --preset parts_list; default: $PCL_SPINREC_DATA_DIR)")
     ("out", po::value(&o.out_dir), "output folder (created)")
+    ("scan-formats", po::value(&o.scan_formats_text)->value_name("LIST"),
+     "also write the scan as scanner files, a comma-separated list of ptx, e57, las "
+     "(scan.ptx: the grid with the scanner pose; scan.e57: the grid with its pose; scan.las: the "
+     "returns at 0.1 mm), in ground_truth.json's frame")
     ("seed", po::value(&o.simulation.seed)->default_value(1), "noise and placement seed")
     ("resolution-factor", po::value(&o.simulation.resolution_factor)->default_value(1.0),
      "angular steps divided by this (0.5 = a quarter of the rays)")
@@ -152,6 +157,21 @@ int parseOptions(int argc, char** argv, Options& o) {
   if (o.out_dir.empty()) {
     std::cerr << "error: --out DIR is required\n";
     return 2;
+  }
+  if (vm.count("scan-formats")) {
+    std::stringstream list(o.scan_formats_text);
+    for (std::string format; std::getline(list, format, ',');) {
+      if (format != "ptx" && format != "e57" && format != "las") {
+        std::cerr << "error: --scan-formats: '" << format
+                  << "' is not one of ptx, e57, las (a comma-separated list, e.g. ptx,e57)\n";
+        return 2;
+      }
+      o.scan_formats.push_back(format);
+    }
+    if (o.scan_formats.empty()) {
+      std::cerr << "error: --scan-formats: give at least one of ptx, e57, las\n";
+      return 2;
+    }
   }
   return kContinue;
 }
@@ -224,7 +244,7 @@ void printScanMeshBounds(const TriangleMesh& mesh) {
 
 /// The scan's rays, mesh, instances and times on stdout (`seconds`: simulation wall time).
 void printSummary(const SimulatedScene& result, const SimulationOptions& options, double seconds,
-                  const std::string& out_dir) {
+                  const std::string& out_dir, const std::vector<std::string>& scan_formats) {
   const auto& g = result.grid;
   std::printf("scene %s, seed %llu, resolution factor %g, noise sigma %g m\n", result.name.c_str(),
               static_cast<unsigned long long>(options.seed), options.resolution_factor,
@@ -247,8 +267,10 @@ void printSummary(const SimulatedScene& result, const SimulationOptions& options
       "time: %.2f s total; ray casting %.2f s (%.2f M rays/s, visibility rays included), "
       "meshing %.2f s\n",
       seconds, result.scan_seconds, g.rays / result.scan_seconds / 1e6, result.mesh_seconds);
-  std::printf("wrote %s/{scan_mesh.ply, scan.pcd, models/*.ply, ground_truth.json}\n",
-              out_dir.c_str());
+  std::string scan_files;
+  for (const std::string& format : scan_formats) scan_files += ", scan." + format;
+  std::printf("wrote %s/{scan_mesh.ply, scan.pcd%s, models/*.ply, ground_truth.json}\n",
+              out_dir.c_str(), scan_files.c_str());
 }
 
 }  // namespace
@@ -273,11 +295,11 @@ int main(int argc, char** argv) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!writeSimulatedScene(result, options, o.out_dir, &why)) {
+  if (!writeSimulatedScene(result, options, o.out_dir, &why, o.scan_formats)) {
     std::cerr << "error: " << why << "\n";
     return 1;
   }
   for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
-  printSummary(result, options, seconds, o.out_dir);
+  printSummary(result, options, seconds, o.out_dir, o.scan_formats);
   return 0;
 }

@@ -256,9 +256,8 @@ std::string partsLabeledPly(const PartsListResult& r) {
   return out;
 }
 
-/// The parts list's scan_points.ply: the scene's own points with the model and the instance
-/// whose placed surface each lies on.
-std::string partsScanPointsPly(const PartsListResult& r, const SceneInput& si) {
+/// Every model's instances as placed in the scene, for the parts list's scan_points.ply / .las.
+std::vector<PlacedInstance> partsPlacedInstances(const PartsListResult& r) {
   std::vector<PlacedInstance> placed;
   for (std::size_t m = 0; m < r.models.size(); ++m) {
     const RecognizerResult& res = r.models[m].result;
@@ -266,9 +265,7 @@ std::string partsScanPointsPly(const PartsListResult& r, const SceneInput& si) {
       placed.push_back({static_cast<int>(m), static_cast<int>(k), &res.pipeline.model_samples,
                         res.instances[k].T_scene_model, res.pipeline.sampling_interval});
   }
-  std::vector<int> model, instance;
-  labelScanPoints(si.scan_points, placed, model, instance);
-  return scanPointsPly(si.scan_points, model, instance, si.surface.shift);
+  return placed;
 }
 
 /// The parts list's result.png: the scene samples of the finest preparation, each model's
@@ -382,7 +379,7 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
             },
             &why) ||
         !files.add("scene_labeled.ply", partsLabeledPly(r), &why) ||
-        !files.add("scan_points.ply", partsScanPointsPly(r, si), &why) ||
+        !stageScanPoints(files, si, partsPlacedInstances(r), &why) ||
         !files.add("result.json",
                    partsResultJson(models, r, si, run, total, evaluations).dump(2) + "\n", &why) ||
         !files.commit(&why))

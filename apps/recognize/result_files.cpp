@@ -118,15 +118,13 @@ std::string instanceMeshPly(const SurfaceInput& model, const Eigen::Matrix4f& po
   return out;
 }
 
-/// scan_points.ply of one model's run: each scene point with the instance it lies on.
-std::string labeledScanPointsPly(const SceneInput& si, const RecognizerResult& r) {
+/// One model's instances as placed in the scene, for scan_points.ply / .las.
+std::vector<PlacedInstance> placedInstances(const RecognizerResult& r) {
   std::vector<PlacedInstance> placed;
   for (std::size_t k = 0; k < r.instances.size(); ++k)
     placed.push_back({0, static_cast<int>(k), &r.pipeline.model_samples,
                       r.instances[k].T_scene_model, r.pipeline.sampling_interval});
-  std::vector<int> model, instance;
-  labelScanPoints(si.scan_points, placed, model, instance);
-  return scanPointsPly(si.scan_points, model, instance, si.surface.shift);
+  return placed;
 }
 
 std::string instanceFileName(const std::string& model, std::size_t k) {
@@ -187,7 +185,7 @@ WriteStatus writeResultFiles(const SceneRun& run, const SceneInput& si, const Re
       files.add("scene_labeled.ply", sceneLabeledPly(r), why) &&
       files.add("instances.txt", instancesText(r, si.surface.shift), why) &&
       stageInstanceMeshes(files, run, r, si.surface.shift, why) &&
-      (si.scan_points.empty() || files.add("scan_points.ply", labeledScanPointsPly(si, r), why)) &&
+      stageScanPoints(files, si, placedInstances(r), why) &&
       files.addWith(
           "result.png",
           [&](const std::string& tmp) {

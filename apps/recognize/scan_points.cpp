@@ -3,8 +3,16 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
+
+#include "pcl_spinrec/mesh/scan_io.h"
+#include "scene_run.h"
+#include "staged_files.h"
 
 namespace pcl_spinrec::app {
 
@@ -77,6 +85,51 @@ std::string scanPointsPly(const std::vector<Eigen::Vector3f>& points, const std:
     std::memcpy(p + 3 * coordinate, labels, sizeof labels);
   }
   return out;
+}
+
+bool saveScanPointsLas(const std::string& path, const std::vector<Eigen::Vector3f>& points,
+                       const std::vector<int>& model, const std::vector<int>& instance,
+                       const Eigen::Vector3d& shift, std::string* why) {
+  std::vector<Eigen::Vector3d> out;
+  LasWriteOptions options;
+  options.extra = {{"model", "parts list index, -1 none", {}},
+                   {"instance", "instance of the model, -1 none", {}}};
+  out.reserve(points.size());
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) continue;
+    out.push_back(points[i].cast<double>() + shift);
+    lo = lo.cwiseMin(out.back());
+    hi = hi.cwiseMax(out.back());
+    options.extra[0].values.push_back(model[i]);
+    options.extra[1].values.push_back(instance[i]);
+  }
+  // saveLAS() stores coordinates from the box's whole-unit floor as 32-bit integers of the step.
+  const double span = out.empty() ? 0.0 : (hi - lo).maxCoeff() + 1.0;
+  options.scale = 1e-4;
+  while (span / options.scale >= 2e9) options.scale *= 10.0;
+  return saveLAS(path, out, options, why);
+}
+
+bool stageScanPoints(StagedFiles& files, const SceneInput& si,
+                     const std::vector<PlacedInstance>& placed, std::string* why) {
+  if (si.scan_points.empty()) return true;
+  std::vector<int> model, instance;
+  labelScanPoints(si.scan_points, placed, model, instance);
+  if (!files.add("scan_points.ply",
+                 scanPointsPly(si.scan_points, model, instance, si.surface.shift), why))
+    return false;
+  std::string ext = si.label.size() >= 4 ? si.label.substr(si.label.size() - 4) : "";
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext != ".las") return true;
+  return files.addWith(
+      "scan_points.las",
+      [&](const std::string& tmp) {
+        return saveScanPointsLas(tmp, si.scan_points, model, instance, si.surface.shift, why);
+      },
+      why);
 }
 
 }  // namespace pcl_spinrec::app

@@ -53,8 +53,10 @@ bool splitNumbers(const std::string& line, std::vector<double>& out) {
 /// 6 + nx ny nz when every value of the last three lies in [-1, 1], else + r g b; 7 + i r g b;
 /// 9 + r g b nx ny nz; 10 + i r g b nx ny nz. Blank lines and lines starting with # or // are
 /// skipped, and so is a first line holding one integer (the point count of a PTS file).
-bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>& cloud,
-                    bool& has_normals, std::string* why) {
+/// The points come out in double precision (a georeferenced XYZ keeps its millimetres until the
+/// shift is subtracted) and the normals unit length, or NaN without a normal column.
+bool readAsciiCloud(const std::string& bytes, std::vector<Eigen::Vector3d>& points,
+                    std::vector<Eigen::Vector3f>& normals, bool& has_normals, std::string* why) {
   std::istringstream in(bytes);
   std::string line;
   std::vector<double> v;
@@ -109,17 +111,15 @@ bool readAsciiCloud(const std::string& bytes, pcl::PointCloud<pcl::PointNormal>&
   }
   has_normals = normal_column >= 0;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  cloud.resize(raw.size() / columns);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
+  points.resize(raw.size() / columns);
+  normals.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
     const double* r = raw.data() + i * columns;
-    cloud[i].getVector3fMap() << static_cast<float>(r[0]), static_cast<float>(r[1]),
-        static_cast<float>(r[2]);
-    cloud[i].getNormalVector3fMap() =
-        has_normals ? unitOrNan(Eigen::Vector3f(static_cast<float>(r[normal_column]),
-                                                static_cast<float>(r[normal_column + 1]),
-                                                static_cast<float>(r[normal_column + 2])))
-                    : Eigen::Vector3f::Constant(nan);
-    cloud[i].curvature = 0.f;
+    points[i] << r[0], r[1], r[2];
+    normals[i] = has_normals ? unitOrNan(Eigen::Vector3f(static_cast<float>(r[normal_column]),
+                                                         static_cast<float>(r[normal_column + 1]),
+                                                         static_cast<float>(r[normal_column + 2])))
+                             : Eigen::Vector3f::Constant(nan);
   }
   return true;
 }
@@ -208,8 +208,17 @@ bool loadPointCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& 
     cloud.sensor_origin_.head<3>() = report.viewpoint;
     cloud.sensor_origin_[3] = 0.f;
   } else if (ascii) {
-    if (!readAsciiCloud(bytes, cloud, report.has_normals, &why))
+    std::vector<io_detail::ScanData> as_scan(1);
+    std::vector<Eigen::Vector3f> normals;
+    if (!readAsciiCloud(bytes, as_scan[0].points, normals, report.has_normals, &why))
       return failWith(why, "One point per line: x y z [intensity] [r g b] [nx ny nz]");
+    report.shift = io_detail::chooseShift(as_scan, options.shift);
+    cloud.resize(normals.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      cloud[i].getVector3fMap() = io_detail::shiftedPoint(as_scan[0].points[i], report.shift);
+      cloud[i].getNormalVector3fMap() = normals[i];
+      cloud[i].curvature = 0.f;
+    }
   } else if (report.format == "ply") {
     io_detail::RawMesh raw;
     if (!io_detail::readPly(bytes, raw, &why)) return failWith(why, "Re-export or repair the file");

@@ -185,7 +185,9 @@ bool checkPcdData(const std::vector<std::string_view>& tok, const std::string& w
     return fail(why, "the binary PCD body has " + std::to_string(body) + " bytes but " + points +
                          " points need " + std::to_string(num_points * point_bytes) +
                          " (truncated?)");
-  if (tok[1] == "binary_compressed" && num_points > 0)
+  // PCL's reader allocates the body's uncompressed size even for 0 points (1.8 GB for a header
+  // of POINTS 0, found by fuzz_cloud_load): a body that is there is checked.
+  if (tok[1] == "binary_compressed" && (num_points > 0 || !rest.empty()))
     return checkCompressedPcdBody(rest, num_points, num_points * point_bytes, why);
   return true;
 }

@@ -1,6 +1,7 @@
-// savePTX(), saveLAS(): the scanner formats written from double-precision points, atomically
-// (a temporary name beside the file, then rename).
+// savePTX(), saveLAS(), saveAsciiCloud(): the scanner formats and ASCII clouds written from
+// double-precision points, atomically (a temporary name beside the file, then rename).
 #include <Eigen/Geometry>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -76,23 +77,41 @@ bool savePTX(const std::string& path, const std::vector<PtxScan>& scans, std::st
 
 bool saveLAS(const std::string& path, const std::vector<Eigen::Vector3d>& points, double scale,
              const std::vector<float>* intensity, std::string* error) {
+  LasWriteOptions options;
+  options.scale = scale;
+  if (intensity) options.intensity = *intensity;
+  return saveLAS(path, points, options, error);
+}
+
+bool saveLAS(const std::string& path, const std::vector<Eigen::Vector3d>& points,
+             const LasWriteOptions& options, std::string* error) {
   auto refuse = [&](const std::string& problem) {
     if (error) *error = io_detail::errorMessage("saveLAS", path, problem, "");
     return false;
   };
+  const double scale = options.scale;
+  const std::vector<float>& intensity = options.intensity;
   if (!(scale > 0.0) || !std::isfinite(scale)) return refuse("the scale must be finite and > 0");
-  if (intensity && intensity->size() != points.size())
-    return refuse(std::to_string(intensity->size()) + " intensities for " +
+  if (!intensity.empty() && intensity.size() != points.size())
+    return refuse(std::to_string(intensity.size()) + " intensities for " +
                   std::to_string(points.size()) + " points");
+  for (const LasExtraField& f : options.extra) {
+    if (f.name.empty() || f.name.size() > 32 || f.description.size() > 32)
+      return refuse("extra field '" + f.name +
+                    "': its name must have 1 to 32 characters and its description at most 32");
+    if (f.values.size() != points.size())
+      return refuse("extra field '" + f.name + "' has " + std::to_string(f.values.size()) +
+                    " values for " + std::to_string(points.size()) + " points");
+  }
   if (points.size() > std::numeric_limits<std::uint32_t>::max())
     return refuse("more points than LAS 1.2 counts (2^32 - 1)");
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite()) return refuse("point " + std::to_string(i) + " is not finite");
-    if (intensity && !((*intensity)[i] >= 0.f && (*intensity)[i] <= 65535.f))
-      return refuse("intensity " + std::to_string((*intensity)[i]) + " of point " +
-                    std::to_string(i) + " is outside LAS's [0, 65535]");
+    if (!intensity.empty() && !(intensity[i] >= 0.f && intensity[i] <= 65535.f))
+      return refuse("intensity " + std::to_string(intensity[i]) + " of point " + std::to_string(i) +
+                    " is outside LAS's [0, 65535]");
     lo = lo.cwiseMin(points[i]);
     hi = hi.cwiseMax(points[i]);
   }
@@ -102,16 +121,25 @@ bool saveLAS(const std::string& path, const std::vector<Eigen::Vector3d>& points
   if (!(reach < 2147483647.0))
     return refuse("the points span more than 2^31 steps of the scale " + std::to_string(scale) +
                   ": use a larger scale");
-  constexpr std::size_t kHeader = 227, kRecord = 20;
-  std::string bytes(kHeader + kRecord * points.size(), '\0');
+  // Header, then (with extra fields) one variable-length record: a 54-byte VLR header and a
+  // 192-byte Extra Bytes descriptor per field.
+  constexpr std::size_t kHeader = 227, kVlrHeader = 54, kDescriptor = 192, kRecord0 = 20;
+  const std::size_t fields = options.extra.size();
+  const std::size_t vlr = fields ? kVlrHeader + kDescriptor * fields : 0;
+  const std::size_t data = kHeader + vlr, record = kRecord0 + 4 * fields;
+  if (record > std::numeric_limits<std::uint16_t>::max() ||
+      kDescriptor * fields > std::numeric_limits<std::uint16_t>::max())
+    return refuse(std::to_string(fields) + " extra fields do not fit a LAS record");
+  std::string bytes(data + record * points.size(), '\0');
   std::memcpy(&bytes[0], "LASF", 4);
   put<std::uint8_t>(bytes, 24, 1);
   put<std::uint8_t>(bytes, 25, 2);
   std::memcpy(&bytes[58], "pcl_spinrec", 11);  // generating software
   put<std::uint16_t>(bytes, 94, static_cast<std::uint16_t>(kHeader));
-  put<std::uint32_t>(bytes, 96, static_cast<std::uint32_t>(kHeader));
+  put<std::uint32_t>(bytes, 96, static_cast<std::uint32_t>(data));
+  put<std::uint32_t>(bytes, 100, fields ? 1u : 0u);  // number of variable-length records
   put<std::uint8_t>(bytes, 104, 0);
-  put<std::uint16_t>(bytes, 105, static_cast<std::uint16_t>(kRecord));
+  put<std::uint16_t>(bytes, 105, static_cast<std::uint16_t>(record));
   put<std::uint32_t>(bytes, 107, static_cast<std::uint32_t>(points.size()));
   put<std::uint32_t>(bytes, 111, static_cast<std::uint32_t>(points.size()));  // all first returns
   for (int k = 0; k < 3; ++k) {
@@ -121,17 +149,90 @@ bool saveLAS(const std::string& path, const std::vector<Eigen::Vector3d>& points
     put<double>(bytes, 179 + 16 * o, hi(k));  // max x, max y, max z
     put<double>(bytes, 187 + 16 * o, lo(k));  // min x, min y, min z
   }
+  if (fields) {
+    std::memcpy(&bytes[kHeader + 2], "LASF_Spec", 9);  // user ID (after 2 reserved bytes)
+    put<std::uint16_t>(bytes, kHeader + 18, 4);        // record ID 4: Extra Bytes
+    put<std::uint16_t>(bytes, kHeader + 20, static_cast<std::uint16_t>(kDescriptor * fields));
+    std::memcpy(&bytes[kHeader + 22], "extra point fields", 18);
+    for (std::size_t f = 0; f < fields; ++f) {
+      const std::size_t d = kHeader + kVlrHeader + kDescriptor * f;
+      const LasExtraField& field = options.extra[f];
+      put<std::uint8_t>(bytes, d + 2, 6);  // data type 6: signed 32-bit integer
+      std::memcpy(&bytes[d + 4], field.name.data(), field.name.size());
+      std::memcpy(&bytes[d + 160], field.description.data(), field.description.size());
+    }
+  }
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const std::size_t r = kHeader + i * kRecord;
+    const std::size_t r = data + i * record;
     for (int k = 0; k < 3; ++k)
       put<std::int32_t>(
           bytes, r + 4 * static_cast<std::size_t>(k),
           static_cast<std::int32_t>(std::llround((points[i](k) - offset(k)) / scale)));
-    if (intensity)
-      put<std::uint16_t>(bytes, r + 12, static_cast<std::uint16_t>(std::lround((*intensity)[i])));
+    if (!intensity.empty())
+      put<std::uint16_t>(bytes, r + 12, static_cast<std::uint16_t>(std::lround(intensity[i])));
     put<std::uint8_t>(bytes, r + 14, 0x09);  // return 1 of 1
+    for (std::size_t f = 0; f < fields; ++f)
+      put<std::int32_t>(bytes, r + kRecord0 + 4 * f, options.extra[f].values[i]);
   }
   return io_detail::writeFileAtomically("saveLAS", path, bytes, error);
+}
+
+namespace {
+
+/// The shortest decimal text that reads back to the same value (std::to_chars).
+template <typename T>
+void appendNumber(std::string& out, T value) {
+  char text[64];
+  const auto result = std::to_chars(text, text + sizeof text, value);
+  out.append(text, result.ptr);
+}
+
+}  // namespace
+
+bool saveAsciiCloud(const std::string& path, const std::vector<Eigen::Vector3d>& points,
+                    const AsciiCloudFields& fields, std::string* error) {
+  auto refuse = [&](const std::string& problem) {
+    if (error) *error = io_detail::errorMessage("saveAsciiCloud", path, problem, "");
+    return false;
+  };
+  const std::string format = io_detail::lowerExtension(path);
+  if (format != "xyz" && format != "pts" && format != "txt")
+    return refuse("unknown extension '" + format + "' (expected .xyz, .pts or .txt)");
+  auto count = [&](std::size_t n, const char* what) {
+    return n == 0 || n == points.size() ? std::string()
+                                        : std::to_string(n) + " " + what + " for " +
+                                              std::to_string(points.size()) + " points";
+  };
+  for (const std::string& problem :
+       {count(fields.intensity.size(), "intensities"), count(fields.rgb.size(), "colours"),
+        count(fields.normals.size(), "normals")})
+    if (!problem.empty()) return refuse(problem);
+  const bool intensity = !fields.intensity.empty() || !fields.rgb.empty();
+  std::string text;
+  if (format == "pts") text = std::to_string(points.size()) + "\n";
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) return refuse("point " + std::to_string(i) + " is not finite");
+    for (int k = 0; k < 3; ++k) {
+      if (k) text += ' ';
+      appendNumber(text, points[i](k));
+    }
+    if (intensity) {
+      text += ' ';
+      appendNumber(text, fields.intensity.empty() ? 0.f : fields.intensity[i]);
+    }
+    if (!fields.rgb.empty())
+      for (const std::uint8_t c : fields.rgb[i]) text += ' ' + std::to_string(c);
+    if (!fields.normals.empty()) {
+      if (!fields.normals[i].allFinite())
+        return refuse("the normal of point " + std::to_string(i) + " is not finite");
+      for (int k = 0; k < 3; ++k) {
+        text += ' ';
+        appendNumber(text, fields.normals[i](k));
+      }
+    }
+    text += '\n';
+  }
+  return io_detail::writeFileAtomically("saveAsciiCloud", path, text, error);
 }
 
 }  // namespace pcl_spinrec

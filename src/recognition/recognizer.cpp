@@ -235,6 +235,7 @@ bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOp
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   // A LAS cloud; a PTX or E57 of several scans, or an E57 scan without grid.
   const bool scanner = ext == ".ptx" || ext == ".las" || ext == ".e57";
+  const bool ascii = ext == ".xyz" || ext == ".pts" || ext == ".txt";
   SurfaceLoadOptions options = given;
   std::optional<Eigen::Vector3f> viewpoint;  // options.viewpoint in the shifted frame
   if (options.viewpoint) {
@@ -242,9 +243,10 @@ bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOp
       if (error) *error = path + ": the viewpoint given must be finite";
       return false;
     }
-    // Only the scanner formats are shifted; their automatic shift is known once the points are
-    // read (without normals, so the file is parsed twice but the surface built once).
-    if (!options.shift && scanner) {
+    // Only the scanner formats and ASCII clouds are shifted; their automatic shift is known once
+    // the points are read (without normals, so the file is parsed twice but the surface built
+    // once).
+    if (!options.shift && (scanner || ascii)) {
       pcl::PointCloud<pcl::PointNormal> probe;
       CloudLoadOptions probe_options;
       probe_options.scan = options.scan;
@@ -272,7 +274,6 @@ bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOp
                       std::to_string(out.mesh.numTriangles()) + " triangles";
     return true;
   }
-  const bool ascii = ext == ".xyz" || ext == ".pts" || ext == ".txt";
   if (ext != ".pcd" && ext != ".ply" && !ascii && !scanner) {
     if (error) *error = mesh_error;
     return false;

@@ -1,12 +1,16 @@
 // File side of the simulator: external model meshes, ground_truth.json, atomic writes.
 #include <pcl/io/pcd_io.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "pcl_spinrec/mesh/mesh_io.h"
+#include "pcl_spinrec/mesh/scan_io.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 
 namespace pcl_spinrec {
@@ -106,8 +110,52 @@ std::string groundTruthJson(const SimulatedScene& scene, const SimulationOptions
   return j.dump(2) + "\n";
 }
 
+bool writeSimulatedScan(const SimulatedScene& scene, const std::string& path, std::string* why) {
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const pcl::PointCloud<pcl::PointXYZ>& grid = *scene.organized;
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(grid.size());
+  for (const auto& q : grid) points.push_back(q.getVector3fMap().cast<double>());
+  Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+  // The float rotation re-orthonormalised in double (the writers check rigidity to 1e-9).
+  const Eigen::Matrix3d rotation = scene.T_scene_scanner.topLeftCorner<3, 3>().cast<double>();
+  pose.topLeftCorner<3, 3>() = Eigen::Quaterniond(rotation).normalized().toRotationMatrix();
+  pose.topRightCorner<3, 1>() = scene.sensor_origin.cast<double>();
+  if (ext == ".ptx") {
+    PtxScan scan;
+    scan.columns = grid.width;
+    scan.rows = grid.height;
+    scan.points = std::move(points);
+    scan.scanner = pose.topRightCorner<3, 1>();
+    scan.registration = pose;
+    return savePTX(path, {scan}, why);
+  }
+  if (ext == ".e57") {
+    E57Scan scan;
+    scan.name = scene.name;
+    scan.columns = grid.width;
+    scan.rows = grid.height;
+    scan.points = std::move(points);
+    scan.pose = pose;
+    return saveE57(path, {scan}, {}, why);
+  }
+  if (ext == ".las") {
+    points.erase(std::remove_if(points.begin(), points.end(),
+                                [](const Eigen::Vector3d& p) { return !p.allFinite(); }),
+                 points.end());
+    return saveLAS(path, points, 1e-4, nullptr, why);
+  }
+  return fail(
+      why, "'" + path + "': a simulated scan is written as .ptx, .e57 or .las, not '" + ext + "'");
+}
+
 bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& options,
-                         const std::string& dir, std::string* why) {
+                         const std::string& dir, std::string* why,
+                         const std::vector<std::string>& scan_formats) {
+  for (const std::string& format : scan_formats)
+    if (format != "ptx" && format != "e57" && format != "las")
+      return fail(why, "unknown scan format '" + format + "' (ptx, e57 or las)");
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "models", ec);
   if (ec) return fail(why, "cannot create '" + dir + "': " + ec.message());
@@ -132,6 +180,8 @@ bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& o
   for (const auto& [name, mesh] : scene.models) {
     if (!saveMeshPLY((root / "models" / (name + ".ply")).string(), mesh, true, why)) return false;
   }
+  for (const std::string& format : scan_formats)
+    if (!writeSimulatedScan(scene, (root / ("scan." + format)).string(), why)) return false;
   // Last, so its presence means the set is complete.
   const std::string truth = groundTruthJson(scene, options);
   return writeAtomically(

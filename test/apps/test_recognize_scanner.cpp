@@ -188,6 +188,42 @@ TEST_F(RecognizeScanner, AGeoreferencedLasScanGivesThePosesOfTheScanAtTheOrigin)
     }
     EXPECT_LT(worst, 1e-6) << ply;  // the same placement as result.json's pose
   }
+  // scan_points.las (the scene was LAS): the scan's points in the file's frame with the model
+  // and instance ids of scan_points.ply, as extra fields after format 0's 20 bytes.
+  {
+    pcl::PointCloud<pcl::PointNormal> las_points;
+    CloudLoadReport las_report;
+    const std::string las = (dir_ / "b" / "scan_points.las").string();
+    ASSERT_TRUE(loadPointCloud(las, las_points, &las_report, &error)) << error;
+    ASSERT_EQ(las_points.size(), there.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < there.size(); ++i)
+      worst = std::max(
+          worst,
+          (las_points[i].getVector3fMap().cast<double>() + las_report.shift - there[i]).norm());
+    EXPECT_LT(worst, 1e-4);  // the 0.1 mm step
+    pcl::PCLPointCloud2 ply;
+    ASSERT_EQ(pcl::io::loadPLYFile((dir_ / "b" / "scan_points.ply").string(), ply), 0);
+    ASSERT_EQ(ply.width * ply.height, there.size());
+    ASSERT_EQ(ply.fields.size(), 5u);
+    ASSERT_EQ(ply.fields[4].name, "instance");
+    const std::string bytes = test::readFile(las);
+    std::uint32_t data = 0;
+    std::uint16_t record = 0;
+    std::memcpy(&data, &bytes[96], 4);
+    std::memcpy(&record, &bytes[105], 2);
+    ASSERT_EQ(record, 28u);
+    std::size_t on_instances = 0;
+    for (std::size_t i = 0; i < there.size(); ++i) {
+      std::int32_t las_ids[2], ply_ids[2];
+      std::memcpy(las_ids, &bytes[data + i * record + 20], sizeof las_ids);
+      std::memcpy(ply_ids, &ply.data[i * ply.point_step + ply.fields[3].offset], sizeof ply_ids);
+      ASSERT_EQ(las_ids[0], ply_ids[0]) << i;
+      ASSERT_EQ(las_ids[1], ply_ids[1]) << i;
+      on_instances += las_ids[1] >= 0;
+    }
+    EXPECT_GT(on_instances, there.size() / 4);  // the bunny fills most of its own scan
+  }
   // --shift given: recorded as given, the poses the same in the file's frame; --scan 1 of a
   // LAS file (one scan) refused with the file named.
   const test::AppRun c =

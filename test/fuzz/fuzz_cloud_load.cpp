@@ -1,4 +1,5 @@
-// loadPointCloud() on arbitrary bytes: byte 0 picks .pcd or .ply, the rest is the file.
+// loadPointCloud() on arbitrary bytes: byte 0 picks the extension (bits 0-1: .pcd, .ply, .xyz,
+// .pts) and an automatic or given shift (bit 2), the rest is the file.
 #include <cstdint>
 #include <string>
 
@@ -9,14 +10,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   static const bool quiet = (pcl_spinrec::fuzz::quietPcl(), true);
   (void)quiet;
+  static const char* const kExtensions[4] = {"pcd", "ply", "xyz", "pts"};
   const std::string path =
-      pcl_spinrec::fuzz::writeScratch(data + 1, size - 1, (data[0] & 1) ? "ply" : "pcd");
+      pcl_spinrec::fuzz::writeScratch(data + 1, size - 1, kExtensions[data[0] & 3]);
   pcl::PointCloud<pcl::PointNormal> cloud;
   pcl_spinrec::CloudLoadReport report;
+  pcl_spinrec::CloudLoadOptions options;
+  if (data[0] & 4) options.shift = Eigen::Vector3d(1e5, -2e5, 3.5);
   std::string error;
-  const bool ok = pcl_spinrec::loadPointCloud(path, cloud, &report, &error);
+  const bool ok = pcl_spinrec::loadPointCloud(path, cloud, options, &report, &error);
   if (!ok && error.empty()) __builtin_trap();
   if (ok) {
+    if (!report.shift.allFinite()) __builtin_trap();
+    if (options.shift && report.format != "pcd" && report.format != "ply" &&
+        report.shift != *options.shift)
+      __builtin_trap();
     if (cloud.size() != static_cast<std::size_t>(cloud.width) * cloud.height) __builtin_trap();
     for (const auto& p : cloud) {
       const float n = p.getNormalVector3fMap().norm();

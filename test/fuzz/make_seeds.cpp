@@ -26,7 +26,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Extension selectors of fuzz_mesh_load (byte 0 & 7) and fuzz_cloud_load (byte 0 & 1).
+// Extension selectors of fuzz_mesh_load (byte 0 & 7) and fuzz_cloud_load (byte 0 & 3: PCD, PLY,
+// XYZ, PTS).
 enum MeshFormat : std::uint8_t { kPly = 0, kObj = 1, kStl = 2, kOff = 3, kVtk = 4, kPcd = 5 };
 
 struct Soup {
@@ -238,6 +239,15 @@ int main(int argc, char** argv) {
     fs::remove(ply);
   }
   pcdSeeds(cloud_dir, "seed_pcd_", true, 0, &c);
+  // ASCII clouds (selectors 2 and 6: XYZ, automatic and given shift; 3: PTS): the column counts
+  // the reader tells apart, a georeferenced cloud, comments and commas.
+  for (const std::uint8_t selector : {std::uint8_t{2}, std::uint8_t{6}})
+    for (const char* text : {"0 0 0\n1 0 0\n0 1 0\n", "0 0 0 0 0 1\n1 0 0 0 0.6 0.8\n",
+                             "# x y z i r g b nx ny nz\n0 0 0 1 2 3 4 1 0 0\n1,1,1,5,6,7,8,0,1,0\n",
+                             "600000.125 5000000.5 300.25 0.5\n600000.375 5000000.75 300.5 0.25\n"})
+      writeFile(cloud_dir / ("seed_" + std::to_string(c++)), selector, text);
+  writeFile(cloud_dir / ("seed_" + std::to_string(c++)), 3,
+            "2\n0 0 0 -1200 10 20 30\n1 1 1 5 10 20 30\n");
 
   // Scanner formats: PTX (selector bit 0 clear) of one and of two small scans, LAS (bit 0 set)
   // at georeferenced coordinates; as clouds (bit 1 clear) and meshes (bit 1 set), shift

@@ -418,5 +418,67 @@ TEST(ScanWriters, PtxAndLasReadBackAsWritten) {
   EXPECT_NE(error.find("more than 2^31 steps"), std::string::npos) << error;
 }
 
+TEST(ScanWriters, LasExtraFieldsAreNamedExtraBytes) {
+  std::vector<Eigen::Vector3d> points;
+  LasWriteOptions options;
+  options.extra = {{"model", "parts list index", {}}, {"instance", "", {}}};
+  for (int i = 0; i < 7; ++i) {
+    points.push_back(Eigen::Vector3d(600000.0 + 0.1 * i, 5000000.0, 300.0 - 0.01 * i));
+    options.extra[0].values.push_back(i % 2 ? -1 : 3);
+    options.extra[1].values.push_back(i * 1000 - 2);
+  }
+  std::string error;
+  const std::string las = ::testing::TempDir() + "/pcl_spinrec_io_extra.las";
+  ASSERT_TRUE(saveLAS(las, points, options, &error)) << error;
+  // Our reader and the layout of LAS 1.4's Extra Bytes record (R15 section 2.5.2.2).
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  CloudLoadReport report;
+  ASSERT_TRUE(loadPointCloud(las, cloud, &report, &error)) << error;
+  ASSERT_EQ(cloud.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    EXPECT_LT((cloud[i].getVector3fMap().cast<double>() + report.shift - points[i]).norm(), 1e-4);
+  const std::string bytes = test::readAll(las);
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v;
+    std::memcpy(&v, &bytes[at], 4);
+    return v;
+  };
+  auto u16 = [&](std::size_t at) {
+    std::uint16_t v;
+    std::memcpy(&v, &bytes[at], 2);
+    return v;
+  };
+  EXPECT_EQ(u32(100), 1u);  // one variable-length record
+  EXPECT_STREQ(bytes.c_str() + 227 + 2, "LASF_Spec");
+  EXPECT_EQ(u16(227 + 18), 4u);        // Extra Bytes
+  EXPECT_EQ(u16(227 + 20), 2u * 192);  // two descriptors
+  const std::size_t first = 227 + 54;
+  EXPECT_EQ(bytes[first + 2], 6);  // signed 32-bit
+  EXPECT_STREQ(bytes.c_str() + first + 4, "model");
+  EXPECT_STREQ(bytes.c_str() + first + 160, "parts list index");
+  EXPECT_EQ(bytes[first + 192 + 2], 6);
+  EXPECT_STREQ(bytes.c_str() + first + 192 + 4, "instance");
+  const std::size_t data = u32(96), record = u16(105);
+  EXPECT_EQ(data, first + 2 * 192);
+  EXPECT_EQ(record, 28u);
+  ASSERT_EQ(bytes.size(), data + record * points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::int32_t values[2];
+    std::memcpy(values, &bytes[data + i * record + 20], sizeof values);
+    EXPECT_EQ(values[0], options.extra[0].values[i]) << i;
+    EXPECT_EQ(values[1], options.extra[1].values[i]) << i;
+  }
+  // Refused: a value count that is not the point count, a name LAS cannot hold.
+  LasWriteOptions bad = options;
+  bad.extra[1].values.pop_back();
+  EXPECT_FALSE(saveLAS(las, points, bad, &error));
+  EXPECT_NE(error.find("extra field 'instance' has 6 values for 7 points"), std::string::npos)
+      << error;
+  bad = options;
+  bad.extra[0].name = std::string(33, 'a');
+  EXPECT_FALSE(saveLAS(las, points, bad, &error));
+  EXPECT_NE(error.find("1 to 32 characters"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace pcl_spinrec

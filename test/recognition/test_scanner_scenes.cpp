@@ -1,5 +1,6 @@
-// Recognition from the scanner formats: a simulated scan written as PCD, as PTX (savePTX()) and
-// as E57 (saveE57(), double and scaled-integer coordinates) gives the same instances; the same scan
+// Recognition from the scanner formats: a simulated scan written as PCD, as PTX and as E57 by the
+// simulator (writeSimulatedScan()), and as E57 turned, at scaled-integer coordinates (saveE57()),
+// gives the same instances; the same scan
 // as LAS at georeferenced coordinates (~6e5, 5e6 m, shifted on loading) gives the poses of the same
 // points near the origin, once the shift is added back.
 #include <gtest/gtest.h>
@@ -95,16 +96,11 @@ TEST_F(ScannerScenes, PtxAndPcdOfOneScanGiveTheSameInstances) {
   const pcl::PointCloud<pcl::PointXYZ>& grid = *sim_->organized;
   const std::string pcd = ::testing::TempDir() + "/pcl_spinrec_scan_case1.pcd";
   ASSERT_EQ(pcl::io::savePCDFileBinary(pcd, grid), 0);
-  // PTX: the same grid (a column per azimuth step), the scanner where the simulator put it.
-  PtxScan scan;
-  scan.columns = grid.width;
-  scan.rows = grid.height;
-  scan.scanner = sim_->sensor_origin.cast<double>();
-  scan.registration.topRightCorner<3, 1>() = scan.scanner;
-  for (const auto& q : grid) scan.points.push_back(q.getVector3fMap().cast<double>());
+  // PTX as the simulator writes it (pcl_spinrec_simulate_scan --scan-formats ptx): the same
+  // grid (a column per azimuth step), the scanner where the simulator put it.
   const std::string ptx = ::testing::TempDir() + "/pcl_spinrec_scan_case1.ptx";
   std::string error;
-  ASSERT_TRUE(savePTX(ptx, {scan}, &error)) << error;
+  ASSERT_TRUE(writeSimulatedScan(*sim_, ptx, &error)) << error;
   const TriangleMesh& carton = sim_->models.at("carton");
   const Found from_pcd = recognizeFile(pcd, carton, 0.015f);
   const Found from_ptx = recognizeFile(ptx, carton, 0.015f);
@@ -134,17 +130,25 @@ TEST_F(ScannerScenes, E57AndPcdOfOneScanGiveTheSameInstances) {
   const TriangleMesh& carton = sim_->models.at("carton");
   const Found from_pcd = recognizeFile(pcd, carton, 0.015f);
   ASSERT_GE(from_pcd.poses.size(), 1u) << from_pcd.reason;
-  for (const double step : {0.0, 1e-5}) {
+  // As the simulator writes it (--scan-formats e57: double coordinates, the simulator's scanner
+  // pose), and with the pose above at an integer step of 1e-5 m.
+  for (const double step : {-1.0, 1e-5}) {
     const std::string e57 = ::testing::TempDir() + "/pcl_spinrec_scan_case1.e57";
-    E57WriteOptions options;
-    options.scaled_integer_step = step;
     std::string error;
-    ASSERT_TRUE(saveE57(e57, {scan}, options, &error)) << error;
+    if (step < 0.0) {
+      ASSERT_TRUE(writeSimulatedScan(*sim_, e57, &error)) << error;
+    } else {
+      E57WriteOptions options;
+      options.scaled_integer_step = step;
+      ASSERT_TRUE(saveE57(e57, {scan}, options, &error)) << error;
+    }
     const Found from_e57 = recognizeFile(e57, carton, 0.015f);
     const auto [dt, dr] =
         largestDifference(from_pcd.poses, from_e57.poses, Eigen::Vector3d::Zero());
-    std::printf("PCD %zu instances, E57 (step %g) %zu; largest pose difference %.3g mm, %.3g deg\n",
-                from_pcd.poses.size(), step, from_e57.poses.size(), dt * 1e3, dr);
+    std::printf("PCD %zu instances, E57 (%s) %zu; largest pose difference %.3g mm, %.3g deg\n",
+                from_pcd.poses.size(),
+                step < 0.0 ? "simulator's, double" : "turned pose, step 1e-5 m",
+                from_e57.poses.size(), dt * 1e3, dr);
     EXPECT_EQ(from_e57.poses.size(), from_pcd.poses.size()) << from_e57.reason;
     EXPECT_LT(dt, 1e-3);
     EXPECT_LT(dr, 0.1);

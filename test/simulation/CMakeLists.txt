@@ -10,14 +10,20 @@ if(TARGET pcl_spinrec_simulate_scan)
   set(_sim_out ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_case2)
   add_test(NAME sim_app_writes_outputs
            COMMAND pcl_spinrec_simulate_scan --preset case2 --resolution-factor 0.3 --seed 5 -q
-                   --out ${_sim_out})
+                   --scan-formats ptx,e57,las --out ${_sim_out})
   set_tests_properties(sim_app_writes_outputs PROPERTIES LABELS "integration"
                        PASS_REGULAR_EXPRESSION "instance.*jig.*target" FIXTURES_SETUP sim_app_out)
   add_test(NAME sim_app_output_files
            COMMAND ${CMAKE_COMMAND} -E md5sum ${_sim_out}/ground_truth.json ${_sim_out}/scan_mesh.ply
-                   ${_sim_out}/scan.pcd ${_sim_out}/models/jig.ply)
+                   ${_sim_out}/scan.pcd ${_sim_out}/scan.ptx ${_sim_out}/scan.e57 ${_sim_out}/scan.las
+                   ${_sim_out}/models/jig.ply)
   set_tests_properties(sim_app_output_files PROPERTIES LABELS "integration"
                        FIXTURES_REQUIRED sim_app_out)
+  add_test(NAME sim_app_unknown_scan_format
+           COMMAND pcl_spinrec_simulate_scan --preset case2 --scan-formats ptx,laz --out
+                   ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_laz)
+  set_tests_properties(sim_app_unknown_scan_format PROPERTIES LABELS "integration"
+                       PASS_REGULAR_EXPRESSION "'laz' is not one of ptx, e57, las")
   add_test(NAME sim_app_unknown_preset COMMAND pcl_spinrec_simulate_scan --preset nope --out
                                                ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_nope)
   set_tests_properties(sim_app_unknown_preset PROPERTIES LABELS "integration"

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "pcl_spinrec/mesh/mesh_io.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 #include "sim_test_helpers.h"
 #include "support/test_data.h"
@@ -104,6 +105,57 @@ TEST(SimulatedScene, OrganizedCloudHasGridShapeNaNsAndSensorOrigin) {
   }
   EXPECT_EQ(s.organized->is_dense, nan == 0);
   EXPECT_EQ(s.scan_mesh_labels.size(), s.scan_mesh.numVertices());
+}
+
+TEST(SimulatedScene, ScannerFilesHoldTheScanInTheGroundTruthFrame) {
+  // case2's scanner is tilted: the PTX registration and the E57 pose carry a real rotation.
+  SimulationOptions opt;
+  opt.seed = 5;
+  opt.resolution_factor = 0.3;
+  SimulatedScene s;
+  std::string why;
+  ASSERT_TRUE(simulatePreset("case2", opt, s, &why)) << why;
+  const Eigen::Matrix3f tilt = s.T_scene_scanner.topLeftCorner<3, 3>();
+  ASSERT_FALSE(tilt.isIdentity(1e-3f));
+  const pcl::PointCloud<pcl::PointXYZ>& grid = *s.organized;
+  const fs::path root =
+      fs::temp_directory_path() / ("pcl_spinrec_sim_formats_" + std::to_string(::getpid()));
+  fs::create_directories(root);
+  for (const char* name : {"scan.ptx", "scan.e57", "scan.las"}) {
+    SCOPED_TRACE(name);
+    const std::string path = (root / name).string();
+    ASSERT_TRUE(writeSimulatedScan(s, path, &why)) << why;
+    pcl::PointCloud<pcl::PointNormal> cloud;
+    CloudLoadReport report;
+    ASSERT_TRUE(loadPointCloud(path, cloud, &report, &why)) << why;
+    const bool las = std::string(name) == "scan.las";
+    std::size_t finite = 0;
+    for (const auto& q : grid) finite += q.getVector3fMap().allFinite();
+    ASSERT_EQ(cloud.size(), las ? finite : grid.size());  // LAS: the returns only
+    std::size_t returns = 0;
+    double worst = 0.0;
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      if (!grid[i].getVector3fMap().allFinite()) {
+        if (!las) {
+          EXPECT_FALSE(cloud[i].getVector3fMap().allFinite()) << i;
+        }
+        continue;
+      }
+      const Eigen::Vector3f p = cloud[las ? returns : i].getVector3fMap();
+      worst = std::max(worst, (p - grid[i].getVector3fMap()).cast<double>().norm());
+      ++returns;
+    }
+    EXPECT_LT(worst, las ? 1e-4 : 1e-6);  // LAS: the 0.1 mm step
+    if (!las) {
+      EXPECT_EQ(cloud.width, grid.width);
+      EXPECT_EQ(cloud.height, grid.height);
+      EXPECT_TRUE(report.has_viewpoint);
+      EXPECT_LT((report.viewpoint - s.sensor_origin).norm(), 1e-6f);
+    }
+  }
+  EXPECT_FALSE(writeSimulatedScan(s, (root / "scan.laz").string(), &why));
+  EXPECT_NE(why.find("as .ptx, .e57 or .las"), std::string::npos) << why;
+  fs::remove_all(root);
 }
 
 TEST(SimulatedScene, SameSeedWritesByteIdenticalFilesOtherSeedDiffers) {

@@ -5,10 +5,11 @@
 /// binary), OFF, legacy VTK POLYDATA (ASCII), PCD (organized clouds are triangulated as a grid),
 /// and the scanner formats PTX (Leica's ASCII grids with the scanner pose, triangulated as a
 /// grid), ASTM E57 (binary; one or more scans with their poses, organized scans triangulated as
-/// a grid) and LAS 1.0-1.4 (uncompressed; a point cloud). The scanner formats are read in double
-/// precision and one global shift is subtracted before coordinates become floats
-/// (MeshLoadOptions::shift, CloudLoadOptions::shift): a georeferenced scan at 10^5-10^6 m keeps
-/// its millimetres, and the report says what was subtracted so results can be moved back.
+/// a grid) and LAS 1.0-1.4 (uncompressed; a point cloud). The scanner formats and the ASCII clouds
+/// (.xyz .pts .txt) are read in double precision and one global shift is subtracted before
+/// coordinates become floats (MeshLoadOptions::shift, CloudLoadOptions::shift): a georeferenced
+/// scan at 10^5-10^6 m keeps its millimetres, and the report says what was subtracted so results
+/// can be moved back.
 ///
 /// Nothing here prints or throws: a file that cannot be loaded gives `false` and a message naming
 /// the file, the problem and what to do. Repairs that keep the file usable (non-finite vertices,
@@ -113,16 +114,17 @@ struct CloudLoadReport {
   /// PCD VIEWPOINT, or the PTX or E57 scanner position (sensor origin, after the shift).
   Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();
   bool has_viewpoint = false;  ///< the file gives the sensor position (PCD, PTX, E57 pose)
-  /// Subtracted from the file's coordinates (scanner formats; zero otherwise): a point of the
-  /// file is cloud point + shift, in double precision.
+  /// Subtracted from the file's coordinates (scanner formats and ASCII clouds; zero for PCD and
+  /// PLY): a point of the file is cloud point + shift, in double precision.
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
   std::size_t scans = 0;  ///< scans in a PTX or E57 file (0 for the other formats)
   std::vector<std::string> warnings;
 };
 
-/// How loadPointCloud() reads the scanner formats.
+/// How loadPointCloud() reads the scanner formats and the ASCII clouds.
 struct CloudLoadOptions {
-  /// As MeshLoadOptions::shift: subtracted in double precision; unset = automatic.
+  /// As MeshLoadOptions::shift (scanner formats and ASCII clouds): subtracted in double
+  /// precision; unset = automatic.
   std::optional<Eigen::Vector3d> shift;
   /// PTX and E57 files with several scans: the scan to load (0 = the first); -1 (default): all,
   /// concatenated into one unorganized cloud in the file's common frame (the first scan's

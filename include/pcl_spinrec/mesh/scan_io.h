@@ -1,14 +1,17 @@
 #pragma once
 /// \file scan_io.h
 /// Writers of the scanner formats loadMesh() and loadPointCloud() read (mesh_io.h): Leica PTX
-/// (ASCII grids with the scanner pose), LAS 1.2 (uncompressed, point format 0) and ASTM E57
-/// (binary, paged with checksums; organized grids, poses, several scans). Double
+/// (ASCII grids with the scanner pose), LAS 1.2 (uncompressed, point format 0, optional extra
+/// integer fields), ASTM E57 (binary, paged with checksums; organized grids, poses, several
+/// scans) and ASCII XYZ / PTS / TXT clouds. Double
 /// precision in, so georeferenced coordinates are written as they are. Nothing prints or throws;
 /// a file that cannot be written gives false and a message naming it. Atomic like saveMeshPLY():
 /// written under a temporary name and renamed.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -43,6 +46,46 @@ bool savePTX(const std::string& path, const std::vector<PtxScan>& scans,
 bool saveLAS(const std::string& path, const std::vector<Eigen::Vector3d>& points,
              double scale = 1e-4, const std::vector<float>* intensity = nullptr,
              std::string* error = nullptr);
+
+/// An integer field of every LAS point beyond point format 0's (e.g. the model and instance ids
+/// of scan_points.las), stored as a signed 32-bit "extra bytes" dimension (LAS 1.4's Extra Bytes
+/// record, user "LASF_Spec", record 4), which PDAL, LAStools and CloudCompare show by name.
+struct LasExtraField {
+  std::string name;                  ///< 1 to 32 characters
+  std::string description;           ///< at most 32 characters
+  std::vector<std::int32_t> values;  ///< one per point
+};
+
+struct LasWriteOptions {
+  /// Coordinate step (input units, e.g. 1e-4): x y z are stored as integers of it.
+  double scale = 1e-4;
+  std::vector<float> intensity;      ///< per point (rounded to whole numbers), or empty
+  std::vector<LasExtraField> extra;  ///< appended to every record, in this order
+};
+
+/// saveLAS() with extra fields: each point record is format 0's 20 bytes plus 4 per extra
+/// field. False with *error as saveLAS(), and for an extra field whose value count does not
+/// match the points or whose name is empty or longer than 32 characters.
+bool saveLAS(const std::string& path, const std::vector<Eigen::Vector3d>& points,
+             const LasWriteOptions& options, std::string* error = nullptr);
+
+/// What an ASCII cloud holds beside x y z; each vector per point, or empty.
+struct AsciiCloudFields {
+  std::vector<float> intensity;
+  std::vector<std::array<std::uint8_t, 3>> rgb;
+  std::vector<Eigen::Vector3f> normals;
+};
+
+/// Writes points as an ASCII cloud, one line per point: `x y z [intensity] [r g b] [nx ny nz]`,
+/// the layout loadPointCloud() reads back. The extension decides the first line: a .pts file
+/// starts with the point count, .xyz and .txt do not. Coordinates are written in the shortest
+/// decimal form that reads back to the same double. Colours follow an intensity column (0 when
+/// no intensity is given, PTS's `x y z i r g b`), so the column count never leaves colours and
+/// normals ambiguous. False with *error for an extension other than .xyz, .pts or .txt, a field
+/// whose count does not match the points, a non-finite point or normal (an ASCII cloud has no
+/// "no return"), or an I/O error.
+bool saveAsciiCloud(const std::string& path, const std::vector<Eigen::Vector3d>& points,
+                    const AsciiCloudFields& fields = {}, std::string* error = nullptr);
 
 /// One scan of an E57 file.
 struct E57Scan {

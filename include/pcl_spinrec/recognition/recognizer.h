@@ -37,9 +37,9 @@ struct SurfaceInput {
   /// that the scanner saw through (free-space test). Set from a PCD VIEWPOINT.
   std::optional<Eigen::Vector3f> viewpoint;
   /// What was subtracted from the file's coordinates to make them floats (loadSurface() of a
-  /// scanner format, MeshLoadReport::shift; zero otherwise): a point of the file's frame is a
-  /// point of this surface + shift, in double precision. Poses found in this surface's frame
-  /// move back by adding it to their translation.
+  /// scanner format or an ASCII cloud, MeshLoadReport::shift; zero otherwise): a point of the
+  /// file's frame is a point of this surface + shift, in double precision. Poses found in this
+  /// surface's frame move back by adding it to their translation.
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
 
   bool isMesh() const { return !mesh.empty(); }
@@ -73,8 +73,8 @@ enum class SurfaceRole { kScene, kModel };
 bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error = nullptr,
                  int num_threads = 0, int normal_k = 16, SurfaceRole role = SurfaceRole::kScene);
 
-/// How loadSurface() reads a scanner format (PTX, E57, LAS): MeshLoadOptions::scan / shift and
-/// CloudLoadOptions::scan / shift (mesh_io.h).
+/// How loadSurface() reads a scanner format (PTX, E57, LAS) or an ASCII cloud:
+/// MeshLoadOptions::scan / shift and CloudLoadOptions::scan / shift (mesh_io.h).
 struct SurfaceLoadOptions {
   /// The scan of a PTX or E57 file with several (0 = the first); -1: the only one, or (a cloud)
   /// all.

@@ -89,10 +89,21 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toOrganizedCloud(const ScanGrid& grid,
 std::string groundTruthJson(const SimulatedScene& scene, const SimulationOptions& options);
 
 /// Writes scan_mesh.ply (binary), scan.pcd (binary PointXYZL organised: label = instance,
-/// 4294967295 for no return), models/<model>.ply and ground_truth.json into `dir` (created).
+/// 4294967295 for no return), models/<model>.ply, scan.<format> for each of `scan_formats`
+/// ("ptx", "e57", "las": writeSimulatedScan()) and ground_truth.json into `dir` (created).
 /// Each file is written under a temporary name and renamed, so an interrupted run leaves no
-/// complete-looking partial file.
+/// complete-looking partial file; ground_truth.json comes last.
 bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& options,
-                         const std::string& dir, std::string* why = nullptr);
+                         const std::string& dir, std::string* why = nullptr,
+                         const std::vector<std::string>& scan_formats = {});
+
+/// Writes the scan as the scanner file the extension of `path` names, in the scene frame of
+/// ground_truth.json (metres), as a scanner exports it: .ptx (savePTX(): the grid with the
+/// scanner position and T_scene_scanner as the registration, the points in the scanner's
+/// frame), .e57 (saveE57(): the grid with rowIndex/columnIndex, T_scene_scanner as the pose,
+/// double coordinates), .las (saveLAS(): the returns only, at 0.1 mm). False with *why for
+/// another extension or a write error.
+bool writeSimulatedScan(const SimulatedScene& scene, const std::string& path,
+                        std::string* why = nullptr);
 
 }  // namespace pcl_spinrec
