@@ -4,7 +4,6 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <vector>
@@ -12,6 +11,7 @@
 #include "pcl_spinrec/core/normal_averaging.h"
 #include "pcl_spinrec/core/planar_regions.h"
 #include "picture.h"
+#include "ply_binary.h"
 #include "report.h"
 #include "resources.h"
 #include "scan_points.h"
@@ -60,13 +60,6 @@ std::string sceneLabeledPly(const RecognizerResult& r) {
   return coloredPly(ss.points, scene_colors);
 }
 
-template <typename T>
-void append(std::string& out, T value) {
-  char bytes[sizeof value];
-  std::memcpy(bytes, &value, sizeof value);
-  out.append(bytes, sizeof value);
-}
-
 /// instances/<model>_<k>.ply: the model as read (mesh with its normals and faces, or its points)
 /// moved to the instance's pose, in the scene file's frame (the shift added back in double
 /// precision; coordinates as doubles then, floats when there is no shift). Binary little endian.
@@ -87,33 +80,24 @@ std::string instanceMeshPly(const SurfaceInput& model, const Eigen::Matrix4f& po
     if (normals.size() != points.size()) normals.clear();
   }
   const bool wide = !shift.isZero();
-  const char* type = wide ? "double" : "float";
   const std::size_t faces = model.isMesh() ? model.mesh.numTriangles() : 0;
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment pcl_spinrec instance\n";
-  out += "element vertex " + std::to_string(points.size()) + "\n";
-  for (const char* axis : {"x", "y", "z"})
-    out += std::string("property ") + type + " " + axis + "\n";
+  out += "element vertex " + std::to_string(points.size()) + "\n" + plyPositionProperties(wide);
   if (!normals.empty()) out += "property float nx\nproperty float ny\nproperty float nz\n";
   if (faces > 0)
     out += "element face " + std::to_string(faces) + "\nproperty list uchar int vertex_indices\n";
   out += "end_header\n";
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d p = R * points[i].cast<double>() + t;
-    for (int a = 0; a < 3; ++a) {
-      if (wide)
-        append(out, p[a]);
-      else
-        append(out, static_cast<float>(p[a]));
-    }
+    appendPlyPosition(out, R * points[i].cast<double>() + t, wide);
     if (!normals.empty()) {
       const Eigen::Vector3f n = (R * normals[i].cast<double>()).cast<float>();
-      for (int a = 0; a < 3; ++a) append(out, n[a]);
+      for (int a = 0; a < 3; ++a) appendBinary(out, n[a]);
     }
   }
   for (std::size_t f = 0; f < faces; ++f) {
-    append(out, static_cast<std::uint8_t>(3));
+    appendBinary(out, static_cast<std::uint8_t>(3));
     for (int c = 0; c < 3; ++c)
-      append(out, static_cast<std::int32_t>(model.mesh.triangles()[f][c]));
+      appendBinary(out, static_cast<std::int32_t>(model.mesh.triangles()[f][c]));
   }
   return out;
 }

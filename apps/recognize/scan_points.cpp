@@ -7,10 +7,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 
 #include "pcl_spinrec/mesh/scan_io.h"
+#include "ply_binary.h"
 #include "scene_run.h"
 #include "staged_files.h"
 
@@ -55,7 +55,6 @@ void labelScanPoints(const std::vector<Eigen::Vector3f>& points,
 std::string scanPointsPly(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& model,
                           const std::vector<int>& instance, const Eigen::Vector3d& shift) {
   const bool wide = !shift.isZero();
-  const char* type = wide ? "double" : "float";
   std::string out =
       "ply\nformat binary_little_endian 1.0\n"
       "comment the scene's points in the scene file's frame\n"
@@ -64,25 +63,13 @@ std::string scanPointsPly(const std::vector<Eigen::Vector3f>& points, const std:
       "comment instance: index in that model's instances (result.json instances[], from 0; "
       "instances.txt and instances/ count from 1), -1 for none\n"
       "element vertex " +
-      std::to_string(points.size()) + "\n";
-  for (const char* axis : {"x", "y", "z"})
-    out += std::string("property ") + type + " " + axis + "\n";
-  out += "property int model\nproperty int instance\nend_header\n";
-  const std::size_t header = out.size(), coordinate = wide ? 8 : 4, record = 3 * coordinate + 8;
-  out.resize(header + record * points.size());
-  char* p = out.data() + header;
-  for (std::size_t i = 0; i < points.size(); ++i, p += record) {
-    for (int a = 0; a < 3; ++a) {
-      const double v = static_cast<double>(points[i][a]) + shift[a];
-      if (wide) {
-        std::memcpy(p + 8 * a, &v, 8);  // little endian: the platforms we build on
-      } else {
-        const float f = points[i][a];
-        std::memcpy(p + 4 * a, &f, 4);
-      }
-    }
-    const std::int32_t labels[2] = {model[i], instance[i]};
-    std::memcpy(p + 3 * coordinate, labels, sizeof labels);
+      std::to_string(points.size()) + "\n" + plyPositionProperties(wide) +
+      "property int model\nproperty int instance\nend_header\n";
+  out.reserve(out.size() + points.size() * ((wide ? 24 : 12) + 8));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    appendPlyPosition(out, points[i].cast<double>() + shift, wide);
+    appendBinary(out, static_cast<std::int32_t>(model[i]));
+    appendBinary(out, static_cast<std::int32_t>(instance[i]));
   }
   return out;
 }

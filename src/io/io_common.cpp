@@ -45,7 +45,9 @@ namespace {
 // PCL's PCDReader keeps reading header lines after DATA while they look like header lines
 // (keywords matched by prefix), even in a binary body; a body that starts like that sends it
 // into the binary data as text (a 100 TB string request, found by
-// fuzz_mesh_load). Returns the keyword such a body starts with, or an empty view.
+// fuzz_mesh_load). It skips comment lines there as in the header, so a body line starting with
+// '#' hides the next one (a COUNT of 15555 read from a binary body, found by fuzz_cloud_load).
+// Returns the keyword such a body starts with, or an empty view.
 std::string_view headerLikeBodyStart(std::string_view body) {
   static constexpr std::string_view kKeywords[] = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
                                                    "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
@@ -55,7 +57,7 @@ std::string_view headerLikeBodyStart(std::string_view body) {
   std::vector<std::string_view> tok;
   while (lines.next(line) && lines.lineNumber() <= 64) {
     splitTokens(line, tok);
-    if (tok.empty()) continue;
+    if (tok.empty() || tok[0][0] == '#') continue;
     for (std::string_view key : kKeywords)
       if (tok[0].substr(0, key.size()) == key) return key;
     return {};
