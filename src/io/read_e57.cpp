@@ -235,9 +235,15 @@ bool collectFields(const pugi::xml_node& node, const std::string& path, int dept
         return fail(why, "point field '" + name +
                              "' has a scale or offset that is not a "
                              "finite number (or a zero scale)");
+    } else if (type == "String") {
+      // Each field has its own bytestream, so a String (a label, no geometry) is skipped by not
+      // decoding its stream; it takes at least no bits of the recordCount check.
+      f.role = Role::kSkip;
+      f.bits = 0;
     } else {
       return fail(why, "point field '" + name + "' has type '" + type +
-                           "': only Float, Integer and ScaledInteger point fields are read");
+                           "': only Float, Integer, ScaledInteger and (skipped) String point "
+                           "fields are read");
     }
     fields.push_back(std::move(f));
   }

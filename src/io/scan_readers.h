@@ -40,11 +40,12 @@ bool readPtx(std::string_view bytes, std::vector<ScanData>& scans, std::string* 
 bool readLas(std::string_view bytes, ScanData& scan, std::string* why);
 
 /// ASTM E57 1.0 (E2807): every data3D scan, Cartesian or spherical coordinates as Float
-/// (single, double), Integer or ScaledInteger fields, the invalid state (no return -> NaN),
-/// intensity, colour (scaled from colorLimits to 0-255), rowIndex/columnIndex (an organized grid
-/// when the indices fill at least 1/16 of their rows x columns; else the list as stored) and the
-/// pose (points mapped into the common frame; the scanner at the pose's translation, or at the
-/// origin of a spherical scan without one). Every page a read touches has its CRC-32C checked.
+/// (single, double), Integer or ScaledInteger fields (String fields skipped), the invalid state
+/// (no return -> NaN), intensity, colour (scaled from colorLimits to 0-255), rowIndex/columnIndex
+/// (an organized grid when the indices fill at least 1/16 of their rows x columns; else the list as
+/// stored) and the pose (points mapped into the common frame; the scanner at the pose's
+/// translation, or at the origin of a spherical scan without one). Every page a read touches has
+/// its CRC-32C checked.
 bool readE57(std::string_view bytes, std::vector<ScanData>& scans, std::string* why);
 
 /// The scans of a PTX ("ptx"), LAS ("las") or E57 ("e57") file: all of them, or scan `scan` (>= 0)

@@ -282,7 +282,8 @@ TEST(E57Format, DamagedFilesSayWhereAndWhat) {
                  "recordCount=\"120000000000\">\n<prototype"),
        "recordCount 120000000000 needs 237 bits per record, more than"},
       {"type", editedXml(good, "<intensity type=\"Float\"", "<intensity type=\"Strin\""),
-       "point field 'intensity' has type 'Strin'"},
+       "point field 'intensity' has type 'Strin': only Float, Integer, ScaledInteger and (skipped) "
+       "String"},
       {"streams",
        editedXml(good, "<intensity type=\"Float\" precision=\"single\"/>",
                  "<!--                                     -->"),
@@ -301,6 +302,27 @@ TEST(E57Format, DamagedFilesSayWhereAndWhat) {
   third.scan = 2;
   EXPECT_FALSE(loadPointCloud(source, cloud, third, nullptr, &error));
   EXPECT_NE(error.find("scan 2 asked for, but the file holds 1"), std::string::npos) << error;
+}
+
+TEST(E57Format, AStringFieldIsSkipped) {
+  // The intensity field declared a String (a label per point): its bytestream is not decoded,
+  // the points read as before, without intensity.
+  const std::string source = ::testing::TempDir() + "/pcl_spinrec_io_string_source.e57";
+  std::string error;
+  E57Scan s = wallScan(40, 30, Eigen::Isometry3d::Identity());
+  s.intensity.assign(s.points.size(), 1.f);
+  ASSERT_TRUE(saveE57(source, {s}, {}, &error)) << error;
+  const std::string labelled =
+      editedXml(readAll(source), "<intensity type=\"Float\" precision=\"single\"/>",
+                "<intensity type=\"String\"                  />");
+  pcl::PointCloud<pcl::PointNormal> plain, with_string;
+  ASSERT_TRUE(loadPointCloud(source, plain, nullptr, &error)) << error;
+  ASSERT_TRUE(loadPointCloud(writeTemp("string_field.e57", labelled), with_string, nullptr, &error))
+      << error;
+  ASSERT_EQ(with_string.size(), plain.size());
+  EXPECT_EQ(with_string.width, plain.width);
+  for (std::size_t i = 0; i < plain.size(); ++i)
+    EXPECT_EQ(with_string[i].getVector3fMap(), plain[i].getVector3fMap()) << i;
 }
 
 }  // namespace
