@@ -319,6 +319,16 @@ int main(int argc, char** argv) {
       const std::string bytes = readBack(scratch);
       for (std::uint8_t selector : {0x01, 0x00, 0x03, 0x05, 0x09})
         writeFile(e57_dir / ("seed_" + std::to_string(e++)), selector, bytes);
+      // The intensity declared a String (skipped by the reader), the same length of XML; the
+      // pages resealed by the target (selector bit 0).
+      const std::string from = "<intensity type=\"Float\" precision=\"single\"/>";
+      std::string to = "<intensity type=\"String\"";
+      to += std::string(from.size() - to.size() - 2, ' ') + "/>";
+      if (const std::size_t at = bytes.find(from); at != std::string::npos) {
+        std::string labelled = bytes;
+        labelled.replace(at, from.size(), to);
+        writeFile(e57_dir / ("seed_" + std::to_string(e++)), 0x01, labelled);
+      }
       fs::remove(scratch);
     }
   }
