@@ -154,6 +154,13 @@ bool readScanFile(const std::string& format, std::string_view bytes, int scan,
     scans.clear();
     scans.push_back(std::move(chosen));
   }
+  // An E57 scan may declare recordCount 0 (found by fuzz_e57_load): nothing to load is an error,
+  // as for the other formats.
+  std::size_t points = 0;
+  for (const ScanData& s : scans) points += s.points.size();
+  if (points == 0)
+    return fail(why, scan >= 0 ? "scan " + std::to_string(scan) + " holds no point"
+                               : std::string("the file's scans hold no point"));
   return true;
 }
 

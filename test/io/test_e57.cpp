@@ -289,6 +289,8 @@ TEST(E57Format, DamagedFilesSayWhereAndWhat) {
                  "<!--                                     -->"),
        "has 7 bytestreams for the prototype's 6 fields"},
       {"xml", editedXml(good, "</e57Root>", "</e57Rooo>"), "the XML section does not parse"},
+      {"empty", editedXml(good, "recordCount=\"1200\"", "recordCount=\"0000\""),
+       "the file's scans hold no point"},
   };
   for (const Case& c : cases) {
     pcl::PointCloud<pcl::PointNormal> cloud;
