@@ -161,7 +161,7 @@ int parseOptions(int argc, char** argv, Options& o) {
   if (vm.count("scan-formats")) {
     std::stringstream list(o.scan_formats_text);
     for (std::string format; std::getline(list, format, ',');) {
-      if (format != "ptx" && format != "e57" && format != "las") {
+      if (!isSimulatedScanFormat(format)) {
         std::cerr << "error: --scan-formats: '" << format
                   << "' is not one of ptx, e57, las (a comma-separated list, e.g. ptx,e57)\n";
         return 2;

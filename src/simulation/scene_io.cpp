@@ -110,9 +110,16 @@ std::string groundTruthJson(const SimulatedScene& scene, const SimulationOptions
   return j.dump(2) + "\n";
 }
 
+bool isSimulatedScanFormat(const std::string& format) {
+  return format == "ptx" || format == "e57" || format == "las";
+}
+
 bool writeSimulatedScan(const SimulatedScene& scene, const std::string& path, std::string* why) {
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext.empty() || !isSimulatedScanFormat(ext.substr(1)))
+    return fail(why, "'" + path + "': a simulated scan is written as .ptx, .e57 or .las, not '" +
+                         ext + "'");
   const pcl::PointCloud<pcl::PointXYZ>& grid = *scene.organized;
   std::vector<Eigen::Vector3d> points;
   points.reserve(grid.size());
@@ -140,21 +147,17 @@ bool writeSimulatedScan(const SimulatedScene& scene, const std::string& path, st
     scan.pose = pose;
     return saveE57(path, {scan}, {}, why);
   }
-  if (ext == ".las") {
-    points.erase(std::remove_if(points.begin(), points.end(),
-                                [](const Eigen::Vector3d& p) { return !p.allFinite(); }),
-                 points.end());
-    return saveLAS(path, points, 1e-4, nullptr, why);
-  }
-  return fail(
-      why, "'" + path + "': a simulated scan is written as .ptx, .e57 or .las, not '" + ext + "'");
+  points.erase(std::remove_if(points.begin(), points.end(),
+                              [](const Eigen::Vector3d& p) { return !p.allFinite(); }),
+               points.end());
+  return saveLAS(path, points, 1e-4, nullptr, why);  // .las: the returns only
 }
 
 bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& options,
                          const std::string& dir, std::string* why,
                          const std::vector<std::string>& scan_formats) {
   for (const std::string& format : scan_formats)
-    if (format != "ptx" && format != "e57" && format != "las")
+    if (!isSimulatedScanFormat(format))
       return fail(why, "unknown scan format '" + format + "' (ptx, e57 or las)");
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "models", ec);

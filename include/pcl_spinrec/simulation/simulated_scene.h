@@ -88,6 +88,9 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toOrganizedCloud(const ScanGrid& grid,
 /// ground_truth.json text (deterministic: no timings).
 std::string groundTruthJson(const SimulatedScene& scene, const SimulationOptions& options);
 
+/// The scanner formats a simulated scan is written as: "ptx", "e57", "las".
+bool isSimulatedScanFormat(const std::string& format);
+
 /// Writes scan_mesh.ply (binary), scan.pcd (binary PointXYZL organised: label = instance,
 /// 4294967295 for no return), models/<model>.ply, scan.<format> for each of `scan_formats`
 /// ("ptx", "e57", "las": writeSimulatedScan()) and ground_truth.json into `dir` (created).
