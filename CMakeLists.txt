@@ -22,6 +22,9 @@ option(PCL_SPINREC_BUILD_FUZZERS "Build the libFuzzer targets in test/fuzz (clan
 # slow (whole-pipeline runs on real and simulated scenes, which the Release job runs) nor the
 # compile-only proofs and the examples, whose code paths the other tests already take.
 option(PCL_SPINREC_FULL_SUITE "Build the slow tests, the compile-only tests and the examples" ON)
+# pcl_spinrec_campaign over the ranks of an MPI job (mpirun, srun): Open MPI from Debian
+# (libopenmpi-dev). Without it the tool runs a campaign's tasks in one process.
+option(PCL_SPINREC_WITH_MPI "Build pcl_spinrec_campaign with MPI" OFF)
 option(PCL_SPINREC_MARCH_NATIVE
        "Opt-in -march=native (breaks Eigen alignment against the distro PCL; see DESIGN)" OFF)
 set(PCL_SPINREC_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data"

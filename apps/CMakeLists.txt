@@ -28,6 +28,25 @@ pcl_spinrec_add_app(pcl_spinrec_recognize pcl_spinrec_recognize.cpp)
 target_link_libraries(pcl_spinrec_recognize PRIVATE pcl_spinrec_recognize_steps)
 pcl_spinrec_add_app(pcl_spinrec_prepare_models pcl_spinrec_prepare_models.cpp)
 target_link_libraries(pcl_spinrec_prepare_models PRIVATE pcl_spinrec_recognize_steps)
+# pcl_spinrec_campaign: scans x model groups as tasks, journalled; over MPI ranks when built
+# with PCL_SPINREC_WITH_MPI (Open MPI, Debian's libopenmpi-dev), else in one process.
+set(campaign_sources campaign/campaign.cpp)
+if(PCL_SPINREC_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  list(APPEND campaign_sources campaign/campaign_mpi.cpp)
+endif()
+add_library(pcl_spinrec_campaign_steps STATIC ${campaign_sources})
+target_include_directories(pcl_spinrec_campaign_steps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pcl_spinrec_campaign_steps PUBLIC pcl_spinrec_recognize_steps)
+if(PCL_SPINREC_WITH_MPI)
+  target_link_libraries(pcl_spinrec_campaign_steps PUBLIC MPI::MPI_C)
+  # The C API only: no MPI C++ bindings (removed from the MPI standard, not in libmpi).
+  target_compile_definitions(pcl_spinrec_campaign_steps PUBLIC PCL_SPINREC_WITH_MPI=1
+                             PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()
+pcl_spinrec_set_warnings(pcl_spinrec_campaign_steps)
+pcl_spinrec_add_app(pcl_spinrec_campaign pcl_spinrec_campaign.cpp)
+target_link_libraries(pcl_spinrec_campaign PRIVATE pcl_spinrec_campaign_steps)
 # Single-source tools owned by the stages; each is built once its source exists.
 foreach(tool spin_images simulate_scan geodesic_accuracy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pcl_spinrec_${tool}.cpp)

@@ -60,16 +60,8 @@ int parseOptions(int argc, char** argv, Options& o) {
     ("threads", po::value(&o.threads)->default_value(0), "threads (0 = all)");
   // clang-format on
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    po::notify(vm);
-  } catch (const std::exception& e) {
-    return app::usageError(std::string(e.what()) + " (--help lists the options)");
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
+  const int parsed = app::parseToolOptions(desc, argc, argv, vm);
+  if (parsed != app::kContinue) return parsed;
   o.seed_given = vm.count("seed") > 0;
   o.threads_given = !vm["threads"].defaulted();
   if (o.models.empty() && o.models_file.empty())

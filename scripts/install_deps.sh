@@ -15,6 +15,7 @@ packages=(
   libomp-14-dev        # clang's OpenMP runtime with Archer, for ThreadSanitizer (scripts/tsan.sh)
   gnuplot-nox          # PNG charts of the benchmark tables (scripts/bench_plots.sh)
   libopencv-contrib-dev  # OpenCV's point-pair-feature detector: a benchmark peer only (bench/peers)
+  libopenmpi-dev openmpi-bin  # pcl_spinrec_campaign over MPI ranks (PCL_SPINREC_WITH_MPI)
 )
 
 missing=()

@@ -23,8 +23,9 @@ step "dependencies"
 "$here/scripts/install_deps.sh"
 
 step "Release build (build/)"
+# With MPI: pcl_spinrec_campaign's test runs mpirun -np 3 on this machine (test_campaign).
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPCL_SPINREC_BUILD_TESTS=ON \
-  -DPCL_SPINREC_BUILD_BENCHMARKS=ON -DPCL_SPINREC_DATA_DIR="$data_dir"
+  -DPCL_SPINREC_BUILD_BENCHMARKS=ON -DPCL_SPINREC_WITH_MPI=ON -DPCL_SPINREC_DATA_DIR="$data_dir"
 cmake --build build -j "$jobs"
 step "ctest (Release)"
 # Tests run $jobs at a time, each with OpenMP threads of its own: passive waiting keeps idle

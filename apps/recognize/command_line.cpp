@@ -251,6 +251,21 @@ int checkOptions(CommandLine& cl) {
 
 }  // namespace
 
+int parseToolOptions(const po::options_description& desc, int argc, char** argv,
+                     po::variables_map& vm, const std::string& help_footer) {
+  try {
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    po::notify(vm);
+  } catch (const std::exception& e) {
+    return usageError(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << desc << "\n" << help_footer;
+    return 0;
+  }
+  return kContinue;
+}
+
 int parseCommandLine(int argc, char** argv, CommandLine& cl) {
   po::options_description desc(
       "pcl_spinrec_recognize: finds every instance of a model in a scene (spin images, paper "

@@ -55,6 +55,12 @@ inline bool isPartsList(const CommandLine& cl) {
 /// Parses and checks the options: kContinue, or the exit code (--help, bad usage).
 int parseCommandLine(int argc, char** argv, CommandLine& cl);
 
+/// The other tools' parsing: `argv` by `desc` into `vm`. kContinue; 0 after printing `desc` and
+/// `help_footer` for --help; or the exit code of the usage error (an unknown option, a bad value).
+int parseToolOptions(const boost::program_options::options_description& desc, int argc, char** argv,
+                     boost::program_options::variables_map& vm,
+                     const std::string& help_footer = "");
+
 /// Parameters: defaults, then the --params file, then the options given on the command line.
 /// kContinue, or the exit code (a bad file or value, --print-params).
 int resolveParameters(const CommandLine& cl, RecognizerParams& params);

@@ -23,6 +23,10 @@ int usageError(const std::string& message);
 /// Bad input (a file, a parameter value): one line on stderr, exit 2.
 int inputError(const std::string& message);
 
+/// The message of the last usageError() or inputError() of this process ("" before any): what
+/// a campaign task records when it fails.
+const std::string& lastErrorMessage();
+
 /// Stopped by SIGINT / SIGTERM: one line, exit 130 (the staged files remove themselves).
 int interrupted();
 

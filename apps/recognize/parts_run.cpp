@@ -397,7 +397,8 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
 }  // namespace
 
 int recognizePartsScenes(std::vector<PartsModel>& models, std::vector<SceneInput>& scenes,
-                         const SceneRun& run, Progress& progress, const std::string& cache_dir) {
+                         const SceneRun& run, Progress& progress, const std::string& cache_dir,
+                         ModelCacheUse cache_use) {
   PartsListParams params;
   params.recognizer = run.params;
   PartsList parts(params);
@@ -425,6 +426,11 @@ int recognizePartsScenes(std::vector<PartsModel>& models, std::vector<SceneInput
       const auto t0 = std::chrono::steady_clock::now();
       auto kept = std::make_shared<PreparedModel>();
       if (!loadPreparedModel(c.file, record, c.source, *kept, error)) {
+        if (cache_use == ModelCacheUse::kReadIfFits) {
+          progress.line("model " + models[m].name + ": prepared anew (" + *error + ")");
+          error->clear();
+          return true;
+        }
         *error = "--model-cache: " + *error;
         return false;
       }
@@ -438,6 +444,7 @@ int recognizePartsScenes(std::vector<PartsModel>& models, std::vector<SceneInput
     // Written when it was built, or when a scene added levels to the one read.
     store.save = [&](std::size_t m, const PreparedModel& model, const ModelRecord& record,
                      std::string* error) {
+      if (cache_use == ModelCacheUse::kReadIfFits) return true;
       ModelCache& c = caches[m];
       const std::size_t levels = levelsWithImages(model);
       if (levels == 0 || ((c.loaded || c.saved) && levels == c.levels_with_images)) return true;

@@ -36,12 +36,24 @@ bool readPartsList(const std::string& list, std::vector<PartsModel>& out, std::s
 int loadPartsModels(const CommandLine& cl, const RecognizerParams& params,
                     std::vector<PartsModel>& out);
 
+/// How recognizePartsScenes() uses its model cache folder.
+enum class ModelCacheUse {
+  /// --model-cache: a file is read before the model's first scene (one that does not fit these
+  /// parameters stops the run) and written when the model was built or gained levels.
+  kReadWrite,
+  /// A campaign's tasks (pcl_spinrec_campaign): a file that fits the d the model resolves to is
+  /// read; one that does not (a coarser scan gave another d) is left alone and the model
+  /// prepared anew; nothing is written (the campaign's first rank prepared the files).
+  kReadIfFits,
+};
+
 /// Every scene in turn (read when its turn comes) with all models: the table per model on
 /// stdout, the files with --out. The exit code of the run: found (any instance), none, usage,
 /// interrupted.
-/// With `cache_dir` (--model-cache), each model's prepared model is read from and written to
-/// `cache_dir/<model name>.spinrec-model`.
+/// With `cache_dir` (--model-cache), each model's prepared model is read from (and, with
+/// kReadWrite, written to) `cache_dir/<model name>.spinrec-model`.
 int recognizePartsScenes(std::vector<PartsModel>& models, std::vector<SceneInput>& scenes,
-                         const SceneRun& run, Progress& progress, const std::string& cache_dir);
+                         const SceneRun& run, Progress& progress, const std::string& cache_dir,
+                         ModelCacheUse cache_use = ModelCacheUse::kReadWrite);
 
 }  // namespace pcl_spinrec::app

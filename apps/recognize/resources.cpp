@@ -91,18 +91,18 @@ void keepFreedMemory() {
 #endif
 }
 
-void installInterruptHandling(double grace_seconds) {
+void installInterruptHandling(double grace_seconds, const std::string& tool) {
+  const std::string message = tool + ": interrupted, stopping\n";
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);  // inherited by every thread started later
-  std::thread([set, grace_seconds]() {
+  std::thread([set, grace_seconds, message]() {
     int signal_number = 0;
     if (sigwait(&set, &signal_number) != 0) return;
     g_interrupted.store(true);
-    const char message[] = "pcl_spinrec_recognize: interrupted, stopping\n";
-    (void)!write(STDERR_FILENO, message, sizeof message - 1);
+    (void)!write(STDERR_FILENO, message.data(), message.size());
     // Wait for the main thread to stop on its own, or for a second signal.
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_seconds);

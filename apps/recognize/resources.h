@@ -38,8 +38,9 @@ constexpr int kExitInterrupted = 130;
 /// interruptFlag() (the library's cancel flag) and says so on stderr; if the process is still
 /// running `grace_seconds` later (a stage that does not check the flag), the watcher removes
 /// this process's staged temporaries in the output folder and exits with kExitInterrupted. A
-/// second signal exits at once the same way.
-void installInterruptHandling(double grace_seconds);
+/// second signal exits at once the same way. `tool` names the program in the message.
+void installInterruptHandling(double grace_seconds,
+                              const std::string& tool = "pcl_spinrec_recognize");
 
 /// Keeps freed memory in the process for the next allocation (glibc: blocks below 64 MiB come
 /// from the heap, which is trimmed only beyond 128 MiB free and grows by 16 MiB): the stages

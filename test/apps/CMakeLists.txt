@@ -54,3 +54,24 @@ foreach(t test_recognize_cli test_recognize_result test_recognize_hardening test
   target_link_libraries(${t} PRIVATE pcl_spinrec_recognize_parts pcl_spinrec_app_test_support)
   add_dependencies(${t} pcl_spinrec_recognize pcl_spinrec_prepare_models)
 endforeach()
+
+# pcl_spinrec_campaign (issue 27): journalled tasks, restart, failures, MPI ranks (when built
+# with PCL_SPINREC_WITH_MPI: mpirun -np 3 on this machine, a worker killed and the campaign run
+# again). Simulated small scans of case 1; about a minute, so slow.
+set(campaign $<TARGET_FILE:pcl_spinrec_campaign>)
+add_test(NAME campaign_help COMMAND ${campaign} --help)
+set_tests_properties(campaign_help PROPERTIES PASS_REGULAR_EXPRESSION "--scans.*--models.*--out"
+                                              LABELS apps)
+add_test(NAME campaign_needs_out COMMAND ${campaign} --scan x.ply --model y.ply)
+set_tests_properties(campaign_needs_out PROPERTIES PASS_REGULAR_EXPRESSION "--out DIR is required"
+                                                   WILL_FAIL OFF LABELS apps)
+pcl_spinrec_add_test(test_campaign SOURCES test_campaign.cpp LABELS "apps,slow")
+if(TARGET test_campaign)
+  target_link_libraries(test_campaign PRIVATE pcl_spinrec_app_test_support)
+  target_compile_definitions(test_campaign PRIVATE PCL_SPINREC_CAMPAIGN_APP="${campaign}"
+                             PCL_SPINREC_SIMULATE_APP="$<TARGET_FILE:pcl_spinrec_simulate_scan>")
+  if(PCL_SPINREC_WITH_MPI)
+    target_compile_definitions(test_campaign PRIVATE PCL_SPINREC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
+  add_dependencies(test_campaign pcl_spinrec_campaign pcl_spinrec_simulate_scan)
+endif()

@@ -1,0 +1,565 @@
+#include "campaign.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "pcl_spinrec/version.h"
+#include "recognize/exit_codes.h"
+#include "recognize/model_cache.h"
+#include "recognize/params_json.h"
+#include "recognize/progress.h"
+#include "recognize/resources.h"
+#include "recognize/scene_run.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace pcl_spinrec::app {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string absolutePath(const std::string& path) {
+  std::error_code ec;
+  const fs::path p = fs::absolute(path, ec);
+  return (ec ? fs::path(path) : p).lexically_normal().string();
+}
+
+/// Writes `text` to `path` through a temporary file in the same folder and a rename, so that a
+/// reader (or a run that stops half way) never sees half a file.
+bool writeWhole(const fs::path& path, const std::string& text, std::string* why) {
+  const fs::path tmp = path.string() + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out) {
+      *why = "cannot write '" + tmp.string() + "'";
+      fs::remove(tmp);
+      return false;
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    *why = "cannot rename '" + tmp.string() + "' to '" + path.string() + "' (" + ec.message() + ")";
+    fs::remove(tmp);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string Campaign::journalPath() const { return (fs::path(out_dir) / "journal.jsonl").string(); }
+
+std::string Campaign::modelsDir() const { return (fs::path(out_dir) / "models").string(); }
+
+std::string Campaign::taskDir(std::size_t task) const {
+  return (fs::path(out_dir) / "scans" / tasks.at(task).id).string();
+}
+
+json Campaign::definition() const {
+  json d;
+  d["scans"] = json::array();
+  for (const auto& s : scans)
+    d["scans"].push_back({{"file", absolutePath(s.path)}, {"name", s.name}});
+  d["models"] = json::array();
+  for (const auto& m : models)
+    d["models"].push_back({{"file", absolutePath(m.path)}, {"name", m.name}, {"scale", m.scale}});
+  d["groups"] = groups;
+  json p = paramsToJson(params);
+  p.erase("threads");  // results do not depend on it: a campaign may go on with other threads
+  d["parameters"] = std::move(p);
+  return d;
+}
+
+std::vector<CampaignScan> campaignScans(const std::vector<std::string>& paths) {
+  std::vector<CampaignScan> out;
+  std::map<std::string, int> seen;
+  for (const auto& p : paths) {
+    CampaignScan s;
+    s.path = p;
+    s.name = fs::path(p).stem().string();
+    if (s.name.empty()) s.name = "scan";
+    const int n = ++seen[s.name];
+    if (n > 1) s.name += "_" + std::to_string(n);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+void makeTasks(Campaign& c, std::size_t per_task) {
+  c.groups.clear();
+  c.group_names.clear();
+  c.tasks.clear();
+  const std::size_t n = c.models.size();
+  if (per_task == 0 || per_task >= n) {
+    std::vector<std::size_t> all(n);
+    for (std::size_t m = 0; m < n; ++m) all[m] = m;
+    c.groups.push_back(std::move(all));
+    c.group_names.push_back("all");
+  } else {
+    for (std::size_t first = 0; first < n; first += per_task) {
+      const std::size_t last = std::min(n, first + per_task);
+      std::vector<std::size_t> g;
+      for (std::size_t m = first; m < last; ++m) g.push_back(m);
+      c.groups.push_back(std::move(g));
+      c.group_names.push_back(last - first == 1 ? "models_" + std::to_string(first + 1)
+                                                : "models_" + std::to_string(first + 1) + "-" +
+                                                      std::to_string(last));
+    }
+  }
+  for (std::size_t s = 0; s < c.scans.size(); ++s)
+    for (std::size_t g = 0; g < c.groups.size(); ++g) {
+      CampaignTask t;
+      t.scan = s;
+      t.group = g;
+      t.id = c.groups.size() == 1 ? c.scans[s].name : c.scans[s].name + "/" + c.group_names[g];
+      c.tasks.push_back(std::move(t));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Journal
+
+Journal::~Journal() {
+  if (file_) std::fclose(file_);
+}
+
+bool Journal::open(const Campaign& c, std::vector<TaskState>& states, std::string* why) {
+  path_ = c.journalPath();
+  states.assign(c.tasks.size(), TaskState());
+  std::error_code ec;
+  fs::create_directories(c.out_dir, ec);
+  if (ec) {
+    *why = "--out '" + c.out_dir + "': cannot create the folder (" + ec.message() + ")";
+    return false;
+  }
+  const json definition = c.definition();
+  bool fresh = true, torn = false;
+  if (fs::exists(path_)) {
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) {
+      *why = "cannot read the journal '" + path_ + "'";
+      return false;
+    }
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    const std::string text = buffer.str();
+    torn = !text.empty() && text.back() != '\n';
+    std::vector<std::string> lines;
+    std::istringstream split(text);
+    for (std::string line; std::getline(split, line);)
+      if (!line.empty()) lines.push_back(line);
+    for (std::size_t k = 0; k < lines.size(); ++k) {
+      const std::string where = "the journal '" + path_ + "' line " + std::to_string(k + 1);
+      json e = json::parse(lines[k], nullptr, false);
+      if (e.is_discarded() || !e.is_object()) {
+        if (k + 1 == lines.size() && torn) break;  // cut short by a stop while it was written
+        *why = where + " is not a JSON object: the file is damaged (remove it to start over)";
+        return false;
+      }
+      const std::string event = e.value("event", "");
+      if (k == 0) {
+        if (event != "campaign" || !e.contains("definition")) {
+          *why = where + " is not a campaign's first line (remove the file to start over)";
+          return false;
+        }
+        if (e["definition"] != definition) {
+          *why = "'" + path_ +
+                 "' is the journal of another campaign (its scans, models, model groups or "
+                 "parameters differ from these): give another --out, or remove the folder to "
+                 "start over";
+          return false;
+        }
+        continue;
+      }
+      const std::size_t t = e.value("task", static_cast<std::size_t>(-1));
+      if (t >= states.size() || e.value("id", "") != c.tasks[t].id) {
+        *why = where + ": no such task in this campaign (the file is damaged)";
+        return false;
+      }
+      TaskState& s = states[t];
+      if (event == "start") {
+        ++s.attempts;
+        s.rank = e.value("rank", -1);
+        s.host = e.value("host", "");
+      } else if (event == "done") {
+        s.done = true;
+        s.exit_code = e.value("exit", -1);
+        s.seconds = e.value("seconds", 0.0);
+        s.instances = e.value("instances", static_cast<std::size_t>(0));
+        s.rank = e.value("rank", -1);
+        s.host = e.value("host", "");
+      } else if (event == "failed") {
+        s.last_error = e.value("why", "");
+        s.seconds = e.value("seconds", 0.0);
+      } else if (event == "stopped") {
+        s.attempts = std::max(0, s.attempts - 1);
+      } else {
+        *why = where + ": unknown event '" + event + "' (the file is damaged)";
+        return false;
+      }
+    }
+    fresh = lines.empty();
+  }
+  file_ = std::fopen(path_.c_str(), "ab");
+  if (!file_) {
+    *why = "cannot write the journal '" + path_ + "' (" + std::strerror(errno) + ")";
+    return false;
+  }
+  if (torn && std::fputc('\n', file_) == EOF) {
+    *why = "cannot write the journal '" + path_ + "'";
+    return false;
+  }
+  if (fresh) return append({{"event", "campaign"}, {"definition", definition}}, why);
+  return true;
+}
+
+bool Journal::append(const json& line, std::string* why) {
+  const std::string text = line.dump() + "\n";
+  if (!file_ || std::fwrite(text.data(), 1, text.size(), file_) != text.size() ||
+      std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0) {
+    *why = "cannot append to the journal '" + path_ + "' (" + std::strerror(errno) + ")";
+    return false;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tasks
+
+json TaskOutcome::toJson() const {
+  return {{"task", task},
+          {"exit", exit_code},
+          {"seconds", seconds},
+          {"instances", instances},
+          {"why", why}};
+}
+
+TaskOutcome TaskOutcome::fromJson(const json& j) {
+  TaskOutcome o;
+  o.task = j.value("task", static_cast<std::size_t>(0));
+  o.exit_code = j.value("exit", 2);
+  o.seconds = j.value("seconds", 0.0);
+  o.instances = j.value("instances", static_cast<std::size_t>(0));
+  o.why = j.value("why", "");
+  return o;
+}
+
+namespace {
+
+/// Instances of every model in a parts list's result.json.
+std::size_t countInstances(const json& result) {
+  std::size_t n = 0;
+  if (result.contains("models") && result["models"].is_array())
+    for (const auto& m : result["models"])
+      if (m.contains("instances") && m["instances"].is_array()) n += m["instances"].size();
+  return n;
+}
+
+bool readJson(const fs::path& path, json& out, std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *why = "cannot read '" + path.string() + "'";
+    return false;
+  }
+  out = json::parse(in, nullptr, false);
+  if (out.is_discarded()) {
+    *why = "'" + path.string() + "' is not JSON";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TaskOutcome runCampaignTask(const Campaign& c, std::size_t task) {
+  TaskOutcome out;
+  out.task = task;
+  const auto t0 = std::chrono::steady_clock::now();
+  const CampaignTask& t = c.tasks.at(task);
+  try {
+    std::vector<PartsModel> models;
+    for (std::size_t m : c.groups.at(t.group)) models.push_back(c.models.at(m));
+    std::vector<SceneInput> scenes(1);
+    scenes[0].label = c.scans.at(t.scan).path;
+    scenes[0].out_dir = c.taskDir(task);
+    SceneRun run;
+    run.argv = c.argv;
+    run.params = c.params;
+    run.params.execution.cancel = &interruptFlag();
+    run.params_path = c.params_path;
+    run.width = c.width;
+    run.height = c.height;
+    Progress progress(stderr, false, true);
+    int code;
+    {
+      const QuietStdout quiet;  // the parts list's table: campaign.json has it
+      code = recognizePartsScenes(models, scenes, run, progress, c.modelsDir(),
+                                  ModelCacheUse::kReadIfFits);
+    }
+    out.exit_code = code;
+    if (code == kExitFound || code == kExitNone) {
+      json result;
+      std::string why;
+      if (!readJson(fs::path(c.taskDir(task)) / "result.json", result, &why)) {
+        out.exit_code = kExitUsage;
+        out.why = why;
+      } else {
+        out.instances = countInstances(result);
+      }
+    } else if (code != kExitInterrupted) {
+      out.exit_code = kExitUsage;
+      out.why = lastErrorMessage();
+    }
+  } catch (const std::exception& e) {
+    out.exit_code = kExitUsage;
+    out.why = std::string("error: ") + e.what();
+  }
+  out.seconds = secondsSince(t0);
+  return out;
+}
+
+bool prepareCampaignModels(const Campaign& c, std::string* why) {
+  for (const PartsModel& m : c.models) {
+    ModelCache cache;
+    if (!openModelCache(c.modelsDir(), m.path, cache, why, m.name, m.scale)) return false;
+    if (fs::exists(cache.file)) continue;  // prepared by an earlier run of this campaign
+    const auto t0 = std::chrono::steady_clock::now();
+    RecognizerParams params = c.params;
+    params.execution.cancel = &interruptFlag();
+    Recognizer recognizer(params);
+    recognizer.setModel(m.surface);
+    if (!recognizer.prepareModel(params.pipeline.sampling_interval, why)) {
+      *why = m.where + ": model '" + m.path + "': " + *why;
+      return false;
+    }
+    const std::shared_ptr<PreparedModel> prepared = recognizer.preparedModel();
+    const std::string tmp = cache.file + ".tmp" + std::to_string(::getpid());
+    if (!savePreparedModel(tmp, *prepared, recognizer.modelRecord(prepared->d), cache.source, why))
+      return false;
+    std::error_code ec;
+    fs::rename(tmp, cache.file, ec);
+    if (ec) {
+      *why = "cannot rename '" + tmp + "' to '" + cache.file + "' (" + ec.message() + ")";
+      return false;
+    }
+    std::cerr << "model " << m.name << ": prepared at d = " << prepared->d << " in "
+              << secondsSince(t0) << " s -> " << cache.file << "\n";
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scheduling
+
+namespace {
+
+double wallClock() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+CampaignScheduler::CampaignScheduler(const Campaign& c, Journal& journal,
+                                     std::vector<TaskState> states)
+    : c_(c), journal_(journal), states_(std::move(states)) {
+  for (std::size_t t = 0; t < states_.size(); ++t)
+    if (!states_[t].done && states_[t].attempts < c_.max_attempts) queue_.push_back(t);
+}
+
+std::optional<std::size_t> CampaignScheduler::next() {
+  if (interruptFlag() || queue_.empty()) return std::nullopt;
+  if (c_.max_tasks > 0 && started_ >= c_.max_tasks) return std::nullopt;
+  const std::size_t t = queue_.front();
+  queue_.pop_front();
+  return t;
+}
+
+bool CampaignScheduler::started(std::size_t task, int rank, long pid, const std::string& host,
+                                std::string* why) {
+  TaskState& s = states_.at(task);
+  ++s.attempts;
+  s.rank = rank;
+  s.host = host;
+  ++started_;
+  ++running_;
+  return journal_.append({{"event", "start"},
+                          {"task", task},
+                          {"id", c_.tasks[task].id},
+                          {"attempt", s.attempts},
+                          {"rank", rank},
+                          {"pid", pid},
+                          {"host", host},
+                          {"time", wallClock()}},
+                         why);
+}
+
+bool CampaignScheduler::finished(const TaskOutcome& o, int rank, const std::string& host,
+                                 std::string* why) {
+  TaskState& s = states_.at(o.task);
+  if (running_ > 0) --running_;
+  json line = {{"task", o.task}, {"id", c_.tasks[o.task].id}, {"rank", rank},
+               {"host", host},   {"seconds", o.seconds},      {"time", wallClock()}};
+  s.seconds = o.seconds;
+  if (o.exit_code == kExitFound || o.exit_code == kExitNone) {
+    s.done = true;
+    s.exit_code = o.exit_code;
+    s.instances = o.instances;
+    line["event"] = "done";
+    line["exit"] = o.exit_code;
+    line["instances"] = o.instances;
+  } else if (o.exit_code == kExitInterrupted) {
+    s.attempts = std::max(0, s.attempts - 1);  // not the task's fault
+    line["event"] = "stopped";
+  } else {
+    s.last_error = o.why;
+    line["event"] = "failed";
+    line["why"] = o.why;
+    if (s.attempts < c_.max_attempts) queue_.push_back(o.task);  // once more, after the others
+  }
+  return journal_.append(line, why);
+}
+
+void CampaignScheduler::report(const TaskOutcome& o, int rank) const {
+  const TaskState& s = states_.at(o.task);
+  std::ostringstream line;
+  line << "task " << (o.task + 1) << " of " << c_.tasks.size() << " " << c_.tasks[o.task].id
+       << ": ";
+  if (s.done)
+    line << o.instances << " instance(s)";
+  else if (o.exit_code == kExitInterrupted)
+    line << "stopped";
+  else
+    line << "failed (attempt " << s.attempts << " of " << c_.max_attempts << "): " << o.why;
+  line << " on rank " << rank << " in " << o.seconds << " s\n";
+  std::cerr << line.str();
+}
+
+int campaignExitCode(const Campaign& c, const std::vector<TaskState>& states) {
+  bool pending = false, failed = false;
+  for (const auto& s : states) {
+    if (s.done) continue;
+    if (s.attempts >= c.max_attempts)
+      failed = true;
+    else
+      pending = true;
+  }
+  if (pending) return kCampaignIncomplete;
+  return failed ? kCampaignFailed : kCampaignComplete;
+}
+
+std::string hostName() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0) return "";
+  return name;
+}
+
+int runCampaignLocal(Campaign& c, std::string* why) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Journal journal;
+  std::vector<TaskState> states;
+  if (!journal.open(c, states, why)) return kExitUsage;
+  if (!prepareCampaignModels(c, why)) return interruptFlag() ? kExitInterrupted : kExitUsage;
+  CampaignScheduler scheduler(c, journal, std::move(states));
+  const std::string host = hostName();
+  while (const std::optional<std::size_t> t = scheduler.next()) {
+    if (!scheduler.started(*t, 0, static_cast<long>(::getpid()), host, why)) return kExitUsage;
+    const TaskOutcome outcome = runCampaignTask(c, *t);
+    if (!scheduler.finished(outcome, 0, host, why)) return kExitUsage;
+    scheduler.report(outcome, 0);
+  }
+  if (!writeCampaignJson(c, scheduler.states(), 1, secondsSince(t0), why)) return kExitUsage;
+  if (interruptFlag()) return kExitInterrupted;
+  return campaignExitCode(c, scheduler.states());
+}
+
+// ---------------------------------------------------------------------------------------------
+// campaign.json
+
+bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, int ranks,
+                       double seconds, std::string* why) {
+  json j;
+  j["tool"] = "pcl_spinrec_campaign";
+  j["version"] = PCL_SPINREC_VERSION_STRING;
+  j["command_line"] = c.argv;
+  j["ranks"] = ranks;
+  j["run_seconds"] = seconds;
+  j["models"] = json::array();
+  for (std::size_t g = 0; g < c.groups.size(); ++g)
+    for (std::size_t m : c.groups[g])
+      j["models"].push_back({{"name", c.models[m].name},
+                             {"file", c.models[m].path},
+                             {"scale", c.models[m].scale},
+                             {"group", c.group_names[g]}});
+  std::size_t done = 0, failed = 0, pending = 0, instances = 0;
+  double task_seconds = 0.0;
+  j["tasks"] = json::array();
+  std::vector<json> scans(c.scans.size());
+  for (std::size_t s = 0; s < c.scans.size(); ++s)
+    scans[s] = {{"name", c.scans[s].name},
+                {"file", c.scans[s].path},
+                {"tasks", json::array()},
+                {"instances", json::array()}};
+  for (std::size_t t = 0; t < c.tasks.size(); ++t) {
+    const CampaignTask& task = c.tasks[t];
+    const TaskState& st = states.at(t);
+    const std::string state =
+        st.done ? "done" : (st.attempts >= c.max_attempts ? "failed" : "pending");
+    done += st.done;
+    failed += state == "failed";
+    pending += state == "pending";
+    const fs::path folder = fs::path("scans") / task.id;
+    json e = {{"id", task.id},
+              {"scan", c.scans[task.scan].name},
+              {"group", c.group_names[task.group]},
+              {"state", state},
+              {"attempts", st.attempts},
+              {"rank", st.rank},
+              {"host", st.host},
+              {"seconds", st.seconds}};
+    if (!st.last_error.empty()) e["error"] = st.last_error;
+    if (st.done) {
+      task_seconds += st.seconds;
+      e["result"] = (folder / "result.json").string();
+      json result;
+      if (!readJson(fs::path(c.out_dir) / folder / "result.json", result, why)) return false;
+      for (const auto& m : result.value("models", json::array()))
+        for (const auto& inst : m.value("instances", json::array())) {
+          json placed = {{"model", m.value("name", "")}, {"task", task.id}};
+          for (const char* key : {"instance", "T_scene_model", "translation", "rotation_axis",
+                                  "rotation_angle_deg", "score", "inliers", "rms"})
+            if (inst.contains(key)) placed[key] = inst[key];
+          scans[task.scan]["instances"].push_back(std::move(placed));
+          ++instances;
+        }
+      e["instances"] = st.instances;
+    }
+    scans[task.scan]["tasks"].push_back(task.id);
+    j["tasks"].push_back(std::move(e));
+  }
+  j["scans"] = scans;
+  j["summary"] = {{"scans", c.scans.size()}, {"models", c.models.size()},
+                  {"tasks", c.tasks.size()}, {"done", done},
+                  {"failed", failed},        {"pending", pending},
+                  {"instances", instances},  {"task_seconds", task_seconds},
+                  {"complete", pending == 0}};
+  return writeWhole(fs::path(c.out_dir) / "campaign.json", j.dump(2) + "\n", why);
+}
+
+}  // namespace pcl_spinrec::app

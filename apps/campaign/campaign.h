@@ -1,0 +1,173 @@
+#pragma once
+/// \file campaign.h
+/// pcl_spinrec_campaign: the scans of a survey (stations) against a parts list, as tasks of one
+/// scan and one group of models, run in one process or spread over the ranks of an MPI job
+/// (campaign_mpi.h). Every started and finished task is appended to DIR/journal.jsonl, so a
+/// campaign that stopped (interrupted, a rank lost, --max-tasks) goes on where it was when it
+/// is run again: finished tasks are not rerun, a task that failed twice is reported and not
+/// tried again. docs/campaign.md describes the files.
+
+#include <cstddef>
+#include <cstdio>
+#include <deque>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pcl_spinrec/recognition/recognizer.h"
+#include "recognize/parts_run.h"
+
+namespace pcl_spinrec::app {
+
+/// Exit codes of pcl_spinrec_campaign (2, bad usage or input, and 130, interrupted, as
+/// pcl_spinrec_recognize).
+constexpr int kCampaignComplete = 0;    ///< every task finished
+constexpr int kCampaignFailed = 1;      ///< every task ran; some failed twice (campaign.json)
+constexpr int kCampaignIncomplete = 3;  ///< stopped by --max-tasks: run again to go on
+
+/// One scan of the campaign.
+struct CampaignScan {
+  std::string path;  ///< the file
+  std::string name;  ///< its folder under DIR: the file's stem (made unique with _2, _3, ...)
+};
+
+/// One task: a scan against one group of models.
+struct CampaignTask {
+  std::size_t scan = 0, group = 0;
+  std::string id;  ///< "<scan name>/<group name>", also its folder under DIR
+};
+
+/// What the command line gave, and the tasks it makes.
+struct Campaign {
+  std::vector<std::string> argv;
+  std::string out_dir;
+  std::vector<CampaignScan> scans;
+  std::vector<PartsModel> models;  ///< read (and scaled) before any work
+  /// Model indices of each group (consecutive models of the list, --models-per-task).
+  std::vector<std::vector<std::size_t>> groups;
+  std::vector<std::string> group_names;  ///< "all", or "models_1-3" (1-based list positions)
+  std::vector<CampaignTask> tasks;       ///< scan-major: every group of scan 0, then scan 1 ...
+  RecognizerParams params;
+  std::string params_path;
+  int width = 960, height = 720;  ///< each task's result.png
+  /// Attempts of a task before it is reported failed (a run that stopped while the task was
+  /// running counts as one).
+  int max_attempts = 2;
+  /// Tasks started by this run at most (0 = all); the others are left for the next run.
+  std::size_t max_tasks = 0;
+
+  std::string journalPath() const;
+  std::string modelsDir() const;  ///< DIR/models: the prepared models, prepared once
+  std::string taskDir(std::size_t task) const;
+  /// The scans, models, groups and parameters: the journal's first line, compared when a
+  /// campaign is run again.
+  nlohmann::json definition() const;
+};
+
+/// Scan names (the files' stems, made unique) for `paths`.
+std::vector<CampaignScan> campaignScans(const std::vector<std::string>& paths);
+
+/// Groups of `per_task` consecutive models (0 or more than the list: one group) and the tasks
+/// of every scan with every group.
+void makeTasks(Campaign& c, std::size_t per_task);
+
+/// What the journal says of one task.
+struct TaskState {
+  bool done = false;
+  int attempts = 0;    ///< starts, less the ones stopped by an interruption
+  int exit_code = -1;  ///< of the finished run: 0 instances found, 1 none
+  double seconds = 0.0;
+  int rank = -1;
+  std::string host, last_error;
+  std::size_t instances = 0;
+};
+
+/// The campaign's journal, DIR/journal.jsonl: one JSON object per line, appended and flushed
+/// to the disk line by line. Lines: {"event": "campaign", "definition": ...} first, then
+/// "start" (task, rank, pid, host), "done" (task, exit, seconds, instances), "failed" (task,
+/// why) and "stopped" (task; interrupted, not counted as an attempt).
+class Journal {
+ public:
+  Journal() = default;
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  /// Reads the journal of `c` (when there is one) into `states` (one per task) and opens it
+  /// for appending; a new journal starts with the definition line. False with *why when it
+  /// cannot be read or written, or holds another campaign's definition. A last line cut short
+  /// (a process killed while writing it) is ignored.
+  bool open(const Campaign& c, std::vector<TaskState>& states, std::string* why);
+  /// Appends one line (and flushes it to the disk). False with *why when it cannot.
+  bool append(const nlohmann::json& line, std::string* why);
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+};
+
+/// The outcome of one task, as a worker reports it.
+struct TaskOutcome {
+  std::size_t task = 0;
+  int exit_code = 2;  ///< 0 instances found, 1 none, 2 failed, 130 interrupted
+  double seconds = 0.0;
+  std::size_t instances = 0;
+  std::string why;  ///< the error of a failed task
+  nlohmann::json toJson() const;
+  static TaskOutcome fromJson(const nlohmann::json& j);
+};
+
+/// Runs task `task` in this process on `c.params.execution.num_threads` threads: the scan read,
+/// the group's models recognized in it (pcl_spinrec_recognize's parts list, prepared models
+/// read from DIR/models when they fit), the files written into its folder. Nothing on stdout.
+TaskOutcome runCampaignTask(const Campaign& c, std::size_t task);
+
+/// Prepares every model at the d it resolves to alone (or the --interval) and writes it to
+/// DIR/models/<name>.spinrec-model, unless a file that fits is there. Progress on stderr.
+/// False with *why when a model cannot be prepared or written.
+bool prepareCampaignModels(const Campaign& c, std::string* why);
+
+/// The tasks' order and their journal lines, shared by the one-process run and the MPI
+/// scheduler: which task is next, what a finished one means (done, retried once, reported
+/// failed, stopped).
+class CampaignScheduler {
+ public:
+  CampaignScheduler(const Campaign& c, Journal& journal, std::vector<TaskState> states);
+  /// The next task to start, or none (all started, --max-tasks reached, or interrupted).
+  std::optional<std::size_t> next();
+  /// Task `task` started on `rank` (process `pid` on `host`): journalled.
+  bool started(std::size_t task, int rank, long pid, const std::string& host, std::string* why);
+  /// Task `outcome.task` ended on `rank`: journalled as done, failed (and queued once more when
+  /// it has attempts left) or stopped (interrupted).
+  bool finished(const TaskOutcome& outcome, int rank, const std::string& host, std::string* why);
+  /// Tasks started and not finished.
+  std::size_t running() const { return running_; }
+  const std::vector<TaskState>& states() const { return states_; }
+  /// A line on stderr per finished task: "task 3 of 12 scanA/all: done on rank 1 in 4.2 s ...".
+  void report(const TaskOutcome& outcome, int rank) const;
+
+ private:
+  const Campaign& c_;
+  Journal& journal_;
+  std::vector<TaskState> states_;
+  std::deque<std::size_t> queue_;
+  std::size_t started_ = 0, running_ = 0;
+};
+
+/// This machine's name ("" when it has none), for the journal.
+std::string hostName();
+
+/// Every task in this process, in order: the campaign's exit code (kCampaignComplete, ...).
+int runCampaignLocal(Campaign& c, std::string* why);
+
+/// DIR/campaign.json from the journal's states and each finished task's result.json: every
+/// scan with its instances of every model, every task with its state, the totals. False with
+/// *why when it cannot be written.
+bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, int ranks,
+                       double seconds, std::string* why);
+
+/// The exit code for the tasks' states: complete, failed, or incomplete.
+int campaignExitCode(const Campaign& c, const std::vector<TaskState>& states);
+
+}  // namespace pcl_spinrec::app

@@ -1,0 +1,273 @@
+// pcl_spinrec_campaign (issue 27): scans x model groups as journalled tasks; bad input stops
+// before any work; a campaign that stopped goes on without rerunning finished tasks; a failing
+// task is tried twice, then reported; over MPI ranks (mpirun) the same instances as in one
+// process, also when a worker rank is killed and the campaign run again.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "app_runner.h"
+
+namespace pcl_spinrec {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kScans = 6;
+
+class Campaign : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::freshTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  /// kScans small simulated scans of paper case 1 (seeds 1..kScans, scan_K.ply), the list
+  /// scans.txt, and parts.txt with the carton, the crate and the pipe.
+  void simulateScans() {
+    std::string list;
+    for (int k = 1; k <= kScans; ++k) {
+      const fs::path sim = dir_ / ("sim" + std::to_string(k));
+      fs::create_directories(sim);
+      const test::AppRun run =
+          test::runApp(PCL_SPINREC_SIMULATE_APP,
+                       {"--preset", "case1", "--resolution-factor", "0.25", "--seed",
+                        std::to_string(k), "--threads", "1", "--quiet", "--out", sim.string()},
+                       sim);
+      ASSERT_EQ(run.exit_code, 0) << run.err;
+      fs::copy_file(sim / "scan_mesh.ply", dir_ / ("scan_" + std::to_string(k) + ".ply"));
+      list += "scan_" + std::to_string(k) + ".ply\n";
+    }
+    test::writeFile(dir_ / "scans.txt", "# stations\n" + list);
+    for (const char* m : {"carton", "box_crate", "pipe_pipe"})
+      fs::copy_file(dir_ / "sim1" / "models" / (std::string(m) + ".ply"),
+                    dir_ / (std::string(m) + ".ply"));
+    test::writeFile(dir_ / "parts.txt", "carton.ply\nbox_crate.ply crate\npipe_pipe.ply pipe\n");
+  }
+
+  /// The campaign's options on scans.txt and parts.txt into `out`, with `more`.
+  std::vector<std::string> args(const fs::path& out, const std::vector<std::string>& more = {}) {
+    std::vector<std::string> a = {"--scans",    (dir_ / "scans.txt").string(),
+                                  "--models",   (dir_ / "parts.txt").string(),
+                                  "--out",      out.string(),
+                                  "--interval", "0.02"};
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
+  }
+
+  test::AppRun run(const std::vector<std::string>& a, const std::string& scratch) {
+    fs::create_directories(dir_ / scratch);
+    return test::runApp(PCL_SPINREC_CAMPAIGN_APP, a, dir_ / scratch);
+  }
+
+  static json read(const fs::path& file) { return json::parse(test::readFile(file)); }
+
+  static std::vector<json> journal(const fs::path& out) {
+    std::vector<json> lines;
+    std::istringstream in(test::readFile(out / "journal.jsonl"));
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty()) lines.push_back(json::parse(line));
+    return lines;
+  }
+
+  /// Per task id, how often the journal says it started and finished.
+  static std::map<std::string, int> count(const std::vector<json>& lines,
+                                          const std::string& event) {
+    std::map<std::string, int> n;
+    for (const auto& e : lines)
+      if (e.value("event", "") == event) ++n[e.value("id", "")];
+    return n;
+  }
+
+  /// Every scan's instances (model, pose, score, inliers) from campaign.json.
+  static json instances(const fs::path& out) {
+    json all = json::object();
+    const json campaign = read(out / "campaign.json");
+    for (const auto& s : campaign["scans"]) {
+      json kept = json::array();
+      for (const auto& i : s["instances"])
+        kept.push_back({i["model"], i["T_scene_model"], i["score"], i["inliers"]});
+      all[s["name"].get<std::string>()] = kept;
+    }
+    return all;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Campaign, BadInputStopsBeforeAnyWork) {
+  test::writeFile(dir_ / "scan_1.ply", "ply\n");
+  test::writeFile(dir_ / "carton.ply", "ply\n");
+  test::writeFile(dir_ / "scans.txt", "scan_1.ply\n\nnope.ply\n");
+  test::writeFile(dir_ / "parts.txt", "carton.ply\n");
+  const fs::path out = dir_ / "out";
+  test::AppRun r = run(args(out), "a");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("scans.txt line 3: no such file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  test::writeFile(dir_ / "scans.txt", "scan_1.ply\n");
+  test::writeFile(dir_ / "parts.txt", "# parts\ncarton.ply\nmissing.ply\n");
+  r = run(args(out), "b");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("parts.txt line 3: model '"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  r = run({"--scans", (dir_ / "scans.txt").string(), "--out", out.string()}, "c");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("give the models"), std::string::npos) << r.err;
+  r = run(args(out, {"--max-attempts", "0"}), "d");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--max-attempts must be >= 1"), std::string::npos) << r.err;
+}
+
+TEST_F(Campaign, AJournalOfAnotherCampaignIsRefused) {
+  ASSERT_NO_FATAL_FAILURE(simulateScans());
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out);
+  test::writeFile(out / "journal.jsonl",
+                  "{\"event\":\"campaign\",\"definition\":{\"scans\":[]}}\n");
+  const test::AppRun r = run(args(out), "a");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is the journal of another campaign"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "campaign.json"));
+  EXPECT_FALSE(fs::exists(out / "models"));
+}
+
+TEST_F(Campaign, AFailingTaskIsTriedTwiceThenReported) {
+  ASSERT_NO_FATAL_FAILURE(simulateScans());
+  test::writeFile(dir_ / "broken.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 3\nend_header\n1 2\n");
+  test::writeFile(dir_ / "scans.txt", "scan_1.ply\nbroken.ply\n");
+  const fs::path out = dir_ / "out";
+  test::AppRun r = run(args(out, {"--threads", "2"}), "a");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const json c = read(out / "campaign.json");
+  ASSERT_EQ(c["tasks"].size(), 2u);
+  EXPECT_EQ(c["tasks"][0]["state"], "done");
+  EXPECT_EQ(c["tasks"][1]["state"], "failed");
+  EXPECT_EQ(c["tasks"][1]["attempts"], 2);
+  EXPECT_NE(c["tasks"][1].value("error", "").find("broken.ply"), std::string::npos) << c.dump(2);
+  EXPECT_EQ(c["summary"]["failed"], 1);
+  EXPECT_GE(c["summary"]["instances"].get<int>(), 1);
+
+  // Run again: nothing is left to try, nothing is rerun.
+  r = run(args(out, {"--threads", "2"}), "b");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const std::map<std::string, int> starts = count(journal(out), "start");
+  EXPECT_EQ(starts.at("scan_1"), 1);
+  EXPECT_EQ(starts.at("broken"), 2);
+}
+
+TEST_F(Campaign, AStoppedCampaignGoesOnWithoutRerunningFinishedTasks) {
+  ASSERT_NO_FATAL_FAILURE(simulateScans());
+  const fs::path whole = dir_ / "whole", parts = dir_ / "parts";
+  test::AppRun r = run(args(whole, {"--threads", "2"}), "whole");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json expected = instances(whole);
+  ASSERT_EQ(expected.size(), static_cast<std::size_t>(kScans));
+  std::size_t found = 0;
+  for (const auto& [scan, list] : expected.items()) found += list.size();
+  EXPECT_GE(found, static_cast<std::size_t>(kScans)) << expected.dump();
+
+  r = run(args(parts, {"--threads", "2", "--max-tasks", "2"}), "first");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  json c = read(parts / "campaign.json");
+  EXPECT_EQ(c["summary"]["done"], 2);
+  EXPECT_EQ(c["summary"]["pending"], kScans - 2);
+  EXPECT_FALSE(c["summary"]["complete"].get<bool>());
+  // The rest, with other threads (results do not depend on them).
+  r = run(args(parts, {"--threads", "1"}), "rest");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<json> lines = journal(parts);
+  for (const auto& [id, n] : count(lines, "start")) EXPECT_EQ(n, 1) << id;
+  EXPECT_EQ(count(lines, "done").size(), static_cast<std::size_t>(kScans));
+  EXPECT_EQ(instances(parts), expected);
+  c = read(parts / "campaign.json");
+  EXPECT_TRUE(c["summary"]["complete"].get<bool>());
+  for (const auto& t : c["tasks"]) EXPECT_TRUE(fs::exists(parts / t["result"].get<std::string>()));
+}
+
+#ifdef PCL_SPINREC_MPIEXEC
+/// mpirun as root in a container (CI), on this machine only.
+std::vector<std::string> mpirunArgs(const std::vector<std::string>& campaign) {
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  std::vector<std::string> a = {"--oversubscribe", "-np", "3", PCL_SPINREC_CAMPAIGN_APP};
+  a.insert(a.end(), campaign.begin(), campaign.end());
+  return a;
+}
+
+TEST_F(Campaign, MpiRanksGiveTheOneProcessInstancesAndSurviveAKilledWorker) {
+  ASSERT_NO_FATAL_FAILURE(simulateScans());
+  const fs::path local = dir_ / "local", mpi = dir_ / "mpi", killed = dir_ / "killed";
+  test::AppRun r = run(args(local, {"--threads", "2"}), "local");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json expected = instances(local);
+  ASSERT_EQ(expected.size(), static_cast<std::size_t>(kScans));
+
+  fs::create_directories(dir_ / "mpi_run");
+  r = test::runApp(PCL_SPINREC_MPIEXEC, mpirunArgs(args(mpi)), dir_ / "mpi_run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(instances(mpi), expected);
+  json c = read(mpi / "campaign.json");
+  EXPECT_EQ(c["ranks"], 3);
+  std::set<int> ranks;
+  for (const auto& t : c["tasks"]) ranks.insert(t["rank"].get<int>());
+  EXPECT_EQ(ranks, (std::set<int>{1, 2})) << "rank 0 schedules, ranks 1 and 2 run the tasks";
+
+  // A worker killed once the first task is done: the job ends; run again, it completes.
+  fs::create_directories(dir_ / "killed_run");
+  const pid_t job =
+      test::spawnApp(PCL_SPINREC_MPIEXEC, mpirunArgs(args(killed)), dir_ / "killed_run");
+  ASSERT_GT(job, 0);
+  std::set<std::string> done_before;
+  long victim = -1;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (victim < 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (!fs::exists(killed / "journal.jsonl")) continue;
+    std::vector<json> lines;
+    try {
+      lines = journal(killed);
+    } catch (const std::exception&) {
+      continue;  // a line being written
+    }
+    const std::map<std::string, int> done = count(lines, "done");
+    if (done.empty()) continue;
+    for (const auto& e : lines)  // the last task started that has not finished
+      if (e.value("event", "") == "start" && !done.count(e.value("id", "")))
+        victim = e.value("pid", -1L);
+    for (const auto& [id, n] : done) done_before.insert(id);
+  }
+  ASSERT_GT(victim, 0) << "no task was running after the first one finished";
+  ASSERT_EQ(kill(static_cast<pid_t>(victim), SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(job, &status, 0), job);
+  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the job went on without a rank";
+  EXPECT_LT(done_before.size(), static_cast<std::size_t>(kScans));
+
+  fs::create_directories(dir_ / "again_run");
+  r = test::runApp(PCL_SPINREC_MPIEXEC, mpirunArgs(args(killed)), dir_ / "again_run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<json> lines = journal(killed);
+  const std::map<std::string, int> starts = count(lines, "start"), done = count(lines, "done");
+  EXPECT_EQ(done.size(), static_cast<std::size_t>(kScans));
+  for (const auto& [id, n] : done) EXPECT_EQ(n, 1) << id;
+  for (const std::string& id : done_before) EXPECT_EQ(starts.at(id), 1) << id << " was rerun";
+  EXPECT_EQ(instances(killed), expected);
+}
+#endif
+
+}  // namespace
+}  // namespace pcl_spinrec
