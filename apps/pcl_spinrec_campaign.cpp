@@ -7,10 +7,13 @@
 //
 // Exit codes: 0 every task done, 1 every task ran but some failed twice (campaign.json names
 // them), 2 bad usage or input, 3 stopped by --max-tasks (run again to go on), 130 interrupted.
+#include <pcl/console/print.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <boost/program_options.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -38,6 +41,7 @@ struct Options {
   std::vector<std::string> scans, models;
   std::string scans_file, models_file, out_dir, params_path, image_size = "960x720";
   float interval = 0.f;
+  double tile_size = 0.0, tile_padding = -1.0;
   int threads = 0, max_attempts = 2;
   std::size_t models_per_task = 0, max_tasks = 0;
   std::uint64_t seed = 0;
@@ -70,6 +74,12 @@ int parseOptions(int argc, char** argv, Options& o, int& width, int& height) {
     ("models-per-task", po::value(&o.models_per_task)->default_value(0)->value_name("N"),
      "models of one task (consecutive ones of the list; 0 = all: one task per scan, the models "
      "competing for its points)")
+    ("tile-size", po::value(&o.tile_size)->default_value(0.0)->value_name("S"),
+     "cut each scan into tiles: square cores of side S in x and y (the scan file's units), each "
+     "read with a padding around it, an instance reported by the tile its model centre lies in "
+     "(0 = whole scans)")
+    ("tile-padding", po::value(&o.tile_padding)->value_name("P"),
+     "the padding of a tile (default: the largest model's diameter plus 2 d)")
     ("max-tasks", po::value(&o.max_tasks)->default_value(0)->value_name("N"),
      "start at most N tasks in this run, leave the rest for the next (0 = all)")
     ("max-attempts", po::value(&o.max_attempts)->default_value(2)->value_name("N"),
@@ -81,11 +91,13 @@ int parseOptions(int argc, char** argv, Options& o, int& width, int& height) {
     ("seed", po::value(&o.seed), "seed of every random choice (as pcl_spinrec_recognize --seed)")
     ("threads", po::value(&o.threads)->default_value(0),
      "threads per task (0 = the cores, shared by the worker ranks of a machine)")
-    ("image-size", po::value(&o.image_size)->value_name("WxH"), "each task's result.png size");
+    ("image-size", po::value(&o.image_size)->value_name("WxH"), "each task's result.png size")
+    ("verbose", "PCL's own messages too (they are silenced otherwise)");
   // clang-format on
   po::variables_map vm;
   const int parsed = app::parseToolOptions(desc, argc, argv, vm, kExitCodes);
   if (parsed != app::kContinue) return parsed;
+  if (!vm.count("verbose")) pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   o.seed_given = vm.count("seed") > 0;
   o.threads_given = !vm["threads"].defaulted();
   if (o.scans.empty() && o.scans_file.empty())
@@ -97,6 +109,10 @@ int parseOptions(int argc, char** argv, Options& o, int& width, int& height) {
     return app::usageError("--interval must be >= 0 (0: each model's own d)");
   if (o.threads < 0) return app::usageError("--threads must be >= 0");
   if (o.max_attempts < 1) return app::usageError("--max-attempts must be >= 1");
+  if (!(o.tile_size >= 0.0) || !std::isfinite(o.tile_size))
+    return app::usageError("--tile-size must be a finite number >= 0 (0: whole scans)");
+  if (vm.count("tile-padding") && (!(o.tile_padding >= 0.0) || !std::isfinite(o.tile_padding)))
+    return app::usageError("--tile-padding must be a finite number >= 0");
   if (std::sscanf(o.image_size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 ||
       height < 16 || width > 8192 || height > 8192)
     return app::usageError("--image-size must be WxH with 16 <= W, H <= 8192, got '" +
@@ -136,6 +152,8 @@ int setUp(int argc, char** argv, app::Campaign& c) {
   code = app::loadPartsModels(cl, c.params, c.models);
   if (code != app::kContinue) return code;
   app::makeTasks(c, o.models_per_task);
+  c.tile_size = o.tile_size;
+  c.tile_padding = o.tile_padding >= 0.0 ? o.tile_padding : app::defaultTilePadding(c);
   return app::kContinue;
 }
 
@@ -166,6 +184,21 @@ class QuietStderr {
   int saved_ = -1;
 };
 
+#ifdef PCL_SPINREC_WITH_MPI
+/// Threads of a worker rank when --threads is 0: the machine's cores shared among its
+/// `local_workers` worker ranks, but no more than the cores the launcher bound the rank to
+/// (mpirun binds each rank to one core when there are at most 2 ranks, unless --bind-to none).
+int workerThreads(int local_workers) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  int share = std::max(1, cores / std::max(1, local_workers));
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0)
+    share = std::min(share, std::max(1, CPU_COUNT(&set)));
+  return share;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -186,16 +219,15 @@ int main(int argc, char** argv) {
     code = setUp(argc, argv, c);
   }
   std::string why;
+  // Tiles: rank 0 reads each scan once for its extent; the workers get each task's box with it.
+  if (code == app::kContinue && rank == 0 && c.tile_size > 0.0 && !app::makeTiledTasks(c, &why))
+    code = app::inputError("--tile-size: " + why);
 #ifdef PCL_SPINREC_WITH_MPI
   if (!mpi.allOk(code == app::kContinue)) return code == app::kContinue ? app::kExitUsage : code;
   if (mpi.size() > 1) {
-    if (c.params.execution.num_threads == 0 && rank != 0) {
-      const unsigned cores = std::thread::hardware_concurrency();
-      c.params.execution.num_threads =
-          std::max(1, static_cast<int>(cores > 0 ? cores : 1) / mpi.localWorkers());
-    } else {
-      mpi.localWorkers();  // (collective: every rank takes part)
-    }
+    const int local_workers = mpi.localWorkers();  // (collective: every rank takes part)
+    if (c.params.execution.num_threads == 0 && rank != 0)
+      c.params.execution.num_threads = workerThreads(local_workers);
     code = app::runCampaignMpi(c, mpi, &why);
   } else {
     code = app::runCampaignLocal(c, &why);

@@ -2,14 +2,17 @@
 
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -68,8 +71,8 @@ std::string Campaign::journalPath() const { return (fs::path(out_dir) / "journal
 
 std::string Campaign::modelsDir() const { return (fs::path(out_dir) / "models").string(); }
 
-std::string Campaign::taskDir(std::size_t task) const {
-  return (fs::path(out_dir) / "scans" / tasks.at(task).id).string();
+std::string Campaign::taskDir(const std::string& id) const {
+  return (fs::path(out_dir) / "scans" / id).string();
 }
 
 json Campaign::definition() const {
@@ -81,6 +84,8 @@ json Campaign::definition() const {
   for (const auto& m : models)
     d["models"].push_back({{"file", absolutePath(m.path)}, {"name", m.name}, {"scale", m.scale}});
   d["groups"] = groups;
+  d["tile_size"] = tile_size;
+  d["tile_padding"] = tile_size > 0.0 ? tile_padding : 0.0;
   json p = paramsToJson(params);
   p.erase("threads");  // results do not depend on it: a campaign may go on with other threads
   d["parameters"] = std::move(p);
@@ -131,6 +136,107 @@ void makeTasks(Campaign& c, std::size_t per_task) {
       t.id = c.groups.size() == 1 ? c.scans[s].name : c.scans[s].name + "/" + c.group_names[g];
       c.tasks.push_back(std::move(t));
     }
+  c.model_centres.clear();
+  c.merge_radius.clear();
+  for (const PartsModel& m : c.models) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::AlignedBox3d box;
+    const std::vector<Eigen::Vector3f> points = m.surface.positions();
+    for (const auto& p : points) {
+      sum += p.cast<double>();
+      box.extend(p.cast<double>());
+    }
+    c.model_centres.push_back(points.empty() ? sum : sum / static_cast<double>(points.size()));
+    c.merge_radius.push_back(points.empty() ? 0.0 : 0.5 * box.sizes().minCoeff());
+  }
+}
+
+json CampaignTask::toJson() const {
+  json j = {{"scan", scan}, {"group", group}, {"id", id}};
+  if (crop) j["crop"] = *crop;
+  if (core) j["core"] = *core;
+  return j;
+}
+
+CampaignTask CampaignTask::fromJson(const json& j) {
+  CampaignTask t;
+  t.scan = j.value("scan", static_cast<std::size_t>(0));
+  t.group = j.value("group", static_cast<std::size_t>(0));
+  t.id = j.value("id", "");
+  if (j.contains("crop")) t.crop = j["crop"].get<std::array<double, 6>>();
+  if (j.contains("core")) t.core = j["core"].get<std::array<double, 4>>();
+  return t;
+}
+
+double defaultTilePadding(const Campaign& c) {
+  double padding = 0.0;
+  for (const PartsModel& m : c.models) {
+    Eigen::AlignedBox3f box;
+    for (const auto& p : m.surface.positions()) box.extend(p);
+    if (box.isEmpty()) continue;
+    const double diameter = box.diagonal().norm();
+    const double d = c.params.pipeline.sampling_interval > 0.f
+                         ? c.params.pipeline.sampling_interval
+                         : diameter / c.params.pipeline.interval_divisor;
+    padding = std::max(padding, diameter + 2.0 * d);
+  }
+  return padding;
+}
+
+bool makeTiledTasks(Campaign& c, std::string* why) {
+  const double size = c.tile_size, pad = c.tile_padding;
+  std::vector<CampaignTask> tiled;
+  for (std::size_t s = 0; s < c.scans.size(); ++s) {
+    SceneInput si;
+    si.label = c.scans[s].path;
+    if (!loadScene(si, c.params, why)) return false;
+    // The extent and the occupied cores in the file's coordinates (the shift added back).
+    const Eigen::Vector3d shift = si.surface.shift;
+    const std::vector<Eigen::Vector3f> points = si.surface.positions();
+    si = SceneInput();
+    double x0 = std::numeric_limits<double>::max(), y0 = x0;
+    double x1 = std::numeric_limits<double>::lowest(), y1 = x1;
+    for (const auto& p : points) {
+      x0 = std::min(x0, p.x() + shift.x());
+      y0 = std::min(y0, p.y() + shift.y());
+      x1 = std::max(x1, p.x() + shift.x());
+      y1 = std::max(y1, p.y() + shift.y());
+    }
+    const long nx = static_cast<long>(std::floor((x1 - x0) / size)) + 1;
+    const long ny = static_cast<long>(std::floor((y1 - y0) / size)) + 1;
+    std::vector<char> occupied(static_cast<std::size_t>(nx * ny), 0);
+    for (const auto& p : points) {
+      const long i = std::min(nx - 1, static_cast<long>((p.x() + shift.x() - x0) / size));
+      const long j = std::min(ny - 1, static_cast<long>((p.y() + shift.y() - y0) / size));
+      occupied[static_cast<std::size_t>(j * nx + i)] = 1;
+    }
+    std::size_t tiles = 0;
+    for (long j = 0; j < ny; ++j)
+      for (long i = 0; i < nx; ++i) {
+        if (!occupied[static_cast<std::size_t>(j * nx + i)]) continue;
+        ++tiles;
+        const double cx0 = x0 + static_cast<double>(i) * size,
+                     cy0 = y0 + static_cast<double>(j) * size;
+        const std::array<double, 4> core = {cx0, cy0, cx0 + size, cy0 + size};
+        const std::array<double, 6> crop = {core[0] - pad, core[1] - pad, -1e30,
+                                            core[2] + pad, core[3] + pad, 1e30};
+        for (std::size_t g = 0; g < c.groups.size(); ++g) {
+          CampaignTask t;
+          t.scan = s;
+          t.group = g;
+          t.id = c.scans[s].name + "/tile_" + std::to_string(i) + "_" + std::to_string(j);
+          if (c.groups.size() > 1) t.id += "/" + c.group_names[g];
+          t.crop = crop;
+          t.core = core;
+          tiled.push_back(std::move(t));
+        }
+      }
+    std::cerr << "scan " << c.scans[s].name << ": " << points.size() << " points, " << tiles
+              << " tile(s) of " << size << " (grid " << nx << " x " << ny << ", padding " << pad
+              << ")\n";
+  }
+  c.tasks = std::move(tiled);
+  return true;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -288,17 +394,17 @@ bool readJson(const fs::path& path, json& out, std::string* why) {
 
 }  // namespace
 
-TaskOutcome runCampaignTask(const Campaign& c, std::size_t task) {
+TaskOutcome runCampaignTask(const Campaign& c, std::size_t index, const CampaignTask& t) {
   TaskOutcome out;
-  out.task = task;
+  out.task = index;
   const auto t0 = std::chrono::steady_clock::now();
-  const CampaignTask& t = c.tasks.at(task);
   try {
     std::vector<PartsModel> models;
     for (std::size_t m : c.groups.at(t.group)) models.push_back(c.models.at(m));
     std::vector<SceneInput> scenes(1);
     scenes[0].label = c.scans.at(t.scan).path;
-    scenes[0].out_dir = c.taskDir(task);
+    scenes[0].out_dir = c.taskDir(t.id);
+    scenes[0].crop = t.crop;
     SceneRun run;
     run.argv = c.argv;
     run.params = c.params;
@@ -317,7 +423,7 @@ TaskOutcome runCampaignTask(const Campaign& c, std::size_t task) {
     if (code == kExitFound || code == kExitNone) {
       json result;
       std::string why;
-      if (!readJson(fs::path(c.taskDir(task)) / "result.json", result, &why)) {
+      if (!readJson(fs::path(c.taskDir(t.id)) / "result.json", result, &why)) {
         out.exit_code = kExitUsage;
         out.why = why;
       } else {
@@ -480,7 +586,7 @@ int runCampaignLocal(Campaign& c, std::string* why) {
   const std::string host = hostName();
   while (const std::optional<std::size_t> t = scheduler.next()) {
     if (!scheduler.started(*t, 0, static_cast<long>(::getpid()), host, why)) return kExitUsage;
-    const TaskOutcome outcome = runCampaignTask(c, *t);
+    const TaskOutcome outcome = runCampaignTask(c, *t, c.tasks[*t]);
     if (!scheduler.finished(outcome, 0, host, why)) return kExitUsage;
     scheduler.report(outcome, 0);
   }
@@ -491,6 +597,56 @@ int runCampaignLocal(Campaign& c, std::string* why) {
 
 // ---------------------------------------------------------------------------------------------
 // campaign.json
+
+namespace {
+
+/// The model's centre at the pose of `inst` (result.json's, in the scan file's frame).
+Eigen::Vector3d posedCentre(const Eigen::Vector3d& centre, const json& inst) {
+  const json& T = inst.at("T_scene_model");
+  Eigen::Vector3d out;
+  for (int r = 0; r < 3; ++r) {
+    out[r] = T[r][3].get<double>();
+    for (int k = 0; k < 3; ++k) out[r] += T[r][k].get<double>() * centre[k];
+  }
+  return out;
+}
+
+/// One instance a task found, before the instances of a scan's tasks are merged.
+struct Found {
+  std::size_t model = 0;
+  double score = 0.0;
+  Eigen::Vector3d centre;
+  json placed;
+};
+
+/// The instances of one scan's tasks, best score first (then in task order), each kept unless
+/// a kept instance of the same model has its centre within that model's merge radius
+/// (Campaign::merge_radius): the same instance found by two overlapping tiles. Sets each kept
+/// one's "found_by" (how many tasks found it).
+json mergeFound(const Campaign& c, std::vector<Found> found) {
+  std::stable_sort(found.begin(), found.end(),
+                   [](const Found& a, const Found& b) { return a.score > b.score; });
+  std::vector<Found*> kept;
+  for (Found& f : found) {
+    Found* same = nullptr;
+    for (Found* k : kept)
+      if (k->model == f.model && (k->centre - f.centre).norm() < c.merge_radius[f.model]) {
+        same = k;
+        break;
+      }
+    if (same) {
+      same->placed["found_by"] = same->placed["found_by"].get<int>() + 1;
+      continue;
+    }
+    f.placed["found_by"] = 1;
+    kept.push_back(&f);
+  }
+  json out = json::array();
+  for (Found* k : kept) out.push_back(std::move(k->placed));
+  return out;
+}
+
+}  // namespace
 
 bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, int ranks,
                        double seconds, std::string* why) {
@@ -511,6 +667,7 @@ bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, 
   double task_seconds = 0.0;
   j["tasks"] = json::array();
   std::vector<json> scans(c.scans.size());
+  std::vector<std::vector<Found>> found(c.scans.size());
   for (std::size_t s = 0; s < c.scans.size(); ++s)
     scans[s] = {{"name", c.scans[s].name},
                 {"file", c.scans[s].path},
@@ -539,19 +696,33 @@ bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, 
       e["result"] = (folder / "result.json").string();
       json result;
       if (!readJson(fs::path(c.out_dir) / folder / "result.json", result, why)) return false;
-      for (const auto& m : result.value("models", json::array()))
+      for (const auto& m : result.value("models", json::array())) {
+        const std::string name = m.value("name", "");
+        std::size_t model = 0;
+        while (model < c.models.size() && c.models[model].name != name) ++model;
+        if (model == c.models.size()) continue;
         for (const auto& inst : m.value("instances", json::array())) {
-          json placed = {{"model", m.value("name", "")}, {"task", task.id}};
+          if (!inst.contains("T_scene_model")) continue;
+          Found f;
+          f.model = model;
+          f.score = inst.value("score", 0.0);
+          f.centre = posedCentre(c.model_centres[model], inst);
+          f.placed = {{"model", name}, {"task", task.id}};
           for (const char* key : {"instance", "T_scene_model", "translation", "rotation_axis",
                                   "rotation_angle_deg", "score", "inliers", "rms"})
-            if (inst.contains(key)) placed[key] = inst[key];
-          scans[task.scan]["instances"].push_back(std::move(placed));
-          ++instances;
+            if (inst.contains(key)) f.placed[key] = inst[key];
+          found[task.scan].push_back(std::move(f));
         }
+      }
       e["instances"] = st.instances;
     }
+    if (task.core) e["core"] = *task.core;
     scans[task.scan]["tasks"].push_back(task.id);
     j["tasks"].push_back(std::move(e));
+  }
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    scans[k]["instances"] = mergeFound(c, std::move(found[k]));
+    instances += scans[k]["instances"].size();
   }
   j["scans"] = scans;
   j["summary"] = {{"scans", c.scans.size()}, {"models", c.models.size()},

@@ -7,6 +7,8 @@
 /// is run again: finished tasks are not rerun, a task that failed twice is reported and not
 /// tried again. docs/campaign.md describes the files.
 
+#include <Eigen/Core>
+#include <array>
 #include <cstddef>
 #include <cstdio>
 #include <deque>
@@ -32,10 +34,18 @@ struct CampaignScan {
   std::string name;  ///< its folder under DIR: the file's stem (made unique with _2, _3, ...)
 };
 
-/// One task: a scan against one group of models.
+/// One task: a scan (or a tile of it) against one group of models.
 struct CampaignTask {
   std::size_t scan = 0, group = 0;
-  std::string id;  ///< "<scan name>/<group name>", also its folder under DIR
+  /// "<scan name>[/tile_<i>_<j>][/<group name>]", also its folder under DIR/scans.
+  std::string id;
+  /// A tile: the part of the scan read (xmin, ymin, zmin, xmax, ymax, zmax, the scan file's
+  /// coordinates: the tile's core grown by the padding in x and y, all of z) ...
+  std::optional<std::array<double, 6>> crop;
+  /// ... and its core (xmin, ymin, xmax, ymax): the cores cut the scan without overlap.
+  std::optional<std::array<double, 4>> core;
+  nlohmann::json toJson() const;
+  static CampaignTask fromJson(const nlohmann::json& j);
 };
 
 /// What the command line gave, and the tasks it makes.
@@ -56,10 +66,20 @@ struct Campaign {
   int max_attempts = 2;
   /// Tasks started by this run at most (0 = all); the others are left for the next run.
   std::size_t max_tasks = 0;
+  /// Tiles (makeTiledTasks()): the side of a tile's core in x and y (scan file units; 0 = no
+  /// tiles) and the padding around it (the largest model's diameter plus 2 d).
+  double tile_size = 0.0, tile_padding = 0.0;
+  /// Each model's centre in its own frame (the mean of its points, scaled) and its merge
+  /// radius: half the smallest side of its bounding box (scan units). Two instances of a model
+  /// that tasks of one scan found (overlapping tiles) with their centres closer than that are
+  /// one instance: the copies of a solid box cannot lie closer (for shapes that nest, such as
+  /// stacked bowls, they can, and such copies would be merged).
+  std::vector<Eigen::Vector3d> model_centres;
+  std::vector<double> merge_radius;
 
   std::string journalPath() const;
   std::string modelsDir() const;  ///< DIR/models: the prepared models, prepared once
-  std::string taskDir(std::size_t task) const;
+  std::string taskDir(const std::string& id) const;  ///< DIR/scans/<task id>
   /// The scans, models, groups and parameters: the journal's first line, compared when a
   /// campaign is run again.
   nlohmann::json definition() const;
@@ -69,8 +89,19 @@ struct Campaign {
 std::vector<CampaignScan> campaignScans(const std::vector<std::string>& paths);
 
 /// Groups of `per_task` consecutive models (0 or more than the list: one group) and the tasks
-/// of every scan with every group.
+/// of every scan with every group; the model centres.
 void makeTasks(Campaign& c, std::size_t per_task);
+
+/// The largest model's diameter (bounding-box diagonal) plus 2 d, d being the --interval or
+/// that model's own (its diagonal / interval_divisor, Recognizer::resolve() without a scan):
+/// the padding that keeps every instance whole in the tile its centre lies in.
+double defaultTilePadding(const Campaign& c);
+
+/// Replaces the tasks by tiles of c.tile_size (> 0): each scan is read (for its extent in x and
+/// y and which cores hold points), cut into a grid of square cores from its minimum corner, and
+/// every core with points becomes a task per group. Progress on stderr. False with *why when a
+/// scan cannot be read.
+bool makeTiledTasks(Campaign& c, std::string* why);
 
 /// What the journal says of one task.
 struct TaskState {
@@ -118,10 +149,11 @@ struct TaskOutcome {
   static TaskOutcome fromJson(const nlohmann::json& j);
 };
 
-/// Runs task `task` in this process on `c.params.execution.num_threads` threads: the scan read,
-/// the group's models recognized in it (pcl_spinrec_recognize's parts list, prepared models
-/// read from DIR/models when they fit), the files written into its folder. Nothing on stdout.
-TaskOutcome runCampaignTask(const Campaign& c, std::size_t task);
+/// Runs `task` (task number `index`) in this process on `c.params.execution.num_threads`
+/// threads: the scan read (its tile's box only), the group's models recognized in it
+/// (pcl_spinrec_recognize's parts list, prepared models read from DIR/models when they fit),
+/// the files written into its folder. Nothing on stdout.
+TaskOutcome runCampaignTask(const Campaign& c, std::size_t index, const CampaignTask& task);
 
 /// Prepares every model at the d it resolves to alone (or the --interval) and writes it to
 /// DIR/models/<name>.spinrec-model, unless a file that fits is there. Progress on stderr.
@@ -162,7 +194,8 @@ std::string hostName();
 int runCampaignLocal(Campaign& c, std::string* why);
 
 /// DIR/campaign.json from the journal's states and each finished task's result.json: every
-/// scan with its instances of every model, every task with its state, the totals. False with
+/// scan with its instances of every model (those of overlapping tiles merged: merge_radius),
+/// every task with its state, the totals. False with
 /// *why when it cannot be written.
 bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, int ranks,
                        double seconds, std::string* why);

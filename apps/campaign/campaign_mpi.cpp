@@ -22,7 +22,7 @@ namespace {
 /// Messages between rank 0 and the workers; the payload is text (JSON or a task index).
 enum Tag : int {
   kReady = 1,   ///< worker -> 0: {"pid", "host"}, once at the start
-  kTask = 2,    ///< 0 -> worker: the task index to run
+  kTask = 2,    ///< 0 -> worker: the task to run (CampaignTask::toJson() and its "index")
   kStop = 3,    ///< 0 -> worker: no more work
   kResult = 4,  ///< worker -> 0: TaskOutcome::toJson(); the worker is ready again
 };
@@ -81,7 +81,9 @@ int schedule(Campaign& c, const MpiSession& mpi, std::string* why) {
       const int w = idle.back();
       idle.pop_back();
       journal_ok = scheduler.started(*t, w, who[w].first, who[w].second, why);
-      sendText(w, kTask, std::to_string(*t));
+      json task = c.tasks[*t].toJson();
+      task["index"] = *t;
+      sendText(w, kTask, task.dump());
     }
     if (scheduler.running() == 0) {  // nothing is coming back: stop whoever waits for work
       for (int w : idle) sendText(w, kStop, "");
@@ -121,7 +123,9 @@ int work(Campaign& c) {
     receiveText(0, from, tag, text);
     if (tag == kStop) return 0;
     if (tag != kTask) continue;
-    const TaskOutcome outcome = runCampaignTask(c, std::stoul(text));
+    const json task = json::parse(text);
+    const TaskOutcome outcome = runCampaignTask(c, task.value("index", static_cast<std::size_t>(0)),
+                                                CampaignTask::fromJson(task));
     sendText(0, kResult, outcome.toJson().dump());
   }
 }

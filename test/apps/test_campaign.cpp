@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <Eigen/Core>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -71,6 +72,11 @@ class Campaign : public ::testing::Test {
   }
 
   static json read(const fs::path& file) { return json::parse(test::readFile(file)); }
+
+  static Eigen::Vector3d translation(const json& instance) {
+    const json& T = instance["T_scene_model"];
+    return {T[0][3].get<double>(), T[1][3].get<double>(), T[2][3].get<double>()};
+  }
 
   static std::vector<json> journal(const fs::path& out) {
     std::vector<json> lines;
@@ -196,6 +202,40 @@ TEST_F(Campaign, AStoppedCampaignGoesOnWithoutRerunningFinishedTasks) {
   c = read(parts / "campaign.json");
   EXPECT_TRUE(c["summary"]["complete"].get<bool>());
   for (const auto& t : c["tasks"]) EXPECT_TRUE(fs::exists(parts / t["result"].get<std::string>()));
+}
+
+TEST_F(Campaign, TilesReportAnInstanceThatOverlappingTilesFoundOnce) {
+  ASSERT_NO_FATAL_FAILURE(simulateScans());
+  test::writeFile(dir_ / "scans.txt", "scan_4.ply\n");
+  const fs::path tiles = dir_ / "tiles";
+  const test::AppRun r = run(args(tiles, {"--threads", "2", "--tile-size", "1.0"}), "tiles");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json c = read(tiles / "campaign.json");
+  ASSERT_GE(c["tasks"].size(), 4u);
+  // Every instance any tile found (its own result.json).
+  std::vector<std::pair<std::string, Eigen::Vector3d>> by_tiles;
+  for (const auto& t : c["tasks"]) {
+    EXPECT_EQ(t["state"], "done");
+    ASSERT_TRUE(t.contains("core")) << t.dump();
+    const json result = read(tiles / t["result"].get<std::string>());
+    for (const auto& m : result["models"])
+      for (const auto& i : m["instances"])
+        by_tiles.emplace_back(m["name"].get<std::string>(), translation(i));
+  }
+  const json merged = c["scans"][0]["instances"];
+  ASSERT_FALSE(merged.empty());
+  // Padded tiles overlap: instances are found by several tiles, and reported once.
+  EXPECT_LT(merged.size(), by_tiles.size());
+  int found_by = 0;
+  for (const auto& m : merged) found_by += m["found_by"].get<int>();
+  EXPECT_EQ(found_by, static_cast<int>(by_tiles.size()));
+  constexpr double kApart = 0.15;  // m: less than any two cartons of case 1 are apart
+  for (const auto& [model, t] : by_tiles) {
+    int matches = 0;
+    for (const auto& m : merged)
+      matches += m["model"] == model && (translation(m) - t).norm() < kApart;
+    EXPECT_EQ(matches, 1) << model << " at " << t.transpose();
+  }
 }
 
 #ifdef PCL_SPINREC_MPIEXEC
