@@ -223,6 +223,9 @@ int main(int argc, char** argv) {
   if (code == app::kContinue && rank == 0 && c.tile_size > 0.0 && !app::makeTiledTasks(c, &why))
     code = app::inputError("--tile-size: " + why);
 #ifdef PCL_SPINREC_WITH_MPI
+  if (mpi.size() > 1) app::forgetKeptScan();  // rank 0 runs no task
+#endif
+#ifdef PCL_SPINREC_WITH_MPI
   if (!mpi.allOk(code == app::kContinue)) return code == app::kContinue ? app::kExitUsage : code;
   if (mpi.size() > 1) {
     const int local_workers = mpi.localWorkers();  // (collective: every rank takes part)

@@ -155,6 +155,7 @@ json CampaignTask::toJson() const {
   json j = {{"scan", scan}, {"group", group}, {"id", id}};
   if (crop) j["crop"] = *crop;
   if (core) j["core"] = *core;
+  if (!model_d.empty()) j["model_d"] = model_d;
   return j;
 }
 
@@ -165,6 +166,7 @@ CampaignTask CampaignTask::fromJson(const json& j) {
   t.id = j.value("id", "");
   if (j.contains("crop")) t.crop = j["crop"].get<std::array<double, 6>>();
   if (j.contains("core")) t.core = j["core"].get<std::array<double, 4>>();
+  if (j.contains("model_d")) t.model_d = j["model_d"].get<std::vector<float>>();
   return t;
 }
 
@@ -183,17 +185,58 @@ double defaultTilePadding(const Campaign& c) {
   return padding;
 }
 
+namespace {
+
+/// The scan keptScan() read last.
+struct KeptScan {
+  std::size_t index = static_cast<std::size_t>(-1);
+  std::string path;
+  SurfaceInput surface;
+};
+
+KeptScan& keptScanState() {
+  static KeptScan kept;
+  return kept;
+}
+
+}  // namespace
+
+bool keptScan(const Campaign& c, std::size_t scan, SurfaceInput& out, std::string* why) {
+  KeptScan& kept = keptScanState();
+  if (kept.index != scan || kept.path != c.scans.at(scan).path) {
+    forgetKeptScan();  // the previous scan's memory first
+    SceneInput si;
+    si.label = c.scans.at(scan).path;
+    if (!loadScene(si, c.params, why)) return false;
+    kept.surface = std::move(si.surface);
+    kept.index = scan;
+    kept.path = c.scans[scan].path;
+  }
+  out = kept.surface;
+  return true;
+}
+
+void forgetKeptScan() { keptScanState() = KeptScan(); }
+
 bool makeTiledTasks(Campaign& c, std::string* why) {
   const double size = c.tile_size, pad = c.tile_padding;
   std::vector<CampaignTask> tiled;
   for (std::size_t s = 0; s < c.scans.size(); ++s) {
-    SceneInput si;
-    si.label = c.scans[s].path;
-    if (!loadScene(si, c.params, why)) return false;
+    SurfaceInput surface;
+    if (!keptScan(c, s, surface, why)) return false;
     // The extent and the occupied cores in the file's coordinates (the shift added back).
-    const Eigen::Vector3d shift = si.surface.shift;
-    const std::vector<Eigen::Vector3f> points = si.surface.positions();
-    si = SceneInput();
+    const Eigen::Vector3d shift = surface.shift;
+    const std::vector<Eigen::Vector3f> points = surface.positions();
+    // Each model's d on the whole scan (its point spacing, its area under the sample bound).
+    const auto whole = std::make_shared<const SurfaceInput>(std::move(surface));
+    std::vector<float> model_d(c.models.size(), 0.f);
+    for (std::size_t m = 0; m < c.models.size(); ++m) {
+      Recognizer r(c.params);
+      r.setModel(c.models[m].surface);
+      r.setScene(whole);
+      const ResolvedParameters resolved = r.resolve();
+      if (resolved.ok) model_d[m] = resolved.d;
+    }
     double x0 = std::numeric_limits<double>::max(), y0 = x0;
     double x1 = std::numeric_limits<double>::lowest(), y1 = x1;
     for (const auto& p : points) {
@@ -228,6 +271,7 @@ bool makeTiledTasks(Campaign& c, std::string* why) {
           if (c.groups.size() > 1) t.id += "/" + c.group_names[g];
           t.crop = crop;
           t.core = core;
+          for (std::size_t m : c.groups[g]) t.model_d.push_back(model_d[m]);
           tiled.push_back(std::move(t));
         }
       }
@@ -401,10 +445,21 @@ TaskOutcome runCampaignTask(const Campaign& c, std::size_t index, const Campaign
   try {
     std::vector<PartsModel> models;
     for (std::size_t m : c.groups.at(t.group)) models.push_back(c.models.at(m));
+    for (std::size_t k = 0; k < models.size() && k < t.model_d.size(); ++k)
+      models[k].interval = t.model_d[k];
     std::vector<SceneInput> scenes(1);
     scenes[0].label = c.scans.at(t.scan).path;
     scenes[0].out_dir = c.taskDir(t.id);
     scenes[0].crop = t.crop;
+    if (t.crop) {  // a tile: its box of the scan this process read last (or reads now)
+      std::string why;
+      if (!keptScan(c, t.scan, scenes[0].surface, &why) || !finishScene(scenes[0], &why)) {
+        out.exit_code = kExitUsage;
+        out.why = why;
+        out.seconds = secondsSince(t0);
+        return out;
+      }
+    }
     SceneRun run;
     run.argv = c.argv;
     run.params = c.params;

@@ -44,6 +44,9 @@ struct CampaignTask {
   std::optional<std::array<double, 6>> crop;
   /// ... and its core (xmin, ymin, xmax, ymax): the cores cut the scan without overlap.
   std::optional<std::array<double, 4>> core;
+  /// A tile: the d each model of the group resolved to on the whole scan (in group order; 0 =
+  /// the tile resolves it), so that a tile samples the scan as the whole scan's run would.
+  std::vector<float> model_d;
   nlohmann::json toJson() const;
   static CampaignTask fromJson(const nlohmann::json& j);
 };
@@ -98,9 +101,9 @@ void makeTasks(Campaign& c, std::size_t per_task);
 double defaultTilePadding(const Campaign& c);
 
 /// Replaces the tasks by tiles of c.tile_size (> 0): each scan is read (for its extent in x and
-/// y and which cores hold points), cut into a grid of square cores from its minimum corner, and
-/// every core with points becomes a task per group. Progress on stderr. False with *why when a
-/// scan cannot be read.
+/// y, which cores hold points, and the d each model resolves to on it), cut into a grid of
+/// square cores from its minimum corner, and every core with points becomes a task per group.
+/// Progress on stderr. False with *why when a scan cannot be read.
 bool makeTiledTasks(Campaign& c, std::string* why);
 
 /// What the journal says of one task.
@@ -148,6 +151,13 @@ struct TaskOutcome {
   nlohmann::json toJson() const;
   static TaskOutcome fromJson(const nlohmann::json& j);
 };
+
+/// Scan `scan` as read (before any crop), copied into `out`: the file is read only when it is
+/// not the scan read last by this process (the tiles of one scan follow one another). False
+/// with *why when it cannot be read.
+bool keptScan(const Campaign& c, std::size_t scan, SurfaceInput& out, std::string* why);
+/// Frees the scan keptScan() holds (rank 0 of an MPI job, which runs no task, after tiling).
+void forgetKeptScan();
 
 /// Runs `task` (task number `index`) in this process on `c.params.execution.num_threads`
 /// threads: the scan read (its tile's box only), the group's models recognized in it

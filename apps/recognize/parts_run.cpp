@@ -405,7 +405,7 @@ int recognizePartsScenes(std::vector<PartsModel>& models, std::vector<SceneInput
   for (auto& m : models) {
     progress.line("model " + m.name + ": " + m.surface.description +
                   (m.scale != 1.0 ? " (scaled by " + std::to_string(m.scale) + ")" : ""));
-    parts.addModel(m.name, m.surface);
+    parts.addModel(m.name, m.surface, m.interval);
   }
   std::string why;
   std::vector<ModelCache> caches;

@@ -21,6 +21,9 @@ struct PartsModel {
   std::string where;  ///< "--model" or "LIST line N": where it was given, for messages
   double scale = 1.0;
   SurfaceInput surface;
+  /// Its sampling interval d (0 = the parameters'): a campaign's tile gets the d the model
+  /// resolved to on the whole scan.
+  float interval = 0.f;
 };
 
 /// `s` with every coordinate multiplied by `scale` (> 0; a uniform scale keeps the normals).

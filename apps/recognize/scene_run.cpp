@@ -76,6 +76,10 @@ bool loadScene(SceneInput& si, const RecognizerParams& params, std::string* why)
     *why = "--scene '" + si.label + "' has no surface";
     return false;
   }
+  return finishScene(si, why);
+}
+
+bool finishScene(SceneInput& si, std::string* why) {
   if (si.crop) {
     const std::array<double, 6>& box = *si.crop;
     const Eigen::Vector3d lo(box[0], box[1], box[2]), hi(box[3], box[4], box[5]);

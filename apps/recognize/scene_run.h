@@ -74,4 +74,8 @@ void cropSurface(SurfaceInput& s, const Eigen::Vector3f& lo, const Eigen::Vector
 /// --scene) when it cannot be read or has no surface.
 bool loadScene(SceneInput& si, const RecognizerParams& params, std::string* why);
 
+/// What loadScene() does once the file is read into si.surface: the --crop box kept (false
+/// with *why when nothing is left), the eye, the ground truth shifted; sets si.loaded.
+bool finishScene(SceneInput& si, std::string* why);
+
 }  // namespace pcl_spinrec::app

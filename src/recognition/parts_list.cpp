@@ -64,8 +64,9 @@ bool PartsListParams::validate(std::string* why) const {
   return true;
 }
 
-void PartsList::addModel(const std::string& name, SurfaceInput model) {
+void PartsList::addModel(const std::string& name, SurfaceInput model, float sampling_interval) {
   names_.push_back(name);
+  intervals_.push_back(sampling_interval > 0.f ? sampling_interval : 0.f);
   models_.push_back(std::make_unique<Recognizer>());
   models_.back()->setModel(std::move(model));
 }
@@ -84,7 +85,9 @@ PartsListResult PartsList::recognize() const {
   for (std::size_t m = 0; m < n; ++m) {
     Recognizer& r = *models_[m];
     out.models[m].name = names_[m];
-    r.setParams(params_.recognizer);
+    RecognizerParams p = params_.recognizer;
+    if (intervals_[m] > 0.f) p.pipeline.sampling_interval = intervals_[m];
+    r.setParams(p);
     r.setScene(scene_);
     if (progress_) r.setProgressCallback(progress_);
     resolved[m] = r.resolve();

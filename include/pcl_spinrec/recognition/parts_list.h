@@ -128,8 +128,10 @@ class PartsList {
 
   void setParams(const PartsListParams& params) { params_ = params; }
   const PartsListParams& params() const { return params_; }
-  /// Adds a model; `name` is how results and messages refer to it.
-  void addModel(const std::string& name, SurfaceInput model);
+  /// Adds a model; `name` is how results and messages refer to it. `sampling_interval` > 0
+  /// gives this model its d (input units) instead of the parameters' (e.g. the d it resolved to
+  /// on a whole scan, for a tile of that scan); 0 = the parameters'.
+  void addModel(const std::string& name, SurfaceInput model, float sampling_interval = 0.f);
   std::size_t size() const { return models_.size(); }
   void setScene(SurfaceInput scene) {
     scene_ = std::make_shared<const SurfaceInput>(std::move(scene));
@@ -157,6 +159,7 @@ class PartsList {
 
   PartsListParams params_;
   std::vector<std::string> names_;
+  std::vector<float> intervals_;  ///< per model: its own d, or 0
   std::vector<std::unique_ptr<Recognizer>> models_;
   std::shared_ptr<const SurfaceInput> scene_;
   ProgressCallback progress_;
