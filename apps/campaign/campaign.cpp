@@ -245,6 +245,19 @@ bool makeTiledTasks(Campaign& c, std::string* why) {
       x1 = std::max(x1, p.x() + shift.x());
       y1 = std::max(y1, p.y() + shift.y());
     }
+    // At most kMaxTiles cores per scan: a tile size far below the scan's extent is a mistake
+    // (a unit slip), not a campaign of billions of tasks.
+    constexpr double kMaxTiles = 1e5;
+    const double cells =
+        (std::floor((x1 - x0) / size) + 1.0) * (std::floor((y1 - y0) / size) + 1.0);
+    if (!(cells <= kMaxTiles)) {
+      std::ostringstream m;
+      m << size << " cuts scan '" << c.scans[s].path << "' (" << (x1 - x0) << " x " << (y1 - y0)
+        << " in x and y) into " << cells << " tiles, more than " << kMaxTiles
+        << ": give a larger tile size (in the scan file's units)";
+      *why = m.str();
+      return false;
+    }
     const long nx = static_cast<long>(std::floor((x1 - x0) / size)) + 1;
     const long ny = static_cast<long>(std::floor((y1 - y0) / size)) + 1;
     std::vector<char> occupied(static_cast<std::size_t>(nx * ny), 0);

@@ -135,6 +135,20 @@ TEST_F(Campaign, BadInputStopsBeforeAnyWork) {
   r = run(args(out, {"--max-attempts", "0"}), "d");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--max-attempts must be >= 1"), std::string::npos) << r.err;
+  r = run(args(out, {"--tile-size", "-1"}), "e");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--tile-size must be a finite number >= 0"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Campaign, ATileSizeFarBelowTheScanIsRefused) {
+  ASSERT_NO_FATAL_FAILURE(simulateScans());
+  const fs::path out = dir_ / "out";
+  const test::AppRun r = run(args(out, {"--tile-size", "0.001"}), "a");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--tile-size: 0.001 cuts scan '"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("give a larger tile size"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "journal.jsonl"));
 }
 
 TEST_F(Campaign, AJournalOfAnotherCampaignIsRefused) {
