@@ -106,6 +106,21 @@ bool parseFile(const std::string& path, const std::string& format, std::string_v
 // coincident positions, cleaning only drops vertices). False when some vertex has none usable.
 bool fileNormalsFor(const TriangleMesh& mesh, const io_detail::RawMesh& raw,
                     std::vector<Eigen::Vector3f>& normals) {
+  auto unit = [](const Eigen::Vector3f& n, Eigen::Vector3f& out) {
+    const float len = n.norm();
+    if (!(len > 0.f) || !std::isfinite(len)) return false;
+    out = n / len;
+    return true;
+  };
+  // Nothing merged or dropped (a clean file, e.g. a scanner's mesh): the vertices are the file's
+  // in its order, and a linear pass replaces the search by position.
+  if (mesh.numVertices() == raw.vertices.size() &&
+      std::equal(raw.vertices.begin(), raw.vertices.end(), mesh.vertices().begin())) {
+    normals.resize(mesh.numVertices());
+    for (std::size_t v = 0; v < mesh.numVertices(); ++v)
+      if (!unit(raw.normals[v], normals[v])) return false;
+    return true;
+  }
   struct Hash {
     std::size_t operator()(const Eigen::Vector3f& p) const {
       const std::hash<float> h;
@@ -118,10 +133,7 @@ bool fileNormalsFor(const TriangleMesh& mesh, const io_detail::RawMesh& raw,
   normals.resize(mesh.numVertices());
   for (std::size_t v = 0; v < mesh.numVertices(); ++v) {
     const auto it = by_position.find(mesh.vertices()[v]);
-    if (it == by_position.end()) return false;
-    const float len = it->second.norm();
-    if (!(len > 0.f) || !std::isfinite(len)) return false;
-    normals[v] = it->second / len;
+    if (it == by_position.end() || !unit(it->second, normals[v])) return false;
   }
   return true;
 }
