@@ -16,7 +16,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
@@ -250,6 +253,23 @@ int main(int argc, char** argv) {
               code == app::kCampaignComplete ? "all done"
               : code == app::kCampaignFailed ? "some failed (see campaign.json)"
                                              : "some left for the next run");
+  // The totals as campaign.json has them (every task of every run so far).
+  std::ifstream in(fs::path(c.out_dir) / "campaign.json");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_object() && j.contains("summary")) {
+    const nlohmann::json& sum = j["summary"];
+    std::printf("  tasks: %d done, %d failed, %d pending; %d instance(s)\n", sum.value("done", 0),
+                sum.value("failed", 0), sum.value("pending", 0), sum.value("instances", 0));
+    for (const auto& scan : j.value("scans", nlohmann::json::array())) {
+      std::map<std::string, int> per_model;
+      for (const auto& inst : scan.value("instances", nlohmann::json::array()))
+        ++per_model[inst.value("model", "")];
+      std::string line = "  " + scan.value("name", "") + ":";
+      if (per_model.empty()) line += " none";
+      for (const auto& [model, n] : per_model) line += " " + model + " x" + std::to_string(n);
+      std::printf("%s\n", line.c_str());
+    }
+  }
   std::printf("  wrote %s/campaign.json\n", c.out_dir.c_str());
   return code;
 }
