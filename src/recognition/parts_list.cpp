@@ -66,7 +66,7 @@ bool PartsListParams::validate(std::string* why) const {
 
 void PartsList::addModel(const std::string& name, SurfaceInput model, float sampling_interval) {
   names_.push_back(name);
-  intervals_.push_back(sampling_interval > 0.f ? sampling_interval : 0.f);
+  intervals_.push_back(sampling_interval);  // a bad one is refused by resolve(), with why
   models_.push_back(std::make_unique<Recognizer>());
   models_.back()->setModel(std::move(model));
 }
@@ -86,7 +86,7 @@ PartsListResult PartsList::recognize() const {
     Recognizer& r = *models_[m];
     out.models[m].name = names_[m];
     RecognizerParams p = params_.recognizer;
-    if (intervals_[m] > 0.f) p.pipeline.sampling_interval = intervals_[m];
+    if (intervals_[m] != 0.f) p.pipeline.sampling_interval = intervals_[m];
     r.setParams(p);
     r.setScene(scene_);
     if (progress_) r.setProgressCallback(progress_);

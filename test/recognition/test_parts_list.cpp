@@ -152,6 +152,20 @@ TEST(PartsList, RefusesWhatItCannotRun) {
     EXPECT_FALSE(r.ok);
     EXPECT_NE(r.reason.find("share_d_factor"), std::string::npos) << r.reason;
   }
+
+  // A model's own interval is not clamped: a bad one is that model's refusal, with the reason.
+  for (float d : {-1.f, std::numeric_limits<float>::quiet_NaN()}) {
+    PartsList bad;
+    bad.addModel("carton", meshSurface(makeCarton()), d);
+    bad.setScene(meshSurface(makeCarton()));
+    r = bad.recognize();
+    ASSERT_EQ(r.models.size(), 1u);
+    EXPECT_FALSE(r.models[0].result.ok);
+    EXPECT_NE(r.models[0].result.reason.find(
+                  "model 'carton': invalid parameters: sampling_interval must be finite"),
+              std::string::npos)
+        << r.models[0].result.reason;
+  }
 }
 
 // Case 1 (a quarter of the angular resolution) with the carton and the jig at one d: one scene

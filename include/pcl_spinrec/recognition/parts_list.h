@@ -130,7 +130,8 @@ class PartsList {
   const PartsListParams& params() const { return params_; }
   /// Adds a model; `name` is how results and messages refer to it. `sampling_interval` > 0
   /// gives this model its d (input units) instead of the parameters' (e.g. the d it resolved to
-  /// on a whole scan, for a tile of that scan); 0 = the parameters'.
+  /// on a whole scan, for a tile of that scan); 0 = the parameters'. A negative or non-finite
+  /// one gives that model a result with ok = false and the reason.
   void addModel(const std::string& name, SurfaceInput model, float sampling_interval = 0.f);
   std::size_t size() const { return models_.size(); }
   void setScene(SurfaceInput scene) {
