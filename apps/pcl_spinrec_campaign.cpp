@@ -79,7 +79,7 @@ int parseOptions(int argc, char** argv, Options& o, int& width, int& height) {
      "competing for its points)")
     ("tile-size", po::value(&o.tile_size)->default_value(0.0)->value_name("S"),
      "cut each scan into tiles: square cores of side S in x and y (the scan file's units), each "
-     "read with a padding around it, an instance reported by the tile its model centre lies in "
+     "read with a padding around it; an instance found by overlapping tiles is reported once "
      "(0 = whole scans)")
     ("tile-padding", po::value(&o.tile_padding)->value_name("P"),
      "the padding of a tile (default: the largest model's diameter plus 2 d)")
@@ -160,33 +160,6 @@ int setUp(int argc, char** argv, app::Campaign& c) {
   return app::kContinue;
 }
 
-/// Silences stderr of the ranks but the first while the inputs are read, so that a bad option
-/// is reported once, not once per rank.
-class QuietStderr {
- public:
-  explicit QuietStderr(bool enable) {
-    if (!enable) return;
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    std::FILE* null = std::fopen("/dev/null", "w");
-    if (null) {
-      ::dup2(::fileno(null), 2);
-      std::fclose(null);
-    }
-  }
-  ~QuietStderr() {
-    if (saved_ < 0) return;
-    std::fflush(stderr);
-    ::dup2(saved_, 2);
-    ::close(saved_);
-  }
-  QuietStderr(const QuietStderr&) = delete;
-  QuietStderr& operator=(const QuietStderr&) = delete;
-
- private:
-  int saved_ = -1;
-};
-
 #ifdef PCL_SPINREC_WITH_MPI
 /// Threads of a worker rank when --threads is 0: the machine's cores shared among its
 /// `local_workers` worker ranks, but no more than the cores the launcher bound the rank to
@@ -218,7 +191,7 @@ int main(int argc, char** argv) {
   app::Campaign c;
   int code;
   {
-    const QuietStderr quiet(rank != 0);
+    const app::QuietOutput quiet(STDERR_FILENO, rank != 0);  // one message, not one per rank
     code = setUp(argc, argv, c);
   }
   std::string why;

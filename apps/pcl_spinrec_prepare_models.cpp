@@ -103,17 +103,9 @@ int main(int argc, char** argv) {
       return app::inputError("--out: " + why);
     std::cerr << "model " << m.name << ": " << m.surface.description << "\n";
     const auto t0 = std::chrono::steady_clock::now();
-    Recognizer recognizer(params);
-    recognizer.setModel(m.surface);
-    if (!recognizer.prepareModel(params.pipeline.sampling_interval, &why)) {
+    std::shared_ptr<PreparedModel> prepared;
+    if (!app::prepareModelFile(m.surface, params, cache, prepared, &why)) {
       std::cerr << "error: " << m.where << ": model '" << m.path << "': " << why << "\n";
-      ++failed;
-      continue;
-    }
-    const std::shared_ptr<PreparedModel> prepared = recognizer.preparedModel();
-    if (!savePreparedModel(cache.file, *prepared, recognizer.modelRecord(prepared->d), cache.source,
-                           &why)) {
-      std::cerr << "error: " << why << "\n";
       ++failed;
       continue;
     }

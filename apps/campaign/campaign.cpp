@@ -23,6 +23,7 @@
 #include "recognize/progress.h"
 #include "recognize/resources.h"
 #include "recognize/scene_run.h"
+#include "recognize/staged_files.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -39,30 +40,6 @@ std::string absolutePath(const std::string& path) {
   std::error_code ec;
   const fs::path p = fs::absolute(path, ec);
   return (ec ? fs::path(path) : p).lexically_normal().string();
-}
-
-/// Writes `text` to `path` through a temporary file in the same folder and a rename, so that a
-/// reader (or a run that stops half way) never sees half a file.
-bool writeWhole(const fs::path& path, const std::string& text, std::string* why) {
-  const fs::path tmp = path.string() + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out) {
-      *why = "cannot write '" + tmp.string() + "'";
-      fs::remove(tmp);
-      return false;
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    *why = "cannot rename '" + tmp.string() + "' to '" + path.string() + "' (" + ec.message() + ")";
-    fs::remove(tmp);
-    return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -517,20 +494,9 @@ bool prepareCampaignModels(const Campaign& c, std::string* why) {
     const auto t0 = std::chrono::steady_clock::now();
     RecognizerParams params = c.params;
     params.execution.cancel = &interruptFlag();
-    Recognizer recognizer(params);
-    recognizer.setModel(m.surface);
-    if (!recognizer.prepareModel(params.pipeline.sampling_interval, why)) {
+    std::shared_ptr<PreparedModel> prepared;
+    if (!prepareModelFile(m.surface, params, cache, prepared, why)) {
       *why = m.where + ": model '" + m.path + "': " + *why;
-      return false;
-    }
-    const std::shared_ptr<PreparedModel> prepared = recognizer.preparedModel();
-    const std::string tmp = cache.file + ".tmp" + std::to_string(::getpid());
-    if (!savePreparedModel(tmp, *prepared, recognizer.modelRecord(prepared->d), cache.source, why))
-      return false;
-    std::error_code ec;
-    fs::rename(tmp, cache.file, ec);
-    if (ec) {
-      *why = "cannot rename '" + tmp + "' to '" + cache.file + "' (" + ec.message() + ")";
       return false;
     }
     std::cerr << "model " << m.name << ": prepared at d = " << prepared->d << " in "
@@ -798,7 +764,9 @@ bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, 
                   {"failed", failed},        {"pending", pending},
                   {"instances", instances},  {"task_seconds", task_seconds},
                   {"complete", pending == 0}};
-  return writeWhole(fs::path(c.out_dir) / "campaign.json", j.dump(2) + "\n", why);
+  StagedFiles files{fs::path(c.out_dir)};
+  return files.prepare(why) && files.add("campaign.json", j.dump(2) + "\n", why) &&
+         files.commit(why);
 }
 
 }  // namespace pcl_spinrec::app

@@ -8,6 +8,8 @@
 #include <memory>
 #include <system_error>
 
+#include "staged_files.h"
+
 namespace fs = std::filesystem;
 
 namespace pcl_spinrec::app {
@@ -85,6 +87,26 @@ bool saveModelCache(const Recognizer& recognizer, const ModelCache& cache, std::
   if (!model || model->levels.empty() || levelsWithImages(*model) == 0) return true;
   if (cache.loaded && levelsWithImages(*model) == cache.levels_with_images) return true;
   return savePreparedModel(cache.file, *model, recognizer.modelRecord(model->d), cache.source, why);
+}
+
+bool prepareModelFile(const SurfaceInput& model, const RecognizerParams& params,
+                      const ModelCache& cache, std::shared_ptr<PreparedModel>& prepared,
+                      std::string* why) {
+  Recognizer recognizer(params);
+  recognizer.setModel(model);
+  if (!recognizer.prepareModel(params.pipeline.sampling_interval, why)) return false;
+  prepared = recognizer.preparedModel();
+  const fs::path file(cache.file);
+  StagedFiles files{file.parent_path()};
+  return files.prepare(why) &&
+         files.addWith(
+             file.filename().string(),
+             [&](const std::string& tmp) {
+               return savePreparedModel(tmp, *prepared, recognizer.modelRecord(prepared->d),
+                                        cache.source, why);
+             },
+             why) &&
+         files.commit(why);
 }
 
 }  // namespace pcl_spinrec::app

@@ -5,6 +5,7 @@
 /// last when it was built.
 
 #include <cstddef>
+#include <memory>
 #include <string>
 
 #include "pcl_spinrec/recognition/recognizer.h"
@@ -33,6 +34,14 @@ std::size_t levelsWithImages(const PreparedModel& m);
 /// Before the first scene: the cached model, when the file exists (refused with the reason when
 /// it does not fit: truncated, other version, other model or parameters).
 bool loadModelCache(Recognizer& recognizer, ModelCache& cache, std::string* why);
+
+/// Prepares `model` before any scene (Recognizer::prepareModel() at
+/// params.pipeline.sampling_interval: 0 = the d it resolves to alone) and writes it to
+/// `cache.file` through a staged temporary, so a run that stops leaves no half file. `prepared`
+/// gets the model. False with *why.
+bool prepareModelFile(const SurfaceInput& model, const RecognizerParams& params,
+                      const ModelCache& cache, std::shared_ptr<PreparedModel>& prepared,
+                      std::string* why);
 
 /// After the last scene: the prepared model written to the cache unless it came from there
 /// unchanged.

@@ -122,20 +122,23 @@ void setInterruptOutputFolder(const fs::path& folder) {
   g_folder = folder;
 }
 
-QuietStdout::QuietStdout() {
-  std::fflush(stdout);
-  saved_ = ::dup(STDOUT_FILENO);
+QuietOutput::QuietOutput(int fd, bool enable) : fd_(fd) {
+  if (!enable) return;
+  std::fflush(nullptr);
+  saved_ = ::dup(fd_);
   const int null = ::open("/dev/null", O_WRONLY);
-  if (saved_ >= 0 && null >= 0) ::dup2(null, STDOUT_FILENO);
+  if (saved_ >= 0 && null >= 0) ::dup2(null, fd_);
   if (null >= 0) ::close(null);
 }
 
-QuietStdout::~QuietStdout() {
-  std::fflush(stdout);
+QuietOutput::~QuietOutput() {
+  std::fflush(nullptr);
   if (saved_ >= 0) {
-    ::dup2(saved_, STDOUT_FILENO);
+    ::dup2(saved_, fd_);
     ::close(saved_);
   }
 }
+
+QuietStdout::QuietStdout() : QuietOutput(STDOUT_FILENO) {}
 
 }  // namespace pcl_spinrec::app

@@ -19,15 +19,22 @@ bool parseMemorySize(const std::string& text, std::uint64_t physical_bytes, std:
 /// Standard output goes to /dev/null while this lives (POSIX file descriptors): around the
 /// recognition, whose third-party code (pcl::Poisson's poisson4) may printf diagnostics there.
 /// The app's own output is printed after the recognition; its progress goes to stderr.
-class QuietStdout {
+/// QuietOutput(STDERR_FILENO, ...) silences stderr the same way (pcl_spinrec_campaign's ranks
+/// but the first while they read the inputs); `enable` false: nothing is silenced.
+class QuietOutput {
  public:
-  QuietStdout();
-  ~QuietStdout();
-  QuietStdout(const QuietStdout&) = delete;
-  QuietStdout& operator=(const QuietStdout&) = delete;
+  explicit QuietOutput(int fd, bool enable = true);
+  ~QuietOutput();
+  QuietOutput(const QuietOutput&) = delete;
+  QuietOutput& operator=(const QuietOutput&) = delete;
 
  private:
-  int saved_ = -1;
+  int fd_, saved_ = -1;
+};
+
+class QuietStdout : public QuietOutput {
+ public:
+  QuietStdout();
 };
 
 /// Exit code of a run stopped by SIGINT / SIGTERM (128 + SIGINT, as shells report it).
