@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git time
+  lld                  # LLVM's linker: scripts/test.sh links its builds with it (faster)
   libpcl-dev libeigen3-dev libflann-dev liblz4-dev libboost-all-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev   # scene preset JSON (simulator) and result.json

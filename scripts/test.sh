@@ -22,10 +22,17 @@ step() { echo; echo "=== [test.sh $(( $(date +%s) - start ))s] $*" >&2; }
 step "dependencies"
 "$here/scripts/install_deps.sh"
 
+# LLVM's linker (Debian lld): the 80-odd executables of a build link in about 15 s instead of
+# about 110 s with GNU ld (measured on the Release build, 2 cores). The compilers stay GCC and
+# clang; a user's own build may link with any linker.
+lld=(-DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld -DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=lld
+  -DCMAKE_MODULE_LINKER_FLAGS=-fuse-ld=lld)
+
 step "Release build (build/)"
 # With MPI: pcl_spinrec_campaign's test runs mpirun -np 3 on this machine (test_campaign).
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPCL_SPINREC_BUILD_TESTS=ON \
-  -DPCL_SPINREC_BUILD_BENCHMARKS=ON -DPCL_SPINREC_WITH_MPI=ON -DPCL_SPINREC_DATA_DIR="$data_dir"
+  -DPCL_SPINREC_BUILD_BENCHMARKS=ON -DPCL_SPINREC_WITH_MPI=ON -DPCL_SPINREC_DATA_DIR="$data_dir" \
+  "${lld[@]}"
 cmake --build build -j "$jobs"
 step "ctest (Release)"
 # Tests run $jobs at a time, each with OpenMP threads of its own: passive waiting keeps idle
@@ -52,13 +59,24 @@ step "ASan+UBSan build (build-asan/, clang)"
 CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_SPINREC_SANITIZE=ON \
   -DPCL_SPINREC_FULL_SUITE=OFF \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DPCL_SPINREC_BUILD_TESTS=ON -DPCL_SPINREC_BUILD_BENCHMARKS=OFF -DPCL_SPINREC_DATA_DIR="$data_dir"
+  -DPCL_SPINREC_BUILD_TESTS=ON -DPCL_SPINREC_BUILD_BENCHMARKS=OFF -DPCL_SPINREC_DATA_DIR="$data_dir" \
+  "${lld[@]}"
 cmake --build build-asan -j "$jobs"
 step "ctest (ASan+UBSan)"
 # detect_leaks=0: PCL/VTK/OpenMP runtimes keep process-lifetime allocations.
+# Left out here, run in the Release job: six whole-pipeline tests that sit in executables of
+# fast tests (so not labelled slow) and took 25-47 s each under ASan, 210 of its 500 test
+# seconds; the recognizer's other whole runs (SpinImageRecognition.AlignsTheModelIntoTheScene,
+# the parts list's, the apps') still run under ASan.
+asan_skip='^(SpinImageRecognition\.RefinementEndsWithTheRecognizersLastStage'
+asan_skip+='|BenchmarkScenes\.EveryScenePlacesItsSplitsObjectsAsTheIssueSays'
+asan_skip+='|PartsList\.ModelsOfOneDShareTheSceneAndFindWhatTheyFindAlone'
+asan_skip+='|PlanarFilterInRecognizer\.SameInstanceWithAndWithoutTheFilter'
+asan_skip+='|RecognizerReal\.FindsTheMilkCartonOnceAtIdentity'
+asan_skip+='|ModelNormalAveraging\.ExtraPassesFollowTheRoughnessRatio)$'
 (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --output-on-failure -j "$jobs" --timeout 1200)
+  ctest --output-on-failure -j "$jobs" --timeout 1200 -E "$asan_skip")
 
 step "ThreadSanitizer (build-tsan/, scripts/tsan.sh)"
 PCL_SPINREC_TSAN_BUILD="$here/build-tsan" PCL_SPINREC_DATA_DIR="$data_dir" "$here/scripts/tsan.sh"

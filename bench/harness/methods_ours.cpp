@@ -39,6 +39,7 @@ RecognizerParams oursParams(const MethodSpec& m) {
   RecognitionParams& rp = pp.recognition;
   overrideIf(v, "min_consistent_fraction", rp.grouping.min_consistent_fraction);
   overrideIf(v, "max_correspondences", rp.correspondences.max_correspondences);
+  overrideIf(v, "candidate_fraction", rp.correspondences.candidate_fraction);
   overrideIf(v, "rank_balanced_share", rp.correspondences.rank_balanced_share);
   overrideIf(v, "relative_similarity", rp.correspondences.relative_similarity);
   overrideIf(v, "min_valid_fraction", rp.verification.min_valid_fraction);
