@@ -45,6 +45,7 @@ struct Options {
   std::string scans_file, models_file, out_dir, params_path, image_size = "960x720";
   float interval = 0.f;
   double tile_size = 0.0, tile_padding = -1.0;
+  std::string tile_reads = "blocks";
   int threads = 0, max_attempts = 2;
   std::size_t models_per_task = 0, max_tasks = 0;
   std::uint64_t seed = 0;
@@ -83,6 +84,10 @@ int parseOptions(int argc, char** argv, Options& o, int& width, int& height) {
      "(0 = whole scans)")
     ("tile-padding", po::value(&o.tile_padding)->value_name("P"),
      "the padding of a tile (default: the largest model's diameter plus 2 d)")
+    ("tile-reads", po::value(&o.tile_reads)->default_value("blocks")->value_name("HOW"),
+     "blocks: a tile of an organized binary PCD scan reads its block of the grid alone, and "
+     "the scan is not held in memory; whole: every tile is cut from the whole scan in memory "
+     "(other scan files are always read whole)")
     ("max-tasks", po::value(&o.max_tasks)->default_value(0)->value_name("N"),
      "start at most N tasks in this run, leave the rest for the next (0 = all)")
     ("max-attempts", po::value(&o.max_attempts)->default_value(2)->value_name("N"),
@@ -116,6 +121,8 @@ int parseOptions(int argc, char** argv, Options& o, int& width, int& height) {
     return app::usageError("--tile-size must be a finite number >= 0 (0: whole scans)");
   if (vm.count("tile-padding") && (!(o.tile_padding >= 0.0) || !std::isfinite(o.tile_padding)))
     return app::usageError("--tile-padding must be a finite number >= 0");
+  if (o.tile_reads != "blocks" && o.tile_reads != "whole")
+    return app::usageError("--tile-reads must be blocks or whole, got '" + o.tile_reads + "'");
   if (std::sscanf(o.image_size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 ||
       height < 16 || width > 8192 || height > 8192)
     return app::usageError("--image-size must be WxH with 16 <= W, H <= 8192, got '" +
@@ -156,6 +163,7 @@ int setUp(int argc, char** argv, app::Campaign& c) {
   if (code != app::kContinue) return code;
   app::makeTasks(c, o.models_per_task);
   c.tile_size = o.tile_size;
+  c.tile_windows = o.tile_reads == "blocks";
   c.tile_padding = o.tile_padding >= 0.0 ? o.tile_padding : app::defaultTilePadding(c);
   return app::kContinue;
 }

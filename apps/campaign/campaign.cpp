@@ -16,6 +16,7 @@
 #include <map>
 #include <sstream>
 
+#include "pcl_spinrec/mesh/mesh_io.h"
 #include "pcl_spinrec/version.h"
 #include "recognize/exit_codes.h"
 #include "recognize/model_cache.h"
@@ -133,6 +134,7 @@ json CampaignTask::toJson() const {
   if (crop) j["crop"] = *crop;
   if (core) j["core"] = *core;
   if (!model_d.empty()) j["model_d"] = model_d;
+  if (window) j["window"] = {window->row, window->rows, window->col, window->cols};
   return j;
 }
 
@@ -144,6 +146,10 @@ CampaignTask CampaignTask::fromJson(const json& j) {
   if (j.contains("crop")) t.crop = j["crop"].get<std::array<double, 6>>();
   if (j.contains("core")) t.core = j["core"].get<std::array<double, 4>>();
   if (j.contains("model_d")) t.model_d = j["model_d"].get<std::vector<float>>();
+  if (j.contains("window")) {
+    const auto w = j["window"].get<std::array<std::size_t, 4>>();
+    t.window = GridWindow{w[0], w[1], w[2], w[3]};
+  }
   return t;
 }
 
@@ -199,20 +205,41 @@ bool makeTiledTasks(Campaign& c, std::string* why) {
   const double size = c.tile_size, pad = c.tile_padding;
   std::vector<CampaignTask> tiled;
   for (std::size_t s = 0; s < c.scans.size(); ++s) {
-    SurfaceInput surface;
-    if (!keptScan(c, s, surface, why)) return false;
-    // The extent and the occupied cores in the file's coordinates (the shift added back).
-    const Eigen::Vector3d shift = surface.shift;
-    const std::vector<Eigen::Vector3f> points = surface.positions();
-    // Each model's d on the whole scan (its point spacing, its area under the sample bound).
-    const auto whole = std::make_shared<const SurfaceInput>(std::move(surface));
+    // An organized binary PCD whose tiles read their blocks: planned from its grid of points
+    // alone (16 bytes a point), never meshed whole. Any other scan is read whole and kept.
+    pcl::PointCloud<pcl::PointXYZ> grid;
+    const bool by_grid = c.tile_windows && fs::path(c.scans[s].path).extension() == ".pcd" &&
+                         loadPcdGrid(c.scans[s].path, grid, std::nullopt, nullptr);
+    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3f> points;
     std::vector<float> model_d(c.models.size(), 0.f);
-    for (std::size_t m = 0; m < c.models.size(); ++m) {
-      Recognizer r(c.params);
-      r.setModel(c.models[m].surface);
-      r.setScene(whole);
-      const ResolvedParameters resolved = r.resolve();
-      if (resolved.ok) model_d[m] = resolved.d;
+    if (by_grid) {
+      // Each model's d as on the whole scan: the grid mesh's vertices are its finite points in
+      // row-major order, and its area is summed band by band.
+      for (const auto& q : grid)
+        if (q.getVector3fMap().allFinite()) points.push_back(q.getVector3fMap());
+      const float spacing = medianNeighborSpacing(points);
+      const double area = organizedMeshArea(grid, MeshLoadOptions().organized_max_edge_factor);
+      for (std::size_t m = 0; m < c.models.size(); ++m) {
+        const float d = sceneSamplingInterval(
+            spacing, area, boundingExtent(c.models[m].surface.positions()), c.params.pipeline);
+        if (d > 0.f && std::isfinite(d)) model_d[m] = d;
+      }
+    } else {
+      SurfaceInput surface;
+      if (!keptScan(c, s, surface, why)) return false;
+      // The extent and the occupied cores in the file's coordinates (the shift added back).
+      shift = surface.shift;
+      points = surface.positions();
+      // Each model's d on the whole scan (its point spacing, its area under the sample bound).
+      const auto whole = std::make_shared<const SurfaceInput>(std::move(surface));
+      for (std::size_t m = 0; m < c.models.size(); ++m) {
+        Recognizer r(c.params);
+        r.setModel(c.models[m].surface);
+        r.setScene(whole);
+        const ResolvedParameters resolved = r.resolve();
+        if (resolved.ok) model_d[m] = resolved.d;
+      }
     }
     double x0 = std::numeric_limits<double>::max(), y0 = x0;
     double x1 = std::numeric_limits<double>::lowest(), y1 = x1;
@@ -243,6 +270,49 @@ bool makeTiledTasks(Campaign& c, std::string* why) {
       const long j = std::min(ny - 1, static_cast<long>((p.y() + shift.y() - y0) / size));
       occupied[static_cast<std::size_t>(j * nx + i)] = 1;
     }
+    // An organized binary PCD: each tile's block of the grid (rows and columns of the points
+    // inside its crop box, 2 more on each side: MeshLoadOptions::grid_window).
+    std::vector<std::array<long, 4>> block;  // per core: first row, last row, first, last column
+    if (by_grid) {
+      {
+        block.assign(occupied.size(),
+                     {std::numeric_limits<long>::max(), -1, std::numeric_limits<long>::max(), -1});
+        for (long r = 0; r < static_cast<long>(grid.height); ++r)
+          for (long col = 0; col < static_cast<long>(grid.width); ++col) {
+            const Eigen::Vector3f p =
+                grid.at(static_cast<int>(col), static_cast<int>(r)).getVector3fMap();
+            if (!p.allFinite()) continue;
+            // The cores whose crop box (core grown by pad in x and y) may hold p, one more on
+            // each side against rounding; the test below decides.
+            const long i0 =
+                std::max(0L, static_cast<long>(std::ceil((p.x() - x0 - pad) / size)) - 2);
+            const long i1 =
+                std::min(nx - 1, static_cast<long>(std::floor((p.x() - x0 + pad) / size)) + 1);
+            const long j0 =
+                std::max(0L, static_cast<long>(std::ceil((p.y() - y0 - pad) / size)) - 2);
+            const long j1 =
+                std::min(ny - 1, static_cast<long>(std::floor((p.y() - y0 + pad) / size)) + 1);
+            for (long j = j0; j <= j1; ++j)
+              for (long i = i0; i <= i1; ++i) {
+                // The test of cropSurface() on the task's crop box, in floats as there.
+                const double cx0 = x0 + static_cast<double>(i) * size,
+                             cy0 = y0 + static_cast<double>(j) * size;
+                if (p.x() < static_cast<float>(cx0 - pad) ||
+                    p.x() > static_cast<float>(cx0 + size + pad) ||
+                    p.y() < static_cast<float>(cy0 - pad) ||
+                    p.y() > static_cast<float>(cy0 + size + pad))
+                  continue;
+                auto& b = block[static_cast<std::size_t>(j * nx + i)];
+                b = {std::min(b[0], r), std::max(b[1], r), std::min(b[2], col),
+                     std::max(b[3], col)};
+              }
+          }
+        for (auto& b : block)
+          if (b[1] >= 0)
+            b = {std::max(0L, b[0] - 2), std::min(static_cast<long>(grid.height) - 1, b[1] + 2),
+                 std::max(0L, b[2] - 2), std::min(static_cast<long>(grid.width) - 1, b[3] + 2)};
+      }
+    }
     std::size_t tiles = 0;
     for (long j = 0; j < ny; ++j)
       for (long i = 0; i < nx; ++i) {
@@ -262,12 +332,18 @@ bool makeTiledTasks(Campaign& c, std::string* why) {
           t.crop = crop;
           t.core = core;
           for (std::size_t m : c.groups[g]) t.model_d.push_back(model_d[m]);
+          if (!block.empty() && block[static_cast<std::size_t>(j * nx + i)][1] >= 0) {
+            const auto& b = block[static_cast<std::size_t>(j * nx + i)];
+            t.window = GridWindow{
+                static_cast<std::size_t>(b[0]), static_cast<std::size_t>(b[1] - b[0] + 1),
+                static_cast<std::size_t>(b[2]), static_cast<std::size_t>(b[3] - b[2] + 1)};
+          }
           tiled.push_back(std::move(t));
         }
       }
     std::cerr << "scan " << c.scans[s].name << ": " << points.size() << " points, " << tiles
               << " tile(s) of " << size << " (grid " << nx << " x " << ny << ", padding " << pad
-              << ")\n";
+              << (block.empty() ? "" : "; each tile reads its block of the scan's grid") << ")\n";
   }
   c.tasks = std::move(tiled);
   return true;
@@ -441,7 +517,16 @@ TaskOutcome runCampaignTask(const Campaign& c, std::size_t index, const Campaign
     scenes[0].label = c.scans.at(t.scan).path;
     scenes[0].out_dir = c.taskDir(t.id);
     scenes[0].crop = t.crop;
-    if (t.crop) {  // a tile: its box of the scan this process read last (or reads now)
+    if (t.window) {  // a tile that reads its block of the scan's grid (then crops it)
+      scenes[0].load.grid_window = t.window;
+      // Only the grid near the crop box is meshed (the block may span much more of the grid).
+      if (t.crop) {
+        const std::array<double, 6>& b = *t.crop;
+        scenes[0].load.grid_keep_box =
+            std::make_pair(Eigen::Vector3d(b[0], b[1], b[2]).cast<float>(),
+                           Eigen::Vector3d(b[3], b[4], b[5]).cast<float>());
+      }
+    } else if (t.crop) {  // a tile: its box of the scan this process read last (or reads now)
       std::string why;
       if (!keptScan(c, t.scan, scenes[0].surface, &why) || !finishScene(scenes[0], &why)) {
         out.exit_code = kExitUsage;

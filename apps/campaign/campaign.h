@@ -47,6 +47,10 @@ struct CampaignTask {
   /// A tile: the d each model of the group resolved to on the whole scan (in group order; 0 =
   /// the tile resolves it), so that a tile samples the scan as the whole scan's run would.
   std::vector<float> model_d;
+  /// A tile of an organized binary PCD scan: the block of its grid that holds every point of
+  /// `crop` with 2 rows and columns more on each side, read alone (MeshLoadOptions::grid_window);
+  /// unset: the tile is cut from the whole scan read into memory.
+  std::optional<GridWindow> window;
   nlohmann::json toJson() const;
   static CampaignTask fromJson(const nlohmann::json& j);
 };
@@ -72,6 +76,9 @@ struct Campaign {
   /// Tiles (makeTiledTasks()): the side of a tile's core in x and y (scan file units; 0 = no
   /// tiles) and the padding around it (the largest model's diameter plus 2 d).
   double tile_size = 0.0, tile_padding = 0.0;
+  /// Tiles of organized binary PCD scans read as blocks of rows (true), or cut from the whole
+  /// scan held in memory (false; every other scan file is read whole).
+  bool tile_windows = true;
   /// Each model's centre in its own frame (the mean of its points, scaled) and its merge
   /// radius: half the smallest side of its bounding box (scan units). Two instances of a model
   /// that tasks of one scan found (overlapping tiles) with their centres closer than that are
@@ -103,7 +110,9 @@ double defaultTilePadding(const Campaign& c);
 /// Replaces the tasks by tiles of c.tile_size (> 0): each scan is read (for its extent in x and
 /// y, which cores hold points, and the d each model resolves to on it), cut into a grid of
 /// square cores from its minimum corner, and every core with points becomes a task per group.
-/// Progress on stderr. False with *why when a scan cannot be read.
+/// An organized binary PCD's tiles get the block of its grid they read (c.tile_windows), and
+/// the scan is not kept in memory for them. Progress on stderr. False with *why when a scan
+/// cannot be read.
 bool makeTiledTasks(Campaign& c, std::string* why);
 
 /// What the journal says of one task.

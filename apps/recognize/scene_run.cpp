@@ -98,41 +98,6 @@ bool finishScene(SceneInput& si, std::string* why) {
   return true;
 }
 
-void cropSurface(SurfaceInput& s, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
-  auto inside = [&](const Eigen::Vector3f& p) {
-    return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
-  };
-  if (s.isMesh()) {
-    const auto& v = s.mesh.vertices();
-    std::vector<int> index(v.size(), -1);
-    std::vector<Eigen::Vector3f> vertices, normals;
-    std::vector<Eigen::Vector3i> triangles;
-    for (const Eigen::Vector3i& t : s.mesh.triangles()) {
-      if (!inside(v[t[0]]) || !inside(v[t[1]]) || !inside(v[t[2]])) continue;
-      Eigen::Vector3i kept;
-      for (int c = 0; c < 3; ++c) {
-        int& k = index[static_cast<std::size_t>(t[c])];
-        if (k < 0) {
-          k = static_cast<int>(vertices.size());
-          vertices.push_back(v[t[c]]);
-          if (s.mesh.hasNormals()) normals.push_back(s.mesh.normals()[t[c]]);
-        }
-        kept[c] = k;
-      }
-      triangles.push_back(kept);
-    }
-    s.mesh = TriangleMesh(std::move(vertices), std::move(triangles));
-    if (normals.empty() || !s.mesh.setNormals(std::move(normals))) s.mesh.computeVertexNormals();
-  } else if (s.cloud) {
-    auto kept = std::make_shared<pcl::PointCloud<pcl::PointNormal>>();
-    kept->sensor_origin_ = s.cloud->sensor_origin_;
-    kept->sensor_orientation_ = s.cloud->sensor_orientation_;
-    for (const auto& q : *s.cloud)
-      if (inside(q.getVector3fMap())) kept->push_back(q);
-    s.cloud = kept;
-  }
-}
-
 void shiftTruth(std::vector<evaluation::TruthPose>& truth, const Eigen::Vector3d& shift) {
   for (auto& t : truth)
     t.T_scene_model.topRightCorner<3, 1>() =

@@ -66,10 +66,6 @@ bool readSceneList(const std::string& path, std::vector<std::string>& out, std::
 std::vector<std::string> sceneOutFolders(const std::string& out_dir,
                                          const std::vector<std::string>& scenes);
 
-/// Keeps the part of `s` inside the box [lo, hi] (the surface's own, shifted frame): triangles
-/// with all three corners inside (and the vertices they use), or the points inside.
-void cropSurface(SurfaceInput& s, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi);
-
 /// Reads the scene's file unless it is already loaded (the demo's); false with *why (naming
 /// --scene) when it cannot be read or has no surface.
 bool loadScene(SceneInput& si, const RecognizerParams& params, std::string* why);

@@ -1,12 +1,16 @@
 #include "io_common.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <pcl/io/pcd_io.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -242,6 +246,146 @@ bool readPcd(const std::string& path, std::string_view bytes, pcl::PCLPointCloud
     return fail(why, std::string("PCL's PCD reader failed (") + e.what() + "): corrupt file");
   }
   viewpoint = origin.head<3>();
+  return true;
+}
+
+namespace {
+
+/// Closes a POSIX file descriptor at scope exit.
+struct FileDescriptor {
+  int fd = -1;
+  ~FileDescriptor() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+/// Reads exactly `n` bytes at `offset`; false on an error or a short read.
+bool readAt(int fd, char* out, std::size_t n, std::size_t offset) {
+  while (n > 0) {
+    const ssize_t got = ::pread(fd, out, n, static_cast<off_t>(offset));
+    if (got <= 0) return false;
+    out += got;
+    n -= static_cast<std::size_t>(got);
+    offset += static_cast<std::size_t>(got);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool readPcdGridWindow(const std::string& path, const std::optional<GridWindow>& window,
+                       pcl::PointCloud<pcl::PointXYZ>& grid, Eigen::Vector3f& viewpoint,
+                       std::size_t& width, std::size_t& height, std::string* why) {
+  std::error_code ec;
+  const auto file_bytes = std::filesystem::file_size(path, ec);
+  if (ec) return fail(why, "the file cannot be read (" + ec.message() + ")");
+  FileDescriptor file;
+  file.fd = ::open(path.c_str(), O_RDONLY);
+  if (file.fd < 0) return fail(why, "the file cannot be opened (permissions?)");
+  // The header: at most 64 lines, read from the first 64 KiB.
+  std::string head(std::min<std::size_t>(file_bytes, 1 << 16), '\0');
+  if (!readAt(file.fd, head.data(), head.size(), 0)) return fail(why, "reading the file failed");
+  LineReader lines(head);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  PcdHeader header;
+  std::vector<std::string> names, types;
+  viewpoint.setZero();
+  std::size_t body = 0;
+  bool data = false;
+  while (!data && lines.next(line) && lines.lineNumber() <= 64) {
+    splitTokens(line, tok);
+    if (tok.empty() || tok[0][0] == '#') continue;
+    const std::string where = "PCD header line " + std::to_string(lines.lineNumber());
+    if (tok[0] == "DATA") {
+      if (tok.size() != 2 || tok[1] != "binary")
+        return fail(why, where +
+                             ": a block of the grid is read from PCD files with DATA binary "
+                             "only, this one has DATA " +
+                             (tok.size() > 1 ? std::string(tok[1]) : std::string("(none)")) +
+                             " (convert it, e.g. with pcl_convert_pcd_ascii_binary, or read it "
+                             "whole)");
+      body = head.size() - lines.rest().size();
+      data = true;
+      break;
+    }
+    if (!readPcdHeaderLine(tok, where, header, why)) return false;
+    if (tok[0] == "FIELDS") names.assign(tok.begin() + 1, tok.end());
+    if (tok[0] == "TYPE") types.assign(tok.begin() + 1, tok.end());
+    if (tok[0] == "VIEWPOINT") {
+      double v[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k)
+        if (tok.size() < 4 || !parseDouble(tok[static_cast<std::size_t>(k) + 1], v[k]) ||
+            !std::isfinite(v[k]))
+          return fail(why, where + ": VIEWPOINT needs seven numbers (tx ty tz qw qx qy qz)");
+      viewpoint = Eigen::Vector3d(v[0], v[1], v[2]).cast<float>();
+    }
+  }
+  if (!data) return fail(why, "no DATA line in the first 64 lines of the PCD header");
+  std::size_t values = 0, point_bytes = 0;
+  if (!checkPcdLayout(header, values, point_bytes, why)) return false;
+  width = static_cast<std::size_t>(header.width);
+  height = static_cast<std::size_t>(header.height);
+  if (height < 2) return fail(why, "the PCD cloud is not organized (HEIGHT 1): it has no grid");
+  const auto points = static_cast<std::size_t>(header.points);
+  if (file_bytes < body || (file_bytes - body) / point_bytes < points)
+    return fail(why, "the binary PCD body has " + std::to_string(file_bytes - body) +
+                         " bytes but " + std::to_string(points) + " points need " +
+                         std::to_string(points * point_bytes) + " (truncated?)");
+  // The byte offset and size of x, y and z in a point.
+  std::size_t offset[3] = {0, 0, 0}, size[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    const std::string axis(1, static_cast<char>('x' + k));
+    std::size_t at = 0;
+    bool found = false;
+    for (std::size_t f = 0; f < names.size() && !found; ++f) {
+      const auto bytes = static_cast<std::size_t>(header.sizes[f]);
+      const auto count =
+          header.counts.empty() ? std::size_t{1} : static_cast<std::size_t>(header.counts[f]);
+      if (names[f] == axis) {
+        if (types[f] != "F" || (bytes != 4 && bytes != 8) || count != 1)
+          return fail(why, "the PCD field " + axis + " must be one float (TYPE F, SIZE 4 or 8)");
+        offset[k] = at;
+        size[k] = bytes;
+        found = true;
+      }
+      at += bytes * count;
+    }
+    if (!found) return fail(why, "the PCD file has no field " + axis);
+  }
+  const GridWindow w = window.value_or(GridWindow{0, height, 0, width});
+  const std::size_t row = w.row, rows = w.rows, col = w.col, cols = w.cols;
+  if (rows == 0 || cols == 0 || row > height || rows > height - row || col > width ||
+      cols > width - col)
+    return fail(why, "the block of rows " + std::to_string(row) + " to " +
+                         std::to_string(row + rows) + " and columns " + std::to_string(col) +
+                         " to " + std::to_string(col + cols) + " is not inside the " +
+                         std::to_string(width) + " x " + std::to_string(height) + " grid");
+  if (rows > std::numeric_limits<std::uint32_t>::max() ||
+      cols > std::numeric_limits<std::uint32_t>::max())
+    return fail(why, "the block has more than 2^32 rows or columns");
+  grid = pcl::PointCloud<pcl::PointXYZ>(static_cast<std::uint32_t>(cols),
+                                        static_cast<std::uint32_t>(rows));
+  std::vector<char> buffer(cols * point_bytes);
+  for (std::size_t r = 0; r < rows; ++r) {
+    if (!readAt(file.fd, buffer.data(), buffer.size(),
+                body + ((row + r) * width + col) * point_bytes))
+      return fail(why, "reading row " + std::to_string(row + r) + " failed");
+    for (std::size_t c = 0; c < cols; ++c) {
+      const char* q = buffer.data() + c * point_bytes;
+      float xyz[3];
+      for (int k = 0; k < 3; ++k) {
+        if (size[k] == 4) {
+          std::memcpy(&xyz[k], q + offset[k], 4);
+        } else {
+          double v;
+          std::memcpy(&v, q + offset[k], 8);
+          xyz[k] = static_cast<float>(v);
+        }
+      }
+      grid.at(static_cast<int>(c), static_cast<int>(r)).getVector3fMap() << xyz[0], xyz[1], xyz[2];
+    }
+  }
   return true;
 }
 

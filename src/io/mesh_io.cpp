@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 #include "cloud_fields.h"
@@ -29,6 +30,36 @@ void meshGrid(const pcl::PointCloud<pcl::PointXYZ>& grid, const MeshLoadOptions&
   report.from_point_cloud = report.organized = true;
   report.grid_width = grid.width;
   report.grid_height = grid.height;
+}
+
+// MeshLoadOptions::grid_keep_box: the grid points more than 2 rows or columns away from every
+// point inside the box become no return (NaN). Triangulation and vertex normals look at most 2
+// cells away from a triangle's corner, so the triangles inside the box do not change.
+void keepNearBox(pcl::PointCloud<pcl::PointXYZ>& grid,
+                 const std::pair<Eigen::Vector3f, Eigen::Vector3f>& box) {
+  const std::size_t cols = grid.width, rows = grid.height;
+  std::vector<char> inside(grid.size(), 0), near(grid.size(), 0);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const Eigen::Vector3f p = grid[i].getVector3fMap();
+    inside[i] = p.allFinite() && (p.array() >= box.first.array()).all() &&
+                (p.array() <= box.second.array()).all();
+  }
+  constexpr std::size_t kReach = 2;
+  // Dilation by kReach cells in both directions: along the rows, then along the columns.
+  std::vector<char> along(grid.size(), 0);
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t c = 0; c < cols; ++c)
+      if (inside[r * cols + c])
+        for (std::size_t k = c >= kReach ? c - kReach : 0; k <= std::min(cols - 1, c + kReach); ++k)
+          along[r * cols + k] = 1;
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t c = 0; c < cols; ++c)
+      if (along[r * cols + c])
+        for (std::size_t k = r >= kReach ? r - kReach : 0; k <= std::min(rows - 1, r + kReach); ++k)
+          near[k * cols + c] = 1;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < grid.size(); ++i)
+    if (!near[i]) grid[i].x = grid[i].y = grid[i].z = nan;
 }
 
 // Organized PCD -> grid mesh. Fails for an unorganized cloud: it has no connectivity.
@@ -245,10 +276,31 @@ bool MeshLoadOptions::validate(std::string* why) const {
     return io_detail::fail(why, "organized_max_edge_factor must be finite and > 1");
   if (viewpoint && !viewpoint->allFinite()) return io_detail::fail(why, "viewpoint must be finite");
   if (shift && !shift->allFinite()) return io_detail::fail(why, "shift must be finite");
+  if (grid_window && (grid_window->rows < 2 || grid_window->cols < 2))
+    return io_detail::fail(why, "grid_window needs at least 2 rows and 2 columns (got " +
+                                    std::to_string(grid_window->rows) + " x " +
+                                    std::to_string(grid_window->cols) + ")");
   if (scan < -1)
     return io_detail::fail(why, "scan must be a scan index >= 0, or -1 for the only one (got " +
                                     std::to_string(scan) + ")");
   return true;
+}
+
+bool loadPcdGrid(const std::string& path, pcl::PointCloud<pcl::PointXYZ>& grid,
+                 const std::optional<GridWindow>& window, std::string* error) {
+  grid.clear();
+  Eigen::Vector3f viewpoint;
+  std::size_t width = 0, height = 0;
+  std::string why;
+  if (io_detail::lowerExtension(path) != "pcd") why = "not a .pcd file";
+  if (why.empty() &&
+      io_detail::readPcdGridWindow(path, window, grid, viewpoint, width, height, &why)) {
+    grid.sensor_origin_ = Eigen::Vector4f(viewpoint.x(), viewpoint.y(), viewpoint.z(), 0.f);
+    grid.is_dense = false;
+    return true;
+  }
+  if (error) *error = io_detail::errorMessage("loadPcdGrid", path, why, "");
+  return false;
 }
 
 bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions& options,
@@ -272,13 +324,28 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
   if (format != "ply" && format != "obj" && format != "stl" && format != "off" && format != "vtk" &&
       format != "pcd" && format != "ptx" && format != "las" && format != "e57")
     return failWith("unknown extension '" + format + "'", kFormats);
-  std::string bytes;
-  if (!io_detail::readFileBytes(path, bytes, &why)) return failWith(why, "Check the path");
-  if (bytes.empty()) return failWith("the file is empty (0 bytes)", "");
-
   io_detail::RawMesh raw;
-  if (!parseFile(path, format, bytes, options, raw, report, &why))
-    return failWith(why, "Re-export or repair the file");
+  if (options.grid_window) {
+    // One block of an organized binary PCD, read by rows.
+    if (format != "pcd")
+      return failWith("MeshLoadOptions::grid_window reads organized PCD files only, not ." + format,
+                      "Load the whole file, or convert the scan to a binary PCD");
+    pcl::PointCloud<pcl::PointXYZ> grid;
+    Eigen::Vector3f viewpoint;
+    std::size_t width = 0, height = 0;
+    if (!io_detail::readPcdGridWindow(path, options.grid_window, grid, viewpoint, width, height,
+                                      &why))
+      return failWith(why, "");
+    if (options.grid_keep_box) keepNearBox(grid, *options.grid_keep_box);
+    meshGrid(grid, options, raw, report);
+    if (!options.viewpoint) report.viewpoint = viewpoint;
+  } else {
+    std::string bytes;
+    if (!io_detail::readFileBytes(path, bytes, &why)) return failWith(why, "Check the path");
+    if (bytes.empty()) return failWith("the file is empty (0 bytes)", "");
+    if (!parseFile(path, format, bytes, options, raw, report, &why))
+      return failWith(why, "Re-export or repair the file");
+  }
   report.variant = raw.variant;
   report.file_normals = !raw.normals.empty();
   report.polygons_triangulated = raw.polygons_triangulated;

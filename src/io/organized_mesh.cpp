@@ -81,4 +81,31 @@ TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, fl
   return TriangleMesh(std::move(vertices), std::move(triangles));
 }
 
+double organizedMeshArea(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
+                         std::size_t band_rows) {
+  const std::size_t rows = grid.height, cols = grid.width;
+  if (rows < 2 || cols < 2 || grid.size() != rows * cols || band_rows == 0) return 0.0;
+  double area = 0.0;
+  for (std::size_t r0 = 0; r0 + 1 < rows; r0 += band_rows) {
+    // Cells with their top row in [r0, r1); their corners' spacing looks one row further out.
+    const std::size_t r1 = std::min(rows - 1, r0 + band_rows);
+    const std::size_t first = r0 > 0 ? r0 - 1 : 0, last = std::min(rows, r1 + 2);
+    pcl::PointCloud<pcl::PointXYZ> band(static_cast<std::uint32_t>(cols),
+                                        static_cast<std::uint32_t>(last - first));
+    std::copy(grid.begin() + static_cast<std::ptrdiff_t>(first * cols),
+              grid.begin() + static_cast<std::ptrdiff_t>(last * cols), band.begin());
+    std::vector<int> index;
+    const TriangleMesh mesh = triangulateOrganized(band, max_edge_factor, nullptr, &index);
+    for (int t = 0; t < static_cast<int>(mesh.numTriangles()); ++t) {
+      const Eigen::Vector3i& tri = mesh.triangles()[static_cast<std::size_t>(t)];
+      std::size_t top = rows;
+      for (int k = 0; k < 3; ++k)
+        top = std::min(
+            top, first + static_cast<std::size_t>(index[static_cast<std::size_t>(tri[k])]) / cols);
+      if (top >= r0 && top < r1) area += mesh.triangleArea(t);
+    }
+  }
+  return area;
+}
+
 }  // namespace pcl_spinrec

@@ -224,6 +224,41 @@ bool surfaceFromCloud(const pcl::PointCloud<pcl::PointNormal>& cloud, bool has_n
   return true;
 }
 
+void cropSurface(SurfaceInput& s, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+  auto inside = [&](const Eigen::Vector3f& p) {
+    return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+  };
+  if (s.isMesh()) {
+    const auto& v = s.mesh.vertices();
+    std::vector<int> index(v.size(), -1);
+    std::vector<Eigen::Vector3f> vertices, normals;
+    std::vector<Eigen::Vector3i> triangles;
+    for (const Eigen::Vector3i& t : s.mesh.triangles()) {
+      if (!inside(v[t[0]]) || !inside(v[t[1]]) || !inside(v[t[2]])) continue;
+      Eigen::Vector3i kept;
+      for (int c = 0; c < 3; ++c) {
+        int& k = index[static_cast<std::size_t>(t[c])];
+        if (k < 0) {
+          k = static_cast<int>(vertices.size());
+          vertices.push_back(v[t[c]]);
+          if (s.mesh.hasNormals()) normals.push_back(s.mesh.normals()[t[c]]);
+        }
+        kept[c] = k;
+      }
+      triangles.push_back(kept);
+    }
+    s.mesh = TriangleMesh(std::move(vertices), std::move(triangles));
+    if (normals.empty() || !s.mesh.setNormals(std::move(normals))) s.mesh.computeVertexNormals();
+  } else if (s.cloud) {
+    auto kept = std::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+    kept->sensor_origin_ = s.cloud->sensor_origin_;
+    kept->sensor_orientation_ = s.cloud->sensor_orientation_;
+    for (const auto& q : *s.cloud)
+      if (inside(q.getVector3fMap())) kept->push_back(q);
+    s.cloud = kept;
+  }
+}
+
 bool loadSurface(const std::string& path, SurfaceInput& out, std::string* error, int num_threads,
                  int normal_k, SurfaceRole role) {
   return loadSurface(path, out, SurfaceLoadOptions(), error, num_threads, normal_k, role);
@@ -264,7 +299,14 @@ bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOp
   mesh_options.scan = options.scan;
   mesh_options.shift = options.shift;
   mesh_options.viewpoint = viewpoint;
-  if (loadMesh(path, mesh, mesh_options, &report, &mesh_error)) {
+  mesh_options.grid_window = options.grid_window;
+  mesh_options.grid_keep_box = options.grid_keep_box;
+  const bool meshed = loadMesh(path, mesh, mesh_options, &report, &mesh_error);
+  if (!meshed && options.grid_window) {  // a block is a grid's: no reading the file whole
+    if (error) *error = mesh_error;
+    return false;
+  }
+  if (meshed) {
     out = SurfaceInput();
     out.mesh = std::move(mesh);
     if (report.organized && report.viewpoint) out.viewpoint = report.viewpoint;

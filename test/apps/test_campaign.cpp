@@ -252,6 +252,54 @@ TEST_F(Campaign, TilesReportAnInstanceThatOverlappingTilesFoundOnce) {
   }
 }
 
+TEST_F(Campaign, TilesOfAnOrganizedPcdReadTheirBlocksAndFindWhatWholeReadsFind) {
+  ASSERT_NO_FATAL_FAILURE(simulateScans());
+  // The simulator's organized binary PCD of the same scan.
+  fs::copy_file(dir_ / "sim4" / "scan.pcd", dir_ / "scan_4.pcd");
+  test::writeFile(dir_ / "scans.txt", "scan_4.pcd\n");
+  test::writeFile(dir_ / "carton.txt", "carton.ply\n");
+  const fs::path blocks = dir_ / "blocks", whole = dir_ / "whole";
+  // Each model's own d (no --interval): planned from the grid's spacing and mesh area.
+  auto own_d = [&](const fs::path& out, std::vector<std::string> more) {
+    std::vector<std::string> a = {"--scans",     (dir_ / "scans.txt").string(),
+                                  "--models",    (dir_ / "carton.txt").string(),
+                                  "--out",       out.string(),
+                                  "--threads",   "2",
+                                  "--tile-size", "1.0"};
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
+  };
+  const test::AppRun b = run(own_d(blocks, {}), "b");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.err.find("each tile reads its block of the scan's grid"), std::string::npos) << b.err;
+  const test::AppRun w = run(own_d(whole, {"--tile-reads", "whole"}), "w");
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  EXPECT_EQ(w.err.find("each tile reads its block"), std::string::npos) << w.err;
+  const json cb = read(blocks / "campaign.json"), cw = read(whole / "campaign.json");
+  ASSERT_EQ(cb["tasks"].size(), cw["tasks"].size());
+  ASSERT_GE(cb["tasks"].size(), 4u);
+  // Tile by tile, the same instances: the blocks give the whole scan's surface in each tile.
+  for (std::size_t k = 0; k < cb["tasks"].size(); ++k) {
+    const json rb = read(blocks / cb["tasks"][k]["result"].get<std::string>());
+    const json rw = read(whole / cw["tasks"][k]["result"].get<std::string>());
+    ASSERT_EQ(rb["models"].size(), rw["models"].size());
+    for (std::size_t m = 0; m < rb["models"].size(); ++m) {
+      // The d planned from the grid alone is the one resolved on the whole scan's mesh.
+      EXPECT_EQ(rb["models"][m]["sampling_interval"], rw["models"][m]["sampling_interval"])
+          << cb["tasks"][k]["id"] << " " << rb["models"][m]["name"];
+      EXPECT_EQ(rb["models"][m]["instances"], rw["models"][m]["instances"])
+          << cb["tasks"][k]["id"] << " " << rb["models"][m]["name"];
+    }
+  }
+  EXPECT_FALSE(instances(blocks).begin()->empty());
+  EXPECT_EQ(instances(blocks), instances(whole));
+  // A bad value of the option is refused before any work.
+  const test::AppRun bad = run(args(dir_ / "bad", {"--tile-reads", "rows"}), "bad");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--tile-reads must be blocks or whole, got 'rows'"), std::string::npos)
+      << bad.err;
+}
+
 #ifdef PCL_SPINREC_MPIEXEC
 /// mpirun as root in a container (CI), on this machine only.
 std::vector<std::string> mpirunArgs(const std::vector<std::string>& campaign) {

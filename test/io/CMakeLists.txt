@@ -5,3 +5,4 @@ pcl_spinrec_add_test(test_mesh_io_conversions SOURCES test_mesh_conversions.cpp 
 pcl_spinrec_add_test(test_ascii_clouds SOURCES test_ascii_clouds.cpp LABELS adapter)
 pcl_spinrec_add_test(test_scanner_formats SOURCES test_scanner_formats.cpp LABELS adapter)
 pcl_spinrec_add_test(test_e57 SOURCES test_e57.cpp LABELS adapter)
+pcl_spinrec_add_test(test_grid_window SOURCES test_grid_window.cpp LABELS adapter)

@@ -70,6 +70,15 @@ struct ResolvedParameters {
 /// d^2 of a mesh, the points of a cloud) and the sample grids' extent (2^20 cells of d per axis).
 /// `model_positions` / `scene_positions`: the finite points of the surfaces (mesh vertices or
 /// cloud points). `ctx` is validated here too (its thread count) and gives the memory budget.
+/// The default d of resolveParameters() from the scene's statistics alone, for a scene too large
+/// to hold (the tiles of a scan): params.sampling_interval when set, else
+/// defaultSamplingInterval(scene_spacing, model_extent, params.interval_divisor) raised to
+/// sqrt(scene_mesh_area / kMaxDefaultSceneSamples) when that is larger (`scene_mesh_area` 0 for a
+/// cloud; `raised`, when given, gets the warning resolveParameters() gives then, or is cleared).
+float sceneSamplingInterval(float scene_spacing, double scene_mesh_area,
+                            const Eigen::Vector3f& model_extent, const PipelineParams& params,
+                            std::string* raised = nullptr);
+
 ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& scene,
                                      const std::vector<Eigen::Vector3f>& model_positions,
                                      const std::vector<Eigen::Vector3f>& scene_positions,

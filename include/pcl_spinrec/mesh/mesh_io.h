@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pcl_spinrec/core/triangle_mesh.h"
@@ -66,9 +67,29 @@ struct MeshLoadOptions {
   /// to choose.
   int scan = -1;
 
+  /// Organized PCD files with DATA binary: load only this block of the grid, read row by row
+  /// from the file without the rest of it (tiles of a scan larger than memory). The block is
+  /// triangulated as the whole grid is; a triangle of the whole grid's mesh whose corners are all
+  /// at least 2 rows and columns inside the block is in the block's mesh, with the same corner
+  /// normals. Any other file, or a block outside the grid, is refused.
+  std::optional<GridWindow> grid_window;
+  /// With grid_window: only the grid points within 2 rows and columns of a point inside this
+  /// box (lo, hi corners, inclusive) are meshed, the others count as no return. The triangles
+  /// with every corner in the box, and their corners' normals, are then still the whole grid's,
+  /// and a block that spans far more of the grid than of the box is meshed at the box's cost.
+  std::optional<std::pair<Eigen::Vector3f, Eigen::Vector3f>> grid_keep_box;
+
   /// False with the reason when a value is unusable.
   bool validate(std::string* why = nullptr) const;
 };
+
+/// The x y z points of an organized PCD with DATA binary as its grid (width x height, NaN where
+/// the scanner had no return, sensor_origin_ its VIEWPOINT), or of the block `window` of it,
+/// read by rows without the rest of the file. False with a message naming the file and the
+/// reason for any other file or a block outside the grid.
+bool loadPcdGrid(const std::string& path, pcl::PointCloud<pcl::PointXYZ>& grid,
+                 const std::optional<GridWindow>& window = std::nullopt,
+                 std::string* error = nullptr);
 
 /// What loadMesh() found and did.
 struct MeshLoadReport {

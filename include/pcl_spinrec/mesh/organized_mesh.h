@@ -12,6 +12,11 @@
 
 namespace pcl_spinrec {
 
+/// A block of an organized grid: rows [row, row + rows) and columns [col, col + cols).
+struct GridWindow {
+  std::size_t row = 0, rows = 0, col = 0, cols = 0;
+};
+
 /// Organized cloud (height > 1) -> TriangleMesh. Each grid cell with four finite corners gives two
 /// triangles split along its shorter diagonal; a cell with three finite corners gives one. A
 /// triangle is dropped when one of its edges (a, b) is longer than
@@ -29,5 +34,11 @@ namespace pcl_spinrec {
 TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
                                   std::size_t* dropped = nullptr,
                                   std::vector<int>* grid_index = nullptr);
+
+/// triangulateOrganized(grid, max_edge_factor).totalArea(), computed in bands of `band_rows`
+/// rows (each meshed with the rows around it that its jump test looks at) without building the
+/// whole mesh: the same triangles, summed in the same order. For a scan too large to mesh whole.
+double organizedMeshArea(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
+                         std::size_t band_rows = 256);
 
 }  // namespace pcl_spinrec

@@ -19,11 +19,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pcl_spinrec/core/pipeline.h"
 #include "pcl_spinrec/core/stages.h"
 #include "pcl_spinrec/core/triangle_mesh.h"
+#include "pcl_spinrec/mesh/organized_mesh.h"
 
 namespace pcl_spinrec {
 
@@ -85,7 +87,18 @@ struct SurfaceLoadOptions {
   /// (PCD VIEWPOINT, PTX or E57 scanner position) or giving one it lacks (LAS, PLY, ASCII):
   /// normals are oriented toward it and SurfaceInput::viewpoint is set to it (shifted).
   std::optional<Eigen::Vector3d> viewpoint;
+  /// An organized binary PCD: only this block of its grid, read without the rest of the file
+  /// (MeshLoadOptions::grid_window). Any other file is then refused, never read whole.
+  std::optional<GridWindow> grid_window;
+  /// With grid_window: MeshLoadOptions::grid_keep_box (lo, hi corners in the file's coordinates).
+  std::optional<std::pair<Eigen::Vector3f, Eigen::Vector3f>> grid_keep_box;
 };
+
+/// Keeps the part of `s` inside the box [lo, hi] (inclusive; the surface's own, shifted frame):
+/// the triangles with all three corners inside, with the vertices they use in order of first use
+/// and their normals, or the cloud points inside. The --crop of the app and the tiles of a
+/// campaign.
+void cropSurface(SurfaceInput& s, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi);
 
 /// loadSurface() with `options` for the scanner formats.
 bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOptions& options,

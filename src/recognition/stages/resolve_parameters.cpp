@@ -25,6 +25,27 @@ double expectedSamples(const SurfaceRef& surface, float d, std::string* detail) 
 
 }  // namespace
 
+float sceneSamplingInterval(float scene_spacing, double scene_mesh_area,
+                            const Eigen::Vector3f& model_extent, const PipelineParams& params,
+                            std::string* raised) {
+  if (raised) raised->clear();
+  if (params.sampling_interval != 0.f) return params.sampling_interval;
+  const float d = defaultSamplingInterval(scene_spacing, model_extent, params.interval_divisor);
+  // A large scene mesh: the d that gives kMaxDefaultSceneSamples samples (area / d^2).
+  const float bound = static_cast<float>(std::sqrt(scene_mesh_area / kMaxDefaultSceneSamples));
+  if (!(d > 0.f) || !(bound > d)) return d;
+  if (raised) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "the default sampling interval was raised from %g to %g so that the %.4g "
+                  "units^2 of scene mesh give at most %.3g samples; set sampling_interval "
+                  "for a finer one",
+                  d, bound, scene_mesh_area, kMaxDefaultSceneSamples);
+    *raised = buf;
+  }
+  return bound;
+}
+
 ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& scene,
                                      const std::vector<Eigen::Vector3f>& model_positions,
                                      const std::vector<Eigen::Vector3f>& scene_positions,
@@ -38,25 +59,12 @@ ResolvedParameters resolveParameters(const SurfaceRef& model, const SurfaceRef& 
   }
   r.model_extent = boundingExtent(model_positions);
   r.scene_extent = boundingExtent(scene_positions);
-  float d = params.sampling_interval;
   std::string raised;
-  if (d == 0.f) {
-    r.scene_spacing = medianNeighborSpacing(scene_positions);
-    d = defaultSamplingInterval(r.scene_spacing, r.model_extent, params.interval_divisor);
-    // A large scene mesh: the d that gives kMaxDefaultSceneSamples samples (area / d^2).
-    const double area = scene.isMesh() ? scene.mesh->totalArea() : 0.0;
-    const float bound = static_cast<float>(std::sqrt(area / kMaxDefaultSceneSamples));
-    if (d > 0.f && bound > d) {
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "the default sampling interval was raised from %g to %g so that the %.4g "
-                    "units^2 of scene mesh give at most %.3g samples; set sampling_interval "
-                    "for a finer one",
-                    d, bound, area, kMaxDefaultSceneSamples);
-      raised = buf;
-      d = bound;
-    }
-  }
+  if (params.sampling_interval == 0.f) r.scene_spacing = medianNeighborSpacing(scene_positions);
+  const float d = sceneSamplingInterval(
+      r.scene_spacing,
+      params.sampling_interval == 0.f && scene.isMesh() ? scene.mesh->totalArea() : 0.0,
+      r.model_extent, params, &raised);
   if (!(d > 0.f) || !std::isfinite(d)) {
     r.reason = "could not derive a sampling interval (degenerate scene or model)";
     return r;
