@@ -211,8 +211,11 @@ bool checkPcdHeader(std::string_view bytes, std::string* why) {
     if (!looksLikeText(line)) return fail(why, "binary data in the PCD header (not a PCD file?)");
     splitTokens(line, tok);
     // PCL's reader stops at a line of only blanks (spaces, tabs, a CR): silently 0 points after
-    // it, and a SEGV when it is the first line (found by fuzz_cloud_load). An empty line is fine.
-    if (tok.empty() && !line.empty())
+    // it, and a SEGV when it is the first line (found by fuzz_cloud_load). An empty line is fine;
+    // one of a lone CR (which LineReader strips) is not (a SEGV, found by fuzz_cloud_load).
+    const std::size_t end = static_cast<std::size_t>(line.data() - bytes.data()) + line.size();
+    const bool lone_cr = line.empty() && end < bytes.size() && bytes[end] == '\r';
+    if (tok.empty() && (!line.empty() || lone_cr))
       return fail(why, "PCD header line " + std::to_string(lines.lineNumber()) +
                            " holds only blanks, which PCL's PCD reader cannot parse");
     if (tok.empty() || tok[0][0] == '#') continue;

@@ -1,5 +1,6 @@
 // loadPointCloud() on arbitrary bytes: byte 0 picks the extension (bits 0-1: .pcd, .ply, .xyz,
-// .pts) and an automatic or given shift (bit 2), the rest is the file.
+// .pts) and an automatic or given shift (bit 2), the rest is the file. A .pcd also goes through
+// loadPcdGrid() and, as a block of its grid, through loadMesh() (bits 3-7: the block's corner).
 #include <cstdint>
 #include <string>
 
@@ -31,6 +32,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       // Normals are unit or NaN.
       if (std::isfinite(n) && std::abs(n - 1.f) > 1e-3f) __builtin_trap();
     }
+  }
+  if ((data[0] & 3) == 0) {
+    // The grid readers that tiles use: the whole grid, then a block of it meshed near a box.
+    pcl::PointCloud<pcl::PointXYZ> grid;
+    error.clear();
+    if (pcl_spinrec::loadPcdGrid(path, grid, std::nullopt, &error)) {
+      if (grid.size() != static_cast<std::size_t>(grid.width) * grid.height || grid.height < 2)
+        __builtin_trap();
+    } else if (error.empty()) {
+      __builtin_trap();
+    }
+    pcl_spinrec::MeshLoadOptions mesh_options;
+    const std::size_t corner = data[0] >> 3;
+    mesh_options.grid_window = pcl_spinrec::GridWindow{corner % 4, 3, corner / 4, 3};
+    mesh_options.grid_keep_box =
+        std::make_pair(Eigen::Vector3f(-1.f, -1.f, -1.f), Eigen::Vector3f(1.f, 1.f, 1.f));
+    pcl_spinrec::TriangleMesh mesh;
+    error.clear();
+    if (!pcl_spinrec::loadMesh(path, mesh, mesh_options, nullptr, &error) && error.empty())
+      __builtin_trap();
   }
   return 0;
 }

@@ -291,7 +291,9 @@ TEST(MeshBadInput, PcdHeaderLineOfOnlyBlanksIsRefused) {
       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4\nHEIGHT 3\n"
       "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 12\nDATA binary\n" +
       std::string(12 * 12, '\0');
-  for (const std::string& pcd : {"  \n" + rest, "\t\n" + rest, "# .PCD v0.7\n \t \n" + rest}) {
+  // A lone CR as the first line (pcd_lone_cr_first_line) is a blank line to PCL's reader too.
+  for (const std::string& pcd : {"  \n" + rest, "\t\n" + rest, "# .PCD v0.7\n \t \n" + rest,
+                                 "\r\n" + rest, "# .PCD v0.7\r\n\r\n" + rest}) {
     const std::string path = writeTemp("blank_line.pcd", pcd);
     pcl::PointCloud<pcl::PointNormal> cloud;
     std::string error;
