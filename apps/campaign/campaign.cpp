@@ -274,44 +274,39 @@ bool makeTiledTasks(Campaign& c, std::string* why) {
     // inside its crop box, 2 more on each side: MeshLoadOptions::grid_window).
     std::vector<std::array<long, 4>> block;  // per core: first row, last row, first, last column
     if (by_grid) {
-      {
-        block.assign(occupied.size(),
-                     {std::numeric_limits<long>::max(), -1, std::numeric_limits<long>::max(), -1});
-        for (long r = 0; r < static_cast<long>(grid.height); ++r)
-          for (long col = 0; col < static_cast<long>(grid.width); ++col) {
-            const Eigen::Vector3f p =
-                grid.at(static_cast<int>(col), static_cast<int>(r)).getVector3fMap();
-            if (!p.allFinite()) continue;
-            // The cores whose crop box (core grown by pad in x and y) may hold p, one more on
-            // each side against rounding; the test below decides.
-            const long i0 =
-                std::max(0L, static_cast<long>(std::ceil((p.x() - x0 - pad) / size)) - 2);
-            const long i1 =
-                std::min(nx - 1, static_cast<long>(std::floor((p.x() - x0 + pad) / size)) + 1);
-            const long j0 =
-                std::max(0L, static_cast<long>(std::ceil((p.y() - y0 - pad) / size)) - 2);
-            const long j1 =
-                std::min(ny - 1, static_cast<long>(std::floor((p.y() - y0 + pad) / size)) + 1);
-            for (long j = j0; j <= j1; ++j)
-              for (long i = i0; i <= i1; ++i) {
-                // The test of cropSurface() on the task's crop box, in floats as there.
-                const double cx0 = x0 + static_cast<double>(i) * size,
-                             cy0 = y0 + static_cast<double>(j) * size;
-                if (p.x() < static_cast<float>(cx0 - pad) ||
-                    p.x() > static_cast<float>(cx0 + size + pad) ||
-                    p.y() < static_cast<float>(cy0 - pad) ||
-                    p.y() > static_cast<float>(cy0 + size + pad))
-                  continue;
-                auto& b = block[static_cast<std::size_t>(j * nx + i)];
-                b = {std::min(b[0], r), std::max(b[1], r), std::min(b[2], col),
-                     std::max(b[3], col)};
-              }
-          }
-        for (auto& b : block)
-          if (b[1] >= 0)
-            b = {std::max(0L, b[0] - 2), std::min(static_cast<long>(grid.height) - 1, b[1] + 2),
-                 std::max(0L, b[2] - 2), std::min(static_cast<long>(grid.width) - 1, b[3] + 2)};
-      }
+      block.assign(occupied.size(),
+                   {std::numeric_limits<long>::max(), -1, std::numeric_limits<long>::max(), -1});
+      for (long r = 0; r < static_cast<long>(grid.height); ++r)
+        for (long col = 0; col < static_cast<long>(grid.width); ++col) {
+          const Eigen::Vector3f p =
+              grid.at(static_cast<int>(col), static_cast<int>(r)).getVector3fMap();
+          if (!p.allFinite()) continue;
+          // The cores whose crop box (core grown by pad in x and y) may hold p, one more on
+          // each side against rounding; the test below decides.
+          const long i0 = std::max(0L, static_cast<long>(std::ceil((p.x() - x0 - pad) / size)) - 2);
+          const long i1 =
+              std::min(nx - 1, static_cast<long>(std::floor((p.x() - x0 + pad) / size)) + 1);
+          const long j0 = std::max(0L, static_cast<long>(std::ceil((p.y() - y0 - pad) / size)) - 2);
+          const long j1 =
+              std::min(ny - 1, static_cast<long>(std::floor((p.y() - y0 + pad) / size)) + 1);
+          for (long j = j0; j <= j1; ++j)
+            for (long i = i0; i <= i1; ++i) {
+              // The test of cropSurface() on the task's crop box, in floats as there.
+              const double cx0 = x0 + static_cast<double>(i) * size,
+                           cy0 = y0 + static_cast<double>(j) * size;
+              if (p.x() < static_cast<float>(cx0 - pad) ||
+                  p.x() > static_cast<float>(cx0 + size + pad) ||
+                  p.y() < static_cast<float>(cy0 - pad) ||
+                  p.y() > static_cast<float>(cy0 + size + pad))
+                continue;
+              auto& b = block[static_cast<std::size_t>(j * nx + i)];
+              b = {std::min(b[0], r), std::max(b[1], r), std::min(b[2], col), std::max(b[3], col)};
+            }
+        }
+      for (auto& b : block)
+        if (b[1] >= 0)
+          b = {std::max(0L, b[0] - 2), std::min(static_cast<long>(grid.height) - 1, b[1] + 2),
+               std::max(0L, b[2] - 2), std::min(static_cast<long>(grid.width) - 1, b[3] + 2)};
     }
     std::size_t tiles = 0;
     for (long j = 0; j < ny; ++j)
