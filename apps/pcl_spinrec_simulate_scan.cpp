@@ -5,6 +5,7 @@
 //   pcl_spinrec_simulate_scan --scene my_scene.json --out out --seed 3 --resolution-factor 0.5
 //   pcl_spinrec_simulate_scan --preset room --add-model part.off --model-scale 0.2 --count 3 ...
 //   pcl_spinrec_simulate_scan --benchmark-scene 31 --data-dir ../shared/data --out scene31
+//   pcl_spinrec_simulate_scan --preset large_station --stream --out station   (108M rays)
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <cmath>
@@ -70,6 +71,7 @@ struct Options {
   bool benchmark = false;      ///< --benchmark-scene given
   bool seed_defaulted = true;  ///< no --seed
   bool quiet = false;
+  bool stream = false;  ///< --stream
   std::vector<std::string> add_models;
   SimulationOptions simulation;
   float model_scale = 1.f;
@@ -84,7 +86,8 @@ void addOptions(po::options_description& desc, Options& o) {
   desc.add_options()
     ("help,h", "this help")
     ("list-presets", "print the compiled-in presets and exit")
-    ("preset", po::value(&o.preset), "compiled-in scene: case1, case2, case3, distance_sweep, room, parts_list")
+    ("preset", po::value(&o.preset), "compiled-in scene: case1, case2, case3, distance_sweep, room, parts_list, "
+     "large_station (needs --stream)")
     ("scene", po::value(&o.scene_file), "scene JSON file (format: scenes/README.md)")
     ("benchmark-scene", po::value(&o.benchmark_seed),
      "scene K (1-60) of the generalization benchmark (1-30 tuning split, 31-60 evaluation; "
@@ -110,6 +113,9 @@ void addOptions(po::options_description& desc, Options& o) {
     ("count", po::value(&o.count)->default_value(1), "copies of each --add-model file")
     ("region", po::value(&o.region_text)->default_value("-1,-1.5,3.5,1.5"),
      "floor region xmin,ymin,xmax,ymax (metres) for --add-model; default fits the room preset")
+    ("stream", "cast the grid in bands and write each to scan.pcd at once, without a scan mesh "
+     "(scan.pcd, models/*.ply, ground_truth.json only): memory for one band, for stations too "
+     "large to hold; needed above 50M rays")
     ("quiet,q", "no progress on stderr");
   // clang-format on
 }
@@ -139,6 +145,7 @@ int parseOptions(int argc, char** argv, Options& o) {
   o.benchmark = vm.count("benchmark-scene") > 0;
   o.seed_defaulted = vm["seed"].defaulted();
   o.quiet = vm.count("quiet") > 0;
+  o.stream = vm.count("stream") > 0;
   if (static_cast<int>(!o.preset.empty()) + static_cast<int>(!o.scene_file.empty()) +
           static_cast<int>(o.benchmark) !=
       1) {
@@ -170,6 +177,11 @@ int parseOptions(int argc, char** argv, Options& o) {
     }
     if (o.scan_formats.empty()) {
       std::cerr << "error: --scan-formats: give at least one of ptx, e57, las\n";
+      return 2;
+    }
+    if (o.stream) {
+      std::cerr << "error: --scan-formats needs the whole grid in memory; --stream writes "
+                   "scan.pcd only (drop one of the two)\n";
       return 2;
     }
   }
@@ -251,8 +263,11 @@ void printSummary(const SimulatedScene& result, const SimulationOptions& options
               result.scanner.range_noise_sigma);
   std::printf("grid %d x %d = %zu rays: %zu points, %zu misses, %zu out of range, %zu grazing\n",
               g.width, g.height, g.rays, g.returns, g.misses, g.out_of_range, g.grazing_dropouts);
-  std::printf("scan mesh: %zu vertices, %zu triangles\n", result.scan_mesh.numVertices(),
-              result.scan_mesh.numTriangles());
+  if (result.streamed)
+    std::printf("scan mesh: none (--stream)\n");
+  else
+    std::printf("scan mesh: %zu vertices, %zu triangles\n", result.scan_mesh.numVertices(),
+                result.scan_mesh.numTriangles());
   if (!result.scan_mesh.empty()) printScanMeshBounds(result.scan_mesh);
   std::printf("%-20s %-22s %-10s %10s %10s %8s\n", "instance", "model", "role", "points",
               "mesh_vert", "visible");
@@ -260,8 +275,10 @@ void printSummary(const SimulatedScene& result, const SimulationOptions& options
     char visible[16] = "-";
     if (std::isfinite(t.visible_fraction))
       std::snprintf(visible, sizeof visible, "%.3f", t.visible_fraction);
-    std::printf("%-20s %-22s %-10s %10zu %10zu %8s\n", t.name.c_str(), t.model.c_str(),
-                t.role.c_str(), t.scan_points, t.scan_mesh_vertices, visible);
+    const std::string mesh_vertices =
+        result.streamed ? "-" : std::to_string(t.scan_mesh_vertices);  // no mesh when streamed
+    std::printf("%-20s %-22s %-10s %10zu %10s %8s\n", t.name.c_str(), t.model.c_str(),
+                t.role.c_str(), t.scan_points, mesh_vertices.c_str(), visible);
   }
   std::printf(
       "time: %.2f s total; ray casting %.2f s (%.2f M rays/s, visibility rays included), "
@@ -269,8 +286,8 @@ void printSummary(const SimulatedScene& result, const SimulationOptions& options
       seconds, result.scan_seconds, g.rays / result.scan_seconds / 1e6, result.mesh_seconds);
   std::string scan_files;
   for (const std::string& format : scan_formats) scan_files += ", scan." + format;
-  std::printf("wrote %s/{scan_mesh.ply, scan.pcd%s, models/*.ply, ground_truth.json}\n",
-              out_dir.c_str(), scan_files.c_str());
+  std::printf("wrote %s/{%sscan.pcd%s, models/*.ply, ground_truth.json}\n", out_dir.c_str(),
+              result.streamed ? "" : "scan_mesh.ply, ", scan_files.c_str());
 }
 
 }  // namespace
@@ -285,17 +302,33 @@ int main(int argc, char** argv) {
   const ScannerParams scanner = scene.scanner.scaledResolution(options.resolution_factor);
   std::fprintf(stderr, "scene '%s': %d x %d rays\n", scene.name.c_str(), scanner.width(),
                scanner.height());
+  // Above this many rays the grid, its mesh and the organised cloud would take about 70 bytes a
+  // ray (7 GB for 100M): such a scan is streamed to disk or not simulated.
+  constexpr double kMaxHeldRays = 50e6;
+  const double rays = static_cast<double>(scanner.width()) * scanner.height();
+  if (!o.stream && rays > kMaxHeldRays) {
+    std::fprintf(stderr,
+                 "error: %.1fM rays would need about %.1f GB in memory; give --stream (scan.pcd "
+                 "written band by band, no scan mesh) or a --resolution-factor of at most %.3g\n",
+                 rays / 1e6, rays * 70 / 1e9,
+                 std::sqrt(kMaxHeldRays / rays) * options.resolution_factor);
+    return 2;
+  }
   Progress progress(!o.quiet);
   const auto start = std::chrono::steady_clock::now();
   SimulatedScene result;
   std::string why;
-  if (!simulateScene(scene, options, result, &why, [&](double f) { progress(f); })) {
+  const bool simulated =
+      o.stream ? streamSimulatedScene(scene, options, o.out_dir, result, &why,
+                                      [&](double f) { progress(f); })
+               : simulateScene(scene, options, result, &why, [&](double f) { progress(f); });
+  if (!simulated) {
     std::cerr << "error: " << why << "\n";
     return 1;
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!writeSimulatedScene(result, options, o.out_dir, &why, o.scan_formats)) {
+  if (!o.stream && !writeSimulatedScene(result, options, o.out_dir, &why, o.scan_formats)) {
     std::cerr << "error: " << why << "\n";
     return 1;
   }

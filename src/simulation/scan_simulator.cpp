@@ -185,6 +185,7 @@ struct ScanSimulator::Impl {
   RTCScene scene = nullptr;
   std::vector<RTCScene> solo;  // one scene per tracked instance (nullptr otherwise)
   std::string last_error;
+  std::function<void(double)> progress;  // scan()'s, for the duration of its scanRows()
 
   ~Impl() { release(); }
   void release() {
@@ -314,39 +315,50 @@ std::size_t unoccludedReturns(RTCScene solo, const std::vector<Instance>& instan
 
 }  // namespace
 
-bool ScanSimulator::scan(const ScannerParams& params, ScanGrid& grid,
-                         std::vector<InstanceScanStats>* stats, std::string* why,
-                         const std::function<void(double)>& progress) {
+bool ScanSimulator::scanRows(const ScannerParams& params, int row_begin, int row_end,
+                             ScanGrid& band, std::string* why) {
   if (!params.validate(why)) return false;
-  if (!impl_->build(why)) return false;
   const int w = params.width(), h = params.height();
+  if (row_begin < 0 || row_end > h || row_begin >= row_end) {
+    if (why)
+      *why = "scanRows: rows [" + std::to_string(row_begin) + ", " + std::to_string(row_end) +
+             ") are not a non-empty range of the grid's " + std::to_string(h) + " rows";
+    return false;
+  }
+  if (!impl_->build(why)) return false;
   const RayGrid rays(params);
   const Eigen::Vector3d origin = params.T_scene_scanner.topRightCorner<3, 1>().cast<double>();
-  const std::size_t n = static_cast<std::size_t>(w) * h;
+  const int rows = row_end - row_begin;
+  const std::size_t n = static_cast<std::size_t>(w) * rows;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  grid = ScanGrid{};
-  grid.width = w;
-  grid.height = h;
-  grid.origin = origin.cast<float>();
-  grid.azimuth_step = static_cast<float>(params.azimuth_step_deg * kDegToRad);
-  grid.elevation_step = static_cast<float>(params.elevation_step_deg * kDegToRad);
-  grid.points.assign(n, Eigen::Vector3f::Constant(nan));
-  grid.true_ranges.assign(n, nan);
-  grid.labels.assign(n, -1);
-  grid.rays = n;
+  band = ScanGrid{};
+  band.width = w;
+  band.height = rows;
+  band.first_row = row_begin;
+  band.origin = origin.cast<float>();
+  band.azimuth_step = static_cast<float>(params.azimuth_step_deg * kDegToRad);
+  band.elevation_step = static_cast<float>(params.elevation_step_deg * kDegToRad);
+  band.points.assign(n, Eigen::Vector3f::Constant(nan));
+  band.true_ranges.assign(n, nan);
+  band.labels.assign(n, -1);
+  band.rays = n;
 
   std::size_t misses = 0, out_of_range = 0, grazing = 0, backface = 0;
   const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
   RTCScene scene = impl_->scene;
   const auto& instances = impl_->instances;
+  const std::function<void(double)>& progress = impl_->progress;
   std::atomic<int> rows_done{0};
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads) reduction(+ : misses, out_of_range, grazing, backface)
-  for (int row = 0; row < h; ++row) {
+  for (int r = 0; r < rows; ++r) {
+    const int row = row_begin + r;
     for (int col = 0; col < w; ++col) {
+      // Noise is keyed on the whole grid's cell index, the band's storage on its own.
       const std::size_t cell = static_cast<std::size_t>(row) * w + col;
+      const std::size_t slot = static_cast<std::size_t>(r) * w + col;
       const Eigen::Vector3d dir = rays.fired(col, row);
-      const RayResult r = castRay(scene, instances, params, origin, dir, cell);
-      switch (r.outcome) {
+      const RayResult hit = castRay(scene, instances, params, origin, dir, cell);
+      switch (hit.outcome) {
         case RayOutcome::kMiss:
           ++misses;
           break;
@@ -357,36 +369,57 @@ bool ScanSimulator::scan(const ScannerParams& params, ScanGrid& grid,
           ++grazing;
           break;
         case RayOutcome::kReturn:
-          grid.points[cell] = (origin + dir * static_cast<double>(r.range)).cast<float>();
-          grid.true_ranges[cell] = r.true_range;
-          grid.labels[cell] = static_cast<int>(r.label);
-          if (r.backface) ++backface;
+          band.points[slot] = (origin + dir * static_cast<double>(hit.range)).cast<float>();
+          band.true_ranges[slot] = hit.true_range;
+          band.labels[slot] = static_cast<int>(hit.label);
+          if (hit.backface) ++backface;
           break;
       }
     }
     const int done = ++rows_done;
-    if (progress && omp_get_thread_num() == 0) progress(static_cast<double>(done) / h);
+    if (progress && omp_get_thread_num() == 0) progress(static_cast<double>(done) / rows);
   }
-  if (progress) progress(1.0);
-  grid.misses = misses;
-  grid.out_of_range = out_of_range;
-  grid.grazing_dropouts = grazing;
-  grid.backface_hits = backface;
-  grid.returns = n - misses - out_of_range - grazing;
+  band.misses = misses;
+  band.out_of_range = out_of_range;
+  band.grazing_dropouts = grazing;
+  band.backface_hits = backface;
+  band.returns = n - misses - out_of_range - grazing;
+  return true;
+}
 
-  if (!stats) return true;
-  stats->assign(instances.size(), InstanceScanStats{});
-  for (int label : grid.labels)
-    if (label >= 0) ++(*stats)[label].points;
-  // Unoccluded returns: the same fired rays against the instance alone, restricted to the cells
-  // inside the cone that bounds the instance's bounding sphere.
+bool ScanSimulator::unoccludedStats(const ScannerParams& params,
+                                    std::vector<InstanceScanStats>& stats, std::string* why) {
+  if (!params.validate(why)) return false;
+  if (!impl_->build(why)) return false;
+  const RayGrid rays(params);
+  const Eigen::Vector3d origin = params.T_scene_scanner.topRightCorner<3, 1>().cast<double>();
+  const int threads = params.num_threads > 0 ? params.num_threads : omp_get_max_threads();
+  const auto& instances = impl_->instances;
+  stats.resize(instances.size());
+  // The same fired rays against the instance alone, restricted to the cells inside the cone
+  // that bounds the instance's bounding sphere.
   for (std::size_t i = 0; i < instances.size(); ++i) {
     if (!impl_->solo[i]) continue;
-    (*stats)[i].tracked = true;
-    (*stats)[i].unoccluded_points =
+    stats[i].tracked = true;
+    stats[i].unoccluded_points =
         unoccludedReturns(impl_->solo[i], instances, i, params, rays, origin, threads);
   }
   return true;
+}
+
+bool ScanSimulator::scan(const ScannerParams& params, ScanGrid& grid,
+                         std::vector<InstanceScanStats>* stats, std::string* why,
+                         const std::function<void(double)>& progress) {
+  impl_->progress = progress;
+  const bool scanned = scanRows(params, 0, std::max(params.height(), 1), grid, why);
+  impl_->progress = nullptr;
+  if (!scanned) return false;
+  if (progress) progress(1.0);
+  if (!stats) return true;
+  stats->assign(impl_->instances.size(), InstanceScanStats{});
+  for (int label : grid.labels)
+    if (label >= 0) ++(*stats)[label].points;
+  return unoccludedStats(params, *stats, why);
 }
 
 }  // namespace pcl_spinrec

@@ -82,9 +82,12 @@ std::string groundTruthJson(const SimulatedScene& scene, const SimulationOptions
                {"misses", scene.grid.misses},
                {"out_of_range", scene.grid.out_of_range},
                {"grazing_dropouts", scene.grid.grazing_dropouts}};
-  j["scan_mesh"] = {{"file", "scan_mesh.ply"},
-                    {"vertices", scene.scan_mesh.numVertices()},
-                    {"triangles", scene.scan_mesh.numTriangles()}};
+  if (scene.streamed)  // streamSimulatedScene(): the grid only
+    j["scan_mesh"] = nullptr;
+  else
+    j["scan_mesh"] = {{"file", "scan_mesh.ply"},
+                      {"vertices", scene.scan_mesh.numVertices()},
+                      {"triangles", scene.scan_mesh.numTriangles()}};
   j["organized_cloud"] = "scan.pcd";
   nlohmann::json instances = nlohmann::json::array();
   for (const auto& t : scene.truth) {
@@ -96,7 +99,7 @@ std::string groundTruthJson(const SimulatedScene& scene, const SimulationOptions
     i["role"] = t.role;
     i["T_scene_model"] = matrixJson(t.T_scene_model);
     i["scan_points"] = t.scan_points;
-    i["scan_mesh_vertices"] = t.scan_mesh_vertices;
+    if (!scene.streamed) i["scan_mesh_vertices"] = t.scan_mesh_vertices;
     if (std::isfinite(t.visible_fraction)) {
       i["unoccluded_points"] = t.unoccluded_points;
       i["visible_fraction"] = t.visible_fraction;
@@ -120,6 +123,9 @@ bool writeSimulatedScan(const SimulatedScene& scene, const std::string& path, st
   if (ext.empty() || !isSimulatedScanFormat(ext.substr(1)))
     return fail(why, "'" + path + "': a simulated scan is written as .ptx, .e57 or .las, not '" +
                          ext + "'");
+  if (!scene.organized)
+    return fail(why, "'" + path + "': scene '" + scene.name +
+                         "' holds no grid (it was streamed to disk: convert its scan.pcd)");
   const pcl::PointCloud<pcl::PointXYZ>& grid = *scene.organized;
   std::vector<Eigen::Vector3d> points;
   points.reserve(grid.size());
@@ -159,6 +165,9 @@ bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& o
   for (const std::string& format : scan_formats)
     if (!isSimulatedScanFormat(format))
       return fail(why, "unknown scan format '" + format + "' (ptx, e57 or las)");
+  if (!scene.organized || scene.streamed)
+    return fail(why, "scene '" + scene.name +
+                         "' holds no grid (streamSimulatedScene() has written it already)");
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "models", ec);
   if (ec) return fail(why, "cannot create '" + dir + "': " + ec.message());
@@ -180,11 +189,20 @@ bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& o
           root / "scan.pcd",
           [&](const std::string& p) { return pcl::io::savePCDFileBinary(p, labelled) == 0; }, why))
     return false;
+  for (const std::string& format : scan_formats)
+    if (!writeSimulatedScan(scene, (root / ("scan." + format)).string(), why)) return false;
+  return writeSimulatedSceneExtras(scene, options, dir, why);
+}
+
+bool writeSimulatedSceneExtras(const SimulatedScene& scene, const SimulationOptions& options,
+                               const std::string& dir, std::string* why) {
+  const fs::path root(dir);
+  std::error_code ec;
+  fs::create_directories(root / "models", ec);
+  if (ec) return fail(why, "cannot create '" + dir + "': " + ec.message());
   for (const auto& [name, mesh] : scene.models) {
     if (!saveMeshPLY((root / "models" / (name + ".ply")).string(), mesh, true, why)) return false;
   }
-  for (const std::string& format : scan_formats)
-    if (!writeSimulatedScan(scene, (root / ("scan." + format)).string(), why)) return false;
   // Last, so its presence means the set is complete.
   const std::string truth = groundTruthJson(scene, options);
   return writeAtomically(

@@ -1,9 +1,14 @@
 #include "pcl_spinrec/simulation/simulated_scene.h"
 
+#include <pcl/io/pcd_io.h>
+
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <new>
 
@@ -153,11 +158,20 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toOrganizedCloud(const ScanGrid& grid,
   return cloud;
 }
 
-static bool simulateSceneUnguarded(const SceneDescription& scene, const SimulationOptions& options,
-                                   SimulatedScene& out, std::string* why,
-                                   const SimulationProgress& progress) {
+namespace {
+
+/// The models, the objects (random placements resolved) and the simulator of a scene, and the
+/// scanner after `options`: everything up to the ray casting, shared by simulateScene() and
+/// streamSimulatedScene().
+struct PreparedSimulation {
+  std::vector<SceneObjectSpec> objects;
+  std::vector<std::string> keys;  // model key per object
+  ScanSimulator simulator;
+};
+
+bool prepareSimulation(const SceneDescription& scene, const SimulationOptions& options,
+                       SimulatedScene& result, PreparedSimulation& prepared, std::string* why) {
   if (!options.validate(why)) return false;
-  SimulatedScene result;
   result.name = scene.name;
   result.scanner = scene.scanner.scaledResolution(options.resolution_factor);
   result.scanner.seed = options.seed;
@@ -166,25 +180,28 @@ static bool simulateSceneUnguarded(const SceneDescription& scene, const Simulati
   if (!result.scanner.validate(why)) return false;
   if (!scene.meshing.validate(why)) return false;
 
-  std::vector<SceneObjectSpec> objects = scene.objects;
-  std::vector<std::string> keys;  // model key per object
-  for (const auto& o : objects) {
+  prepared.objects = scene.objects;
+  for (const auto& o : prepared.objects) {
     if (!buildModel(scene, o, result.models, why)) return false;
-    keys.push_back(modelKey(o));
+    prepared.keys.push_back(modelKey(o));
   }
-  if (!placeRandomObjects(scene, options, result.models, objects, keys, why)) return false;
-  if (objects.empty()) return fail(why, "scene '" + scene.name + "' has no objects");
+  if (!placeRandomObjects(scene, options, result.models, prepared.objects, prepared.keys, why))
+    return false;
+  if (prepared.objects.empty()) return fail(why, "scene '" + scene.name + "' has no objects");
+  for (std::size_t i = 0; i < prepared.objects.size(); ++i)
+    prepared.simulator.addInstance(result.models.at(prepared.keys[i]),
+                                   prepared.objects[i].T_scene_model,
+                                   prepared.objects[i].role == "target");
+  result.T_scene_scanner = result.scanner.T_scene_scanner;
+  result.sensor_origin = result.scanner.T_scene_scanner.topRightCorner<3, 1>();
+  return true;
+}
 
-  ScanSimulator simulator;
-  for (std::size_t i = 0; i < objects.size(); ++i)
-    simulator.addInstance(result.models.at(keys[i]), objects[i].T_scene_model,
-                          objects[i].role == "target");
-  std::vector<InstanceScanStats> stats;
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  if (!simulator.scan(result.scanner, result.grid, &stats, why, progress)) return false;
-  const auto t1 = Clock::now();
-  result.scan_seconds = std::chrono::duration<double>(t1 - t0).count();
+/// After the scan: the ground truth of each object from its scan statistics, and the warnings
+/// about the grid's counts; false (with *why) for a scan without returns.
+bool finishTruth(const SceneDescription& scene, const PreparedSimulation& prepared,
+                 const std::vector<InstanceScanStats>& stats, SimulatedScene& result,
+                 std::string* why) {
   if (result.grid.returns == 0)
     return fail(why, "scene '" + scene.name +
                          "' yields no returns (all rays missed or were out of "
@@ -193,21 +210,12 @@ static bool simulateSceneUnguarded(const SceneDescription& scene, const Simulati
     result.warnings.push_back(
         "scanner appears to be inside geometry: " + std::to_string(result.grid.backface_hits) +
         " of " + std::to_string(result.grid.returns) + " returns hit the inside of a model");
-
-  ScanMesh mesh = meshScanGrid(result.grid, scene.meshing);
-  result.mesh_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
-  result.scan_mesh = std::move(mesh.mesh);
-  result.scan_mesh.computeVertexNormals();  // triangles are wound toward the scanner
-  result.scan_mesh_labels = std::move(mesh.vertex_label);
-  result.T_scene_scanner = result.scanner.T_scene_scanner;
-  result.sensor_origin = result.grid.origin;
-  result.organized = toOrganizedCloud(result.grid, result.T_scene_scanner);
-  result.labels = result.grid.labels;
+  const auto& objects = prepared.objects;
   for (std::size_t i = 0; i < objects.size(); ++i) {
     InstanceTruth t;
     t.label = static_cast<int>(i);
     t.name = objects[i].name;
-    t.model = keys[i];
+    t.model = prepared.keys[i];
     t.role = objects[i].role;
     t.T_scene_model = objects[i].T_scene_model;
     t.scan_points = stats[i].points;
@@ -215,14 +223,138 @@ static bool simulateSceneUnguarded(const SceneDescription& scene, const Simulati
     t.visible_fraction = stats[i].visibleFraction();
     result.truth.push_back(t);
   }
-  for (int label : result.scan_mesh_labels)
-    if (label >= 0) ++result.truth[label].scan_mesh_vertices;
+  return true;
+}
+
+void warnInvisibleTargets(SimulatedScene& result) {
   for (const auto& t : result.truth)
     if (t.role == "target" && t.scan_points == 0)
       result.warnings.push_back("target '" + t.name + "' is not visible in the scan");
+}
+
+bool simulateSceneUnguarded(const SceneDescription& scene, const SimulationOptions& options,
+                            SimulatedScene& out, std::string* why,
+                            const SimulationProgress& progress) {
+  SimulatedScene result;
+  PreparedSimulation prepared;
+  if (!prepareSimulation(scene, options, result, prepared, why)) return false;
+  std::vector<InstanceScanStats> stats;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  if (!prepared.simulator.scan(result.scanner, result.grid, &stats, why, progress)) return false;
+  const auto t1 = Clock::now();
+  result.scan_seconds = std::chrono::duration<double>(t1 - t0).count();
+  if (!finishTruth(scene, prepared, stats, result, why)) return false;
+
+  ScanMesh mesh = meshScanGrid(result.grid, scene.meshing);
+  result.mesh_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  result.scan_mesh = std::move(mesh.mesh);
+  result.scan_mesh.computeVertexNormals();  // triangles are wound toward the scanner
+  result.scan_mesh_labels = std::move(mesh.vertex_label);
+  result.sensor_origin = result.grid.origin;
+  result.organized = toOrganizedCloud(result.grid, result.T_scene_scanner);
+  result.labels = result.grid.labels;
+  for (int label : result.scan_mesh_labels)
+    if (label >= 0) ++result.truth[label].scan_mesh_vertices;
+  warnInvisibleTargets(result);
   out = std::move(result);
   return true;
 }
+
+/// The 16 bytes a point of scan.pcd's binary body: x y z (float), label (uint32).
+void appendLabelledPoint(const Eigen::Vector3f& p, int label, std::vector<char>& bytes) {
+  const std::uint32_t l = label >= 0 ? static_cast<std::uint32_t>(label) : 0xffffffffu;
+  char record[16];
+  std::memcpy(record, p.data(), 12);
+  std::memcpy(record + 12, &l, 4);
+  bytes.insert(bytes.end(), record, record + 16);
+}
+
+bool streamSceneUnguarded(const SceneDescription& scene, const SimulationOptions& options,
+                          const std::string& dir, SimulatedScene& result, std::string* why,
+                          const SimulationProgress& progress, int band_rows) {
+  if (band_rows < 1) return fail(why, "band_rows must be >= 1");
+  PreparedSimulation prepared;
+  if (!prepareSimulation(scene, options, result, prepared, why)) return false;
+  const int w = result.scanner.width(), h = result.scanner.height();
+  const std::size_t cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  if (cells > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    return fail(why, "scene '" + scene.name + "': " + std::to_string(cells) +
+                         " rays are more than a PCD file's POINTS can hold (2^31 - 1); lower "
+                         "the resolution factor");
+  std::error_code ec;
+  std::filesystem::create_directories(std::filesystem::path(dir) / "models", ec);
+  if (ec) return fail(why, "cannot create '" + dir + "': " + ec.message());
+
+  const std::string path = (std::filesystem::path(dir) / "scan.pcd").string();
+  const std::string partial = path + ".partial";
+  // PCL's own header for this cloud (as savePCDFileBinary writes it); an empty cloud of the
+  // grid's shape gives every line but POINTS.
+  pcl::PointCloud<pcl::PointXYZL> shape;
+  shape.width = static_cast<std::uint32_t>(w);
+  shape.height = static_cast<std::uint32_t>(h);
+  shape.sensor_origin_ << result.sensor_origin, 0.f;
+  shape.sensor_orientation_ =
+      Eigen::Quaternionf(Eigen::Matrix3f(result.T_scene_scanner.topLeftCorner<3, 3>()));
+  std::string header = pcl::PCDWriter::generateHeader(shape);
+  header = header.substr(0, header.rfind("POINTS ")) + "POINTS " + std::to_string(cells) +
+           "\nDATA binary\n";
+  std::ofstream file(partial, std::ios::binary | std::ios::trunc);
+  file << header;
+
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  std::vector<InstanceScanStats> stats(prepared.objects.size());
+  ScanGrid& total = result.grid;
+  total.width = w;
+  total.height = h;
+  std::vector<char> bytes;
+  ScanGrid band;
+  for (int row = 0; row < h && file; row += band_rows) {
+    const int end = std::min(h, row + band_rows);
+    if (!prepared.simulator.scanRows(result.scanner, row, end, band, why)) {
+      file.close();
+      std::filesystem::remove(partial, ec);
+      return false;
+    }
+    bytes.clear();
+    bytes.reserve(band.points.size() * 16);
+    for (std::size_t k = 0; k < band.points.size(); ++k) {
+      appendLabelledPoint(band.points[k], band.labels[k], bytes);
+      if (band.labels[k] >= 0) ++stats[band.labels[k]].points;
+    }
+    file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    total.origin = band.origin;
+    total.azimuth_step = band.azimuth_step;
+    total.elevation_step = band.elevation_step;
+    total.rays += band.rays;
+    total.returns += band.returns;
+    total.misses += band.misses;
+    total.out_of_range += band.out_of_range;
+    total.grazing_dropouts += band.grazing_dropouts;
+    total.backface_hits += band.backface_hits;
+    if (progress) progress(0.95 * end / h);
+  }
+  file.close();
+  if (!file) {
+    std::filesystem::remove(partial, ec);
+    return fail(why, "cannot write '" + path + "'");
+  }
+  if (!prepared.simulator.unoccludedStats(result.scanner, stats, why)) return false;
+  if (progress) progress(1.0);
+  result.scan_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  result.streamed = true;
+  if (!finishTruth(scene, prepared, stats, result, why)) {
+    std::filesystem::remove(partial, ec);
+    return false;
+  }
+  warnInvisibleTargets(result);
+  std::filesystem::rename(partial, path, ec);
+  if (ec) return fail(why, "cannot rename '" + partial + "': " + ec.message());
+  return writeSimulatedSceneExtras(result, options, dir, why);
+}
+
+}  // namespace
 
 bool simulateScene(const SceneDescription& scene, const SimulationOptions& options,
                    SimulatedScene& out, std::string* why, const SimulationProgress& progress) {
@@ -231,6 +363,17 @@ bool simulateScene(const SceneDescription& scene, const SimulationOptions& optio
   } catch (const std::bad_alloc&) {
     return fail(
         why, "out of memory simulating scene '" + scene.name + "' (lower the resolution factor)");
+  }
+}
+
+bool streamSimulatedScene(const SceneDescription& scene, const SimulationOptions& options,
+                          const std::string& dir, SimulatedScene& summary, std::string* why,
+                          const SimulationProgress& progress, int band_rows) {
+  try {
+    summary = SimulatedScene{};
+    return streamSceneUnguarded(scene, options, dir, summary, why, progress, band_rows);
+  } catch (const std::bad_alloc&) {
+    return fail(why, "out of memory streaming scene '" + scene.name + "'");
   }
 }
 

@@ -42,6 +42,28 @@ if(TARGET pcl_spinrec_simulate_scan)
   set_tests_properties(sim_app_benchmark_scene_out_of_range PROPERTIES LABELS "integration"
                        PASS_REGULAR_EXPRESSION "seed 61 is outside 1-60")
   endif()
+  # --stream: a station above the held limit is refused without it (naming the way out), a
+  # small streamed scan gives the same scan.pcd as the held run of sim_app_writes_outputs.
+  add_test(NAME sim_app_large_station_needs_stream
+           COMMAND pcl_spinrec_simulate_scan --preset large_station --out
+                   ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_station)
+  set_tests_properties(sim_app_large_station_needs_stream PROPERTIES LABELS "integration"
+                       PASS_REGULAR_EXPRESSION "114.3M rays would need about 8.0 GB in memory; give --stream")
+  add_test(NAME sim_app_stream_without_scan_formats
+           COMMAND pcl_spinrec_simulate_scan --preset case2 --stream --scan-formats ptx --out
+                   ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_stream_ptx)
+  set_tests_properties(sim_app_stream_without_scan_formats PROPERTIES LABELS "integration"
+                       PASS_REGULAR_EXPRESSION "--stream writes scan.pcd only")
+  add_test(NAME sim_app_streamed_case2
+           COMMAND pcl_spinrec_simulate_scan --preset case2 --resolution-factor 0.3 --seed 5 -q
+                   --stream --out ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_case2_streamed)
+  set_tests_properties(sim_app_streamed_case2 PROPERTIES LABELS "integration"
+                       PASS_REGULAR_EXPRESSION "scan mesh: none" FIXTURES_SETUP sim_app_streamed)
+  add_test(NAME sim_app_streamed_equals_held
+           COMMAND ${CMAKE_COMMAND} -E compare_files ${_sim_out}/scan.pcd
+                   ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_case2_streamed/scan.pcd)
+  set_tests_properties(sim_app_streamed_equals_held PROPERTIES LABELS "integration"
+                       FIXTURES_REQUIRED "sim_app_out;sim_app_streamed")
   add_test(NAME sim_app_missing_model
            COMMAND pcl_spinrec_simulate_scan --preset room --add-model /nonexistent/part.off --out
                    ${CMAKE_CURRENT_BINARY_DIR}/simulate_scan_missing)

@@ -7,8 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "pcl_spinrec/mesh/mesh_io.h"
+#include "pcl_spinrec/simulation/procedural_models.h"
 #include "pcl_spinrec/simulation/simulated_scene.h"
 #include "sim_test_helpers.h"
 #include "support/test_data.h"
@@ -187,6 +190,86 @@ TEST(SimulatedScene, SameSeedWritesByteIdenticalFilesOtherSeedDiffers) {
   fs::remove_all(root);
 }
 
+// The streamed writer (a station too large to hold) must give the very file the held one gives:
+// bands of 7 rows (not a divisor of the height), one band, and the counts of the ground truth.
+TEST(SimulatedScene, StreamedScanPcdEqualsTheHeldOneBandByBand) {
+  const fs::path root =
+      fs::temp_directory_path() / ("pcl_spinrec_stream_" + std::to_string(::getpid()));
+  SimulationOptions opt;
+  opt.seed = 5;
+  opt.num_threads = 2;
+  const SceneDescription scene = parse(kTwoCartons);
+  SimulatedScene held;
+  std::string why;
+  ASSERT_TRUE(simulateScene(scene, opt, held, &why)) << why;
+  ASSERT_TRUE(writeSimulatedScene(held, opt, (root / "held").string(), &why)) << why;
+  ASSERT_GT(held.grid.height % 7, 0) << "the bands must not divide the grid evenly";
+  for (const int band_rows : {7, 100000}) {
+    SCOPED_TRACE(band_rows);
+    const fs::path dir = root / ("streamed_" + std::to_string(band_rows));
+    SimulatedScene summary;
+    double last_progress = 0.0;
+    ASSERT_TRUE(streamSimulatedScene(
+        scene, opt, dir.string(), summary, &why, [&](double f) { last_progress = f; }, band_rows))
+        << why;
+    EXPECT_EQ(last_progress, 1.0);
+    EXPECT_TRUE(summary.streamed);
+    EXPECT_FALSE(fs::exists(dir / "scan_mesh.ply"));
+    EXPECT_EQ(readBytes(dir / "scan.pcd"), readBytes(root / "held" / "scan.pcd"));
+    EXPECT_EQ(readBytes(dir / "models" / "carton.ply"),
+              readBytes(root / "held" / "models" / "carton.ply"));
+    EXPECT_EQ(summary.grid.width, held.grid.width);
+    EXPECT_EQ(summary.grid.height, held.grid.height);
+    EXPECT_EQ(summary.grid.rays, held.grid.rays);
+    EXPECT_EQ(summary.grid.returns, held.grid.returns);
+    EXPECT_EQ(summary.grid.grazing_dropouts, held.grid.grazing_dropouts);
+    EXPECT_EQ(summary.grid.backface_hits, held.grid.backface_hits);
+    EXPECT_TRUE(summary.grid.points.empty());
+    ASSERT_EQ(summary.truth.size(), held.truth.size());
+    for (std::size_t i = 0; i < held.truth.size(); ++i) {
+      EXPECT_EQ(summary.truth[i].scan_points, held.truth[i].scan_points) << i;
+      EXPECT_EQ(summary.truth[i].unoccluded_points, held.truth[i].unoccluded_points) << i;
+      EXPECT_EQ(summary.truth[i].T_scene_model, held.truth[i].T_scene_model) << i;
+    }
+    const std::string truth = readBytes(dir / "ground_truth.json");
+    EXPECT_NE(truth.find("\"scan_mesh\": null"), std::string::npos);
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+      EXPECT_EQ(e.path().string().find(".partial"), std::string::npos) << e.path();
+    // A streamed summary holds no grid: writing it as a held scene is refused, not emptied.
+    EXPECT_FALSE(writeSimulatedScene(summary, opt, (root / "again").string(), &why));
+    EXPECT_NE(why.find("streamSimulatedScene"), std::string::npos) << why;
+  }
+  SimulatedScene summary;
+  EXPECT_FALSE(
+      streamSimulatedScene(scene, opt, (root / "bad").string(), summary, &why, nullptr, 0));
+  EXPECT_NE(why.find("band_rows"), std::string::npos) << why;
+  fs::remove_all(root);
+}
+
+TEST(ScanSimulator, ScanRowsRefusesRowsOutsideTheGrid) {
+  ScanSimulator simulator;
+  TriangleMesh box;
+  ProceduralModelArgs size;
+  size.size = Eigen::Vector3f::Ones();
+  std::string why;
+  ASSERT_TRUE(makeProceduralModel("box", size, box, &why)) << why;
+  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+  T(0, 3) = 3.f;
+  simulator.addInstance(box, T);
+  ScannerParams p;
+  p.azimuth_step_deg = p.elevation_step_deg = 2.0;
+  ScanGrid band;
+  for (const auto& [begin, end] :
+       std::vector<std::pair<int, int>>{{-1, 3}, {0, p.height() + 1}, {5, 5}, {6, 4}}) {
+    EXPECT_FALSE(simulator.scanRows(p, begin, end, band, &why)) << begin << " " << end;
+    EXPECT_NE(why.find("rows [" + std::to_string(begin)), std::string::npos) << why;
+  }
+  ASSERT_TRUE(simulator.scanRows(p, 3, 5, band, &why)) << why;
+  EXPECT_EQ(band.height, 2);
+  EXPECT_EQ(band.first_row, 3);
+  EXPECT_EQ(band.rays, static_cast<std::size_t>(2 * p.width()));
+}
+
 TEST(SceneJson, ErrorsNameTheKeyAndTheProblem) {
   SceneDescription d;
   std::string why;
@@ -351,7 +434,8 @@ INSTANTIATE_TEST_SUITE_P(All, Presets,
 
 TEST(Presets, AllFilesAreCompiledIn) {
   const auto names = presetNames();
-  for (const char* n : {"case1", "case2", "case3", "distance_sweep", "room"})
+  for (const char* n :
+       {"case1", "case2", "case3", "distance_sweep", "room", "parts_list", "large_station"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
 }
 

@@ -56,6 +56,20 @@ class ScanSimulator {
             std::vector<InstanceScanStats>* stats = nullptr, std::string* why = nullptr,
             const std::function<void(double)>& progress = nullptr);
 
+  /// Casts the rays of grid rows [row_begin, row_end) only, for a scan too large to hold:
+  /// `band` gets those rows (band.height = row_end - row_begin, band.first_row = row_begin) and
+  /// their counts. Noise is keyed on the whole grid's cell indices, so bands scanned one after
+  /// another equal scan()'s grid row for row. False (with *why) for invalid params, an empty or
+  /// out-of-grid row range, or an Embree failure.
+  bool scanRows(const ScannerParams& params, int row_begin, int row_end, ScanGrid& band,
+                std::string* why = nullptr);
+
+  /// Counts each tracked instance's unoccluded returns into `stats` (resized to one entry per
+  /// instance; `points` is left as it is, so a caller adds up the labels of its bands), as scan()
+  /// does. False (with *why) for invalid params or an Embree failure.
+  bool unoccludedStats(const ScannerParams& params, std::vector<InstanceScanStats>& stats,
+                       std::string* why = nullptr);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -53,8 +53,9 @@ struct ScannerParams {
 
 /// The raw result of a scan: one entry per grid cell.
 struct ScanGrid {
-  int width = 0;                                     ///< azimuth steps
-  int height = 0;                                    ///< elevation steps
+  int width = 0;      ///< azimuth steps
+  int height = 0;     ///< elevation steps
+  int first_row = 0;  ///< scanner row of this grid's row 0 (a band of a larger scan; else 0)
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();  ///< sensor origin in the scene (metres)
   float azimuth_step = 0.f;                          ///< radians
   float elevation_step = 0.f;                        ///< radians

@@ -2,7 +2,8 @@
 /// \file scene_description.h
 /// A scene as data: scanner, meshing and the objects with their poses, read from a small JSON
 /// file (format in scenes/README.md). Presets case1, case2, case3 and distance_sweep (paper §5,
-/// Table 1 and Table 2), room and parts_list (ten instances of eight models; its meshes come
+/// Table 1 and Table 2), room, large_station (a hall of 114M rays, for streamSimulatedScene())
+/// and parts_list (ten instances of eight models; its meshes come
 /// from the shared data folder) are compiled in from scenes/*.json. std + Eigen only.
 
 #include <Eigen/Core>

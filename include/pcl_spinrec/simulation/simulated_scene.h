@@ -59,6 +59,10 @@ struct SimulatedScene {
   std::vector<std::string> warnings;  ///< e.g. scanner inside geometry, no hits
   double scan_seconds = 0.0;          ///< wall time of the ray casting, visibility rays included
   double mesh_seconds = 0.0;          ///< wall time of the grid meshing and the mesh topology
+  /// Written by streamSimulatedScene(): the grid went to disk band by band, so scan_mesh,
+  /// organized, labels and grid.points are empty (grid keeps the size and the counts) and
+  /// InstanceTruth::scan_mesh_vertices is 0.
+  bool streamed = false;
 };
 
 /// Progress of a long scan: called with the fraction done in [0, 1] (from one thread).
@@ -70,6 +74,20 @@ using SimulationProgress = std::function<void(double fraction)>;
 bool simulateScene(const SceneDescription& scene, const SimulationOptions& options,
                    SimulatedScene& out, std::string* why = nullptr,
                    const SimulationProgress& progress = nullptr);
+
+/// simulateScene() for a scan too large to hold (a station of 100M points): the grid is cast in
+/// bands of `band_rows` rows, each appended to `dir`/scan.pcd (binary PointXYZL organised, the
+/// same bytes writeSimulatedScene() writes for the same scene and options) as soon as it is
+/// cast; no scan mesh is built. Then models/<model>.ply and ground_truth.json ("scan_mesh":
+/// null) are written as writeSimulatedSceneExtras() does. Peak memory: the models, their BVH and
+/// one band. `summary` gets everything of the scene but the grid's contents (streamed = true).
+/// False (with *why) as simulateScene(), for band_rows < 1, more than 2^31 - 1 rays (a PCD's
+/// POINTS), or a write error; scan.pcd appears only complete (written as scan.pcd.partial,
+/// renamed).
+bool streamSimulatedScene(const SceneDescription& scene, const SimulationOptions& options,
+                          const std::string& dir, SimulatedScene& summary,
+                          std::string* why = nullptr, const SimulationProgress& progress = nullptr,
+                          int band_rows = 64);
 
 /// simulateScene() of a compiled-in preset (scene_description.h: presetNames()).
 bool simulatePreset(const std::string& preset, const SimulationOptions& options,
@@ -99,6 +117,11 @@ bool isSimulatedScanFormat(const std::string& format);
 bool writeSimulatedScene(const SimulatedScene& scene, const SimulationOptions& options,
                          const std::string& dir, std::string* why = nullptr,
                          const std::vector<std::string>& scan_formats = {});
+
+/// The part of writeSimulatedScene() that does not need the grid: models/<model>.ply, then
+/// ground_truth.json (last, so that its presence means the set is complete). `dir` is created.
+bool writeSimulatedSceneExtras(const SimulatedScene& scene, const SimulationOptions& options,
+                               const std::string& dir, std::string* why = nullptr);
 
 /// Writes the scan as the scanner file the extension of `path` names, in the scene frame of
 /// ground_truth.json (metres), as a scanner exports it: .ptx (savePTX(): the grid with the
