@@ -216,6 +216,7 @@ bool makeTiledTasks(Campaign& c, std::string* why) {
     if (by_grid) {
       // Each model's d as on the whole scan: the grid mesh's vertices are its finite points in
       // row-major order, and its area is summed band by band.
+      points.reserve(grid.size());
       for (const auto& q : grid)
         if (q.getVector3fMap().allFinite()) points.push_back(q.getVector3fMap());
       const float spacing = medianNeighborSpacing(points);

@@ -22,10 +22,8 @@ constexpr const char* kFormats = "Supported: .ply .obj .stl .off .vtk .pcd .ptx 
 // An organized grid (PCD, PTX, E57) as the raw mesh: triangulated, jump edges dropped.
 void meshGrid(const pcl::PointCloud<pcl::PointXYZ>& grid, const MeshLoadOptions& options,
               io_detail::RawMesh& raw, MeshLoadReport& report) {
-  TriangleMesh mesh = triangulateOrganized(grid, options.organized_max_edge_factor,
-                                           &report.jump_edge_triangles_dropped);
-  raw.vertices = mesh.vertices();
-  raw.triangles = mesh.triangles();
+  triangulateOrganizedSoup(grid, options.organized_max_edge_factor, raw.vertices, raw.triangles,
+                           &report.jump_edge_triangles_dropped);
   raw.variant = "organized";
   report.from_point_cloud = report.organized = true;
   report.grid_width = grid.width;
@@ -217,7 +215,7 @@ bool orient(TriangleMesh& mesh, const io_detail::RawMesh& raw, const MeshLoadOpt
       flip[c] = !mesh.isComponentClosed(c) && vote[c] < 0.0;
   }
   const auto flipped = static_cast<std::size_t>(std::count(flip.begin(), flip.end(), 1));
-  if (flipped > 0) mesh = flipComponents(mesh, flip);
+  if (flipped > 0) mesh.flipComponentWinding(flip);
   report.components_flipped = flipped;
   if (toward) {
     mesh.computeVertexNormals();
@@ -380,7 +378,11 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
                               " vertices, " + std::to_string(raw.triangles.size()) +
                               " triangles read; " + report.clean.summary() + ")",
                     "The mesh is empty");
-  if (options.orientation != Orientation::kKeepFile) {
+  // A grid's triangles wind one way in the image plane and two triangles on an edge lie on its
+  // two sides (triangulateOrganized()), so the winding is consistent already unless merged
+  // vertices joined distinct grid points.
+  const bool consistent_grid = raw.variant == "organized" && report.clean.merged_vertices == 0;
+  if (options.orientation != Orientation::kKeepFile && !consistent_grid) {
     const WindingReport winding = makeWindingConsistent(triangles);
     report.winding_triangles_flipped = winding.triangles_flipped;
     report.winding_conflicts = winding.conflicting_edges;

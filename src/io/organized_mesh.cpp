@@ -5,18 +5,21 @@
 
 namespace pcl_spinrec {
 
-TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
-                                  std::size_t* dropped, std::vector<int>* grid_index) {
+void triangulateOrganizedSoup(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
+                              std::vector<Eigen::Vector3f>& vertices,
+                              std::vector<Eigen::Vector3i>& triangles, std::size_t* dropped,
+                              std::vector<int>* grid_index) {
   if (dropped) *dropped = 0;
   if (grid_index) grid_index->clear();
+  vertices.clear();
+  triangles.clear();
   const int rows = static_cast<int>(grid.height), cols = static_cast<int>(grid.width);
   if (rows < 2 || cols < 2 || !(max_edge_factor > 0.f) ||
       grid.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))
-    return TriangleMesh();
+    return;
 
   // Vertex index of each finite grid point, -1 for invalid ones.
   std::vector<int> vertex_of(grid.size(), -1);
-  std::vector<Eigen::Vector3f> vertices;
   for (std::size_t i = 0; i < grid.size(); ++i) {
     if (!grid[i].getVector3fMap().allFinite()) continue;
     vertex_of[i] = static_cast<int>(vertices.size());
@@ -43,7 +46,6 @@ TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, fl
     return (vertices[a] - vertices[b]).norm() <= max_edge_factor * std::min(spacing[a], spacing[b]);
   };
 
-  std::vector<Eigen::Vector3i> triangles;
   std::size_t jump = 0;
   auto emit = [&](int a, int b, int c) {
     if (edgeOk(a, b) && edgeOk(b, c) && edgeOk(c, a))
@@ -78,6 +80,14 @@ TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, fl
       }
     }
   if (dropped) *dropped = jump;
+}
+
+TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
+                                  std::size_t* dropped, std::vector<int>* grid_index) {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  triangulateOrganizedSoup(grid, max_edge_factor, vertices, triangles, dropped, grid_index);
+  if (vertices.empty()) return TriangleMesh();
   return TriangleMesh(std::move(vertices), std::move(triangles));
 }
 
@@ -95,14 +105,19 @@ double organizedMeshArea(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_e
     std::copy(grid.begin() + static_cast<std::ptrdiff_t>(first * cols),
               grid.begin() + static_cast<std::ptrdiff_t>(last * cols), band.begin());
     std::vector<int> index;
-    const TriangleMesh mesh = triangulateOrganized(band, max_edge_factor, nullptr, &index);
-    for (int t = 0; t < static_cast<int>(mesh.numTriangles()); ++t) {
-      const Eigen::Vector3i& tri = mesh.triangles()[static_cast<std::size_t>(t)];
+    std::vector<Eigen::Vector3f> vertices;
+    std::vector<Eigen::Vector3i> triangles;
+    triangulateOrganizedSoup(band, max_edge_factor, vertices, triangles, nullptr, &index);
+    for (const Eigen::Vector3i& tri : triangles) {
       std::size_t top = rows;
       for (int k = 0; k < 3; ++k)
         top = std::min(
             top, first + static_cast<std::size_t>(index[static_cast<std::size_t>(tri[k])]) / cols);
-      if (top >= r0 && top < r1) area += mesh.triangleArea(t);
+      // TriangleMesh::triangleArea(), term for term.
+      if (top >= r0 && top < r1)
+        area +=
+            0.5f *
+            (vertices[tri[1]] - vertices[tri[0]]).cross(vertices[tri[2]] - vertices[tri[0]]).norm();
     }
   }
   return area;

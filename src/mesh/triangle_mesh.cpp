@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -285,15 +286,28 @@ std::size_t TriangleMesh::orientOutward() {
       ++flipped;
     }
   }
+  flipWinding(flip);
+  computeVertexNormals();
+  return flipped;
+}
+
+void TriangleMesh::flipComponentWinding(const std::vector<char>& flip) {
+  if (flip.size() < static_cast<std::size_t>(num_components_)) return;
+  if (flipWinding(flip) && hasNormals()) computeVertexNormals();
+}
+
+bool TriangleMesh::flipWinding(const std::vector<char>& flip) {
+  bool any = false;
   for (int t = 0; t < static_cast<int>(triangles_.size()); ++t) {
     if (!flip[triangle_component_[t]]) continue;
+    any = true;
     std::swap(triangles_[t][1], triangles_[t][2]);
-    // Corner swap 1<->2 turns edges (0,1),(1,2),(2,0) into (0,2),(2,1),(1,0).
+    // Corner swap 1<->2 turns edges (0,1),(1,2),(2,0) into (0,2),(2,1),(1,0). The rest of the
+    // topology (incidence, one-rings, components, edges) does not depend on the winding.
     const Eigen::Vector3i old = triangle_neighbors_[t];
     triangle_neighbors_[t] = Eigen::Vector3i(old[2], old[1], old[0]);
   }
-  computeVertexNormals();
-  return flipped;
+  return any;
 }
 
 namespace {
@@ -408,27 +422,43 @@ MeshCleanReport cleanTriangleSoup(std::vector<Eigen::Vector3f>& vertices,
 
 namespace {
 
-/// Exact duplicates: keyed on the bit patterns (+0 and -0 folded together). Fills `remap`
-/// (old -> new) and `merged` (the distinct vertices, in order of first appearance).
+/// Exact duplicates: equal coordinates (+0 and -0 are equal; a vertex with a NaN coordinate
+/// equals none). Fills `remap` (old -> new) and `merged` (the distinct vertices, in order of
+/// first appearance). An open-addressing table of indices into `merged`: one probe sequence a
+/// vertex, no allocation per entry (a scan's tens of millions of vertices).
 void mergeExactDuplicates(const std::vector<Eigen::Vector3f>& vertices, std::vector<int>& remap,
                           std::vector<Eigen::Vector3f>& merged) {
-  struct Key {
-    float x, y, z;
-    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
-  };
-  struct KeyHash {
-    std::size_t operator()(const Key& k) const {
-      const std::hash<float> h;
-      return h(k.x) * 73856093u ^ h(k.y) * 19349663u ^ h(k.z) * 83492791u;
+  std::size_t capacity = 16;
+  while (capacity < 2 * vertices.size()) capacity <<= 1;
+  const std::size_t mask = capacity - 1;
+  std::vector<int> table(capacity, -1);
+  auto hashOf = [](const Eigen::Vector3f& p) {
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (int c = 0; c < 3; ++c) {
+      const float folded = p[c] + 0.f;  // -0 -> +0
+      std::uint32_t bits = 0;
+      std::memcpy(&bits, &folded, sizeof bits);
+      h = (h ^ bits) * 0xff51afd7ed558ccdull;
+      h ^= h >> 32;
     }
+    return static_cast<std::size_t>(h);
   };
-  std::unordered_map<Key, int, KeyHash> first;
-  first.reserve(vertices.size());
   for (std::size_t v = 0; v < vertices.size(); ++v) {
-    const Key key{vertices[v].x() + 0.f, vertices[v].y() + 0.f, vertices[v].z() + 0.f};
-    auto [it, inserted] = first.emplace(key, static_cast<int>(merged.size()));
-    if (inserted) merged.push_back(vertices[v]);
-    remap[v] = it->second;
+    const Eigen::Vector3f& p = vertices[v];
+    if (p.hasNaN()) {  // equal to nothing, itself included
+      remap[v] = static_cast<int>(merged.size());
+      merged.push_back(p);
+      continue;
+    }
+    std::size_t h = hashOf(p) & mask;
+    while (table[h] >= 0 &&
+           !(merged[static_cast<std::size_t>(table[h])].array() == p.array()).all())
+      h = (h + 1) & mask;
+    if (table[h] < 0) {
+      table[h] = static_cast<int>(merged.size());
+      merged.push_back(p);
+    }
+    remap[v] = table[h];
   }
 }
 

@@ -264,6 +264,59 @@ TEST(OrganizedMesh, HolesGiveSingleTrianglesAndRandomGridsObeyTheEdgeRule) {
   }
 }
 
+// loadMesh() skips the winding repair for a grid and flips components in place: both must give
+// what the general path gives. Random depth maps with holes and jumps.
+TEST(OrganizedMesh, GridsNeedNoWindingRepairAndFlippingInPlaceEqualsARebuild) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> depth(1.f, 1.2f);
+  for (int trial = 0; trial < 8; ++trial) {
+    SCOPED_TRACE(trial);
+    pcl::PointCloud<pcl::PointXYZ> grid(17, 13);
+    for (int r = 0; r < 13; ++r)
+      for (int c = 0; c < 17; ++c) {
+        const float z = (rng() % 5 == 0) ? depth(rng) + 1.f : depth(rng);
+        grid.at(c, r) = pcl::PointXYZ(c * 0.01f * z, r * 0.01f * z, z);
+        if (rng() % 9 == 0) grid.at(c, r).x = std::numeric_limits<float>::quiet_NaN();
+      }
+    std::vector<int> index, soup_index;
+    const TriangleMesh mesh = triangulateOrganized(grid, 5.f, nullptr, &index);
+    std::vector<Eigen::Vector3f> vertices;
+    std::vector<Eigen::Vector3i> triangles;
+    std::size_t dropped = 0, soup_dropped = 0;
+    triangulateOrganized(grid, 5.f, &dropped);
+    triangulateOrganizedSoup(grid, 5.f, vertices, triangles, &soup_dropped, &soup_index);
+    EXPECT_EQ(vertices, mesh.vertices());
+    EXPECT_EQ(triangles, mesh.triangles());
+    EXPECT_EQ(soup_index, index);
+    EXPECT_EQ(soup_dropped, dropped);
+    const WindingReport winding = makeWindingConsistent(triangles);
+    EXPECT_EQ(winding.triangles_flipped, 0u);
+    EXPECT_EQ(winding.conflicting_edges, 0u);
+    ASSERT_GT(mesh.numComponents(), 1);
+
+    std::vector<char> flip(mesh.numComponents(), 0);
+    for (int c = 0; c < mesh.numComponents(); c += 2) flip[c] = 1;
+    TriangleMesh with_normals = mesh;
+    with_normals.computeVertexNormals();
+    const TriangleMesh rebuilt = flipComponents(with_normals, flip);
+    TriangleMesh in_place = with_normals;
+    in_place.flipComponentWinding(flip);
+    ASSERT_EQ(in_place.triangles(), rebuilt.triangles());
+    for (int t = 0; t < static_cast<int>(rebuilt.numTriangles()); ++t)
+      EXPECT_EQ(in_place.triangleNeighbors(t), rebuilt.triangleNeighbors(t)) << t;
+    EXPECT_EQ(in_place.triangleComponents(), rebuilt.triangleComponents());
+    EXPECT_EQ(in_place.numBoundaryEdges(), rebuilt.numBoundaryEdges());
+    EXPECT_EQ(in_place.resolution(), rebuilt.resolution());
+    for (std::size_t v = 0; v < rebuilt.numVertices(); ++v) {
+      EXPECT_EQ(in_place.vertexNeighbors(static_cast<int>(v)).size(),
+                rebuilt.vertexNeighbors(static_cast<int>(v)).size());
+      const Eigen::Vector3f a = in_place.normals()[v], b = rebuilt.normals()[v];
+      EXPECT_TRUE((a.array() == b.array()).all() || (!a.allFinite() && !b.allFinite())) << v;
+    }
+    EXPECT_NE(in_place.triangles(), mesh.triangles());
+  }
+}
+
 TEST(OrganizedMesh, UnorganizedOrBadFactorGivesEmptyMesh) {
   pcl::PointCloud<pcl::PointXYZ> line(5, 1);
   EXPECT_TRUE(triangulateOrganized(line, 5.f).empty());

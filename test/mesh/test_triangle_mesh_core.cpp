@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <map>
+#include <random>
+#include <tuple>
 
 #include "pcl_spinrec/core/triangle_mesh.h"
 
@@ -192,6 +196,48 @@ TEST(TriangleMeshCore, MergeCoincidentVerticesConnectsASoup) {
   const TriangleMesh merged(v, t);
   EXPECT_EQ(merged.numVertices(), 8u);
   EXPECT_EQ(merged.numBoundaryEdges(), 0u);
+}
+
+// Exact merging against a plain reference (a std::map on the coordinates, first appearance
+// kept): repeated vertices, +0 and -0, infinities and NaNs (equal to nothing) in random order.
+TEST(TriangleMeshCore, ExactMergeMatchesAReferenceOnDuplicatesZerosAndNaNs) {
+  std::mt19937 rng(7);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<float> values = {0.f, -0.f, 1.f, 2.5f, -3.f, inf, nan};
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Eigen::Vector3f> v;
+    for (int i = 0; i < 300; ++i)
+      v.emplace_back(values[rng() % values.size()], values[rng() % values.size()],
+                     values[rng() % 3]);
+    std::vector<Eigen::Vector3i> t;
+    for (int i = 0; i + 2 < 300; i += 3) t.emplace_back(i, i + 1, i + 2);
+    // Reference: a key of the folded coordinates; NaN vertices get a key of their own.
+    std::map<std::tuple<float, float, float, int>, int> first;
+    std::vector<int> remap(v.size());
+    std::vector<Eigen::Vector3f> expected;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const bool has_nan = v[i].hasNaN();  // (NaN itself would break the map's ordering)
+      const Eigen::Vector3f folded = has_nan ? Eigen::Vector3f::Zero() : v[i];
+      const auto key = std::make_tuple(folded.x() + 0.f, folded.y() + 0.f, folded.z() + 0.f,
+                                       has_nan ? static_cast<int>(i) : -1);
+      const auto [it, inserted] = first.emplace(key, static_cast<int>(expected.size()));
+      if (inserted) expected.push_back(v[i]);
+      remap[i] = it->second;
+    }
+    std::vector<Eigen::Vector3i> expected_t;
+    for (const auto& tri : t) {
+      const Eigen::Vector3i m(remap[tri[0]], remap[tri[1]], remap[tri[2]]);
+      if (m[0] != m[1] && m[1] != m[2] && m[0] != m[2]) expected_t.push_back(m);
+    }
+    std::vector<Eigen::Vector3f> got = v;
+    std::vector<Eigen::Vector3i> got_t = t;
+    EXPECT_EQ(mergeCoincidentVertices(got, got_t, 0.f), v.size() - expected.size());
+    ASSERT_EQ(got.size(), expected.size());
+    for (std::size_t i = 0; i < got.size(); ++i)
+      EXPECT_TRUE(std::memcmp(got[i].data(), expected[i].data(), sizeof(float) * 3) == 0) << i;
+    EXPECT_EQ(got_t, expected_t);
+  }
 }
 
 // Fuzz regression (test/fuzz/regressions/fuzz_resample/): with a tolerance, a NaN vertex or

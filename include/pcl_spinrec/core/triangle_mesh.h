@@ -70,6 +70,11 @@ class TriangleMesh {
   /// is negative, so normals point outward. Open components are left as they are. Returns the
   /// number of components flipped.
   std::size_t orientOutward();
+  /// Reverses the winding of the triangles of every component c with flip[c] != 0 (corners 1 and
+  /// 2 swapped) and updates the topology in place: the same mesh as one built anew from the
+  /// flipped triangles, without the rebuild. Normals, when there are any, are recomputed.
+  /// `flip` holds numComponents() entries (a shorter one flips nothing).
+  void flipComponentWinding(const std::vector<char>& flip);
 
   /// Vertices sharing an edge with v (the one-ring), sorted ascending.
   IndexRange vertexNeighbors(int v) const;
@@ -102,6 +107,8 @@ class TriangleMesh {
 
  private:
   void buildTopology();
+  /// flipComponentWinding() without the normals; true when a triangle was flipped.
+  bool flipWinding(const std::vector<char>& flip);
 
   std::vector<Eigen::Vector3f> vertices_;
   std::vector<Eigen::Vector3f> normals_;

@@ -35,6 +35,15 @@ TriangleMesh triangulateOrganized(const pcl::PointCloud<pcl::PointXYZ>& grid, fl
                                   std::size_t* dropped = nullptr,
                                   std::vector<int>* grid_index = nullptr);
 
+/// triangulateOrganized() as a triangle soup, without the mesh topology TriangleMesh builds: the
+/// same vertices and triangles in the same order (both empty for an unorganized grid). For a
+/// caller that builds its own mesh from them (loadMesh()).
+void triangulateOrganizedSoup(const pcl::PointCloud<pcl::PointXYZ>& grid, float max_edge_factor,
+                              std::vector<Eigen::Vector3f>& vertices,
+                              std::vector<Eigen::Vector3i>& triangles,
+                              std::size_t* dropped = nullptr,
+                              std::vector<int>* grid_index = nullptr);
+
 /// triangulateOrganized(grid, max_edge_factor).totalArea(), computed in bands of `band_rows`
 /// rows (each meshed with the rows around it that its jump test looks at) without building the
 /// whole mesh: the same triangles, summed in the same order. For a scan too large to mesh whole.
