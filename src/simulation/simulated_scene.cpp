@@ -340,7 +340,10 @@ bool streamSceneUnguarded(const SceneDescription& scene, const SimulationOptions
     std::filesystem::remove(partial, ec);
     return fail(why, "cannot write '" + path + "'");
   }
-  if (!prepared.simulator.unoccludedStats(result.scanner, stats, why)) return false;
+  if (!prepared.simulator.unoccludedStats(result.scanner, stats, why)) {
+    std::filesystem::remove(partial, ec);
+    return false;
+  }
   if (progress) progress(1.0);
   result.scan_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   result.streamed = true;
