@@ -251,7 +251,6 @@ bool simulateSceneUnguarded(const SceneDescription& scene, const SimulationOptio
   result.scan_mesh = std::move(mesh.mesh);
   result.scan_mesh.computeVertexNormals();  // triangles are wound toward the scanner
   result.scan_mesh_labels = std::move(mesh.vertex_label);
-  result.sensor_origin = result.grid.origin;
   result.organized = toOrganizedCloud(result.grid, result.T_scene_scanner);
   result.labels = result.grid.labels;
   for (int label : result.scan_mesh_labels)
