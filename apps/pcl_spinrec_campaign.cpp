@@ -44,7 +44,7 @@ struct Options {
   std::vector<std::string> scans, models;
   std::string scans_file, models_file, out_dir, params_path, image_size = "960x720";
   float interval = 0.f;
-  double tile_size = 0.0, tile_padding = -1.0;
+  double tile_size = 0.0, tile_padding = -1.0, grid_spacing = 1.0;
   std::string tile_reads = "blocks";
   int threads = 0, max_attempts = 2;
   std::size_t models_per_task = 0, max_tasks = 0;
@@ -88,6 +88,10 @@ int parseOptions(int argc, char** argv, Options& o, int& width, int& height) {
      "blocks: a tile of an organized binary PCD scan reads its block of the grid alone, and "
      "the scan is not held in memory; whole: every tile is cut from the whole scan in memory "
      "(other scan files are always read whole)")
+    ("grid-spacing", po::value(&o.grid_spacing)->default_value(1.0)->value_name("R"),
+     "tiles read as blocks: where the grid is denser than R times d (the smallest d of the "
+     "task's models), only every k-th row and m-th column are meshed, k and m as large as that "
+     "spacing allows (0 = every grid point)")
     ("max-tasks", po::value(&o.max_tasks)->default_value(0)->value_name("N"),
      "start at most N tasks in this run, leave the rest for the next (0 = all)")
     ("max-attempts", po::value(&o.max_attempts)->default_value(2)->value_name("N"),
@@ -121,6 +125,8 @@ int parseOptions(int argc, char** argv, Options& o, int& width, int& height) {
     return app::usageError("--tile-size must be a finite number >= 0 (0: whole scans)");
   if (vm.count("tile-padding") && (!(o.tile_padding >= 0.0) || !std::isfinite(o.tile_padding)))
     return app::usageError("--tile-padding must be a finite number >= 0");
+  if (!(o.grid_spacing >= 0.0) || !std::isfinite(o.grid_spacing))
+    return app::usageError("--grid-spacing must be a finite number >= 0 (0: every grid point)");
   if (o.tile_reads != "blocks" && o.tile_reads != "whole")
     return app::usageError("--tile-reads must be blocks or whole, got '" + o.tile_reads + "'");
   if (std::sscanf(o.image_size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 ||
@@ -164,6 +170,7 @@ int setUp(int argc, char** argv, app::Campaign& c) {
   app::makeTasks(c, o.models_per_task);
   c.tile_size = o.tile_size;
   c.tile_windows = o.tile_reads == "blocks";
+  c.grid_spacing_ratio = o.grid_spacing;
   c.tile_padding = o.tile_padding >= 0.0 ? o.tile_padding : app::defaultTilePadding(c);
   return app::kContinue;
 }

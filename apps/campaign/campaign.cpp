@@ -64,6 +64,7 @@ json Campaign::definition() const {
   d["groups"] = groups;
   d["tile_size"] = tile_size;
   d["tile_padding"] = tile_size > 0.0 ? tile_padding : 0.0;
+  if (tile_size > 0.0 && tile_windows) d["grid_spacing_ratio"] = grid_spacing_ratio;
   json p = paramsToJson(params);
   p.erase("threads");  // results do not depend on it: a campaign may go on with other threads
   d["parameters"] = std::move(p);
@@ -515,6 +516,10 @@ TaskOutcome runCampaignTask(const Campaign& c, std::size_t index, const Campaign
     scenes[0].crop = t.crop;
     if (t.window) {  // a tile that reads its block of the scan's grid (then crops it)
       scenes[0].load.grid_window = t.window;
+      float d = 0.f;  // the smallest d of the task's models
+      for (float md : t.model_d)
+        if (md > 0.f && (d == 0.f || md < d)) d = md;
+      scenes[0].load.grid_max_spacing = static_cast<float>(c.grid_spacing_ratio) * d;
       // Only the grid near the crop box is meshed (the block may span much more of the grid).
       if (t.crop) {
         const std::array<double, 6>& b = *t.crop;

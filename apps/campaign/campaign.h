@@ -79,6 +79,11 @@ struct Campaign {
   /// Tiles of organized binary PCD scans read as blocks of rows (true), or cut from the whole
   /// scan held in memory (false; every other scan file is read whole).
   bool tile_windows = true;
+  /// Tiles read as grid blocks: a grid denser than this times the smallest d of the task's
+  /// models is thinned by whole rows and columns before meshing (MeshLoadOptions::
+  /// grid_max_spacing; unitless; 0 = every grid point meshed). 1: a tile's mesh is no denser
+  /// than its samples, as for a scan whose point spacing sets the default d.
+  double grid_spacing_ratio = 1.0;
   /// Each model's centre in its own frame (the mean of its points, scaled) and its merge
   /// radius: half the smallest side of its bounding box (scan units). Two instances of a model
   /// that tasks of one scan found (overlapping tiles) with their centres closer than that are

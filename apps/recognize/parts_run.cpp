@@ -175,6 +175,7 @@ nlohmann::json partsResultJson(const std::vector<PartsModel>& models, const Part
   j["kind"] = "parts_list";
   j["command_line"] = run.argv;
   j["scene"] = si.label;
+  j["scene_surface"] = si.surface_description;
   j["scene_shift"] = shiftJson(si.surface.shift);
   j["total_seconds"] = total;
   j["models"] = nlohmann::json::array();
@@ -296,6 +297,7 @@ int recognizePartsScene(PartsList& parts, std::vector<PartsModel>& models, Scene
   std::string why;
   RecognizerParams params_used = paramsUsed(run, si);
   if (!si.out_dir.empty()) si.scan_points = si.surface.positions();
+  si.surface_description = si.surface.description;
   parts.setScene(std::move(si.surface));
   const auto t0 = std::chrono::steady_clock::now();
   PartsListResult r;

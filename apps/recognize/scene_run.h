@@ -35,6 +35,8 @@ struct SceneInput {
   /// The scene's points as read (finite mesh vertices or cloud points, shifted frame), kept for
   /// scan_points.ply when the surface is handed to the recognizer; empty without --out.
   std::vector<Eigen::Vector3f> scan_points;
+  /// SurfaceInput::description of what was read, kept when the surface is handed on.
+  std::string surface_description;
 };
 
 /// What every scene of a run shares.

@@ -19,15 +19,9 @@ namespace {
 using Orientation = MeshLoadOptions::NormalOrientation;
 constexpr const char* kFormats = "Supported: .ply .obj .stl .off .vtk .pcd .ptx .e57 .las";
 
-// An organized grid (PCD, PTX, E57) as the raw mesh: triangulated, jump edges dropped.
-void meshGrid(const pcl::PointCloud<pcl::PointXYZ>& grid, const MeshLoadOptions& options,
-              io_detail::RawMesh& raw, MeshLoadReport& report) {
-  triangulateOrganizedSoup(grid, options.organized_max_edge_factor, raw.vertices, raw.triangles,
-                           &report.jump_edge_triangles_dropped);
-  raw.variant = "organized";
-  report.from_point_cloud = report.organized = true;
-  report.grid_width = grid.width;
-  report.grid_height = grid.height;
+bool insideBox(const Eigen::Vector3f& p, const std::pair<Eigen::Vector3f, Eigen::Vector3f>& box) {
+  return p.allFinite() && (p.array() >= box.first.array()).all() &&
+         (p.array() <= box.second.array()).all();
 }
 
 // MeshLoadOptions::grid_keep_box: the grid points more than 2 rows or columns away from every
@@ -38,9 +32,7 @@ void keepNearBox(pcl::PointCloud<pcl::PointXYZ>& grid,
   const std::size_t cols = grid.width, rows = grid.height;
   std::vector<char> inside(grid.size(), 0), near(grid.size(), 0);
   for (std::size_t i = 0; i < grid.size(); ++i) {
-    const Eigen::Vector3f p = grid[i].getVector3fMap();
-    inside[i] = p.allFinite() && (p.array() >= box.first.array()).all() &&
-                (p.array() <= box.second.array()).all();
+    inside[i] = insideBox(grid[i].getVector3fMap(), box);
   }
   constexpr std::size_t kReach = 2;
   // Dilation by kReach cells in both directions: along the rows, then along the columns.
@@ -58,6 +50,80 @@ void keepNearBox(pcl::PointCloud<pcl::PointXYZ>& grid,
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t i = 0; i < grid.size(); ++i)
     if (!near[i]) grid[i].x = grid[i].y = grid[i].z = nan;
+}
+
+// The 75th percentile of the distances between finite grid points (r, c) and (r + dr, c + dc),
+// over the pairs whose first point is in `box` (when given); 0 without any pair. At most about
+// 2^20 pairs are looked at, on evenly spaced rows.
+float spacingQuantile(const pcl::PointCloud<pcl::PointXYZ>& grid, std::size_t dr, std::size_t dc,
+                      const std::pair<Eigen::Vector3f, Eigen::Vector3f>* box) {
+  const std::size_t rows = grid.height, cols = grid.width;
+  std::size_t candidates = 0;
+  for (const auto& p : grid.points)
+    candidates += box ? insideBox(p.getVector3fMap(), *box) : p.getVector3fMap().allFinite();
+  const std::size_t row_step = std::max<std::size_t>(1, candidates >> 20);
+  std::vector<float> distances;
+  for (std::size_t r = 0; r + dr < rows; r += row_step)
+    for (std::size_t c = 0; c + dc < cols; ++c) {
+      const Eigen::Vector3f p = grid[r * cols + c].getVector3fMap();
+      const Eigen::Vector3f q = grid[(r + dr) * cols + c + dc].getVector3fMap();
+      if (!p.allFinite() || !q.allFinite() || (box && !insideBox(p, *box))) continue;
+      distances.push_back((p - q).norm());
+    }
+  if (distances.empty()) return 0.f;
+  const auto at = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() * 3 / 4);
+  std::nth_element(distances.begin(), at, distances.end());
+  return *at;
+}
+
+// MeshLoadOptions::grid_max_spacing: keeps every k-th row and m-th column, counted from the
+// file's row `first_row` and column `first_col` (the block's first). Sets the report's strides.
+void thinGrid(pcl::PointCloud<pcl::PointXYZ>& grid, float max_spacing, std::size_t first_row,
+              std::size_t first_col, const std::pair<Eigen::Vector3f, Eigen::Vector3f>* box,
+              MeshLoadReport& report) {
+  const std::size_t rows = grid.height, cols = grid.width;
+  // Largest stride whose spacing stays within max_spacing; a grid keeps at least 4 rows and
+  // columns of what it had.
+  auto stride = [&](float spacing, std::size_t extent) -> std::size_t {
+    if (!(spacing > 0.f)) return 1;
+    const double k = std::floor(static_cast<double>(max_spacing) / spacing);
+    return static_cast<std::size_t>(
+        std::clamp(k, 1.0, static_cast<double>(std::max<std::size_t>(1, extent / 4))));
+  };
+  const std::size_t k = stride(spacingQuantile(grid, 1, 0, box), rows);
+  const std::size_t m = stride(spacingQuantile(grid, 0, 1, box), cols);
+  report.grid_row_stride = k;
+  report.grid_col_stride = m;
+  if (k == 1 && m == 1) return;
+  const std::size_t r0 = (k - first_row % k) % k, c0 = (m - first_col % m) % m;
+  const std::size_t out_rows = rows > r0 ? (rows - r0 + k - 1) / k : 0;
+  const std::size_t out_cols = cols > c0 ? (cols - c0 + m - 1) / m : 0;
+  pcl::PointCloud<pcl::PointXYZ> thin(static_cast<std::uint32_t>(out_cols),
+                                      static_cast<std::uint32_t>(out_rows));
+  for (std::size_t r = 0; r < out_rows; ++r)
+    for (std::size_t c = 0; c < out_cols; ++c)
+      thin[r * out_cols + c] = grid[(r0 + r * k) * cols + c0 + c * m];
+  thin.sensor_origin_ = grid.sensor_origin_;
+  thin.sensor_orientation_ = grid.sensor_orientation_;
+  grid.swap(thin);
+}
+
+// An organized grid (PCD, PTX, E57) as the raw mesh: thinned (grid_max_spacing), only the part
+// near grid_keep_box kept when `keep_box`, triangulated, jump edges dropped. The grid's first
+// point is the file's row `first_row`, column `first_col`.
+void meshGrid(pcl::PointCloud<pcl::PointXYZ>& grid, const MeshLoadOptions& options,
+              io_detail::RawMesh& raw, MeshLoadReport& report, bool keep_box = false,
+              std::size_t first_row = 0, std::size_t first_col = 0) {
+  report.grid_width = grid.width;
+  report.grid_height = grid.height;
+  const auto* box = keep_box && options.grid_keep_box ? &*options.grid_keep_box : nullptr;
+  if (options.grid_max_spacing > 0.f)
+    thinGrid(grid, options.grid_max_spacing, first_row, first_col, box, report);
+  if (box) keepNearBox(grid, *box);
+  triangulateOrganizedSoup(grid, options.organized_max_edge_factor, raw.vertices, raw.triangles,
+                           &report.jump_edge_triangles_dropped);
+  raw.variant = "organized";
+  report.from_point_cloud = report.organized = true;
 }
 
 // Organized PCD -> grid mesh. Fails for an unorganized cloud: it has no connectivity.
@@ -274,6 +340,10 @@ bool MeshLoadOptions::validate(std::string* why) const {
     return io_detail::fail(why, "organized_max_edge_factor must be finite and > 1");
   if (viewpoint && !viewpoint->allFinite()) return io_detail::fail(why, "viewpoint must be finite");
   if (shift && !shift->allFinite()) return io_detail::fail(why, "shift must be finite");
+  if (!(grid_max_spacing >= 0.f) || !std::isfinite(grid_max_spacing))
+    return io_detail::fail(why,
+                           "grid_max_spacing must be finite and >= 0 (metres; 0 keeps every "
+                           "grid point)");
   if (grid_window && (grid_window->rows < 2 || grid_window->cols < 2))
     return io_detail::fail(why, "grid_window needs at least 2 rows and 2 columns (got " +
                                     std::to_string(grid_window->rows) + " x " +
@@ -334,8 +404,7 @@ bool loadMesh(const std::string& path, TriangleMesh& mesh, const MeshLoadOptions
     if (!io_detail::readPcdGridWindow(path, options.grid_window, grid, viewpoint, width, height,
                                       &why))
       return failWith(why, "");
-    if (options.grid_keep_box) keepNearBox(grid, *options.grid_keep_box);
-    meshGrid(grid, options, raw, report);
+    meshGrid(grid, options, raw, report, true, options.grid_window->row, options.grid_window->col);
     if (!options.viewpoint) report.viewpoint = viewpoint;
   } else {
     std::string bytes;

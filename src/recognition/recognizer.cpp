@@ -301,6 +301,7 @@ bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOp
   mesh_options.viewpoint = viewpoint;
   mesh_options.grid_window = options.grid_window;
   mesh_options.grid_keep_box = options.grid_keep_box;
+  mesh_options.grid_max_spacing = options.grid_max_spacing;
   const bool meshed = loadMesh(path, mesh, mesh_options, &report, &mesh_error);
   if (!meshed && options.grid_window) {  // a block is a grid's: no reading the file whole
     if (error) *error = mesh_error;
@@ -314,6 +315,9 @@ bool loadSurface(const std::string& path, SurfaceInput& out, const SurfaceLoadOp
     out.shift = report.shift;
     out.description = path + ": mesh, " + std::to_string(out.mesh.numVertices()) + " vertices, " +
                       std::to_string(out.mesh.numTriangles()) + " triangles";
+    if (report.grid_row_stride > 1 || report.grid_col_stride > 1)
+      out.description += " (grid rows every " + std::to_string(report.grid_row_stride) +
+                         ", columns every " + std::to_string(report.grid_col_stride) + ")";
     return true;
   }
   if (ext != ".pcd" && ext != ".ply" && !ascii && !scanner) {

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "app_runner.h"
+#include "pcl_spinrec/mesh/mesh_io.h"
 
 namespace pcl_spinrec {
 namespace {
@@ -269,7 +270,7 @@ TEST_F(Campaign, TilesOfAnOrganizedPcdReadTheirBlocksAndFindWhatWholeReadsFind) 
     a.insert(a.end(), more.begin(), more.end());
     return a;
   };
-  const test::AppRun b = run(own_d(blocks, {}), "b");
+  const test::AppRun b = run(own_d(blocks, {"--grid-spacing", "0"}), "b");
   ASSERT_EQ(b.exit_code, 0) << b.err;
   EXPECT_NE(b.err.find("each tile reads its block of the scan's grid"), std::string::npos) << b.err;
   const test::AppRun w = run(own_d(whole, {"--tile-reads", "whole"}), "w");
@@ -293,6 +294,40 @@ TEST_F(Campaign, TilesOfAnOrganizedPcdReadTheirBlocksAndFindWhatWholeReadsFind) 
   }
   EXPECT_FALSE(instances(blocks).begin()->empty());
   EXPECT_EQ(instances(blocks), instances(whole));
+  // Blocks thinned where the grid is denser than 3 d (--grid-spacing): the same cartons found,
+  // each centre within 2 cm of where the whole grid puts it (a box's pose is one of its
+  // symmetric ones, so centres are compared, not origins).
+  const fs::path thinned = dir_ / "thinned";
+  const test::AppRun t = run(own_d(thinned, {"--grid-spacing", "3"}), "t");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  int thinned_tiles = 0;
+  std::string surfaces;
+  const json ct = read(thinned / "campaign.json");
+  for (const auto& task : ct["tasks"]) {
+    const std::string surface =
+        read(thinned / task["result"].get<std::string>())["scene_surface"].get<std::string>();
+    thinned_tiles += surface.find("grid rows every") != std::string::npos;
+    surfaces += surface + "\n";
+  }
+  EXPECT_GT(thinned_tiles, 0) << surfaces;
+  TriangleMesh carton;
+  ASSERT_TRUE(loadMesh((dir_ / "carton.ply").string(), carton));
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& v : carton.vertices()) mean += v.cast<double>();
+  mean /= static_cast<double>(carton.numVertices());
+  auto centre = [&](const json& T) {
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+      for (int k = 0; k < 4; ++k) m(r, k) = T[r][k].get<double>();
+    return Eigen::Vector3d((m * mean.homogeneous()).head<3>());
+  };
+  const json a = instances(blocks).begin().value(), c = instances(thinned).begin().value();
+  ASSERT_EQ(a.size(), c.size()) << c.dump();
+  for (const auto& i : a) {
+    int near = 0;
+    for (const auto& k : c) near += (centre(i[1]) - centre(k[1])).norm() < 0.02;
+    EXPECT_EQ(near, 1) << i.dump();
+  }
   // A bad value of the option is refused before any work.
   const test::AppRun bad = run(args(dir_ / "bad", {"--tile-reads", "rows"}), "bad");
   EXPECT_EQ(bad.exit_code, 2);

@@ -1,6 +1,7 @@
 // MeshLoadOptions::grid_window: a block of an organized binary PCD, read by rows, gives the
 // whole grid's mesh inside the block (same vertices, triangles and normals after the same crop),
-// and every file or block it cannot read that way is refused with the reason.
+// and every file or block it cannot read that way is refused with the reason. A grid denser than
+// MeshLoadOptions::grid_max_spacing keeps every k-th row and m-th column of the file.
 #include <gtest/gtest.h>
 
 #include <pcl/io/pcd_io.h>
@@ -160,6 +161,109 @@ TEST(GridWindow, ABlockGivesTheWholeGridsMeshInsideIt) {
   ASSERT_TRUE(surface.viewpoint);
   expectSameMesh(cropped(whole, boxes[0].first, boxes[0].second),
                  cropped(surface.mesh, boxes[0].first, boxes[0].second));
+}
+
+/// A wall x = 4 seen from the origin: 2 mm between rows (z), 1 mm between columns (y), with holes
+/// of no return.
+pcl::PointCloud<pcl::PointXYZ> denseWall(int cols, int rows) {
+  pcl::PointCloud<pcl::PointXYZ> grid(static_cast<std::uint32_t>(cols),
+                                      static_cast<std::uint32_t>(rows));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const bool hole = (r * 7 + c * 13) % 97 == 0;
+      // A gentle bend so that the normals differ from vertex to vertex.
+      const float y = 0.001f * static_cast<float>(c), z = 0.002f * static_cast<float>(r);
+      if (hole)
+        grid.at(c, r).getVector3fMap() << nan, nan, nan;
+      else
+        grid.at(c, r).getVector3fMap() << 4.f + 2.f * y * y, y, z;
+    }
+  grid.sensor_origin_ = Eigen::Vector4f::Zero();
+  grid.is_dense = false;
+  return grid;
+}
+
+TEST(GridWindow, ADenseGridIsThinnedByWholeRowsAndColumnsCountedFromTheFilesFirst) {
+  const pcl::PointCloud<pcl::PointXYZ> grid = denseWall(90, 60);
+  const std::string path = ::testing::TempDir() + "/pcl_spinrec_grid_dense.pcd";
+  ASSERT_EQ(pcl::io::savePCDFileBinary(path, grid), 0);
+  // The file of every 2nd row and every 4th column alone, meshed as it is.
+  auto thinned = [&](int k, int m) {
+    pcl::PointCloud<pcl::PointXYZ> thin(static_cast<std::uint32_t>((grid.width + m - 1) / m),
+                                        static_cast<std::uint32_t>((grid.height + k - 1) / k));
+    for (std::uint32_t r = 0; r < thin.height; ++r)
+      for (std::uint32_t c = 0; c < thin.width; ++c)
+        thin.at(static_cast<int>(c), static_cast<int>(r)) =
+            grid.at(static_cast<int>(c) * m, static_cast<int>(r) * k);
+    thin.sensor_origin_ = grid.sensor_origin_;
+    const std::string thin_path = ::testing::TempDir() + "/pcl_spinrec_grid_thinned.pcd";
+    EXPECT_EQ(pcl::io::savePCDFileBinary(thin_path, thin), 0);
+    TriangleMesh mesh;
+    std::string why;
+    EXPECT_TRUE(loadMesh(thin_path, mesh, MeshLoadOptions(), nullptr, &why)) << why;
+    return mesh;
+  };
+  std::string why;
+  MeshLoadOptions options;
+  MeshLoadReport report;
+  TriangleMesh all, mesh;
+  ASSERT_TRUE(loadMesh(path, all, options, &report, &why)) << why;
+  EXPECT_EQ(report.grid_row_stride, 1u);
+  EXPECT_EQ(report.grid_col_stride, 1u);
+  // 4.5 mm: 2 rows (4 mm), 4 columns (4 mm).
+  options.grid_max_spacing = 0.0045f;
+  ASSERT_TRUE(loadMesh(path, mesh, options, &report, &why)) << why;
+  EXPECT_EQ(report.grid_row_stride, 2u);
+  EXPECT_EQ(report.grid_col_stride, 4u);
+  EXPECT_EQ(report.grid_width, 90u);
+  EXPECT_EQ(report.grid_height, 60u);
+  const TriangleMesh expected = thinned(2, 4);
+  EXPECT_GT(expected.numTriangles(), 300u);
+  expectSameMesh(expected, mesh);
+  // 3.9 mm: every row, 3 columns.
+  options.grid_max_spacing = 0.0039f;
+  ASSERT_TRUE(loadMesh(path, mesh, options, &report, &why)) << why;
+  EXPECT_EQ(report.grid_row_stride, 1u);
+  EXPECT_EQ(report.grid_col_stride, 3u);
+  expectSameMesh(thinned(1, 3), mesh);
+  // A block that starts off the strides keeps the same points of the file: its mesh inside the
+  // box is the thinned whole grid's, 2 kept rows and columns in from the block's edges.
+  options.grid_max_spacing = 0.0045f;
+  const Eigen::Vector3f lo(3.9f, 0.021f, 0.033f), hi(4.2f, 0.061f, 0.081f);
+  GridWindow w = windowOf(grid, lo, hi);
+  w.row -= 8;
+  w.col -= 8;
+  w.rows += 16;
+  w.cols += 16;
+  ASSERT_TRUE(w.row % 2 != 0 || w.col % 4 != 0) << "the test wants a block off the strides";
+  options.grid_window = w;
+  options.grid_keep_box = std::make_pair(lo, hi);
+  TriangleMesh block;
+  ASSERT_TRUE(loadMesh(path, block, options, &report, &why)) << why;
+  EXPECT_EQ(report.grid_row_stride, 2u);
+  EXPECT_EQ(report.grid_col_stride, 4u);
+  EXPECT_LT(block.numVertices(), expected.numVertices());
+  const TriangleMesh inside = cropped(expected, lo, hi);
+  EXPECT_GT(inside.numTriangles(), 50u);
+  expectSameMesh(inside, cropped(block, lo, hi));
+  // Through loadSurface(), as the campaign's tiles load.
+  SurfaceLoadOptions surface_options;
+  surface_options.grid_window = w;
+  surface_options.grid_keep_box = options.grid_keep_box;
+  surface_options.grid_max_spacing = 0.0045f;
+  SurfaceInput surface;
+  ASSERT_TRUE(loadSurface(path, surface, surface_options, &why)) << why;
+  expectSameMesh(inside, cropped(surface.mesh, lo, hi));
+  EXPECT_NE(surface.description.find("grid rows every 2, columns every 4"), std::string::npos)
+      << surface.description;
+  // Unusable values are refused.
+  for (float bad :
+       {-0.001f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    options.grid_max_spacing = bad;
+    EXPECT_FALSE(loadMesh(path, mesh, options, nullptr, &why));
+    EXPECT_NE(why.find("grid_max_spacing must be finite and >= 0"), std::string::npos) << why;
+  }
 }
 
 TEST(GridWindow, TheAreaOfTheGridMeshIsSummedBandByBandAsWhole) {

@@ -78,6 +78,18 @@ struct MeshLoadOptions {
   /// with every corner in the box, and their corners' normals, are then still the whole grid's,
   /// and a block that spans far more of the grid than of the box is meshed at the box's cost.
   std::optional<std::pair<Eigen::Vector3f, Eigen::Vector3f>> grid_keep_box;
+  /// Organized grids: the largest grid spacing worth keeping, in metres (0 = keep every point).
+  /// When the grid is denser, only every k-th row and every m-th column are meshed, counted from
+  /// the file's first row and column (so two blocks of one file keep the same points). k and m
+  /// are the largest integers that keep the 75th percentile of the spacing between adjacent
+  /// points (along the columns for k, along the rows for m; of the points inside
+  /// grid_keep_box when it is set) at most this value, but no larger than a quarter of the
+  /// grid's (or block's) rows and columns. A block of the grid then meshes as the
+  /// thinned whole grid does, 2 kept rows and columns in from the block's edges. Near the scanner
+  /// a scan is often many times denser than the samples of a recognizer resampling at interval d;
+  /// the default d is at least the scan's point spacing, so a grid thinned to spacing d is one
+  /// the default parameters work on. Must be finite and >= 0.
+  float grid_max_spacing = 0.f;
 
   /// False with the reason when a value is unusable.
   bool validate(std::string* why = nullptr) const;
@@ -100,6 +112,9 @@ struct MeshLoadReport {
   bool from_point_cloud = false;  ///< triangulated from a cloud (organized PCD)
   bool organized = false;
   std::size_t grid_width = 0, grid_height = 0;  ///< organized clouds only
+  /// Organized clouds: every grid_row_stride-th row and grid_col_stride-th column were meshed
+  /// (MeshLoadOptions::grid_max_spacing; 1 = all).
+  std::size_t grid_row_stride = 1, grid_col_stride = 1;
   std::size_t jump_edge_triangles_dropped = 0;
   std::size_t polygons_triangulated = 0;      ///< faces with more than 3 corners, fan-triangulated
   std::size_t short_faces_dropped = 0;        ///< faces with fewer than 3 corners

@@ -92,6 +92,8 @@ struct SurfaceLoadOptions {
   std::optional<GridWindow> grid_window;
   /// With grid_window: MeshLoadOptions::grid_keep_box (lo, hi corners in the file's coordinates).
   std::optional<std::pair<Eigen::Vector3f, Eigen::Vector3f>> grid_keep_box;
+  /// Organized grids: MeshLoadOptions::grid_max_spacing (metres, 0 = every grid point meshed).
+  float grid_max_spacing = 0.f;
 };
 
 /// Keeps the part of `s` inside the box [lo, hi] (inclusive; the surface's own, shifted frame):
