@@ -15,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <unordered_set>
 
 #include "pcl_spinrec/mesh/mesh_io.h"
 #include "pcl_spinrec/version.h"
@@ -731,22 +732,108 @@ Eigen::Vector3d posedCentre(const Eigen::Vector3d& centre, const json& inst) {
   return out;
 }
 
+/// A cube of the scan's space (its integer coordinates at the scan's voxel side).
+using Voxel = std::array<std::int64_t, 3>;
+
+struct VoxelHash {
+  std::size_t operator()(const Voxel& v) const {
+    return static_cast<std::size_t>(v[0] * 73856093LL ^ v[1] * 19349663LL ^ v[2] * 83492791LL);
+  }
+};
+
+/// The voxels (side `side`, the scan file's frame) of the scan points that a task's
+/// scan_points.ply labels with each (model, instance) of its result, sorted and unique. A
+/// missing file gives none; a file this tool did not write, or a truncated one, is an error.
+bool scanPointClaims(const fs::path& path, double side,
+                     std::map<std::pair<int, int>, std::vector<Voxel>>& out, std::string* why) {
+  out.clear();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return true;
+  auto bad = [&](const std::string& problem) {
+    *why = "'" + path.string() + "': " + problem + " (remove the task's folder and its lines in " +
+           "journal.jsonl to run it again)";
+    return false;
+  };
+  std::size_t count = 0, record = 0;
+  bool vertex = false;
+  int offset[5] = {-1, -1, -1, -1, -1};  // x, y, z, model, instance
+  bool wide = false;
+  for (std::string line; std::getline(in, line) && line != "end_header";) {
+    std::istringstream words(line);
+    std::string word, type, name;
+    words >> word;
+    if (word == "element") {
+      words >> name >> count;
+      vertex = name == "vertex";
+      if (!vertex) return bad("an element other than vertex");
+    } else if (word == "property" && vertex) {
+      words >> type >> name;
+      const std::size_t size = type == "double" ? 8 : (type == "float" || type == "int") ? 4 : 0;
+      if (size == 0) return bad("a property of type '" + type + "'");
+      const char* names[5] = {"x", "y", "z", "model", "instance"};
+      for (int k = 0; k < 5; ++k)
+        if (name == names[k]) offset[k] = static_cast<int>(record);
+      if (name == "x") wide = type == "double";
+      record += size;
+    }
+  }
+  if (!in || std::count(offset, offset + 5, -1) > 0) return bad("not a labelled scan_points.ply");
+  std::vector<char> bytes(record * 65536);
+  for (std::size_t done = 0; done < count;) {
+    const std::size_t n = std::min<std::size_t>(65536, count - done);
+    if (!in.read(bytes.data(), static_cast<std::streamsize>(n * record)))
+      return bad("truncated: " + std::to_string(count) + " points announced");
+    for (std::size_t i = 0; i < n; ++i) {
+      const char* r = bytes.data() + i * record;
+      std::int32_t model, instance;
+      std::memcpy(&model, r + offset[3], 4);
+      std::memcpy(&instance, r + offset[4], 4);
+      if (instance < 0) continue;
+      Voxel v;
+      for (int a = 0; a < 3; ++a) {
+        double x;
+        if (wide) {
+          std::memcpy(&x, r + offset[a], 8);
+        } else {
+          float f;
+          std::memcpy(&f, r + offset[a], 4);
+          x = f;
+        }
+        v[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(x / side));
+      }
+      out[{model, instance}].push_back(v);
+    }
+    done += n;
+  }
+  for (auto& [key, voxels] : out) {
+    std::sort(voxels.begin(), voxels.end());
+    voxels.erase(std::unique(voxels.begin(), voxels.end()), voxels.end());
+  }
+  return true;
+}
+
 /// One instance a task found, before the instances of a scan's tasks are merged.
 struct Found {
   std::size_t model = 0;
   double score = 0.0;
   Eigen::Vector3d centre;
+  std::vector<Voxel> claims;  ///< the voxels of the scan points it explains in its task
   json placed;
 };
 
-/// The instances of one scan's tasks, best score first (then in task order), each kept unless
-/// a kept instance of the same model has its centre within that model's merge radius
-/// (Campaign::merge_radius): the same instance found by two overlapping tiles. Sets each kept
-/// one's "found_by" (how many tasks found it).
-json mergeFound(const Campaign& c, std::vector<Found> found) {
+/// The instances of one scan's tasks, best score first (then in task order), competing for the
+/// scan's surface. An instance is the same as a kept one of its model whose centre lies within
+/// that model's merge radius (Campaign::merge_radius: the same instance found by overlapping
+/// tiles; it counts in the kept one's "found_by"). Otherwise it is dropped when more than
+/// `shared_fraction` of its claimed voxels are claimed by kept instances of any model
+/// (listed in `dropped`), and kept else.
+json mergeFound(const Campaign& c, std::vector<Found> found, double shared_fraction,
+                json& dropped) {
   std::stable_sort(found.begin(), found.end(),
                    [](const Found& a, const Found& b) { return a.score > b.score; });
   std::vector<Found*> kept;
+  std::unordered_set<Voxel, VoxelHash> claimed;
+  dropped = json::array();
   for (Found& f : found) {
     Found* same = nullptr;
     for (Found* k : kept)
@@ -758,6 +845,16 @@ json mergeFound(const Campaign& c, std::vector<Found> found) {
       same->placed["found_by"] = same->placed["found_by"].get<int>() + 1;
       continue;
     }
+    const auto shared = static_cast<std::size_t>(std::count_if(
+        f.claims.begin(), f.claims.end(), [&](const Voxel& v) { return claimed.count(v) > 0; }));
+    if (!f.claims.empty() &&
+        static_cast<double>(shared) > shared_fraction * static_cast<double>(f.claims.size())) {
+      json d = f.placed;
+      d["shared_fraction"] = static_cast<double>(shared) / static_cast<double>(f.claims.size());
+      dropped.push_back(std::move(d));
+      continue;
+    }
+    claimed.insert(f.claims.begin(), f.claims.end());
     f.placed["found_by"] = 1;
     kept.push_back(&f);
   }
@@ -788,6 +885,10 @@ bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, 
   j["tasks"] = json::array();
   std::vector<json> scans(c.scans.size());
   std::vector<std::vector<Found>> found(c.scans.size());
+  // Each scan's voxel side for the competition: twice its finest d (every task samples its
+  // surface at least that densely).
+  std::vector<double> voxel(c.scans.size(), 0.0);
+  std::vector<std::pair<std::size_t, json>> results;  // (task, result.json) of the done tasks
   for (std::size_t s = 0; s < c.scans.size(); ++s)
     scans[s] = {{"name", c.scans[s].name},
                 {"file", c.scans[s].path},
@@ -817,31 +918,60 @@ bool writeCampaignJson(const Campaign& c, const std::vector<TaskState>& states, 
       json result;
       if (!readJson(fs::path(c.out_dir) / folder / "result.json", result, why)) return false;
       for (const auto& m : result.value("models", json::array())) {
-        const std::string name = m.value("name", "");
-        std::size_t model = 0;
-        while (model < c.models.size() && c.models[model].name != name) ++model;
-        if (model == c.models.size()) continue;
-        for (const auto& inst : m.value("instances", json::array())) {
-          if (!inst.contains("T_scene_model")) continue;
-          Found f;
-          f.model = model;
-          f.score = inst.value("score", 0.0);
-          f.centre = posedCentre(c.model_centres[model], inst);
-          f.placed = {{"model", name}, {"task", task.id}};
-          for (const char* key : {"instance", "T_scene_model", "translation", "rotation_axis",
-                                  "rotation_angle_deg", "score", "inliers", "rms"})
-            if (inst.contains(key)) f.placed[key] = inst[key];
-          found[task.scan].push_back(std::move(f));
-        }
+        const double d = m.value("sampling_interval", 0.0);
+        if (d > 0.0 && (voxel[task.scan] == 0.0 || 2.0 * d < voxel[task.scan]))
+          voxel[task.scan] = 2.0 * d;
       }
+      results.emplace_back(t, std::move(result));
       e["instances"] = st.instances;
     }
     if (task.core) e["core"] = *task.core;
     scans[task.scan]["tasks"].push_back(task.id);
     j["tasks"].push_back(std::move(e));
   }
+  for (const auto& [t, result] : results) {
+    const CampaignTask& task = c.tasks[t];
+    const fs::path folder = fs::path(c.out_dir) / "scans" / task.id;
+    std::map<std::pair<int, int>, std::vector<Voxel>> claims;
+    bool any = false;
+    for (const auto& m : result.value("models", json::array()))
+      any = any || !m.value("instances", json::array()).empty();
+    if (any && voxel[task.scan] > 0.0 &&
+        !scanPointClaims(folder / "scan_points.ply", voxel[task.scan], claims, why))
+      return false;
+    const json models = result.value("models", json::array());
+    for (std::size_t listed = 0; listed < models.size(); ++listed) {
+      const json& m = models[listed];
+      const std::string name = m.value("name", "");
+      std::size_t model = 0;
+      while (model < c.models.size() && c.models[model].name != name) ++model;
+      if (model == c.models.size()) continue;
+      const json list = m.value("instances", json::array());
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        const json& inst = list[k];
+        if (!inst.contains("T_scene_model")) continue;
+        Found f;
+        f.model = model;
+        f.score = inst.value("score", 0.0);
+        f.centre = posedCentre(c.model_centres[model], inst);
+        // scan_points.ply labels a point with its model's position in the task's list and the
+        // instance's position in that model's list.
+        const auto it = claims.find({m.value("model", static_cast<int>(listed)),
+                                     inst.value("instance", static_cast<int>(k))});
+        if (it != claims.end()) f.claims = std::move(it->second);
+        f.placed = {{"model", name}, {"task", task.id}};
+        for (const char* key : {"instance", "T_scene_model", "translation", "rotation_axis",
+                                "rotation_angle_deg", "score", "inliers", "rms"})
+          if (inst.contains(key)) f.placed[key] = inst[key];
+        found[task.scan].push_back(std::move(f));
+      }
+    }
+  }
   for (std::size_t k = 0; k < scans.size(); ++k) {
-    scans[k]["instances"] = mergeFound(c, std::move(found[k]));
+    json dropped;
+    scans[k]["instances"] = mergeFound(
+        c, std::move(found[k]), c.params.pipeline.recognition.merge_shared_fraction, dropped);
+    scans[k]["dropped_by_competition"] = std::move(dropped);
     instances += scans[k]["instances"].size();
   }
   j["scans"] = scans;

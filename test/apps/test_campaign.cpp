@@ -253,6 +253,41 @@ TEST_F(Campaign, TilesReportAnInstanceThatOverlappingTilesFoundOnce) {
   }
 }
 
+TEST_F(Campaign, InstancesOfSeparateTasksCompeteForTheScanPoints) {
+  ASSERT_NO_FATAL_FAILURE(simulateScans());
+  // The carton twice under two names, in two model groups: two tasks per scan find the same
+  // cartons on the same scan points, and the merge keeps each once.
+  test::writeFile(dir_ / "twins.txt", "carton.ply\ncarton.ply twin\n");
+  const fs::path out = dir_ / "twins";
+  const test::AppRun r =
+      run({"--scans", (dir_ / "scans.txt").string(), "--models", (dir_ / "twins.txt").string(),
+           "--out", out.string(), "--interval", "0.02", "--models-per-task", "1", "--threads", "2"},
+          "twins");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json c = read(out / "campaign.json");
+  std::size_t kept_total = 0;
+  for (const auto& scan : c["scans"]) {
+    SCOPED_TRACE(scan["name"].get<std::string>());
+    // What each group's task found on its own.
+    std::map<std::string, std::size_t> alone;
+    for (const auto& id : scan["tasks"]) {
+      const json result = read(out / "scans" / id.get<std::string>() / "result.json");
+      for (const auto& m : result["models"]) alone[m["name"]] += m["instances"].size();
+    }
+    EXPECT_EQ(alone["carton"], alone["twin"]);
+    // Equal scores: the first group's instance is kept, its twin dropped, sharing every voxel.
+    EXPECT_EQ(scan["instances"].size(), alone["carton"]);
+    for (const auto& i : scan["instances"]) EXPECT_EQ(i["model"], "carton") << i.dump();
+    ASSERT_EQ(scan["dropped_by_competition"].size(), alone["twin"]);
+    for (const auto& d : scan["dropped_by_competition"]) {
+      EXPECT_EQ(d["model"], "twin");
+      EXPECT_EQ(d["shared_fraction"].get<double>(), 1.0) << d.dump();
+    }
+    kept_total += scan["instances"].size();
+  }
+  EXPECT_GT(kept_total, 0u) << "no carton found: the competition is not tested";
+}
+
 TEST_F(Campaign, TilesOfAnOrganizedPcdReadTheirBlocksAndFindWhatWholeReadsFind) {
   ASSERT_NO_FATAL_FAILURE(simulateScans());
   // The simulator's organized binary PCD of the same scan.
