@@ -737,7 +737,9 @@ using Voxel = std::array<std::int64_t, 3>;
 
 struct VoxelHash {
   std::size_t operator()(const Voxel& v) const {
-    return static_cast<std::size_t>(v[0] * 73856093LL ^ v[1] * 19349663LL ^ v[2] * 83492791LL);
+    const auto u = [](std::int64_t x) { return static_cast<std::uint64_t>(x); };
+    return static_cast<std::size_t>(u(v[0]) * 73856093u ^ u(v[1]) * 19349663u ^
+                                    u(v[2]) * 83492791u);
   }
 };
 
@@ -790,7 +792,8 @@ bool scanPointClaims(const fs::path& path, double side,
       std::memcpy(&instance, r + offset[4], 4);
       if (instance < 0) continue;
       Voxel v;
-      for (int a = 0; a < 3; ++a) {
+      bool inside = true;  // a finite point, within the integer range of the voxels
+      for (int a = 0; a < 3 && inside; ++a) {
         double x;
         if (wide) {
           std::memcpy(&x, r + offset[a], 8);
@@ -799,9 +802,11 @@ bool scanPointClaims(const fs::path& path, double side,
           std::memcpy(&f, r + offset[a], 4);
           x = f;
         }
-        v[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(std::floor(x / side));
+        const double cell = std::floor(x / side);
+        inside = std::abs(cell) < 9e18;  // false for NaN too
+        if (inside) v[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(cell);
       }
-      out[{model, instance}].push_back(v);
+      if (inside) out[{model, instance}].push_back(v);
     }
     done += n;
   }
