@@ -81,8 +81,9 @@ struct Campaign {
   bool tile_windows = true;
   /// Tiles read as grid blocks: a grid denser than this times the smallest d of the task's
   /// models is thinned by whole rows and columns before meshing (MeshLoadOptions::
-  /// grid_max_spacing; unitless; 0 = every grid point meshed). 1: a tile's mesh is no denser
-  /// than its samples, as for a scan whose point spacing sets the default d.
+  /// grid_max_spacing; unitless; 0 = every grid point meshed). 1: a tile's mesh is about as
+  /// dense as its samples, as for a scan whose point spacing sets the default d (argued, not
+  /// chosen on a benchmark split: the benchmark has no tiled runs).
   double grid_spacing_ratio = 1.0;
   /// Each model's centre in its own frame (the mean of its points, scaled) and its merge
   /// radius: half the smallest side of its bounding box (scan units). Two instances of a model

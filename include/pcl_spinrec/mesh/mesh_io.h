@@ -87,8 +87,9 @@ struct MeshLoadOptions {
   /// grid's (or block's) rows and columns. A block of the grid then meshes as the
   /// thinned whole grid does, 2 kept rows and columns in from the block's edges. Near the scanner
   /// a scan is often many times denser than the samples of a recognizer resampling at interval d;
-  /// the default d is at least the scan's point spacing, so a grid thinned to spacing d is one
-  /// the default parameters work on. Must be finite and >= 0.
+  /// the default d is at least the scan's point spacing, so a grid thinned to spacing d is as
+  /// dense as a scan whose spacing sets the default d. Thinning changes the surface and can
+  /// change what is found. Must be finite and >= 0.
   float grid_max_spacing = 0.f;
 
   /// False with the reason when a value is unusable.
