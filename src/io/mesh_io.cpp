@@ -53,21 +53,19 @@ void keepNearBox(pcl::PointCloud<pcl::PointXYZ>& grid,
 }
 
 // The 75th percentile of the distances between finite grid points (r, c) and (r + dr, c + dc),
-// over the pairs whose first point is in `box` (when given); 0 without any pair. At most about
-// 2^20 pairs are looked at, on evenly spaced rows.
+// over the pairs whose first point is selected (`inside`, when not empty; else every point);
+// 0 without any pair. At most about 2^20 pairs are looked at, on evenly spaced rows.
 float spacingQuantile(const pcl::PointCloud<pcl::PointXYZ>& grid, std::size_t dr, std::size_t dc,
-                      const std::pair<Eigen::Vector3f, Eigen::Vector3f>* box) {
+                      const std::vector<char>& inside, std::size_t candidates) {
   const std::size_t rows = grid.height, cols = grid.width;
-  std::size_t candidates = 0;
-  for (const auto& p : grid.points)
-    candidates += box ? insideBox(p.getVector3fMap(), *box) : p.getVector3fMap().allFinite();
   const std::size_t row_step = std::max<std::size_t>(1, candidates >> 20);
   std::vector<float> distances;
   for (std::size_t r = 0; r + dr < rows; r += row_step)
     for (std::size_t c = 0; c + dc < cols; ++c) {
+      if (!inside.empty() && !inside[r * cols + c]) continue;
       const Eigen::Vector3f p = grid[r * cols + c].getVector3fMap();
       const Eigen::Vector3f q = grid[(r + dr) * cols + c + dc].getVector3fMap();
-      if (!p.allFinite() || !q.allFinite() || (box && !insideBox(p, *box))) continue;
+      if (!p.allFinite() || !q.allFinite()) continue;
       distances.push_back((p - q).norm());
     }
   if (distances.empty()) return 0.f;
@@ -90,8 +88,18 @@ void thinGrid(pcl::PointCloud<pcl::PointXYZ>& grid, float max_spacing, std::size
     return static_cast<std::size_t>(
         std::clamp(k, 1.0, static_cast<double>(std::max<std::size_t>(1, extent / 4))));
   };
-  const std::size_t k = stride(spacingQuantile(grid, 1, 0, box), rows);
-  const std::size_t m = stride(spacingQuantile(grid, 0, 1, box), cols);
+  // The points the spacing is measured on: those inside the box, or every finite one.
+  std::vector<char> inside;
+  std::size_t candidates = 0;
+  if (box) {
+    inside.resize(grid.size());
+    for (std::size_t i = 0; i < grid.size(); ++i)
+      candidates += inside[i] = insideBox(grid[i].getVector3fMap(), *box);
+  } else {
+    for (const auto& p : grid.points) candidates += p.getVector3fMap().allFinite();
+  }
+  const std::size_t k = stride(spacingQuantile(grid, 1, 0, inside, candidates), rows);
+  const std::size_t m = stride(spacingQuantile(grid, 0, 1, inside, candidates), cols);
   report.grid_row_stride = k;
   report.grid_col_stride = m;
   if (k == 1 && m == 1) return;
